@@ -72,7 +72,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
     cases = QUICK_CASES if quick else FULL_CASES
     for num_targets, num_candidates, seeds, exact_limit_s in cases:
         for seed in seeds:
-            instance = make_benchmark_instance(num_targets, num_candidates, seed)
+            instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling='grid')
             started = time.perf_counter()
             coverage = build_coverage(instance)
             coverage_s = time.perf_counter() - started

@@ -17,12 +17,22 @@ Seeded benchmark instances of the paper's kind (Tekdas & Isler, Section VI).
 
 Every instance lives in the unit square [0, 1]² [m] with a few rectangular and triangular
 obstacles placed by the seed, the constrained model with D* = 0.4 m and the angle window
-[π/4, 3π/4] (α* = π/4).  Targets and candidates are square grids over the free space (plus
-the square's corners, as the product samples them); the grid spacing is the largest one that
-yields at least the requested number of points, and the few surplus points are dropped at
-random (seeded), so that an instance has exactly the requested sizes.  Targets that no pair
-of candidates can cover (a boundary point hidden behind an obstacle on a coarse grid) are
-left out before the draw, so every benchmark instance is feasible.
+[π/4, 3π/4] (α* = π/4).  Two ways to sample targets and candidates (``sampling``):
+
+- ``'uniform'`` (the default): independent uniform points in the free space (seeded).  This is
+  the generic case: no three points are collinear and no two orientations seen from a target
+  coincide.
+- ``'grid'``: square grids over the free space (plus the square's corners, as the product
+  samples them), as in the paper's Section VI.  The grid spacing is the largest one that
+  yields at least the requested number of points, and the few surplus points are dropped at
+  random (seeded), so that an instance has exactly the requested sizes.  Grids are
+  degenerate: many candidates lie on common lines through a target, so orientations tie
+  exactly, many placements of equal size cover the same targets, and an exact search must
+  refute all of these symmetric alternatives.  They are the hard case of the benchmarks.
+
+Either way an instance has exactly the requested sizes, and targets that no pair of
+candidates can cover (a point hidden behind an obstacle) are left out before the draw, so
+every benchmark instance is feasible.
 
 D* is NOT scaled with the grid: a finer grid means more targets to cover and more candidates
 to choose from in the same room, so the optimum stays about the same number of sensors while
@@ -46,7 +56,8 @@ from sensor_placement_ros.core.instance import Instance, make_instance, SizeLimi
 from sensor_placement_ros.core.workspace import Workspace
 
 __all__ = ['make_benchmark_instance', 'benchmark_obstacles', 'grid_with_count',
-           'BENCHMARK_SIZES', 'PAPER_SIZE', 'MAX_DISTANCE_M', 'MIN_ANGLE_RAD']
+           'uniform_with_count', 'BENCHMARK_SIZES', 'PAPER_SIZE', 'MAX_DISTANCE_M',
+           'MIN_ANGLE_RAD', 'SAMPLINGS']
 
 #: D* of the paper's simulations [m].
 MAX_DISTANCE_M = 0.4
@@ -58,6 +69,8 @@ PAPER_SIZE = (65, 80)
 BENCHMARK_SIZES: Tuple[Tuple[int, int], ...] = (
     (65, 80), (250, 150), (500, 300), (1000, 500), (2000, 800))
 
+#: The two ways to sample targets and candidates (see the module notes), default first.
+SAMPLINGS = ('uniform', 'grid')
 _UNIT_SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
 _LIMITS = SizeLimits(max_targets=100_000, max_candidates=20_000, max_pairs=400_000_000)
 
@@ -125,8 +138,25 @@ def grid_with_count(workspace: Workspace, count: int, rng: np.random.Generator,
     raise RuntimeError(f'cannot find {count} usable grid points')
 
 
+def uniform_with_count(workspace: Workspace, count: int, rng: np.random.Generator,
+                       keep: Optional[Callable[[np.ndarray], np.ndarray]] = None) -> np.ndarray:
+    """Return ``count`` independent uniform points of the free space that pass ``keep``."""
+    low = np.asarray(workspace.boundary.bounds[:2])
+    high = np.asarray(workspace.boundary.bounds[2:])
+    chosen = np.zeros((0, 2))
+    for _ in range(50):
+        batch = low + (high - low) * rng.random((2 * count + 16, 2))
+        batch = batch[workspace.contains(batch)]
+        if keep is not None and len(batch):
+            batch = batch[keep(batch)]
+        chosen = np.vstack([chosen, batch])
+        if len(chosen) >= count:
+            return chosen[:count]
+    raise RuntimeError(f'cannot find {count} usable uniform points')
+
+
 def make_benchmark_instance(num_targets: int, num_candidates: int, seed: int = 0,
-                            num_obstacles: int = 3,
+                            num_obstacles: int = 3, sampling: str = 'uniform',
                             max_distance_m: float = MAX_DISTANCE_M,
                             min_angle_rad: float = MIN_ANGLE_RAD,
                             model: str = 'constrained',
@@ -136,26 +166,29 @@ def make_benchmark_instance(num_targets: int, num_candidates: int, seed: int = 0
 
     The defaults are the paper's setting (constrained model, D* = 0.4 m, α* = π/4); the
     obstacles depend on ``seed`` only, so instances of different sizes with the same seed share
-    the room.
+    the room.  ``sampling`` is ``'uniform'`` or ``'grid'`` (see the module notes).
 
     """
+    if sampling not in SAMPLINGS:
+        raise ValueError(f'unknown sampling {sampling!r}; expected one of {SAMPLINGS}')
+    sample = uniform_with_count if sampling == 'uniform' else grid_with_count
     obstacles = benchmark_obstacles(seed, num_obstacles)
     workspace = Workspace.from_coordinates(_UNIT_SQUARE, obstacles)
     rng = np.random.default_rng([seed, num_targets, num_candidates])
-    candidates = grid_with_count(workspace, num_candidates, rng)
+    candidates = sample(workspace, num_candidates, rng)
 
     def build(targets: np.ndarray) -> Instance:
         return make_instance(boundary=_UNIT_SQUARE, obstacles=obstacles, targets=targets,
                              candidates=candidates, model=model,
                              max_uncertainty=max_uncertainty, min_angle_rad=min_angle_rad,
                              max_distance_m=max_distance_m,
-                             name=f'bench_{num_targets}x{num_candidates}_seed{seed}',
+                             name=f'bench_{sampling}_{num_targets}x{num_candidates}_seed{seed}',
                              limits=_LIMITS)
 
     def coverable(points: np.ndarray) -> np.ndarray:
         return build_coverage(build(points)).coverable_targets()
 
-    return build(grid_with_count(workspace, num_targets, rng, keep=coverable))
+    return build(sample(workspace, num_targets, rng, keep=coverable))
 
 
 def describe(instances: Sequence[Instance]) -> str:

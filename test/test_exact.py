@@ -198,7 +198,7 @@ def test_infeasible_names_targets_before_any_solver(monkeypatch):
 
 def _hard_instance():
     from benchmarks.instances import make_benchmark_instance
-    return make_benchmark_instance(250, 150, seed=1)
+    return make_benchmark_instance(250, 150, seed=1, sampling='grid')
 
 
 @pytest.mark.parametrize('solver', SOLVERS)
@@ -281,7 +281,7 @@ def test_details_describe_the_model_and_the_search():
 
 def test_cut_oracle_windows_are_invalid_sets_and_lazy_cuts_maximal():
     from benchmarks.instances import make_benchmark_instance
-    instance = make_benchmark_instance(65, 80, seed=2)
+    instance = make_benchmark_instance(65, 80, seed=2, sampling='grid')
     coverage = build_coverage(instance)
     oracle = CutOracle(coverage)
     for entry in np.flatnonzero(oracle.maximal)[::7]:

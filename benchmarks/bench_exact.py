@@ -15,7 +15,8 @@
 """
 Speed of the exact placement on the seeded benchmark instances (``benchmarks.instances``).
 
-Three studies:
+Every study runs on both instance families of ``benchmarks.instances``: ``uniform`` (generic
+points, the default) and ``grid`` (the paper's grids: degenerate, the hard case).
 
 1. Structure: building visibility, coverage and the cut oracle (the window structure) for
    each size up to 2,000 × 800, with its peak resident memory, each in a fresh process.
@@ -30,12 +31,13 @@ Three studies:
 
 Times are wall-clock on the machine the report names; ``solve_s`` is the whole
 ``solve_exact`` call (check included), ``search_s`` the part under the time limit.
-``python benchmarks/bench_exact.py [--quick]`` prints markdown tables; ``--quick`` runs in
-under a minute, in-process.
+``python benchmarks/bench_exact.py [--quick] [--json PATH]`` prints markdown tables (progress on
+stderr); ``--quick`` runs in about a minute, in-process; ``--json`` also writes the raw rows.
 """
 
 import argparse
 import importlib
+import json
 import math
 import multiprocessing
 from pathlib import Path
@@ -48,7 +50,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.instances import make_benchmark_instance  # noqa: E402
+from benchmarks.instances import make_benchmark_instance, SAMPLINGS  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.placement.cuts import CutOracle  # noqa: E402
 from sensor_placement_ros.core.placement.exact import (  # noqa: E402
@@ -62,9 +64,9 @@ FULL_LADDER = ((65, 80, range(10), 10.0, 0.1, 0.0), (250, 150, range(3), 60.0, N
                (500, 300, range(3), 60.0, 5.0, 0.0), (1000, 500, range(2), 120.0, 30.0, 0.0),
                (2000, 800, range(1), 120.0, 120.0, 0.02))
 QUICK_LADDER = ((65, 80, range(5), 10.0, 0.1, 0.0), (250, 150, range(1), 10.0, None, 0.0))
-#: (targets, candidates, seeds, time limit [s]) of the side-by-side comparison.
-FULL_COMPARISON = ((65, 80, range(3), 60.0),)
-QUICK_COMPARISON = ((65, 80, range(1), 10.0),)
+#: (sampling, targets, candidates, seeds, time limit [s]) of the side-by-side comparison.
+FULL_COMPARISON = (('uniform', 65, 80, range(3), 30.0), ('grid', 65, 80, range(2), 30.0))
+QUICK_COMPARISON = (('uniform', 65, 80, range(1), 10.0),)
 STRUCTURE_TARGET_S = 10.0
 STRUCTURE_TARGET_BYTES = 2 * 2**30
 SPEEDUP_TARGET = 100.0
@@ -75,9 +77,10 @@ def _peak_rss_bytes() -> int:
     return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
 
 
-def measure_structure(num_targets: int, num_candidates: int, seed: int = 0) -> Dict[str, Any]:
+def measure_structure(num_targets: int, num_candidates: int, seed: int = 0,
+                      sampling: str = 'uniform') -> Dict[str, Any]:
     """Time visibility + coverage, the coverability check and the cut oracle; peak memory."""
-    instance = make_benchmark_instance(num_targets, num_candidates, seed)
+    instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
     before = _peak_rss_bytes()
     started = time.perf_counter()
     coverage = build_coverage(instance)
@@ -89,7 +92,7 @@ def measure_structure(num_targets: int, num_candidates: int, seed: int = 0) -> D
     oracle = CutOracle(coverage)
     oracle_s = time.perf_counter() - started
     peak = _peak_rss_bytes()
-    return {'num_targets': num_targets, 'num_candidates': num_candidates,
+    return {'sampling': sampling, 'num_targets': num_targets, 'num_candidates': num_candidates,
             'visible_pairs': int(coverage.visible.sum()), 'coverage_s': coverage_s,
             'coverable_s': coverable_s, 'oracle_s': oracle_s,
             'structure_s': coverage_s + coverable_s + oracle_s,
@@ -100,7 +103,7 @@ def measure_structure(num_targets: int, num_candidates: int, seed: int = 0) -> D
 
 def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s: float,
                   solver: str = 'auto', formulation: str = 'auto',
-                  mip_gap: float = 0.0) -> Dict[str, Any]:
+                  mip_gap: float = 0.0, sampling: str = 'uniform') -> Dict[str, Any]:
     """
     Run one ``solve_exact`` (coverage built outside the timing) and summarise it.
 
@@ -109,15 +112,16 @@ def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s
 
     """
     _warm_up(solver, formulation)
-    instance = make_benchmark_instance(num_targets, num_candidates, seed)
+    instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
     coverage = build_coverage(instance)
     started = time.perf_counter()
     result = solve_exact(instance, coverage, solver=solver, formulation=formulation,
                          time_limit_s=time_limit_s, mip_gap=mip_gap)
     solve_s = time.perf_counter() - started
     details = result.details
-    return {'num_targets': num_targets, 'num_candidates': num_candidates, 'seed': seed,
-            'solver': result.solver, 'formulation': result.formulation,
+    return {'sampling': sampling, 'num_targets': num_targets,
+            'num_candidates': num_candidates, 'seed': seed, 'solver': result.solver,
+            'formulation': result.formulation,
             'status': result.status, 'sensors': result.num_sensors,
             'lower_bound': result.lower_bound, 'gap': result.gap,
             'root_lp_bound': details.get('root_lp_bound'), 'solve_s': solve_s,
@@ -177,60 +181,95 @@ def _slope(rows: List[Dict[str, Any]], key: str) -> float:
     return numerator / denominator if denominator else math.nan
 
 
-def run(quick: bool = False) -> Dict[str, Any]:
-    """Run the three studies; return their rows and a summary against the targets."""
+def _say(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _ladder_targets(sampling: str, rows: List[Dict[str, Any]], num_targets: int,
+                    num_candidates: int, target_s: Optional[float],
+                    target_gap: float) -> Optional[Dict[str, Any]]:
+    good = [r for r in rows if 'error' not in r]
+    if target_s is None or not good:
+        return None
+    met = [r for r in good if r['gap'] <= target_gap + 1e-12 and r['solve_s'] <= target_s]
+    return {'sampling': sampling, 'size': f'{num_targets} × {num_candidates}',
+            'target': f'{"optimal" if target_gap == 0 else "gap ≤ 2 %"} in < {target_s:g} s',
+            'met': f'{len(met)} of {len(good)}', 'all_met': len(met) == len(good),
+            'max_solve_s': max(r['solve_s'] for r in good),
+            'median_solve_s': statistics.median(r['solve_s'] for r in good),
+            'max_gap': max(r['gap'] for r in good)}
+
+
+def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, Any]:
+    """Run the three studies on each sampling; return their rows and a summary."""
     isolated = not quick
-    structure = [_run(measure_structure, isolated, t, c)
-                 for t, c in (STRUCTURE_SIZES[:3] if quick else STRUCTURE_SIZES)]
+    structure = []
+    for sampling in samplings:
+        for t, c in (STRUCTURE_SIZES[:3] if quick else STRUCTURE_SIZES):
+            structure.append(dict(_run(measure_structure, isolated, t, c, 0, sampling),
+                                  sampling=sampling))
+            _say(f'structure {sampling} {t} x {c}: {structure[-1].get("structure_s")}')
     ladder = []
     targets = []
-    for num_targets, num_candidates, seeds, limit, target_s, target_gap in \
-            (QUICK_LADDER if quick else FULL_LADDER):
-        rows = [_run(measure_solve, isolated, num_targets, num_candidates, seed, limit)
-                for seed in seeds]
-        ladder.extend(rows)
-        good = [r for r in rows if 'error' not in r]
-        if target_s is not None and good:
-            met = [r for r in good if r['gap'] <= target_gap + 1e-12
-                   and r['solve_s'] <= target_s]
-            targets.append({'size': f'{num_targets} × {num_candidates}',
-                            'target': f'{"optimal" if target_gap == 0 else "gap ≤ 2 %"} in '
-                                      f'< {target_s:g} s',
-                            'met': f'{len(met)} of {len(good)}',
-                            'max_solve_s': max(r['solve_s'] for r in good),
-                            'median_solve_s': statistics.median(r['solve_s'] for r in good),
-                            'max_gap': max(r['gap'] for r in good)})
+    for sampling in samplings:
+        for num_targets, num_candidates, seeds, limit, target_s, target_gap in \
+                (QUICK_LADDER if quick else FULL_LADDER):
+            rows = []
+            for seed in seeds:
+                row = _run(measure_solve, isolated, num_targets, num_candidates, seed, limit,
+                           'auto', 'auto', 0.0, sampling)
+                rows.append(dict(row, sampling=sampling, seed=seed))
+                _say(f'ladder {sampling} {num_targets} x {num_candidates} seed {seed}: '
+                     f'{row.get("status")} {row.get("sensors")} (bound '
+                     f'{row.get("lower_bound")}) in {row.get("solve_s")}')
+            ladder.extend(rows)
+            summary_row = _ladder_targets(sampling, rows, num_targets, num_candidates,
+                                          target_s, target_gap)
+            if summary_row is not None:
+                targets.append(summary_row)
     comparison = []
     mip_solvers = [name for name in available_solvers() if name != 'bc']
-    for num_targets, num_candidates, seeds, limit in \
+    for sampling, num_targets, num_candidates, seeds, limit in \
             (QUICK_COMPARISON if quick else FULL_COMPARISON):
+        if sampling not in samplings:
+            continue
         for seed in seeds:
-            default = _run(measure_solve, isolated, num_targets, num_candidates, seed, limit)
-            comparison.append(dict(default, case='default'))
+            default = _run(measure_solve, isolated, num_targets, num_candidates, seed, limit,
+                           'auto', 'auto', 0.0, sampling)
+            comparison.append(dict(default, case='default', sampling=sampling, seed=seed))
             for solver in (mip_solvers[:1] if quick else mip_solvers):
                 for formulation in ('windows', 'paper'):
                     row = _run(measure_solve, isolated, num_targets, num_candidates, seed,
-                               limit, solver, formulation)
-                    comparison.append(dict(row, case=f'{solver} {formulation}',
-                                           solver=solver, formulation=formulation))
+                               limit, solver, formulation, 0.0, sampling)
+                    comparison.append(dict(row, case=f'{solver} {formulation}', seed=seed,
+                                           solver=solver, formulation=formulation,
+                                           sampling=sampling))
+                    _say(f'comparison {sampling} seed {seed} {solver} {formulation}: '
+                         f'{row.get("solve_s")}')
     speedups = _speedups(comparison)
     structure_ok = [r for r in structure if 'error' not in r]
-    largest = max(structure_ok, key=lambda r: r['num_targets'] * r['num_candidates'])
-    summary = {
-        'structure_largest': f'{largest["num_targets"]} × {largest["num_candidates"]}',
-        'structure_largest_s': largest['structure_s'],
-        'structure_largest_peak_rss_gib': largest['peak_rss_bytes'] / 2**30,
-        'structure_target': f'< {STRUCTURE_TARGET_S:g} s and < 2 GiB',
-        'structure_met': bool(largest['structure_s'] < STRUCTURE_TARGET_S
-                              and largest['peak_rss_bytes'] < STRUCTURE_TARGET_BYTES),
-        'structure_time_slope': _slope(structure_ok, 'structure_s'),
-        'structure_memory_slope': _slope(structure_ok, 'rss_growth_bytes'),
-        'min_speedup_same_solver': min((s['speedup'] for s in speedups
-                                        if s['kind'] == 'same solver'), default=math.nan),
-        'min_speedup_default': min((s['speedup'] for s in speedups
-                                    if s['kind'] == 'default vs paper'), default=math.nan),
-        'speedup_target': SPEEDUP_TARGET,
-    }
+    summary: Dict[str, Any] = {'speedup_target': SPEEDUP_TARGET,
+                               'structure_target': f'< {STRUCTURE_TARGET_S:g} s and < 2 GiB'}
+    for sampling in samplings:
+        rows = [r for r in structure_ok if r['sampling'] == sampling]
+        if not rows:
+            continue
+        largest = max(rows, key=lambda r: r['num_targets'] * r['num_candidates'])
+        summary[f'structure_{sampling}'] = {
+            'largest': f'{largest["num_targets"]} × {largest["num_candidates"]}',
+            'seconds': largest['structure_s'],
+            'peak_rss_gib': largest['peak_rss_bytes'] / 2**30,
+            'met': bool(largest['structure_s'] < STRUCTURE_TARGET_S
+                        and largest['peak_rss_bytes'] < STRUCTURE_TARGET_BYTES),
+            'time_slope': _slope(rows, 'structure_s'),
+            'memory_slope': _slope(rows, 'peak_rss_bytes')}
+    for solver in mip_solvers:
+        values = [s['speedup'] for s in speedups
+                  if s['kind'] == 'default vs paper' and s['solver'] == solver]
+        same = [s['speedup'] for s in speedups
+                if s['kind'] == 'same solver' and s['solver'] == solver]
+        summary[f'min_speedup_default_vs_paper_{solver}'] = min(values, default=math.nan)
+        summary[f'min_speedup_windows_vs_paper_{solver}'] = min(same, default=math.nan)
     return {'structure': structure, 'ladder': ladder, 'targets': targets,
             'comparison': comparison, 'speedups': speedups, 'summary': summary}
 
@@ -238,19 +277,20 @@ def run(quick: bool = False) -> Dict[str, Any]:
 def _speedups(comparison: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
     """Return paper time / windows time per (instance, solver), and paper / default."""
     rows = []
-    by_key = {(r['num_targets'], r['num_candidates'], r['seed'], r['case']): r
+    by_key = {(r['sampling'], r['num_targets'], r['num_candidates'], r['seed'], r['case']): r
               for r in comparison if 'error' not in r}
-    for (t, c, seed, case), paper in by_key.items():
+    for (sampling, t, c, seed, case), paper in by_key.items():
         if not case.endswith(' paper'):
             continue
         solver = case.split()[0]
-        pairs = [('same solver', by_key.get((t, c, seed, f'{solver} windows'))),
-                 ('default vs paper', by_key.get((t, c, seed, 'default')))]
+        pairs = [('same solver', by_key.get((sampling, t, c, seed, f'{solver} windows'))),
+                 ('default vs paper', by_key.get((sampling, t, c, seed, 'default')))]
         for kind, fast in pairs:
             if fast is None:
                 continue
             lower = paper['status'] != STATUS_OPTIMAL
-            rows.append({'num_targets': t, 'num_candidates': c, 'seed': seed, 'kind': kind,
+            rows.append({'sampling': sampling, 'num_targets': t, 'num_candidates': c,
+                         'seed': seed, 'kind': kind,
                          'solver': solver, 'fast_case': fast['case'],
                          'fast_s': fast['solve_s'], 'paper_s': paper['solve_s'],
                          'paper_status': paper['status'],
@@ -270,78 +310,96 @@ def markdown(result: Dict[str, Any]) -> str:
     summary = result['summary']
     lines = ['Structure (visibility within D*, coverage, coverability check, window oracle), '
              'each size in a fresh process:', '',
-             '| T × C | visible pairs | coverage | coverable | oracle | total | windows | '
-             'full-model nonzeros | peak RSS |', '|---|---|---|---|---|---|---|---|---|']
+             '| sampling | T × C | visible pairs | coverage | coverable | oracle | total | '
+             'windows | full-model nonzeros | peak RSS |',
+             '|---|---|---|---|---|---|---|---|---|---|']
     for row in result['structure']:
         if 'error' in row:
-            lines.append(f'| error: {row["error"]} | | | | | | | | |')
+            lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | |')
             continue
         lines.append(
-            f'| {row["num_targets"]} × {row["num_candidates"]} | {row["visible_pairs"]} | '
-            f'{_seconds(row["coverage_s"])} | {_seconds(row["coverable_s"])} | '
-            f'{_seconds(row["oracle_s"])} | {_seconds(row["structure_s"])} | '
-            f'{row["windows"]} | {row["full_model_nonzeros"]} | '
-            f'{row["peak_rss_bytes"] / 2**20:.0f} MiB |')
-    lines += ['', f'Largest ({summary["structure_largest"]}): '
-              f'{summary["structure_largest_s"]:.2f} s, peak RSS '
-              f'{summary["structure_largest_peak_rss_gib"]:.2f} GiB (target '
-              f'{summary["structure_target"]}: {"met" if summary["structure_met"] else "MISSED"}'
-              f'); time grows as (T·C)^{summary["structure_time_slope"]:.2f}, memory as '
-              f'(T·C)^{summary["structure_memory_slope"]:.2f}.', '',
-              'Default exact solver (windows formulation, branch-and-cut), each run in a fresh '
-              'process:', '',
-              '| T × C | seed | status | sensors | lower bound | root LP | gap | solve | '
-              'search | limit | nodes | peak RSS |', '|---|---|---|---|---|---|---|---|---|---|'
-              '---|---|']
+            f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
+            f'{row["visible_pairs"]} | {_seconds(row["coverage_s"])} | '
+            f'{_seconds(row["coverable_s"])} | {_seconds(row["oracle_s"])} | '
+            f'{_seconds(row["structure_s"])} | {row["windows"]} | '
+            f'{row["full_model_nonzeros"]} | {row["peak_rss_bytes"] / 2**20:.0f} MiB |')
+    lines.append('')
+    for key, value in summary.items():
+        if key.startswith('structure_') and isinstance(value, dict):
+            lines.append(
+                f'Largest {key[len("structure_"):]} ({value["largest"]}): '
+                f'{value["seconds"]:.2f} s, peak RSS {value["peak_rss_gib"]:.2f} GiB (target '
+                f'{summary["structure_target"]}: {"met" if value["met"] else "MISSED"}); time '
+                f'grows as (T·C)^{value["time_slope"]:.2f}, peak memory as '
+                f'(T·C)^{value["memory_slope"]:.2f}.')
+    lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each run in a '
+              'fresh process:', '',
+              '| sampling | T × C | seed | status | sensors | lower bound | root LP | gap | '
+              'solve | search | limit | nodes | peak RSS |',
+              '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for row in result['ladder']:
         if 'error' in row:
-            lines.append(f'| error: {row["error"]} | | | | | | | | | | | |')
+            lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | | | '
+                         '| |')
             continue
+        root = row['root_lp_bound']
         lines.append(
-            f'| {row["num_targets"]} × {row["num_candidates"]} | {row["seed"]} | '
-            f'{row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '
-            f'{row["root_lp_bound"]:.2f} | {100 * row["gap"]:.1f} % | '
+            f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
+            f'{row["seed"]} | {row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '
+            f'{"" if root is None else f"{root:.2f}"} | {100 * row["gap"]:.1f} % | '
             f'{_seconds(row["solve_s"])} | {_seconds(row["search_s"])} | '
             f'{row["time_limit_s"]:g} s | {row["nodes"]} | '
             f'{row["peak_rss_bytes"] / 2**20:.0f} MiB |')
-    lines += ['', '| size | target | met | median | max | max gap |', '|---|---|---|---|---|---|']
+    lines += ['', '| sampling | size | target | met | median | max | max gap |',
+              '|---|---|---|---|---|---|---|']
     for row in result['targets']:
-        lines.append(f'| {row["size"]} | {row["target"]} | {row["met"]} | '
+        lines.append(f'| {row["sampling"]} | {row["size"]} | {row["target"]} | {row["met"]} | '
                      f'{_seconds(row["median_solve_s"])} | {_seconds(row["max_solve_s"])} | '
                      f'{100 * row["max_gap"]:.1f} % |')
     lines += ['', 'Formulations side by side (same instances; time limit per run as listed):',
-              '', '| T × C | seed | case | status | sensors | lower bound | solve | variables '
-              '|', '|---|---|---|---|---|---|---|---|']
+              '', '| sampling | T × C | seed | case | status | sensors | lower bound | solve | '
+              'variables |', '|---|---|---|---|---|---|---|---|---|']
     for row in result['comparison']:
         if 'error' in row:
-            lines.append(f'| error: {row["error"]} | | | | | | | |')
+            lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | |')
             continue
         lines.append(
-            f'| {row["num_targets"]} × {row["num_candidates"]} | {row["seed"]} | '
-            f'{row["case"]} | {row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '
-            f'{_seconds(row["solve_s"])} | {row["variables"]} |')
-    lines += ['', '| T × C | seed | comparison | paper (solver) | fast case | speedup |',
-              '|---|---|---|---|---|---|']
+            f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
+            f'{row["seed"]} | {row["case"]} | {row["status"]} | {row["sensors"]} | '
+            f'{row["lower_bound"]} | {_seconds(row["solve_s"])} | {row["variables"]} |')
+    lines += ['', '| sampling | T × C | seed | comparison | paper (solver) | fast case | '
+              'speedup |',
+              '|---|---|---|---|---|---|---|']
     for row in result['speedups']:
         bound = '≥ ' if row['speedup_is_lower_bound'] else ''
         lines.append(
-            f'| {row["num_targets"]} × {row["num_candidates"]} | {row["seed"]} | '
-            f'{row["kind"]} | {_seconds(row["paper_s"])} {row["paper_status"]} '
+            f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
+            f'{row["seed"]} | {row["kind"]} | {_seconds(row["paper_s"])} {row["paper_status"]} '
             f'({row["solver"]}) | {row["fast_case"]} {_seconds(row["fast_s"])} | '
             f'{bound}{row["speedup"]:.0f}× |')
-    lines += ['', f'Smallest speedup, same solver: {summary["min_speedup_same_solver"]:.0f}×; '
-              f'default vs paper: {summary["min_speedup_default"]:.0f}× (target ≥ '
-              f'{summary["speedup_target"]:g}×; "≥" where the paper formulation hit its time '
-              f'limit).']
+    lines.append('')
+    for key, value in summary.items():
+        if key.startswith('min_speedup_') and not math.isnan(value):
+            what, solver = key[len('min_speedup_'):].rsplit('_', 1)
+            lines.append(f'Smallest speedup, {what.replace("_", " ")} with {solver}: '
+                         f'{value:.0f}× (target ≥ {summary["speedup_target"]:g}×).')
+    lines.append('"≥" marks a paper-formulation run that hit its time limit.')
     return '\n'.join(lines)
 
 
 def main() -> None:
-    """Print the figures as markdown."""
+    """Print the figures as markdown (and write them as JSON with ``--json``)."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--quick', action='store_true',
-                        help='smaller sizes, fewer seeds, in-process (under a minute)')
-    print(markdown(run(quick=parser.parse_args().quick)))
+                        help='smaller sizes, fewer seeds, in-process (about a minute)')
+    parser.add_argument('--sampling', choices=SAMPLINGS, action='append',
+                        help='instance family (repeatable; default: all)')
+    parser.add_argument('--json', metavar='PATH', help='also write the raw rows as JSON')
+    args = parser.parse_args()
+    result = run(quick=args.quick, samplings=args.sampling or SAMPLINGS)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1, default=str) + '\n')
+    print(markdown(result))
 
 
 if __name__ == '__main__':

@@ -64,9 +64,13 @@ FULL_LADDER = ((65, 80, range(10), 10.0, 0.1, 0.0), (250, 150, range(3), 60.0, N
                (500, 300, range(3), 60.0, 5.0, 0.0), (1000, 500, range(2), 120.0, 30.0, 0.0),
                (2000, 800, range(1), 120.0, 120.0, 0.02))
 QUICK_LADDER = ((65, 80, range(5), 10.0, 0.1, 0.0), (250, 150, range(1), 10.0, None, 0.0))
-#: (sampling, targets, candidates, seeds, time limit [s]) of the side-by-side comparison.
-FULL_COMPARISON = (('uniform', 65, 80, range(3), 30.0), ('grid', 65, 80, range(2), 30.0))
-QUICK_COMPARISON = (('uniform', 65, 80, range(1), 10.0),)
+#: (sampling, targets, candidates, seeds, time limit [s], formulations) of the side-by-side
+#: comparison; beyond the paper's size only the y-only model (the paper's has millions of
+#: pair variables there).
+FULL_COMPARISON = (('uniform', 65, 80, range(3), 30.0, ('windows', 'paper')),
+                   ('grid', 65, 80, range(2), 30.0, ('windows', 'paper')),
+                   ('uniform', 500, 300, range(1), 60.0, ('windows',)))
+QUICK_COMPARISON = (('uniform', 65, 80, range(1), 10.0, ('windows', 'paper')),)
 STRUCTURE_TARGET_S = 10.0
 STRUCTURE_TARGET_BYTES = 2 * 2**30
 SPEEDUP_TARGET = 100.0
@@ -229,7 +233,7 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
                 targets.append(summary_row)
     comparison = []
     mip_solvers = [name for name in available_solvers() if name != 'bc']
-    for sampling, num_targets, num_candidates, seeds, limit in \
+    for sampling, num_targets, num_candidates, seeds, limit, formulations in \
             (QUICK_COMPARISON if quick else FULL_COMPARISON):
         if sampling not in samplings:
             continue
@@ -238,7 +242,7 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
                            'auto', 'auto', 0.0, sampling)
             comparison.append(dict(default, case='default', sampling=sampling, seed=seed))
             for solver in (mip_solvers[:1] if quick else mip_solvers):
-                for formulation in ('windows', 'paper'):
+                for formulation in formulations:
                     row = _run(measure_solve, isolated, num_targets, num_candidates, seed,
                                limit, solver, formulation, 0.0, sampling)
                     comparison.append(dict(row, case=f'{solver} {formulation}', seed=seed,

@@ -68,27 +68,118 @@ def _percentiles(values: List[float]) -> Dict[str, Optional[float]]:
             'max_ms': 1e3 * ordered[-1]}
 
 
+def _cpu_s(pid: int) -> float:
+    """Return the CPU time [s] process ``pid`` has used (all its threads), 0 if it is gone."""
+    try:
+        with open(f'/proc/{pid}/stat', encoding='ascii') as stream:
+            fields = stream.read().rsplit(')', 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def _children(pid: int) -> List[int]:
+    """Return the ids of the live child processes of ``pid`` (Linux /proc)."""
+    children: List[int] = []
+    try:
+        for task in os.listdir(f'/proc/{pid}/task'):
+            with open(f'/proc/{pid}/task/{task}/children', encoding='ascii') as stream:
+                children.extend(int(child) for child in stream.read().split())
+    except OSError:
+        pass
+    return children
+
+
+def _cpu_during(pid: int, start_at: float, duration_s: float, out: Dict[str, float]) -> None:
+    """Fill ``out`` with the CPU cores [s/s] ``pid`` and its children used in the window."""
+    time.sleep(max(0.0, start_at - time.time()))
+    node0 = _cpu_s(pid)
+    children0 = {child: _cpu_s(child) for child in _children(pid)}
+    time.sleep(duration_s)
+    out['node_cores'] = (_cpu_s(pid) - node0) / duration_s
+    out['solver_cores'] = sum(_cpu_s(child) - children0.get(child, 0.0)
+                              for child in _children(pid)) / duration_s
+
+
 # ----------------------------------------------------------------------------- one robot
+
+class _ReplyLoop:
+    """
+    Take the replies of a robot's service clients in a background thread, cheaply.
+
+    A ROS 2 service writes every reply to every client of that service (each client drops
+    the replies to others; ros2/rmw_fastrtps#559, ros2/rclcpp#2397), so each of the 20
+    robots receives all 400 replies a second.  An rclpy executor wakes for each one and spends
+    about 0.2 ms of Python on it (three wait-set passes for a reply it then discards): the
+    robots alone would use 1.5 of the machine's 2 cores.  Robots are the load generator
+    here, not what is measured, so this loop waits on the clients with one reused rcl wait
+    set and hands each reply to its future (``Client.get_pending_request``, as rclpy's
+    executors do); on this machine that is about a third of the CPU.  Requests are sent
+    with the normal ``Client.call_async``.
+
+    """
+
+    def __init__(self, context: Any, clients: List[Any]) -> None:
+        """Serve ``clients`` (rclpy clients of one node in ``context``) until stop()."""
+        self._context = context
+        self._clients = list(clients)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name='replies', daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+        clients = self._clients
+        with self._context.handle:
+            wait_set = _rclpy.WaitSet(0, 0, 0, len(clients), 0, 0, self._context.handle)
+        by_pointer = {client.handle.pointer: client for client in clients}
+        while not self._stop.is_set():
+            wait_set.clear_entities()
+            for client in clients:
+                wait_set.add_client(client.handle)
+            wait_set.wait(100_000_000)                     # [ns]; then check for stop
+            for pointer in wait_set.get_ready_entities('client'):
+                client = by_pointer[pointer]
+                header, response = client.handle.take_response(client.srv_type.Response)
+                if header is None:                          # a reply to another robot
+                    continue
+                try:
+                    future = client.get_pending_request(header.request_id.sequence_number)
+                except KeyError:
+                    continue
+                future.set_result(response)               # runs its done callbacks here
+
+    def stop(self) -> None:
+        """Stop the thread (within 0.1 s)."""
+        self._stop.set()
+        self._thread.join(timeout=1.0)
+
 
 def robot(index: int, duration_s: float, rate_hz: float) -> None:
     """
     Run one robot: a node calling get_assignment + localize at ``rate_hz`` for ``duration_s``.
 
     Prints ``robot ready`` once it has the network, waits for a start time (Unix seconds) on
-    stdin, runs, and prints one JSON line with its samples.
+    stdin, runs, and prints one JSON line with its samples and the CPU time it used.  A
+    SingleThreadedExecutor spins while the robot starts (the latched network); during the
+    run a :class:`_ReplyLoop` takes the replies and the main thread sends on a fixed
+    schedule.
 
     """
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from sensor_placement_interfaces.msg import SensorArray
     from sensor_placement_interfaces.srv import GetAssignment, Localize
 
     context = Context()
     rclpy.init(context=context, domain_id=int(os.environ['ROS_DOMAIN_ID']))
-    node = rclpy.create_node(f'robot_{index:02d}', namespace=NAMESPACE, context=context)
-    executor = MultiThreadedExecutor(num_threads=2, context=context)
+    # A lean node: a robot's localization client needs no parameter services.
+    node = rclpy.create_node(f'robot_{index:02d}', namespace=NAMESPACE, context=context,
+                             start_parameter_services=False)
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
@@ -100,7 +191,8 @@ def robot(index: int, duration_s: float, rate_hz: float) -> None:
     def on_network(message: Any) -> None:
         network.update({s.id: (s.position.x, s.position.y) for s in message.sensors})
         got.set()
-    node.create_subscription(SensorArray, 'deployed_sensors', on_network, latched)
+    subscription = node.create_subscription(SensorArray, 'deployed_sensors', on_network,
+                                            latched)
     # Open loop: up to rate x timeout calls per service in flight; the default client QoS
     # keeps only the last 10 replies, so a burst of late replies would overwrite each other.
     replies = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -109,6 +201,11 @@ def robot(index: int, duration_s: float, rate_hz: float) -> None:
     for client in (assign_client, localize_client):
         assert client.wait_for_service(timeout_sec=60.0), 'service not available'
     assert got.wait(60.0), 'no deployed network'
+    executor.remove_node(node)
+    executor.shutdown(timeout_sec=5.0)
+    spinner.join(timeout=5.0)
+    node.destroy_subscription(subscription)
+    replies_loop = _ReplyLoop(context, [assign_client, localize_client])
     print('robot ready', flush=True)
     start_at = float(sys.stdin.readline())
     lock = threading.Lock()
@@ -131,6 +228,7 @@ def robot(index: int, duration_s: float, rate_hz: float) -> None:
     phase = 2.0 * math.pi * index / ROBOTS
     while time.time() < start_at:
         time.sleep(min(0.01, max(0.0, start_at - time.time())))
+    cpu_start = time.process_time()
     origin = time.monotonic()
     for tick in range(int(duration_s * rate_hz)):
         target = origin + tick / rate_hz
@@ -159,9 +257,11 @@ def robot(index: int, duration_s: float, rate_hz: float) -> None:
             if all(len(samples[s]) >= sent[s] for s in sent):
                 break
         time.sleep(0.05)
+    cpu_s = time.process_time() - cpu_start
+    replies_loop.stop()
     with lock:
-        print(json.dumps({'sent': sent, 'samples': samples}), flush=True)
-    # Leave at once: tearing rclpy down under a spinning thread aborts noisily.
+        print(json.dumps({'sent': sent, 'samples': samples, 'cpu_s': cpu_s}), flush=True)
+    # Leave at once: tearing rclpy down under a waiting thread aborts noisily.
     os._exit(0)
 
 
@@ -185,7 +285,8 @@ def _fuzz(client: Any, deployment_path: str, count: int) -> Dict[str, Any]:
             'rows': rows}
 
 
-def _load(client: Any, duration_s: float, solve: bool = True) -> Dict[str, Any]:
+def _load(client: Any, duration_s: float, solve: bool = True,
+          node_pid: Optional[int] = None) -> Dict[str, Any]:
     from fuzz_requests import compute_request
     from sensor_placement_interfaces.srv import ComputePlacement
 
@@ -220,10 +321,17 @@ def _load(client: Any, duration_s: float, solve: bool = True) -> Dict[str, Any]:
             solver.start()
             time.sleep(1.0)                               # the solve is running
         start_at = time.time() + 1.0
+        cpu: Dict[str, float] = {}
+        meter = threading.Thread(target=_cpu_during,
+                                 args=(node_pid, start_at, duration_s, cpu), daemon=True)
+        if node_pid is not None:
+            meter.start()
         for process in robots:
             process.stdin.write(f'{start_at}\n')
             process.stdin.flush()
         outputs = [process.communicate(timeout=duration_s + 60.0)[0] for process in robots]
+        if node_pid is not None:
+            meter.join(timeout=10.0)
         stop.set()
         if solve:
             solver.join(timeout=3.0 * duration_s + 60.0)
@@ -241,6 +349,11 @@ def _load(client: Any, duration_s: float, solve: bool = True) -> Dict[str, Any]:
                               'solve_results': sorted({s['result'] for s in solves}),
                               'window_fraction_solving': round(solving_s / duration_s, 3),
                               'rows': []}
+    last_lines = [json.loads(text.strip().splitlines()[-1]) for text in outputs]
+    result['cpu_cores'] = {
+        'node': round(cpu.get('node_cores', math.nan), 3),
+        'solver': round(cpu.get('solver_cores', math.nan), 3),
+        'robots': round(sum(data.get('cpu_s', 0.0) for data in last_lines) / duration_s, 3)}
     for service in ('get_assignment', 'localize'):
         sent, latencies, outcomes = 0, [], {}
         for text in outputs:
@@ -287,9 +400,10 @@ def run(quick: bool = False, fuzz_count: Optional[int] = None,
                                    compute_request(SMALL_INSTANCE, deploy=True),
                                    timeout_s=60.0)
                 assert room.success, room.message
-                load = _load(client, load_s, solve)
+                load = _load(client, load_s, solve, node.popen.pid)
                 # The same robots with the node idle (no solve), for comparison.
-                idle = _load(client, min(load_s, 10.0), solve=False) if solve else None
+                idle = _load(client, min(load_s, 10.0), solve=False,
+                             node_pid=node.popen.pid) if solve else None
             finally:
                 client.close()
             alive = node.popen.poll() is None
@@ -326,7 +440,9 @@ def markdown(result: Dict[str, Any]) -> str:
         lines += ['', f'**Load {title}**: {load["robots"]} robot nodes x '
                   f'{load["rate_hz_per_service"]:g} Hz x (get_assignment + localize) for '
                   f'{load["duration_s"]:g} s{during}; timed out = reply after '
-                  f'{load["timeout_s"]:g} s.', '',
+                  f'{load["timeout_s"]:g} s. CPU used in the window [cores]: node '
+                  f'{load["cpu_cores"]["node"]}, solver {load["cpu_cores"]["solver"]}, the 20 '
+                  f'robots {load["cpu_cores"]["robots"]}.', '',
                   '| service | sent | replies | lost | timed out | success | p50 ms | p90 ms | '
                   'p99 ms | max ms |', '|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|']
         lines += [f'| {r["service"]} | {r["sent"]} | {r["replies"]} | {r["lost"]} | '

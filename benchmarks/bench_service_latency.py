@@ -18,11 +18,14 @@ Benchmark: ``/localize`` round trip against an empty ``std_srvs/Trigger`` servic
 Target (issue 6): the median ``/localize`` round trip within 1.5x of an empty Trigger
 service on the same machine in the same run, also while a placement solve runs.
 
-Both servers are real processes in one isolated DDS domain (localhost only): the
-placement_node, and a Trigger server with the same executor set-up (MultiThreadedExecutor
-with 4 threads, the service in a reentrant callback group).  One client calls them
-in turn (Trigger, empty Localize, localize, Trigger, ...) so that load drifts hit all alike;
-first while the node is idle, then while it computes a long placement (``deploy: false``).
+"Same machine, same run" means: both servers are real processes on this machine in one
+isolated DDS domain (localhost only), measured in one run, with the same executor set-up:
+the placement_node, and a reference server built like it (``rclpy.create_node`` with the
+default parameter services, the node's service QoS, its services in a reentrant callback
+group, spun by :func:`sensor_placement_ros.node.create_executor`, the executor the node
+runs on).  One client calls them in turn (Trigger, empty Localize, localize, Trigger, ...)
+so that load drifts hit all alike; first while the node is idle, then while it computes a
+long placement (``deploy: false``).
 The empty Localize service (same message types, no computation) separates what the message
 types cost in rclpy from what the node adds.
 
@@ -81,8 +84,9 @@ def trigger_server() -> None:
     """
     import rclpy
     from rclpy.callback_groups import ReentrantCallbackGroup
-    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+    from rclpy.executors import ExternalShutdownException
     from sensor_placement_interfaces.srv import Localize
+    from sensor_placement_ros.node import create_executor, SERVICE_QOS
     from std_srvs.srv import Trigger
 
     def on_trigger(request: Any, response: Any) -> Any:
@@ -101,9 +105,11 @@ def trigger_server() -> None:
     rclpy.init()
     node = rclpy.create_node('bench_trigger_server')
     group = ReentrantCallbackGroup()
-    node.create_service(Trigger, 'bench_trigger', on_trigger, callback_group=group)
-    node.create_service(Localize, 'bench_localize_empty', on_localize, callback_group=group)
-    executor = MultiThreadedExecutor(num_threads=4)
+    node.create_service(Trigger, 'bench_trigger', on_trigger, qos_profile=SERVICE_QOS,
+                        callback_group=group)
+    node.create_service(Localize, 'bench_localize_empty', on_localize,
+                        qos_profile=SERVICE_QOS, callback_group=group)
+    executor = create_executor()
     executor.add_node(node)
     print('trigger server ready', flush=True)
     try:

@@ -34,7 +34,7 @@ from geometry_msgs.msg import Point, Point32, Polygon
 import numpy as np
 from sensor_placement_interfaces.msg import Sensor, SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
-from sensor_placement_ros.core.deployment import Deployment, Localization, major_axis_m
+from sensor_placement_ros.core.deployment import Deployment, Localization
 from sensor_placement_ros.core.errors import (InvalidRequestError, SensorPlacementError,
                                               TooLargeError)
 from sensor_placement_ros.core.instance import Instance, make_instance, SizeLimits
@@ -229,23 +229,41 @@ def fill_placement_response(response: ComputePlacement.Response, result: Placeme
 
 def fill_localize_response(response: Localize.Response, localization: Localization,
                            deployment: Deployment, stamp: Time) -> Localize.Response:
-    """Fill a successful Localize response: the pose, its covariance, the used ids and U."""
+    """
+    Fill a successful Localize response: the pose, its covariance, the used ids and U.
+
+    The x/y block of the covariance is written into the response's own array (zero-filled in
+    a new response); a covariance that is not finite, symmetric and positive semi-definite
+    raises InvalidRequestError instead of being sent.
+
+    """
     fix = localization.fix
     pose = response.pose            # filled in place: building new messages costs more
     pose.header.frame_id = deployment.frame_id
     pose.header.stamp = stamp
     position = pose.pose.pose.position
-    position.x = float(fix.position[0])
-    position.y = float(fix.position[1])
+    x, y = fix.position.tolist()
+    position.x = x
+    position.y = y
     pose.pose.pose.orientation.w = 1.0
-    pose.pose.covariance = np.asarray(covariance_to_pose_covariance(fix.covariance))
+    (sxx, sxy_upper), (sxy_lower, syy) = fix.covariance.tolist()
+    sxy = 0.5 * (sxy_upper + sxy_lower)
+    if (math.isfinite(sxx) and math.isfinite(syy) and math.isfinite(sxy) and sxx >= 0.0
+            and syy >= 0.0 and abs(sxy_upper - sxy_lower) <= 1e-9 * max(abs(sxy), sxx, syy)
+            and sxy * sxy <= sxx * syy * (1.0 + 1e-9)):
+        # The x/y block written into the message's zero-filled array (no new array).
+        covariance = pose.pose.covariance
+        covariance[0], covariance[1], covariance[6], covariance[7] = sxx, sxy, sxy, syy
+    else:   # refused with the reason (InvalidRequestError), never sent as NaN
+        pose.pose.covariance = np.asarray(covariance_to_pose_covariance(fix.covariance))
+    top = 0.5 * (sxx + syy) + math.hypot(0.5 * (sxx - syy), sxy)
     response.success = True
     response.result = Localize.Response.RESULT_SUCCESS
-    response.used_sensor_ids = list(localization.used_ids)
+    response.used_sensor_ids = localization.used_ids
     response.uncertainty = float(localization.uncertainty)
     response.message = (f'fix from {len(localization.used_ids)} bearings '
                         f'({localization.mode}); 1-sigma major axis '
-                        f'{major_axis_m(fix.covariance):.3g} m')
+                        f'{math.sqrt(max(0.0, top)):.3g} m')
     return response
 
 

@@ -20,14 +20,23 @@ Services (relative names, so a namespace per floor works): ``compute_placement``
 ``placement_markers`` (MarkerArray), RELIABLE + TRANSIENT_LOCAL + depth 1, republished whole
 on every change and at start-up when a network is loaded.
 
-Concurrency: solves run in a child process (:mod:`sensor_placement_ros.solver_worker`), so
-``localize`` and ``get_assignment`` (one reentrant callback group) are never held up by the
-GIL of a long solve.  ``compute_placement`` runs in its own reentrant group behind a
-non-blocking lock: a request that arrives while one computes gets ``RESULT_BUSY`` at once
-instead of queueing behind it.  A deployment swap happens under a lock: first the file is
-written atomically (when ``deployment_file`` is set; a failure returns
+Concurrency: the node runs on one thread, rclpy's ``SingleThreadedExecutor``
+(:func:`create_executor`).  ``localize`` and ``get_assignment`` are plain callbacks that
+answer in well under a millisecond.  ``compute_placement`` is a coroutine: it hands its
+blocking body (request conversion, the solve in a child process
+(:mod:`sensor_placement_ros.solver_worker`), building the deployment, markers, saving) to a
+worker thread and awaits the result, so the executor keeps serving queries during a solve.
+A ``compute_placement`` that arrives while one computes gets ``RESULT_BUSY`` at once (a
+non-blocking lock) instead of queueing behind it.  A deployment swap happens under a lock:
+first the file is written atomically (when ``deployment_file`` is set; a failure returns
 ``RESULT_DEPLOY_FAILED`` and keeps the old network), then the in-memory network is replaced,
 then both topics are published.  Readers take the current network with one attribute read.
+
+Why one thread: with rclpy's ``MultiThreadedExecutor`` every request wakes the executor's
+Python wait loop again while a pool thread runs the callback, and the two threads contend
+for the GIL; on the 2-core test machine that made ``/localize`` about twice as slow as an
+empty service and capped the node far below 400 requests/s
+(``benchmarks/bench_service_latency.py``, ``benchmarks/bench_reliability.py``).
 
 Every callback catches everything: a core error becomes its ``RESULT_*`` constant and its
 message, anything else ``RESULT_INTERNAL_ERROR`` with the exception text; each failure is
@@ -39,17 +48,20 @@ import os
 import threading
 import time
 import traceback
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.context import Context
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException)
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import (deployment_to_markers,
@@ -67,7 +79,8 @@ from sensor_placement_ros.core.placement import ALGORITHMS, PlacementResult
 from sensor_placement_ros.solver_worker import SolverWorker
 from visualization_msgs.msg import MarkerArray
 
-__all__ = ['PlacementNode', 'LATCHED_QOS', 'default_deployment_file', 'main']
+__all__ = ['PlacementNode', 'LATCHED_QOS', 'create_executor', 'default_deployment_file',
+           'main']
 
 #: QoS of both topics: late subscribers get the current network (like /tf_static).
 LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
@@ -80,6 +93,22 @@ LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
 SERVICE_QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
+
+
+#: Niceness of the solver process (0 = the node's own priority, 19 = the lowest).
+SOLVER_NICENESS = 10
+
+
+def create_executor(context: Optional[Context] = None) -> Executor:
+    """
+    Return the executor placement_node runs on: rclpy's SingleThreadedExecutor.
+
+    The benchmarks' reference services use this too, so that a comparison is like for like.
+    (``rclpy.experimental.EventsExecutor`` of the PyPI Jazzy rclpy 7.1 was tried: it spins at
+    100 % CPU and never answers, even for a single std_srvs/Trigger service.)
+
+    """
+    return SingleThreadedExecutor(context=context)
 
 
 def _available_solvers() -> List[str]:
@@ -168,14 +197,23 @@ class PlacementNode(Node):
         self._deployment: Optional[Deployment] = None
         self._values: Dict[str, Any] = {}
         self._worker = SolverWorker()
+        self._niced_pid: Optional[int] = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self._declare_all()
         self.add_post_set_parameters_callback(self._store_parameters)
 
-        self._sensors_publisher = self.create_publisher(SensorArray, 'deployed_sensors',
-                                                        LATCHED_QOS)
-        self._markers_publisher = self.create_publisher(MarkerArray, 'placement_markers',
-                                                        LATCHED_QOS)
+        # Without rclpy's default QoS-event handlers (log lines about a subscriber that asks
+        # for an incompatible QoS or type): each is a waitable that the executor visits on
+        # every wake-up, about 15 % of a localize round trip for the four of them.  The
+        # subscriber still logs the mismatch on its side.
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        self._sensors_publisher = self.create_publisher(
+            SensorArray, 'deployed_sensors', LATCHED_QOS, event_callbacks=quiet)
+        self._markers_publisher = self.create_publisher(
+            MarkerArray, 'placement_markers', LATCHED_QOS, event_callbacks=quiet)
+        # compute_placement must be reentrant: while one computation awaits its worker
+        # thread, the next request is taken at once (and refused with RESULT_BUSY); in a
+        # mutually exclusive group it would wait, and so would everything else in the group.
         self._compute_group = ReentrantCallbackGroup()
         self._query_group = ReentrantCallbackGroup()
         self.create_service(ComputePlacement, 'compute_placement', self._on_compute,
@@ -184,9 +222,27 @@ class PlacementNode(Node):
                             qos_profile=SERVICE_QOS, callback_group=self._query_group)
         self.create_service(GetAssignment, 'get_assignment', self._on_get_assignment,
                             qos_profile=SERVICE_QOS, callback_group=self._query_group)
-        self._worker.start()
-        self._startup_timer = None
+        self._start_worker()
         self._startup()
+
+    def _start_worker(self) -> None:
+        """
+        Start the solver process (if it is not running) at a lower CPU priority.
+
+        A solve keeps a core busy for up to its time limit; niced, it yields the CPU to
+        this process's executor thread as soon as a request arrives, so localize and
+        get_assignment answer as fast as when idle even where the solver shares a core.
+
+        """
+        self._worker.start()
+        pid = self._worker.pid
+        if pid is not None and pid != self._niced_pid:
+            try:
+                os.setpriority(os.PRIO_PROCESS, pid, SOLVER_NICENESS)
+                self._niced_pid = pid
+            except (AttributeError, OSError) as error:   # not on this OS, or not allowed
+                self.get_logger().warning(f'cannot lower the solver priority: {error}')
+                self._niced_pid = pid
 
     # ------------------------------------------------------------------ parameters
 
@@ -326,8 +382,15 @@ class PlacementNode(Node):
                 f'({loaded.model}, U = {loaded.max_uncertainty:.4g}), frame '
                 f'{loaded.frame_id}')
         elif workspace_file:
-            self._startup_timer = self.create_timer(
-                0.0, self._compute_workspace_file, callback_group=self._compute_group)
+            # Computed in a worker thread, so the node serves (RESULT_BUSY, queries) meanwhile.
+            self._compute_lock.acquire()
+            self._compute_started = time.monotonic()
+            try:
+                threading.Thread(target=self._compute_workspace_file, args=(workspace_file,),
+                                 name='placement_startup', daemon=True).start()
+            except BaseException:
+                self._compute_lock.release()
+                raise
 
     def _same_workspace(self, deployment: Deployment, workspace_file: str) -> bool:
         try:
@@ -336,15 +399,8 @@ class PlacementNode(Node):
             return True
         return instance_to_dict(instance) == deployment.instance_data
 
-    def _compute_workspace_file(self) -> None:
-        if self._startup_timer is not None:
-            self._startup_timer.cancel()
-            self.destroy_timer(self._startup_timer)
-            self._startup_timer = None
-        workspace_file = os.path.expanduser(self._values['workspace_file'])
-        if not self._compute_lock.acquire(blocking=False):
-            return
-        self._compute_started = time.monotonic()
+    def _compute_workspace_file(self, workspace_file: str) -> None:
+        """Compute and deploy ``workspace_file`` (the caller holds the compute lock)."""
         try:
             instance = load_instance(workspace_file, limits=self._defaults().limits)
             self.get_logger().info(
@@ -360,7 +416,7 @@ class PlacementNode(Node):
                 f'{result.solve_time_s:.2f} s)')
         except SensorPlacementError as error:
             self.get_logger().error(f'workspace_file {workspace_file}: {error}')
-        except Exception as error:  # noqa: B902 - a timer callback must not raise
+        except Exception as error:  # noqa: B902 - a worker thread must not raise
             self.get_logger().error(
                 f'workspace_file {workspace_file}: internal error {error!r}\n'
                 f'{traceback.format_exc()}')
@@ -369,6 +425,7 @@ class PlacementNode(Node):
 
     def _solve(self, instance: Instance, algorithm: str, time_limit_s: float,
                frame_id: str) -> tuple:
+        self._start_worker()          # (again after a crash, so it is niced again)
         result: PlacementResult = self._worker.solve(instance, algorithm,
                                                      self._values['solver'], time_limit_s)
         deployment = Deployment.from_placement(
@@ -421,8 +478,9 @@ class PlacementNode(Node):
             if suppressed else ''
         self.get_logger().warning(f'{what} refused: {message}{extra}')
 
-    def _on_compute(self, request: ComputePlacement.Request,
-                    response: ComputePlacement.Response) -> ComputePlacement.Response:
+    async def _on_compute(self, request: ComputePlacement.Request,
+                          response: ComputePlacement.Response) -> ComputePlacement.Response:
+        """Refuse with RESULT_BUSY while one computes, else run :meth:`_compute` off-thread."""
         if not self._compute_lock.acquire(blocking=False):
             response.success = False
             response.result = ComputePlacement.Response.RESULT_BUSY
@@ -432,6 +490,41 @@ class PlacementNode(Node):
             self.get_logger().warning(f'compute_placement refused: {response.message}')
             return response
         self._compute_started = time.monotonic()
+        try:
+            return await self._in_thread(self._compute, request, response)
+        except Exception as error:  # noqa: B902 - a callback must never raise
+            return self._fail(ComputePlacement, response, error, 'compute_placement')
+        finally:
+            self._compute_lock.release()
+
+    async def _in_thread(self, function: Callable[..., Any], *args: Any) -> Any:
+        """
+        Run ``function(*args)`` in a new worker thread; await and return its result.
+
+        The executor thread is free meanwhile.  rclpy futures are polled: an awaiting
+        coroutine resumes when the executor next wakes, so the worker wakes it with
+        ``Executor.wake`` (it triggers the executor's guard condition, which rcl allows from
+        any thread).
+
+        """
+        done = Future()
+        executor = self.executor
+
+        def work() -> None:
+            try:
+                done.set_result(function(*args))
+            except BaseException as error:  # noqa: B902 - handed to the awaiting callback
+                done.set_exception(error)
+            finally:
+                if executor is not None:
+                    executor.wake()
+
+        threading.Thread(target=work, name='placement_compute', daemon=True).start()
+        return await done
+
+    def _compute(self, request: ComputePlacement.Request,
+                 response: ComputePlacement.Response) -> ComputePlacement.Response:
+        """Convert, solve, fill and (with ``deploy``) deploy; blocking, never raises."""
         try:
             defaults = self._defaults()
             instance = request_to_instance(request, defaults)
@@ -460,8 +553,6 @@ class PlacementNode(Node):
             return response
         except Exception as error:  # noqa: B902 - a callback must never raise
             return self._fail(ComputePlacement, response, error, 'compute_placement')
-        finally:
-            self._compute_lock.release()
 
     def _current(self) -> Deployment:
         deployment = self._deployment
@@ -482,14 +573,19 @@ class PlacementNode(Node):
                      response: Localize.Response) -> Localize.Response:
         try:
             deployment = self._current()
-            self._check_frame(request.header.frame_id, deployment)
+            header = request.header
+            if header.frame_id:
+                self._check_frame(header.frame_id, deployment)
+            values = self._values
             localization = deployment.localize(
-                list(request.sensor_ids), request.bearings, request.bearing_stddevs,
-                mode=self._values['localize_mode'],
-                tolerance_sigma=self._values['workspace_tolerance'])
-            stamp = request.header.stamp
+                request.sensor_ids, request.bearings, request.bearing_stddevs,
+                mode=values['localize_mode'], tolerance_sigma=values['workspace_tolerance'])
+            stamp = header.stamp
             if stamp.sec == 0 and stamp.nanosec == 0:
-                stamp = self.get_clock().now().to_msg()
+                # Now, written into the response's own stamp (no Time objects to build).
+                stamp = response.pose.header.stamp
+                stamp.sec, stamp.nanosec = divmod(self.get_clock().now().nanoseconds,
+                                                  1_000_000_000)
             return fill_localize_response(response, localization, deployment, stamp)
         except Exception as error:  # noqa: B902 - a callback must never raise
             return self._fail(Localize, response, error, 'localize')
@@ -498,8 +594,11 @@ class PlacementNode(Node):
                            response: GetAssignment.Response) -> GetAssignment.Response:
         try:
             deployment = self._current()
-            self._check_frame(request.header.frame_id, deployment)
-            ids, value = deployment.assign([request.position.x, request.position.y])
+            frame_id = request.header.frame_id
+            if frame_id:
+                self._check_frame(frame_id, deployment)
+            position = request.position
+            ids, value = deployment.assign((position.x, position.y))
             response.success = True
             response.result = GetAssignment.Response.RESULT_SUCCESS
             response.sensor_ids = ids
@@ -516,12 +615,12 @@ class PlacementNode(Node):
 
 
 def main(args: Optional[List[str]] = None) -> None:
-    """Run placement_node with a 4-thread executor until Ctrl-C or shutdown."""
+    """Run placement_node on :func:`create_executor` until Ctrl-C or shutdown."""
     rclpy.init(args=args)
     node = None
     try:
         node = PlacementNode()
-        executor = MultiThreadedExecutor(num_threads=4)
+        executor = create_executor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

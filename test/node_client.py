@@ -29,7 +29,7 @@ from typing import Any, Dict, Iterator, List, Sequence
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_helpers import DOMAIN_ID, REPO_ROOT, ros_process, RosProcess
 
@@ -69,7 +69,9 @@ class NodeClient:
         rclpy.init(context=self.context, domain_id=DOMAIN_ID)
         self.node = rclpy.create_node(f'{name}_{os.getpid()}', namespace=namespace or None,
                                       context=self.context)
-        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        # One thread is enough for many calls in flight (each waits on its own future) and
+        # costs far less CPU than a MultiThreadedExecutor on the shared 2-core machine.
+        self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
         self._thread.start()

@@ -207,6 +207,12 @@ class Deployment:
             raise InvalidRequestError('sensor ids of a deployment must be unique')
         self.positions = np.array([[s.x_m, s.y_m] for s in self.sensors], dtype=float)
         self.stddevs = np.array([s.bearing_stddev_rad for s in self.sensors], dtype=float)
+        # Python floats for the scalar two-bearing path of localize (no numpy per call).
+        self._xy = [(float(x), float(y)) for x, y in self.positions]
+        self._stddev_list = [float(value) for value in self.stddevs]
+        #: triu_indices(k, 1) by k: every assign needs the pairs of the sensors that see it.
+        self._pairs: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
+        self._segments = np.empty((2, 2, 2))      # the two sight lines of _pair_in_view
         if not np.all(np.isfinite(self.positions)):
             raise InvalidRequestError('sensor positions must be finite')
         if not (np.all(np.isfinite(self.stddevs)) and np.all(self.stddevs > 0.0)):
@@ -233,6 +239,8 @@ class Deployment:
                                  max_distance_m=d_star, name=str(data.get('name', '')))
         self._uncertainty_map: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
         self._sensor_inside = evaluation_workspace.contains(self.positions)
+        #: Free-space edges for the scalar sight-line test (small workspaces only).
+        self._edges = _FreeSpaceEdges.of(self.workspace)
         self._min_angle = effective_min_angle(model, u_star, alpha)
 
     # ------------------------------------------------------------------ construction
@@ -438,8 +446,10 @@ class Deployment:
             return -1, -1, math.inf
         # Pairs among the sensors that see the point, in the same (i, j) order as the
         # full triu_indices, so that ties resolve like evaluate_placement.
-        a, b = np.triu_indices(len(seen), k=1)
-        pair_i, pair_j = seen[a], seen[b]
+        pairs = self._pairs.get(len(seen))
+        if pairs is None:
+            pairs = self._pairs[len(seen)] = np.triu_indices(len(seen), k=1)
+        pair_i, pair_j = seen[pairs[0]], seen[pairs[1]]
         valid, value = pair_is_valid(sensors[pair_i], sensors[pair_j], point[None, :],
                                      instance.model, instance.max_uncertainty,
                                      self._min_angle, instance.max_distance_m)
@@ -449,7 +459,7 @@ class Deployment:
             return -1, -1, math.inf
         return int(pair_i[best]), int(pair_j[best]), float(value[best])
 
-    def _pair_fix_uncertainty(self, fix: Fix, indices: np.ndarray) -> float:
+    def _pair_fix_uncertainty(self, fix: Fix, indices: Sequence[int]) -> float:
         """
         Return the model's U of a two-ray fix's pair at its estimate.
 
@@ -493,10 +503,13 @@ class Deployment:
         OutsideWorkspaceError (estimate outside the free space or hidden from a used camera).
 
         """
+        ids = list(ids)
+        quick = self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
+        if quick is not None:
+            return quick
         if mode not in LOCALIZE_MODES:
             raise InvalidRequestError(f'unknown localize mode {mode!r}; expected one of '
                                       f'{", ".join(LOCALIZE_MODES)}')
-        ids = list(ids)
         bearings = np.asarray(bearings_rad, dtype=float).reshape(-1)
         if len(ids) != len(bearings):
             raise InvalidRequestError(
@@ -550,6 +563,75 @@ class Deployment:
         return Localization(fix=all_fix, used_ids=ids,
                             uncertainty=self.pair_uncertainty(indices, all_fix.position),
                             mode='all', pair_fix=pair_fix, pair_ids=pair_ids, all_fix=all_fix)
+
+    def _localize_two(self, ids: List[str], bearings_rad: Sequence[float],
+                      stddevs_rad: Optional[Sequence[float]], mode: str,
+                      tolerance_sigma: float) -> Optional[Localization]:
+        """
+        Return the fix of a well-formed two-bearing request, None for anything else.
+
+        The common robot request, on Python floats: the same checks, fix and answer as the
+        general path of :meth:`localize`, which handles (and words the error of) every
+        request this one declines.
+
+        """
+        try:
+            if mode not in LOCALIZE_MODES or len(ids) != 2 or len(bearings_rad) != 2:
+                return None
+            id_a, id_b = ids
+            if not (isinstance(id_a, str) and isinstance(id_b, str) and id_a and id_b
+                    and id_a != id_b):
+                return None
+            a, b = self._index.get(id_a), self._index.get(id_b)
+            if a is None or b is None:
+                return None
+            bearing_a, bearing_b = float(bearings_rad[0]), float(bearings_rad[1])
+            if stddevs_rad is None or len(stddevs_rad) == 0:
+                stddev_a, stddev_b = self._stddev_list[a], self._stddev_list[b]
+            elif len(stddevs_rad) == 2:
+                stddev_a, stddev_b = float(stddevs_rad[0]), float(stddevs_rad[1])
+            else:
+                return None
+        except (TypeError, ValueError):
+            return None
+        if not (math.isfinite(bearing_a) and math.isfinite(bearing_b)
+                and math.isfinite(stddev_a) and math.isfinite(stddev_b)
+                and stddev_a > 0.0 and stddev_b > 0.0):
+            return None
+        fix = triangulate_pair(self._xy[a], bearing_a, self._xy[b], bearing_b,
+                               stddev_a, stddev_b)
+        if not self._pair_in_view(fix.position, a, b):
+            self._check_fix(fix, np.array([a, b], dtype=np.int64), tolerance_sigma)
+        return Localization(fix=fix, used_ids=ids,
+                            uncertainty=self._pair_fix_uncertainty(fix, (a, b)),
+                            mode=mode, pair_fix=fix, pair_ids=ids)
+
+    def _pair_in_view(self, position: np.ndarray, a: int, b: int) -> bool:
+        """
+        Return True when sensors ``a`` and ``b`` both see ``position`` through free space.
+
+        The fast accept of :meth:`_check_fix` for a pair: both segments in the closed free
+        space, so their common end, the estimate, is in it too.  False means "let
+        :meth:`_check_fix` decide" (hidden, outside, within tolerance, a zero-length segment,
+        a network served in the open plane).  Uses the deployment's segment buffer, so it
+        must run under the deployment's lock (as :meth:`localize` does).
+
+        """
+        if self.open_plane:
+            return False
+        x, y = position.tolist()
+        (ax, ay), (bx, by) = self._xy[a], self._xy[b]
+        if (ax == x and ay == y) or (bx == x and by == y):
+            return False
+        edges = self._edges
+        if edges is not None and edges.clearly_covered(x, y, ax, ay) and \
+                edges.clearly_covered(x, y, bx, by):
+            return True
+        buffer = self._segments
+        buffer[0] = ((x, y), (ax, ay))
+        buffer[1] = ((x, y), (bx, by))
+        covered = shapely.covers(self.workspace.free_space, shapely.linestrings(buffer))
+        return bool(covered[0] and covered[1])
 
     def _best_pair(self, indices: np.ndarray,
                    position: np.ndarray) -> Optional[Tuple[int, int]]:
@@ -607,6 +689,11 @@ class Deployment:
     def _check_fix(self, fix: Fix, indices: np.ndarray, tolerance_sigma: float) -> None:
         """Raise OutsideWorkspaceError unless the estimate is in free space and visible."""
         point = fix.position
+        if not self.open_plane and \
+                _segments_visible(self.workspace, point, self.positions[indices]).all():
+            # Every segment to a used camera lies in the closed free space, so its end, the
+            # estimate, does too: the common case, decided by one predicate call.
+            return
         tolerance = max(0.0, float(tolerance_sigma)) * major_axis_m(fix.covariance)
         inside = bool(self.workspace.contains(point)[0])
         if not inside:
@@ -642,6 +729,91 @@ class Deployment:
             evaluation = evaluate_placement(self.instance, self.positions, points)
             self._uncertainty_map = (spacing, points, evaluation.uncertainty)
         return self._uncertainty_map
+
+
+class _FreeSpaceEdges:
+    """
+    The free space's ring edges as floats, for a scalar test of one sight line.
+
+    :meth:`clearly_covered` accepts a segment only when plain float geometry shows it in
+    the closed free space with a margin far above rounding error (10^-9 of the workspace's
+    size, 10^7 times the error of the products involved); anything near an edge, a vertex
+    or collinear with a wall is left to shapely.  An accepted segment is therefore one that
+    shapely's exact ``covers`` accepts too.  For a handful of sight lines in a small
+    workspace this is about three times faster than the shapely call (most of whose cost is
+    per call, not per edge); larger workspaces keep shapely (``of`` returns None).
+
+    """
+
+    #: Workspaces with more edges than this use shapely only.
+    MAX_EDGES = 48
+
+    def __init__(self, edges: List[Tuple[float, float, float, float, float]],
+                 margin_m: float) -> None:
+        """Keep ``(x1, y1, dx, dy, 1 / length)`` per edge, interior on the left."""
+        self.edges = edges
+        self.margin_m = margin_m
+
+    @classmethod
+    def of(cls, workspace: Workspace) -> Optional['_FreeSpaceEdges']:
+        """Return the edges of ``workspace``'s free space, None when it has too many."""
+        rings = []
+        for polygon in getattr(workspace.free_space, 'geoms', [workspace.free_space]):
+            rings.append((True, polygon.exterior.coords))
+            rings.extend((False, interior.coords) for interior in polygon.interiors)
+        edges = []
+        for is_shell, coordinates in rings:
+            ring = [(float(x), float(y)) for x, y in coordinates]
+            twice_area = sum(x1 * y2 - x2 * y1
+                             for (x1, y1), (x2, y2) in zip(ring[:-1], ring[1:]))
+            if is_shell != (twice_area > 0.0):    # shells counter-clockwise, holes clockwise
+                ring.reverse()
+            for (x1, y1), (x2, y2) in zip(ring[:-1], ring[1:]):
+                length = math.hypot(x2 - x1, y2 - y1)
+                if length > 0.0:
+                    edges.append((x1, y1, x2 - x1, y2 - y1, 1.0 / length))
+        if not edges or len(edges) > cls.MAX_EDGES:
+            return None
+        x_min, y_min, x_max, y_max = workspace.free_space.bounds
+        size = math.hypot(x_max - x_min, y_max - y_min) + abs(x_min) + abs(y_min)
+        return cls(edges, 1e-9 * size)
+
+    def clearly_covered(self, px: float, py: float, sx: float, sy: float) -> bool:
+        """
+        Return True when the segment p-s lies in the closed free space by a clear margin.
+
+        True requires: p in the interior (even-odd ray cast, p not near any edge), and the
+        half-open segment [p, s) meeting no edge; an edge whose line passes through s (a
+        camera on a wall) is allowed when p lies strictly on its interior side.  Then
+        [p, s) is in the interior and s, its limit, in the closed free space.  False means
+        "not shown", not "hidden".
+
+        """
+        dx, dy = sx - px, sy - py
+        length = math.hypot(dx, dy)
+        if length == 0.0:
+            return False
+        inverse = 1.0 / length
+        margin = self.margin_m
+        inside = False
+        for x1, y1, ex, ey, inverse_e in self.edges:
+            d_p = (ex * (py - y1) - ey * (px - x1)) * inverse_e    # > 0: interior side
+            d_s = (ex * (sy - y1) - ey * (sx - x1)) * inverse_e
+            if -margin <= d_s <= margin:
+                if d_p <= margin:                  # s on this wall's line: p must be inside
+                    return False
+            elif not ((d_p > margin and d_s > margin) or (d_p < -margin and d_s < -margin)):
+                d_1 = (dx * (y1 - py) - dy * (x1 - px)) * inverse
+                d_2 = (dx * (y1 + ey - py) - dy * (x1 + ex - px)) * inverse
+                if not ((d_1 > margin and d_2 > margin) or (d_1 < -margin and d_2 < -margin)):
+                    return False
+            if (y1 > py) != (y1 + ey > py):
+                crossing = x1 + (py - y1) * ex / ey
+                if abs(px - crossing) <= margin:
+                    return False
+                if px < crossing:
+                    inside = not inside
+        return inside
 
 
 #: Up to this many segments, visibility is decided by shapely's prepared ``covers``.

@@ -40,6 +40,7 @@ from sensor_placement_ros.core.coverage import assign as core_assign
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (covariance_to_pose_covariance,
                                                      triangulate, triangulate_pair)
+from sensor_placement_ros.node import SOLVER_NICENESS
 from visualization_msgs.msg import Marker, MarkerArray
 import yaml
 
@@ -443,9 +444,22 @@ def _long_instance():
             'max_uncertainty': 40.0}
 
 
+def _solver_niceness(node_pid):
+    """Return the niceness of the node's solver process (its multiprocessing spawn child)."""
+    found = []
+    for task in os.listdir(f'/proc/{node_pid}/task'):
+        with open(f'/proc/{node_pid}/task/{task}/children', encoding='ascii') as stream:
+            for child in stream.read().split():
+                with open(f'/proc/{child}/cmdline', 'rb') as command:
+                    if b'multiprocessing.spawn' in command.read():
+                        found.append(os.getpriority(os.PRIO_PROCESS, int(child)))
+    assert len(found) == 1, found
+    return found[0]
+
+
 def test_localize_answers_during_a_long_solve_and_a_second_compute_is_busy(tmp_path):
     # Its own node: the long solve is not waited for, it dies with the node at the end.
-    with placement_node(str(tmp_path / 'deployment.json'), namespace='/longsolve'):
+    with placement_node(str(tmp_path / 'deployment.json'), namespace='/longsolve') as process:
         helper = NodeClient('longsolve_client', namespace='longsolve')
         try:
             deployed = helper.call(ComputePlacement, 'compute_placement', compute_request(),
@@ -469,6 +483,13 @@ def test_localize_answers_during_a_long_solve_and_a_second_compute_is_busy(tmp_p
             assert busy.result == ComputePlacement.Response.RESULT_BUSY, busy.message
             assert 'another placement is being computed' in busy.message
             assert elapsed < 2.0
+            # Parameters answer too (the node's default callback group is not held), and
+            # the solver runs niced, so it yields the CPU to the node's executor.
+            got, elapsed = timed(helper.call, GetParameters,
+                                 '/longsolve/placement_node/get_parameters',
+                                 GetParameters.Request(names=['time_limit']), 10.0)
+            assert got.values[0].double_value == 30.0 and elapsed < 2.0
+            assert _solver_niceness(process.popen.pid) == SOLVER_NICENESS
             during = []
             while not done.is_set() and len(during) < 30:
                 response, latency = timed(helper.call, Localize, 'localize', request)

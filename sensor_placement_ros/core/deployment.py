@@ -617,7 +617,7 @@ class Deployment:
         must run under the deployment's lock (as :meth:`localize` does).
 
         """
-        if self.open_plane:
+        if self.open_plane or not (self._sensor_inside[a] and self._sensor_inside[b]):
             return False
         x, y = position.tolist()
         (ax, ay), (bx, by) = self._xy[a], self._xy[b]
@@ -782,11 +782,13 @@ class _FreeSpaceEdges:
         """
         Return True when the segment p-s lies in the closed free space by a clear margin.
 
+        ``s`` must lie in the closed free space (a camera the workspace covers).
         True requires: p in the interior (even-odd ray cast, p not near any edge), and the
-        half-open segment [p, s) meeting no edge; an edge whose line passes through s (a
-        camera on a wall) is allowed when p lies strictly on its interior side.  Then
-        [p, s) is in the interior and s, its limit, in the closed free space.  False means
-        "not shown", not "hidden".
+        half-open segment [p, s) meeting no edge: both ends strictly on one side of the
+        edge's line, or the edge strictly on one side of the segment's line.  An edge that
+        s lies on (a camera on a wall or a corner) is allowed when p lies strictly on its
+        interior side.  Then [p, s) is in the interior and s, its limit, in the closed free
+        space.  False means "not shown", not "hidden".
 
         """
         dx, dy = sx - px, sy - py
@@ -799,10 +801,13 @@ class _FreeSpaceEdges:
         for x1, y1, ex, ey, inverse_e in self.edges:
             d_p = (ex * (py - y1) - ey * (px - x1)) * inverse_e    # > 0: interior side
             d_s = (ex * (sy - y1) - ey * (sx - x1)) * inverse_e
-            if -margin <= d_s <= margin:
-                if d_p <= margin:                  # s on this wall's line: p must be inside
-                    return False
-            elif not ((d_p > margin and d_s > margin) or (d_p < -margin and d_s < -margin)):
+            if (d_p > margin and d_s > margin) or (d_p < -margin and d_s < -margin):
+                pass                                   # both ends on one side of the line
+            elif -margin <= d_s <= margin and d_p > margin and \
+                    -margin <= ((sx - x1) * ex + (sy - y1) * ey) * inverse_e \
+                    <= 1.0 / inverse_e + margin:
+                pass                                   # s on this edge, p on its inner side
+            else:                                      # the edge beside the segment's line?
                 d_1 = (dx * (y1 - py) - dy * (x1 - px)) * inverse
                 d_2 = (dx * (y1 + ey - py) - dy * (x1 + ex - px)) * inverse
                 if not ((d_1 > margin and d_2 > margin) or (d_1 < -margin and d_2 < -margin)):

@@ -55,7 +55,6 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
-from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException)
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -202,15 +201,10 @@ class PlacementNode(Node):
         self._declare_all()
         self.add_post_set_parameters_callback(self._store_parameters)
 
-        # Without rclpy's default QoS-event handlers (log lines about a subscriber that asks
-        # for an incompatible QoS or type): each is a waitable that the executor visits on
-        # every wake-up, about 15 % of a localize round trip for the four of them.  The
-        # subscriber still logs the mismatch on its side.
-        quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._sensors_publisher = self.create_publisher(
-            SensorArray, 'deployed_sensors', LATCHED_QOS, event_callbacks=quiet)
-        self._markers_publisher = self.create_publisher(
-            MarkerArray, 'placement_markers', LATCHED_QOS, event_callbacks=quiet)
+        self._sensors_publisher = self.create_publisher(SensorArray, 'deployed_sensors',
+                                                        LATCHED_QOS)
+        self._markers_publisher = self.create_publisher(MarkerArray, 'placement_markers',
+                                                        LATCHED_QOS)
         # compute_placement must be reentrant: while one computation awaits its worker
         # thread, the next request is taken at once (and refused with RESULT_BUSY); in a
         # mutually exclusive group it would wait, and so would everything else in the group.

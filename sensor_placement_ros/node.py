@@ -197,6 +197,7 @@ class PlacementNode(Node):
         self._values: Dict[str, Any] = {}
         self._worker = SolverWorker()
         self._niced_pid: Optional[int] = None
+        self._closing = False         # set by destroy_node: a solve cut short is not an error
         self.add_on_set_parameters_callback(self._validate_parameters)
         self._declare_all()
         self.add_post_set_parameters_callback(self._store_parameters)
@@ -408,12 +409,15 @@ class PlacementNode(Node):
                 f'deployed {deployment.num_sensors} sensors for {workspace_file} '
                 f'({result.status}, {result.algorithm}, lower bound {result.lower_bound}, '
                 f'{result.solve_time_s:.2f} s)')
-        except SensorPlacementError as error:
-            self.get_logger().error(f'workspace_file {workspace_file}: {error}')
         except Exception as error:  # noqa: B902 - a worker thread must not raise
-            self.get_logger().error(
-                f'workspace_file {workspace_file}: internal error {error!r}\n'
-                f'{traceback.format_exc()}')
+            if self._closing:
+                pass
+            elif isinstance(error, SensorPlacementError):
+                self.get_logger().error(f'workspace_file {workspace_file}: {error}')
+            else:
+                self.get_logger().error(
+                    f'workspace_file {workspace_file}: internal error {error!r}\n'
+                    f'{traceback.format_exc()}')
         finally:
             self._compute_lock.release()
 
@@ -510,8 +514,11 @@ class PlacementNode(Node):
             except BaseException as error:  # noqa: B902 - handed to the awaiting callback
                 done.set_exception(error)
             finally:
-                if executor is not None:
-                    executor.wake()
+                try:
+                    if executor is not None:
+                        executor.wake()
+                except Exception:  # noqa: B902 - the executor was shut down meanwhile
+                    pass
 
         threading.Thread(target=work, name='placement_compute', daemon=True).start()
         return await done
@@ -546,6 +553,8 @@ class PlacementNode(Node):
             self.get_logger().info(f'compute_placement: {response.message}')
             return response
         except Exception as error:  # noqa: B902 - a callback must never raise
+            if self._closing:       # the node shuts down under the solve; nobody waits
+                return response
             return self._fail(ComputePlacement, response, error, 'compute_placement')
 
     def _current(self) -> Deployment:
@@ -604,6 +613,7 @@ class PlacementNode(Node):
 
     def destroy_node(self) -> None:
         """Stop the solver process, then destroy the node."""
+        self._closing = True
         self._worker.stop()
         super().destroy_node()
 

@@ -200,6 +200,7 @@ class PlacementNode(Node):
         self._closing = False         # set by destroy_node: a solve cut short is not an error
         self.add_on_set_parameters_callback(self._validate_parameters)
         self._declare_all()
+        self._values['use_sim_time'] = bool(self.get_parameter('use_sim_time').value)
         self.add_post_set_parameters_callback(self._store_parameters)
 
         self._sensors_publisher = self.create_publisher(SensorArray, 'deployed_sensors',
@@ -575,7 +576,9 @@ class PlacementNode(Node):
     def _on_localize(self, request: Localize.Request,
                      response: Localize.Response) -> Localize.Response:
         try:
-            deployment = self._current()
+            deployment = self._deployment
+            if deployment is None:
+                deployment = self._current()               # raises NoDeploymentError
             header = request.header
             if header.frame_id:
                 self._check_frame(header.frame_id, deployment)
@@ -585,10 +588,13 @@ class PlacementNode(Node):
                 mode=values['localize_mode'], tolerance_sigma=values['workspace_tolerance'])
             stamp = header.stamp
             if stamp.sec == 0 and stamp.nanosec == 0:
-                # Now, written into the response's own stamp (no Time objects to build).
+                # Now, written into the response's own stamp.  Without simulated time the
+                # node's clock is the system clock, read here without building rclpy Time
+                # objects (a tenth of the callback in a running node).
+                now_ns = self.get_clock().now().nanoseconds if values['use_sim_time'] \
+                    else time.time_ns()
                 stamp = response.pose.header.stamp
-                stamp.sec, stamp.nanosec = divmod(self.get_clock().now().nanoseconds,
-                                                  1_000_000_000)
+                stamp.sec, stamp.nanosec = divmod(now_ns, 1_000_000_000)
             return fill_localize_response(response, localization, deployment, stamp)
         except Exception as error:  # noqa: B902 - a callback must never raise
             return self._fail(Localize, response, error, 'localize')

@@ -171,12 +171,21 @@ def test_localize_noiseless_bearings(client, deployed):
     pair = client.call(GetAssignment, 'get_assignment', assignment_request(*point))
     assert pair.success, pair.message
     ids = list(pair.sensor_ids)
+    before = time.time()
     response = client.call(Localize, 'localize',
                            localize_request(ids, bearings_from(positions, ids, point)))
+    after = time.time()
     assert response.success, response.message
     assert response.result == Localize.Response.RESULT_SUCCESS
     pose = response.pose
     assert pose.header.frame_id == 'map'
+    # A request without a stamp gets the node's time of the answer; one with a stamp keeps it.
+    stamp = pose.header.stamp.sec + 1e-9 * pose.header.stamp.nanosec
+    assert before - 0.01 <= stamp <= after + 0.01
+    stamped = localize_request(ids, bearings_from(positions, ids, point))
+    stamped.header.stamp.sec, stamped.header.stamp.nanosec = 1234, 5678
+    kept = client.call(Localize, 'localize', stamped).pose.header.stamp
+    assert (kept.sec, kept.nanosec) == (1234, 5678)
     assert pose.pose.pose.position.x == pytest.approx(point[0], abs=1e-9)
     assert pose.pose.pose.position.y == pytest.approx(point[1], abs=1e-9)
     assert pose.pose.pose.orientation.w == 1.0

@@ -624,8 +624,7 @@ class Deployment:
         if (ax == x and ay == y) or (bx == x and by == y):
             return False
         edges = self._edges
-        if edges is not None and edges.clearly_covered(x, y, ax, ay) and \
-                edges.clearly_covered(x, y, bx, by):
+        if edges is not None and edges.clearly_seen(x, y, ((ax, ay), (bx, by))):
             return True
         buffer = self._segments
         buffer[0] = ((x, y), (ax, ay))
@@ -779,37 +778,44 @@ class _FreeSpaceEdges:
         return cls(edges, 1e-9 * size)
 
     def clearly_covered(self, px: float, py: float, sx: float, sy: float) -> bool:
-        """
-        Return True when the segment p-s lies in the closed free space by a clear margin.
+        """Return :meth:`clearly_seen` for the one camera (sx, sy)."""
+        return self.clearly_seen(px, py, ((sx, sy),))
 
-        ``s`` must lie in the closed free space (a camera the workspace covers).
-        True requires: p in the interior (even-odd ray cast, p not near any edge), and the
-        half-open segment [p, s) meeting no edge: both ends strictly on one side of the
-        edge's line, or the edge strictly on one side of the segment's line.  An edge that
-        s lies on (a camera on a wall or a corner) is allowed when p lies strictly on its
-        interior side.  Then [p, s) is in the interior and s, its limit, in the closed free
-        space.  False means "not shown", not "hidden".
+    def clearly_seen(self, px: float, py: float,
+                     cameras: Sequence[Tuple[float, float]]) -> bool:
+        """
+        Return True when every segment p-camera lies in the closed free space by a margin.
+
+        The cameras must lie in the closed free space (cameras the workspace covers).
+        True requires: p in the interior (even-odd ray cast, p not near any edge), and for
+        each camera s the half-open segment [p, s) meeting no edge: both ends strictly on
+        one side of the edge's line, or the edge strictly on one side of the segment's line.
+        An edge that s lies on (a camera on a wall or a corner) is allowed when p lies
+        strictly on its interior side.  Then [p, s) is in the interior and s, its limit, in
+        the closed free space.  False means "not shown", not "hidden".
 
         """
-        dx, dy = sx - px, sy - py
-        length = math.hypot(dx, dy)
-        if length == 0.0:
-            return False
-        inverse = 1.0 / length
+        segments = []
+        for sx, sy in cameras:
+            dx, dy = sx - px, sy - py
+            length = math.hypot(dx, dy)
+            if length == 0.0:
+                return False
+            segments.append((sx, sy, dx, dy, 1.0 / length))
         margin = self.margin_m
         inside = False
         for x1, y1, ex, ey, inverse_e in self.edges:
             d_p = (ex * (py - y1) - ey * (px - x1)) * inverse_e    # > 0: interior side
-            d_s = (ex * (sy - y1) - ey * (sx - x1)) * inverse_e
-            if (d_p > margin and d_s > margin) or (d_p < -margin and d_s < -margin):
-                pass                                   # both ends on one side of the line
-            elif -margin <= d_s <= margin and d_p > margin and \
-                    -margin <= ((sx - x1) * ex + (sy - y1) * ey) * inverse_e \
-                    <= 1.0 / inverse_e + margin:
-                pass                                   # s on this edge, p on its inner side
-            else:                                      # the edge beside the segment's line?
-                d_1 = (dx * (y1 - py) - dy * (x1 - px)) * inverse
-                d_2 = (dx * (y1 + ey - py) - dy * (x1 + ex - px)) * inverse
+            for sx, sy, dx, dy, inverse in segments:
+                d_s = (ex * (sy - y1) - ey * (sx - x1)) * inverse_e
+                if (d_p > margin and d_s > margin) or (d_p < -margin and d_s < -margin):
+                    continue                           # both ends on one side of the line
+                if -margin <= d_s <= margin and d_p > margin and \
+                        -margin <= ((sx - x1) * ex + (sy - y1) * ey) * inverse_e \
+                        <= 1.0 / inverse_e + margin:
+                    continue                           # s on this edge, p on its inner side
+                d_1 = (dx * (y1 - py) - dy * (x1 - px)) * inverse    # the edge beside the
+                d_2 = (dx * (y1 + ey - py) - dy * (x1 + ex - px)) * inverse  # segment line?
                 if not ((d_1 > margin and d_2 > margin) or (d_1 < -margin and d_2 < -margin)):
                     return False
             if (y1 > py) != (y1 + ey > py):

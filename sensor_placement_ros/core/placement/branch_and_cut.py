@@ -35,6 +35,7 @@ never bind.
 """
 
 from dataclasses import dataclass, field
+import heapq
 import math
 import time
 from typing import Callable, Dict, List, Optional, Tuple
@@ -49,6 +50,17 @@ __all__ = ['BranchAndCut', 'BranchAndCutOutcome']
 _INTEGRAL_TOLERANCE = 1e-6
 #: Branching rule (experiments).
 BRANCHING = 'frac'
+#: Node selection: 'best' (best bound, plunging into the up child) or 'dfs'.
+NODE_SELECTION = 'dfs'
+#: Restore the parent's basis before a node's LP.
+RESTORE_BASIS = True
+#: Reliability branching: strong branching until a variable has this many pseudo-cost
+#: observations per side, at most MAX_STRONG candidates per node, each LP limited to
+#: STRONG_ITERATIONS dual simplex iterations; stop after STRONG_LOOKAHEAD without a better one.
+RELIABILITY = 1
+MAX_STRONG = 8
+STRONG_ITERATIONS = 100
+STRONG_LOOKAHEAD = 4
 #: Rows that stay slack at the end of more nodes than this leave the LP.
 _MAX_ROW_AGE = 3
 #: A node stops separating cover and window rows after this many rounds (its LP bound is
@@ -82,7 +94,7 @@ class _ActiveLp:
         highs.setOptionValue('output_flag', False)
         highs.setOptionValue('presolve', 'off')
         highs.setOptionValue('solver', 'simplex')
-        highs.setOptionValue('simplex_dual_edge_weight_strategy', 1)
+        highs.setOptionValue('simplex_dual_edge_weight_strategy', 2)
         highs.setOptionValue('threads', 1)
         highs.addVars(count, np.zeros(count), useful.astype(float))
         highs.changeColsCost(count, np.arange(count, dtype=np.int32), np.ones(count))
@@ -90,6 +102,10 @@ class _ActiveLp:
         self.kind = np.zeros(0, dtype=np.int8)
         self.ref = np.zeros(0, dtype=np.int64)
         self.age = np.zeros(0, dtype=np.int64)
+        self.row_id = np.zeros(0, dtype=np.int64)
+        self._next_row_id = 0
+        self.restores = 0
+        self.restore_failures = 0
         self.in_cover = np.zeros(oracle.num_targets, dtype=bool)
         self.in_window = np.zeros(len(oracle.entry_target), dtype=bool)
         self.pool: List[np.ndarray] = []
@@ -99,6 +115,8 @@ class _ActiveLp:
         self.lower = np.zeros(count)
         self.upper = useful.astype(float)
         self.solves = 0
+        self.trials = 0
+        self.trial_iterations = 0
         self.iterations = 0
         self.rows_added = 0
         self.lp_time_s = 0.0
@@ -128,6 +146,40 @@ class _ActiveLp:
         return (float(highs.getInfo().objective_function_value), values,
                 np.asarray(solution.col_dual, dtype=float))
 
+    def trial(self, column: int, lower: float, upper: float, iteration_limit: int,
+              time_left_s: float) -> Tuple[float, bool]:
+        """
+        Return (LP value, proven) with one column's bounds changed, then restore the bounds.
+
+        The value is +inf when that LP is infeasible and -inf when out of time; at the
+        iteration limit it is the dual simplex's current objective, a score only (proven is
+        False: with perturbed costs it need not bound the LP).
+
+        """
+        highs = self.highs
+        highs.changeColBounds(int(column), float(lower), float(upper))
+        highs.setOptionValue('simplex_iteration_limit', int(iteration_limit))
+        highs.setOptionValue('time_limit',
+                             float(highs.getRunTime()) + max(1e-3, float(time_left_s)))
+        started = time.perf_counter()
+        highs.run()
+        self.lp_time_s += time.perf_counter() - started
+        self.trials += 1
+        info = highs.getInfo()
+        self.trial_iterations += int(info.simplex_iteration_count)
+        status = highs.getModelStatus()
+        statuses = self._highspy.HighsModelStatus
+        proven = status in (statuses.kOptimal, statuses.kInfeasible)
+        if status == statuses.kOptimal or status == statuses.kIterationLimit:
+            value = float(info.objective_function_value)
+        elif status == statuses.kInfeasible:
+            value = math.inf
+        else:
+            value = -math.inf
+        highs.setOptionValue('simplex_iteration_limit', 2**31 - 1)
+        highs.changeColBounds(int(column), float(self.lower[column]), float(self.upper[column]))
+        return value, proven
+
     def status_name(self) -> str:
         return self.highs.modelStatusToString(self.highs.getModelStatus())
 
@@ -142,6 +194,8 @@ class _ActiveLp:
         self.kind = np.concatenate([self.kind, kinds])
         self.ref = np.concatenate([self.ref, refs])
         self.age = np.concatenate([self.age, np.zeros(len(kinds), dtype=np.int64)])
+        self.row_id = np.concatenate([self.row_id, self._next_row_id + np.arange(len(kinds))])
+        self._next_row_id += len(kinds)
         self.rows_added += len(kinds)
 
     def add_oracle_rows(self, entries: np.ndarray, targets: np.ndarray) -> int:
@@ -215,10 +269,89 @@ class _ActiveLp:
         keep = np.ones(len(self.kind), dtype=bool)
         keep[drop] = False
         self.kind, self.ref, self.age = self.kind[keep], self.ref[keep], self.age[keep]
+        self.row_id = self.row_id[keep]
+
+    def snapshot(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the current basis as (column status, row ids, row status) int8 arrays."""
+        basis = self.highs.getBasis()
+        columns = np.fromiter((int(v) for v in basis.col_status), dtype=np.int8)
+        rows = np.fromiter((int(v) for v in basis.row_status), dtype=np.int8)
+        return columns, self.row_id.copy(), rows
+
+    def restore(self, snapshot: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> bool:
+        """
+        Install a basis taken by :meth:`snapshot` on the current rows; False if it does not fit.
+
+        Rows added since are basic; the basis fits when the basic count still equals the
+        number of rows (rows deleted since were basic in it).
+
+        """
+        columns, ids, statuses = snapshot
+        rows = np.ones(len(self.row_id), dtype=np.int8)
+        if len(ids):
+            where = np.clip(np.searchsorted(ids, self.row_id), 0, len(ids) - 1)
+            found = ids[where] == self.row_id
+            rows[found] = statuses[where[found]]
+        basic = 1
+        if int((columns == basic).sum() + (rows == basic).sum()) != len(rows):
+            self.restore_failures += 1
+            return False
+        status = self._highspy.HighsBasisStatus
+        table = [status(v) for v in range(5)]
+        basis = self._highspy.HighsBasis()
+        basis.col_status = [table[v] for v in columns.tolist()]
+        basis.row_status = [table[v] for v in rows.tolist()]
+        basis.valid = True
+        ok = self.highs.setBasis(basis) == self._highspy.HighsStatus.kOk
+        self.restores += ok
+        self.restore_failures += not ok
+        return ok
 
     @property
     def num_rows(self) -> int:
         return len(self.kind)
+
+
+def _score(down: np.ndarray, up: np.ndarray, gap: float) -> np.ndarray:
+    """Return the branching score of LP gains (down, up) with ``gap`` left to the cut-off."""
+    if math.isfinite(gap) and gap > 0.0 and SCORE_CAP:
+        down = np.minimum(down, gap)
+        up = np.minimum(up, gap)
+    down = np.maximum(down, 1e-6)
+    up = np.maximum(up, 1e-6)
+    if SCORE == 'product':
+        return down * up
+    if SCORE == 'min':
+        return np.minimum(down, up) + 1e-3 * np.maximum(down, up)
+    if SCORE == 'max':
+        return np.maximum(down, up) + 1e-3 * np.minimum(down, up)
+    if SCORE == 'sum':
+        return down + up
+    if SCORE == 'down':
+        return down + 1e-3 * up
+    if SCORE == 'up':
+        return up + 1e-3 * down
+    raise ValueError(SCORE)
+
+
+SCORE = 'product'
+SCORE_CAP = True
+
+
+class _Node:
+    """An open node: 0/1 bounds of the candidates, the parent's LP bound and basis."""
+
+    __slots__ = ('bound', 'lower', 'upper', 'basis', 'depth', 'branch')
+
+    def __init__(self, bound: float, lower: np.ndarray, upper: np.ndarray,
+                 basis: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]],
+                 depth: int, branch: Optional[Tuple[int, int, float]] = None) -> None:
+        self.bound = bound
+        self.lower = lower
+        self.upper = upper
+        self.basis = basis
+        self.depth = depth
+        self.branch = branch
 
 
 class BranchAndCut:
@@ -250,10 +383,22 @@ class BranchAndCut:
         self.lazy_rounds = 0
         self.separation_time_s = 0.0
         self.check_time_s = 0.0
+        self.max_open = 0
         self._last_report = time.monotonic()
-        self._stack: Optional[List[Tuple[np.ndarray, np.ndarray, float]]] = None
+        self._open: Optional[list] = None
+        self._dive: Optional[_Node] = None
+        self._serial = 0
+        self._warm: Optional[_Node] = None
+        self._trialled = False
         self._root_bound: Optional[float] = None
+        self._root_reduced: Optional[np.ndarray] = None
+        self._fixed_zero = np.zeros(oracle.num_candidates, dtype=bool)
+        self._fixed_one = np.zeros(oracle.num_candidates, dtype=bool)
         self._slice_end: Optional[float] = None
+        count = oracle.num_candidates
+        # Pseudo-costs: LP gain per unit change of y_j, summed, and their counts (down, up).
+        self._gain_sum = np.zeros((2, count))
+        self._gain_count = np.zeros((2, count), dtype=np.int64)
 
     def _say(self, message: str) -> None:
         if self.progress is not None:
@@ -272,7 +417,16 @@ class BranchAndCut:
         self.incumbent = placement
         self.upper = len(placement)
         self._say(f'incumbent {len(placement)} sensors ({source})')
+        self._fix_globally()
         return True
+
+    def _fix_globally(self) -> None:
+        """Fix variables by the root LP's reduced costs against the current cut-off."""
+        if self._root_reduced is None or not math.isfinite(self.upper):
+            return
+        slack = self._goal() - 1.0 - self._root_bound
+        self._fixed_zero |= self._root_reduced > slack + 1e-7
+        self._fixed_one |= self.useful & (self._root_reduced < -(slack + 1e-7))
 
     def _goal(self) -> float:
         """Return the lower bound that closes the requested gap for the incumbent."""
@@ -287,7 +441,7 @@ class BranchAndCut:
         end = self.deadline if self._slice_end is None else self._slice_end
         return end - time.monotonic()
 
-    def _solve_node(self, lower: np.ndarray, upper: np.ndarray):
+    def _solve_node(self, lower: np.ndarray, upper: np.ndarray, basis=None):
         """
         Solve one node's LP with separation to a fixpoint.
 
@@ -299,6 +453,8 @@ class BranchAndCut:
         # separation loop below ends (there are finitely many rows).
         lp.purge()
         lp.set_bounds(lower, upper)
+        if basis is not None:
+            lp.restore(basis)
         rounds = 0
         while True:
             if self._time_left() <= 0.0:
@@ -346,29 +502,60 @@ class BranchAndCut:
     def root_bound(self) -> Optional[float]:
         """Solve the root LP (rows separated to a fixpoint); None if out of time."""
         if self._root_bound is None:
-            status, bound, _, _ = self._solve_node(np.zeros(self.oracle.num_candidates),
-                                                   self.useful.astype(float))
+            status, bound, values, reduced = self._solve_node(
+                np.zeros(self.oracle.num_candidates), self.useful.astype(float))
             if status == 'timeout':
                 return None
             self._root_bound = bound
+            if reduced is not None and status == 'fractional':
+                self._root_reduced = reduced.copy()
+                self._fix_globally()
             self._say(f'root LP bound {bound:.4f} ({self.lp.num_rows} active rows, '
                       f'{self.lp.solves} LP solves)')
         return self._root_bound
 
+    def _open_nodes(self):
+        nodes = [entry[-1] for entry in self._open] if self._open is not None else []
+        if self._dive is not None:
+            nodes.append(self._dive)
+        return nodes
+
     def lower_bound(self) -> float:
         """Return the proven lower bound so far (fractional; the optimum is at least its ceil)."""
         root = self._root_bound if self._root_bound is not None else -math.inf
-        if self._stack is None:
+        if self._open is None:
             return root
-        if not self._stack:
+        nodes = self._open_nodes()
+        if not nodes:
             return max(root, self._goal()) if self.incumbent is not None else math.inf
-        open_bound = min(entry[2] for entry in self._stack)
+        if NODE_SELECTION == 'best' and self._open:
+            open_bound = self._open[0][0]
+            if self._dive is not None:
+                open_bound = min(open_bound, self._dive.bound)
+        else:
+            open_bound = min(node.bound for node in nodes)
         return max(root, min(open_bound, self._goal()))
 
     @property
     def finished(self) -> bool:
         """Return True when the tree is exhausted (the incumbent is then proven)."""
-        return self._stack is not None and not self._stack
+        return self._open is not None and not self._open and self._dive is None
+
+    def _push(self, node: _Node) -> None:
+        self._serial += 1
+        if NODE_SELECTION == 'best':
+            heapq.heappush(self._open, (node.bound, -node.depth, self._serial, node))
+        else:
+            self._open.append((node.bound, -node.depth, self._serial, node))
+        self.max_open = max(self.max_open, len(self._open))
+
+    def _pop(self) -> _Node:
+        if self._dive is not None:
+            node, self._dive = self._dive, None
+            return node
+        if NODE_SELECTION == 'best':
+            return heapq.heappop(self._open)[-1]
+        return self._open.pop()[-1]
 
     def run(self, until: Optional[float] = None) -> BranchAndCutOutcome:
         """
@@ -379,35 +566,48 @@ class BranchAndCut:
         """
         self._slice_end = self.deadline if until is None else min(until, self.deadline)
         count = self.oracle.num_candidates
-        if self._stack is None:
-            # Entries: (lower bounds, upper bounds, parent LP bound).
-            self._stack = [(np.zeros(count), self.useful.astype(float), -math.inf)]
-        stack = self._stack
+        if self._open is None:
+            self._open = []
+            self._push(_Node(-math.inf, np.zeros(count, dtype=np.int8),
+                             self.useful.astype(np.int8), None, 0))
         try:
-            while stack:
-                lower, upper, parent_bound = stack.pop()
-                if parent_bound > self._cutoff():
+            while self._open or self._dive is not None:
+                node = self._pop()
+                if node.bound > self._cutoff():
                     continue
                 if self._time_left() <= 0.0:
-                    stack.append((lower, upper, parent_bound))
+                    self._push(node)
                     break
-                status, bound, values, reduced = self._solve_node(lower, upper)
+                lower = node.lower.astype(float)
+                upper = node.upper.astype(float)
+                if (lower > 0.0)[self._fixed_zero].any() or (upper < 1.0)[self._fixed_one].any():
+                    continue
+                upper[self._fixed_zero] = 0.0
+                lower[self._fixed_one] = 1.0
+                # The LP holds the parent's basis when the node is the child just created.
+                basis = node.basis if node is not self._warm else None
+                self._warm = None
+                status, bound, values, reduced = self._solve_node(lower, upper, basis)
                 if status == 'timeout':
-                    stack.append((lower, upper, parent_bound))
+                    self._push(node)
                     break
                 self.nodes += 1
+                if node.branch is not None and status != 'infeasible':
+                    variable, side, change = node.branch
+                    self._gain_sum[side, variable] += max(0.0, bound - node.bound) / change
+                    self._gain_count[side, variable] += 1
                 if status in ('infeasible', 'pruned'):
                     continue
                 if status == 'integral':
                     self.offer(np.flatnonzero(values > 0.5), f'branch-and-cut node {self.nodes}')
                     continue
-                self._branch(stack, lower, upper, bound, values, reduced)
+                self._branch(node, lower, upper, bound, values, reduced)
                 self._report()
         finally:
             self._slice_end = None
         return self.outcome()
 
-    def _branch(self, stack, lower, upper, bound, values, reduced) -> None:
+    def _branch(self, node, lower, upper, bound, values, reduced) -> None:
         if math.isfinite(self.upper):
             slack = self._goal() - 1.0 - bound
             lower, upper = lower.copy(), upper.copy()
@@ -415,17 +615,37 @@ class BranchAndCut:
             lower[(upper == 1.0) & (reduced < -(slack + 1e-7))] = 1.0
         fractional = np.minimum(values, 1.0 - values)
         fractional[lower == upper] = -1.0
+        basis = self.lp.snapshot() if RESTORE_BASIS or BRANCHING == 'reliable' else None
         branch = self._choose(fractional, values, reduced, lower, upper, bound)
+        if self._trialled:
+            self.lp.set_bounds(lower, upper)
+            self.lp.restore(basis)
+            self._trialled = False
+            if branch < 0:
+                return
+            # Strong branching may have fixed variables (a side that the cut-off prunes).
+            fractional = np.minimum(values, 1.0 - values)
+            fractional[lower == upper] = -1.0
+        if not RESTORE_BASIS:
+            basis = None
+        lower8, upper8 = lower.astype(np.int8), upper.astype(np.int8)
         if fractional[branch] <= _INTEGRAL_TOLERANCE:
             # Reduced-cost fixing moved every fractional variable: solve the node again.
-            stack.append((lower, upper, bound))
+            self._push(_Node(bound, lower8, upper8, basis, node.depth))
             return
-        zero_upper = upper.copy()
-        zero_upper[branch] = 0.0
-        one_lower = lower.copy()
-        one_lower[branch] = 1.0
-        stack.append((lower, zero_upper, bound))
-        stack.append((one_lower, upper, bound))
+        zero_upper = upper8.copy()
+        zero_upper[branch] = 0
+        one_lower = lower8.copy()
+        one_lower[branch] = 1
+        value = float(values[branch])
+        down = _Node(bound, lower8, zero_upper, basis, node.depth + 1, (branch, 0, value))
+        up = _Node(bound, one_lower, upper8, basis, node.depth + 1, (branch, 1, 1.0 - value))
+        self._push(down)
+        if NODE_SELECTION == 'best':
+            self._dive = up
+        else:
+            self._push(up)
+        self._warm = up
 
     def _choose(self, fractional, values, reduced, lower, upper, bound) -> int:
         rule = BRANCHING
@@ -433,27 +653,77 @@ class BranchAndCut:
             return int(np.argmax(fractional + 1e-9 * values))
         if rule == 'maxy':
             return int(np.argmax(np.where(fractional > _INTEGRAL_TOLERANCE, values, -1.0)))
-        if rule.startswith('strong'):
-            k = int(rule[6:] or 8)
-            candidates = np.argsort(-(fractional + 1e-9 * values))[:k]
-            candidates = candidates[fractional[candidates] > _INTEGRAL_TOLERANCE]
-            best, best_score = int(candidates[0]), -math.inf
-            for j in candidates:
-                scores = []
-                for side in (0, 1):
-                    lo, hi = lower.copy(), upper.copy()
-                    if side == 0:
-                        hi[j] = 0.0
-                    else:
-                        lo[j] = 1.0
-                    self.lp.set_bounds(lo, hi)
-                    solved = self.lp.solve(self._time_left())
-                    scores.append(math.inf if solved is None else solved[0])
-                score = min(scores) + 1e-3 * max(scores)
-                if score > best_score:
-                    best, best_score = int(j), score
-            return best
+        if rule == 'reliable':
+            return self._reliable(fractional, values, lower, upper, bound)
         raise ValueError(rule)
+
+    def _reliable(self, fractional, values, lower, upper, bound) -> int:
+        """
+        Reliability branching: pseudo-cost scores, strong branching while they are unreliable.
+
+        Strong branching solves both children's LPs (current rows, limited iterations); a side
+        whose LP is infeasible or above the cut-off is fixed the other way in ``lower`` and
+        ``upper`` (in place).  Returns -1 when both sides of some variable are cut off (the node
+        is then pruned).
+
+        """
+        candidates = np.flatnonzero(fractional > _INTEGRAL_TOLERANCE)
+        down_change = values[candidates]
+        up_change = 1.0 - values[candidates]
+        counts = self._gain_count[:, candidates]
+        sums = self._gain_sum[:, candidates]
+        known = self._gain_count.sum(axis=1)
+        average = np.where(known > 0, self._gain_sum.sum(axis=1) / np.maximum(known, 1), 1.0)
+        unit = np.where(counts > 0, sums / np.maximum(counts, 1), average[:, None])
+        estimate_down = unit[0] * down_change
+        estimate_up = unit[1] * up_change
+        score = _score(estimate_down, estimate_up, self._cutoff() - bound)
+        order = np.argsort(-(score + 1e-9 * fractional[candidates]), kind='stable')
+        best, best_score = int(candidates[order[0]]), -math.inf
+        stale = 0
+        trials = 0
+        cutoff = self._cutoff()
+        for position in order:
+            j = int(candidates[position])
+            if min(counts[0, position], counts[1, position]) >= RELIABILITY:
+                value = score[position]
+            elif trials < MAX_STRONG and self._time_left() > 0.0:
+                trials += 1
+                self._trialled = True
+                down, down_proven = self.lp.trial(j, 0.0, 0.0, STRONG_ITERATIONS,
+                                                  self._time_left())
+                up, up_proven = self.lp.trial(j, 1.0, 1.0, STRONG_ITERATIONS, self._time_left())
+                if math.isfinite(down) and down > -math.inf:
+                    self._gain_sum[0, j] += max(0.0, down - bound) / values[j]
+                    self._gain_count[0, j] += 1
+                if math.isfinite(up) and up > -math.inf:
+                    self._gain_sum[1, j] += max(0.0, up - bound) / (1.0 - values[j])
+                    self._gain_count[1, j] += 1
+                down_cut, up_cut = down_proven and down > cutoff, up_proven and up > cutoff
+                if down_cut and up_cut:
+                    return -1
+                if down_cut:
+                    lower[j] = 1.0
+                    continue
+                if up_cut:
+                    upper[j] = 0.0
+                    continue
+                value = float(_score(np.array([down - bound]), np.array([up - bound]),
+                                     cutoff - bound)[0])
+            else:
+                value = score[position]
+            if value > best_score:
+                best, best_score, stale = j, value, 0
+            else:
+                stale += 1
+                if stale >= STRONG_LOOKAHEAD and trials > 0:
+                    break
+        if lower[best] == upper[best]:
+            free = np.flatnonzero((fractional > _INTEGRAL_TOLERANCE) & (lower != upper))
+            if len(free) == 0:
+                return best
+            best = int(free[np.argmax(fractional[free])])
+        return best
 
     def outcome(self) -> BranchAndCutOutcome:
         """Return the incumbent and the proven bound as of now."""
@@ -474,7 +744,7 @@ class BranchAndCut:
         if self.progress is None or now - self._last_report < 2.0:
             return
         self._last_report = now
-        self._say(f'{self.nodes} nodes, {len(self._stack)} open, bound '
+        self._say(f'{self.nodes} nodes, {len(self._open)} open, bound '
                   f'{self.lower_bound():.3f}, incumbent '
                   f'{self.upper if math.isfinite(self.upper) else "none"}, '
                   f'{self.lp.num_rows} active rows')
@@ -485,6 +755,10 @@ class BranchAndCut:
         return {'nodes': self.nodes, 'lp_solves': lp.solves, 'lp_iterations': lp.iterations,
                 'lp_time_s': round(lp.lp_time_s, 4), 'rows_added': lp.rows_added,
                 'active_rows': lp.num_rows, 'lazy_cuts': len(lp.pool),
-                'lazy_rounds': self.lazy_rounds,
+                'lazy_rounds': self.lazy_rounds, 'max_open_nodes': self.max_open,
+                'strong_branching_lps': lp.trials,
+                'strong_branching_iterations': lp.trial_iterations,
+                'basis_restores': lp.restores, 'basis_restore_failures': lp.restore_failures,
+                'globally_fixed': int(self._fixed_zero.sum() + self._fixed_one.sum()),
                 'separation_time_s': round(self.separation_time_s, 4),
                 'check_time_s': round(self.check_time_s, 4)}

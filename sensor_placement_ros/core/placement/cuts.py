@@ -56,6 +56,8 @@ __all__ = ['CutOracle', 'WINDOW_MARGIN_RAD', 'window_exact']
 
 #: Windows are this much narrower than α, so that no valid pair can fall inside one [rad].
 WINDOW_MARGIN_RAD = 1e-7
+#: Separation visits only the entries of positive y beyond this many visible pairs.
+SPARSE_SEPARATION_ENTRIES = 5_000
 #: Key spacing between targets in the sorted entry array (orientations span < 2π < 10).
 _KEY_STRIDE = 10.0
 
@@ -136,7 +138,34 @@ class CutOracle:
         # every visible candidate give an empty row (the target is uncoverable) and are
         # dropped here, because the infeasibility check reports those targets.
         self.maximal = (end != previous) & (width > 0.0) & (end - local < size)
+        self._maximal_cover = self._containing_maximal()
+        # Doubled-list positions of each entry (both copies) and of its window's end.
+        self._first_copy = self._base + local
+        self._second_copy = self._first_copy + size
+        self._window_stop = self._base + end
+        first_maximal = np.full(self.num_targets, np.iinfo(np.int64).max, dtype=np.int64)
+        np.minimum.at(first_maximal, self.entry_target[self.maximal],
+                      np.flatnonzero(self.maximal))
+        self._first_maximal = np.where(first_maximal < np.iinfo(np.int64).max,
+                                       first_maximal, -1)
         self._pair_cache: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}
+
+    def _containing_maximal(self) -> np.ndarray:
+        """
+        Return, per entry, a maximal window that contains its window (-1 if there is none).
+
+        A window that is not maximal equals its predecessor's window cut at the front, so the
+        nearest maximal window before it (cyclically, within the target) contains it.
+
+        """
+        index = np.arange(len(self.entry_target))
+        marked = np.where(self.maximal, index, -1)
+        nearest = np.maximum.accumulate(marked) if len(marked) else marked
+        first = self.starts[self.entry_target] if len(marked) else marked
+        last_maximal = np.full(self.num_targets, -1, dtype=np.int64)
+        np.maximum.at(last_maximal, self.entry_target, marked)
+        wrapped = last_maximal[self.entry_target] if len(marked) else marked
+        return np.where(nearest >= first, nearest, wrapped)
 
     @property
     def num_windows(self) -> int:
@@ -159,14 +188,34 @@ class CutOracle:
 
     def separate(self, values: np.ndarray, tolerance: float = 1e-6,
                  limit: Optional[int] = None,
-                 rng: Optional[np.random.Generator] = None) -> Tuple[np.ndarray, np.ndarray]:
+                 rng: Optional[np.random.Generator] = None,
+                 sparse: Optional[bool] = None) -> Tuple[np.ndarray, np.ndarray]:
         """
         Return (window entries, targets) of violated window rows and cover rows.
 
         At most one window per target, its most violated; with ``limit``, the most violated
-        rows first (ties broken at random by ``rng``).
+        rows first (ties broken at random by ``rng``).  ``sparse`` picks the evaluation
+        (default: sparse beyond ``SPARSE_SEPARATION_ENTRIES`` visible pairs); both give
+        windows of the same violation.
 
         """
+        values = np.asarray(values, dtype=float)
+        if sparse is None:
+            sparse = len(self.entry_target) > SPARSE_SEPARATION_ENTRIES
+        evaluate = self._violated_sparse if sparse else self._violated_dense
+        entries, violation, total = evaluate(values, tolerance)
+        targets = np.flatnonzero((self.counts > 0) & (total < 2.0 - tolerance))
+        if limit is not None and len(entries) + len(targets) > limit:
+            score = np.concatenate([violation, 2.0 - total[targets]])
+            noise = (rng or np.random.default_rng(0)).random(len(score))
+            pick = np.lexsort((noise, -np.round(score, 9)))[:limit]
+            split = len(entries)
+            entries = entries[np.sort(pick[pick < split])]
+            targets = targets[np.sort(pick[pick >= split] - split)]
+        return entries, targets
+
+    def _violated_dense(self, values: np.ndarray, tolerance: float):
+        """Return (most violated maximal window per target, its violation, Σ_{V(u)} y)."""
         window, total = self.masses(values)
         violation = window - (total[self.entry_target] - 1.0)
         violation = np.where(self.maximal, violation, -np.inf)
@@ -180,15 +229,56 @@ class CutOracle:
             keep = np.ones(len(candidates), dtype=bool)
             keep[1:] = owner[1:] != owner[:-1]
             entries = candidates[keep]
-        targets = np.flatnonzero(nonempty & (total < 2.0 - tolerance))
-        if limit is not None and len(entries) + len(targets) > limit:
-            score = np.concatenate([violation[entries], 2.0 - total[targets]])
-            noise = (rng or np.random.default_rng(0)).random(len(score))
-            pick = np.lexsort((noise, -np.round(score, 9)))[:limit]
-            split = len(entries)
-            entries = entries[np.sort(pick[pick < split])]
-            targets = targets[np.sort(pick[pick >= split] - split)]
-        return entries, targets
+        return entries, violation[entries], total
+
+    def _violated_sparse(self, values: np.ndarray, tolerance: float):
+        """
+        Return what :meth:`_violated_dense` does, visiting only the entries with y > 0.
+
+        The heaviest window of a target can start at a positive entry (moving a window's
+        start forward to its first positive entry loses nothing), and the maximal window that
+        contains it is as heavy; a target without positive entries violates every window by 1.
+
+        """
+        positive = np.flatnonzero(values[self.entry_candidate] > 0.0)
+        owner = self.entry_target[positive]
+        weight = values[self.entry_candidate[positive]]
+        total = np.bincount(owner, weights=weight, minlength=self.num_targets)
+        per_target = np.bincount(owner, minlength=self.num_targets)
+        entries = np.zeros(0, dtype=np.int64)
+        violation = np.zeros(0)
+        if len(positive):
+            # Each target's positive entries, in orientation order and doubled for the wrap.
+            offset = np.concatenate([[0], np.cumsum(per_target)[:-1]])
+            rank = np.arange(len(positive)) - offset[owner]
+            slot = 2 * offset[owner] + rank
+            doubled = np.empty(2 * len(positive))
+            doubled[slot] = weight
+            doubled[slot + per_target[owner]] = weight
+            keys = np.empty(2 * len(positive), dtype=np.int64)
+            keys[slot] = self._first_copy[positive]
+            keys[slot + per_target[owner]] = self._second_copy[positive]
+            cumulative = np.concatenate([[0.0], np.cumsum(doubled)])
+            end = np.searchsorted(keys, self._window_stop[positive], side='left')
+            mass = cumulative[end] - cumulative[slot]
+            cover = self._maximal_cover[positive]
+            violation = np.where(cover >= 0, mass - (total[owner] - 1.0), -np.inf)
+            best = np.maximum.reduceat(violation, offset[per_target > 0])
+            spread = np.repeat(best, per_target[per_target > 0])
+            chosen = np.flatnonzero((violation == spread) & (violation > tolerance))
+            keep = np.ones(len(chosen), dtype=bool)
+            keep[1:] = owner[chosen[1:]] != owner[chosen[:-1]]
+            chosen = chosen[keep]
+            entries = cover[chosen]
+            violation = violation[chosen]
+        empty = self._first_maximal[(self.counts > 0) & (per_target == 0)]
+        empty = empty[empty >= 0]
+        if len(empty) and 1.0 > tolerance:
+            entries = np.concatenate([entries, empty])
+            violation = np.concatenate([violation, np.ones(len(empty))])
+            order = np.argsort(entries, kind='stable')
+            entries, violation = entries[order], violation[order]
+        return entries, violation, total
 
     def window_rows(self, entries: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Return CSR (starts, candidate indices) of the rows Σ_{V(u) ∖ window} y ≥ 1."""

@@ -448,6 +448,8 @@ def markdown(result: Dict[str, Any]) -> str:
         lines += [f'| {r["service"]} | {r["sent"]} | {r["replies"]} | {r["lost"]} | '
                   f'{r["timed_out"]} | {r["success"]} | {r["p50_ms"]} | {r["p90_ms"]} | '
                   f'{r["p99_ms"]} | {r["max_ms"]} |' for r in load['rows']]
+        lines += ['', 'Result constants of the replies (-1 = no response object): ' + '; '.join(
+            f'{r["service"]} {{{r["results"]}}}' for r in load['rows']) + '.']
     if not result['node_alive_after']:
         lines += ['', f'**The node died** (exit code {result.get("node_exit_code")}); the end '
                   'of its output:', '', '```', result.get('node_output_tail', ''), '```']

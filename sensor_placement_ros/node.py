@@ -34,8 +34,8 @@ then both topics are published.  Readers take the current network with one attri
 
 Why one thread: with rclpy's ``MultiThreadedExecutor`` every request wakes the executor's
 Python wait loop again while a pool thread runs the callback, and the two threads contend
-for the GIL; on the 2-core test machine that made ``/localize`` about twice as slow as an
-empty service and capped the node far below 400 requests/s
+for the GIL; on the 2-core test machine that made ``/localize`` about 1.8 times as slow as
+an empty service and timed out replies at 400 requests/s
 (``benchmarks/bench_service_latency.py``, ``benchmarks/bench_reliability.py``).
 
 Every callback catches everything: a core error becomes its ``RESULT_*`` constant and its
@@ -590,7 +590,7 @@ class PlacementNode(Node):
             if stamp.sec == 0 and stamp.nanosec == 0:
                 # Now, written into the response's own stamp.  Without simulated time the
                 # node's clock is the system clock, read here without building rclpy Time
-                # objects (a tenth of the callback in a running node).
+                # objects (about 15 us per call with cold caches).
                 now_ns = self.get_clock().now().nanoseconds if values['use_sim_time'] \
                     else time.time_ns()
                 stamp = response.pose.header.stamp

@@ -453,15 +453,16 @@ def _long_instance():
             'max_uncertainty': 40.0}
 
 
-def _solver_niceness(node_pid):
-    """Return the niceness of the node's solver process (its multiprocessing spawn child)."""
+def _solver_priority(node_pid):
+    """Return (niceness, scheduling policy) of the node's solver process (spawn child)."""
     found = []
     for task in os.listdir(f'/proc/{node_pid}/task'):
         with open(f'/proc/{node_pid}/task/{task}/children', encoding='ascii') as stream:
             for child in stream.read().split():
                 with open(f'/proc/{child}/cmdline', 'rb') as command:
                     if b'multiprocessing.spawn' in command.read():
-                        found.append(os.getpriority(os.PRIO_PROCESS, int(child)))
+                        found.append((os.getpriority(os.PRIO_PROCESS, int(child)),
+                                      os.sched_getscheduler(int(child))))
     assert len(found) == 1, found
     return found[0]
 
@@ -493,12 +494,12 @@ def test_localize_answers_during_a_long_solve_and_a_second_compute_is_busy(tmp_p
             assert 'another placement is being computed' in busy.message
             assert elapsed < 2.0
             # Parameters answer too (the node's default callback group is not held), and
-            # the solver runs niced, so it yields the CPU to the node's executor.
+            # the solver runs at the lowest priority, so it yields the CPU to the node.
             got, elapsed = timed(helper.call, GetParameters,
                                  '/longsolve/placement_node/get_parameters',
                                  GetParameters.Request(names=['time_limit']), 10.0)
             assert got.values[0].double_value == 30.0 and elapsed < 2.0
-            assert _solver_niceness(process.popen.pid) == SOLVER_NICENESS
+            assert _solver_priority(process.popen.pid) == (SOLVER_NICENESS, os.SCHED_IDLE)
             during = []
             while not done.is_set() and len(during) < 30:
                 response, latency = timed(helper.call, Localize, 'localize', request)

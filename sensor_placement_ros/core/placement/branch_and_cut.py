@@ -48,6 +48,10 @@ __all__ = ['BranchAndCut', 'BranchAndCutOutcome']
 
 #: LP values closer than this to 0 or 1 count as integral.
 _INTEGRAL_TOLERANCE = 1e-6
+#: Separation rounds at a node other than the root.
+NODE_SEPARATION_ROUNDS = 2
+#: Rows added per separation round (the most violated first).
+ROWS_PER_ROUND = 100
 #: Branching rule (experiments).
 BRANCHING = 'frac'
 #: Node selection: 'best' (best bound, plunging into the up child) or 'dfs'.
@@ -364,12 +368,12 @@ class BranchAndCut:
 
     def __init__(self, oracle: CutOracle, deadline: float,
                  progress: Optional[Callable[[str], None]] = None,
-                 rows_per_round: int = 100, lazy_cuts_per_round: int = 20,
+                 rows_per_round: Optional[int] = None, lazy_cuts_per_round: int = 20,
                  seed: int = 0, mip_gap: float = 0.0) -> None:
         self.oracle = oracle
         self.deadline = deadline
         self.progress = progress
-        self.rows_per_round = rows_per_round
+        self.rows_per_round = ROWS_PER_ROUND if rows_per_round is None else rows_per_round
         self.lazy_cuts_per_round = lazy_cuts_per_round
         self.rng = np.random.default_rng(seed)
         self.mip_gap = float(mip_gap)
@@ -473,7 +477,8 @@ class BranchAndCut:
                 return 'pruned', bound, values, reduced
             started = time.perf_counter()
             added = 0
-            if rounds <= _MAX_SEPARATION_ROUNDS:
+            if rounds <= (_MAX_SEPARATION_ROUNDS if self._root_bound is None
+                          else NODE_SEPARATION_ROUNDS):
                 entries, targets = self.oracle.separate(values, limit=self.rows_per_round,
                                                         rng=self.rng)
                 added = lp.add_oracle_rows(entries, targets)

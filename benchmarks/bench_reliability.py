@@ -301,9 +301,15 @@ def _load(client: Any, duration_s: float, solve: bool = True,
         env=dict(os.environ), start_new_session=True) for k in range(ROBOTS)]
     try:
         for process in robots:
-            line = process.stdout.readline()
-            if 'robot ready' not in line:
-                raise RuntimeError(f'a robot did not start: {line!r}')
+            # Fast DDS may log to stdout first (e.g. a shared-memory port still locked by a
+            # process that died; it falls back to another port): skip to the ready line.
+            lines = []
+            for line in process.stdout:
+                lines.append(line)
+                if 'robot ready' in line:
+                    break
+            else:
+                raise RuntimeError(f'a robot did not start: {"".join(lines)!r}')
         stop = threading.Event()
         solves: List[Dict[str, Any]] = []
 

@@ -261,8 +261,13 @@ def robot(index: int, duration_s: float, rate_hz: float) -> None:
     replies_loop.stop()
     with lock:
         print(json.dumps({'sent': sent, 'samples': samples, 'cpu_s': cpu_s}), flush=True)
-    # Leave at once: tearing rclpy down under a waiting thread aborts noisily.
-    os._exit(0)
+    # Destroy the DDS participant (else its shared-memory segments stay in /dev/shm), then
+    # leave at once without the interpreter's teardown.
+    try:
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    finally:
+        os._exit(0)
 
 
 # ----------------------------------------------------------------------------- the runs

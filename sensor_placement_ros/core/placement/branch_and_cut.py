@@ -23,6 +23,12 @@ re-adds them when needed).  At an integral LP solution the placement is checked 
 ``Coverage.pair_valid``; each target it leaves uncovered yields a lazy cut (a maximal invalid
 set) kept in a pool, so the search is exact for every model, windows or not.
 
+Once the cover and window rows hold, {0, 1/2}-Chvátal–Gomory cuts of the active rows
+(:mod:`.half_cuts`) tighten the LP: a few rounds at the root node of the tree (after the
+incumbent search, so they stop as soon as the bound meets it) and one round at every other
+node.  They are globally valid and pooled: a cut that leaves the LP comes back whenever the LP
+solution violates it again.  :meth:`BranchAndCut.root_bound` is the bound before these cuts.
+
 The tree is searched depth first, the branch y_j = 1 first, on the most fractional y_j.  The
 objective is integral, so a node is pruned once its LP bound exceeds (incumbent − 1); reduced
 costs fix variables against the same cut-off (y_j = 0 when LP + d_j > incumbent − 1).  On a
@@ -43,6 +49,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from .cuts import CutOracle
+from .half_cuts import separate_half_cuts
 
 __all__ = ['BranchAndCut', 'BranchAndCutOutcome']
 
@@ -65,6 +72,18 @@ RELIABILITY = 1
 MAX_STRONG = 8
 STRONG_ITERATIONS = 100
 STRONG_LOOKAHEAD = 4
+#: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows: rounds at the root
+#: and at other nodes (0 turns them off there), cuts per round, least violation.
+HALF_CUT_ROOT_ROUNDS = 20
+HALF_CUT_NODE_ROUNDS = 1
+HALF_CUTS_PER_ROUND = 50
+HALF_CUT_MIN_VIOLATION = 1e-3
+#: A node stops its half-cut rounds once the last this many raised its bound by less than
+#: HALF_CUT_STALL_GAIN.
+HALF_CUT_STALL_ROUNDS = 3
+HALF_CUT_STALL_GAIN = 0.01
+#: The separator also reads the cover and window rows outside the LP with slack below this.
+HALF_CUT_ORACLE_SLACK = 0.0
 #: Rows that stay slack at the end of more nodes than this leave the LP.
 _MAX_ROW_AGE = 3
 #: A node stops separating cover and window rows after this many rounds (its LP bound is
@@ -87,7 +106,7 @@ class BranchAndCutOutcome:
 class _ActiveLp:
     """The LP relaxation with an active set of rows (cover, window and lazy rows)."""
 
-    KIND_COVER, KIND_WINDOW, KIND_LAZY = 0, 1, 2
+    KIND_COVER, KIND_WINDOW, KIND_LAZY, KIND_HALF = 0, 1, 2, 3
 
     def __init__(self, oracle: CutOracle, useful: np.ndarray) -> None:
         import highspy
@@ -107,7 +126,14 @@ class _ActiveLp:
         self.ref = np.zeros(0, dtype=np.int64)
         self.age = np.zeros(0, dtype=np.int64)
         self.row_id = np.zeros(0, dtype=np.int64)
+        self.low = np.zeros(0)
         self._next_row_id = 0
+        self.half_pool: List[Tuple[np.ndarray, np.ndarray, int]] = []
+        self.half_keys: set = set()
+        self.in_half = np.zeros(0, dtype=bool)
+        self._half_csr: Optional[Tuple[np.ndarray, ...]] = None
+        self.half_rounds = 0
+        self.half_time_s = 0.0
         self.restores = 0
         self.restore_failures = 0
         self.in_cover = np.zeros(oracle.num_targets, dtype=bool)
@@ -188,13 +214,17 @@ class _ActiveLp:
         return self.highs.modelStatusToString(self.highs.getModelStatus())
 
     def _add(self, kinds: np.ndarray, refs: np.ndarray, lows: np.ndarray,
-             starts: np.ndarray, index: np.ndarray) -> None:
+             starts: np.ndarray, index: np.ndarray,
+             coefficients: Optional[np.ndarray] = None) -> None:
         if len(kinds) == 0:
             return
         inf = self._highspy.kHighsInf
+        if coefficients is None:
+            coefficients = np.ones(len(index))
         self.highs.addRows(len(kinds), lows, np.full(len(kinds), inf), len(index),
                            starts[:-1].astype(np.int32), index.astype(np.int32),
-                           np.ones(len(index)))
+                           np.asarray(coefficients, dtype=float))
+        self.low = np.concatenate([self.low, np.asarray(lows, dtype=float)])
         self.kind = np.concatenate([self.kind, kinds])
         self.ref = np.concatenate([self.ref, refs])
         self.age = np.concatenate([self.age, np.zeros(len(kinds), dtype=np.int64)])
@@ -253,6 +283,92 @@ class _ActiveLp:
             self.in_pool[cut] = True
         return len(violated)
 
+    def _add_half(self, cuts: List[Tuple[np.ndarray, np.ndarray, int]]) -> None:
+        lengths = np.array([len(cut[0]) for cut in cuts], dtype=np.int64)
+        self._add(np.full(len(cuts), self.KIND_HALF, dtype=np.int8),
+                  np.array([cut[3] for cut in cuts], dtype=np.int64),
+                  np.array([float(cut[2]) for cut in cuts]),
+                  np.concatenate([[0], np.cumsum(lengths)]),
+                  np.concatenate([cut[0] for cut in cuts]),
+                  np.concatenate([cut[1] for cut in cuts]))
+        self.in_half[[cut[3] for cut in cuts]] = True
+
+    def readd_half(self, values: np.ndarray, min_violation: float) -> int:
+        """Re-add pooled {0, 1/2}-cuts that the LP solution violates; return how many."""
+        if self._half_csr is None or len(self._half_csr[3]) != len(self.half_pool):
+            lengths = np.array([len(cut[0]) for cut in self.half_pool])
+            self._half_csr = (np.concatenate([[0], np.cumsum(lengths)[:-1]]),
+                              np.concatenate([cut[0] for cut in self.half_pool]),
+                              np.concatenate([cut[1] for cut in self.half_pool]),
+                              np.array([cut[2] for cut in self.half_pool], dtype=float))
+        starts, index, coefficients, rhs = self._half_csr
+        activity = np.add.reduceat(coefficients * values[index], starts)
+        violated = np.flatnonzero((activity < rhs - min_violation) & ~self.in_half)
+        readd = [self.half_pool[number] + (int(number),) for number in violated]
+        if readd:
+            self._add_half(readd)
+        return len(readd)
+
+    def separate_half(self, values: np.ndarray, limit: int, min_violation: float) -> int:
+        """
+        Add new violated {0, 1/2}-cuts of the active rows; return how many.
+
+        The cuts combine rows that are valid for every 0/1 placement (cover, window, lazy and
+        earlier half cuts), so they are globally valid and pooled like the lazy cuts.
+
+        """
+        started = time.perf_counter()
+        try:
+            if self.num_rows == 0:
+                return 0
+            self.half_rounds += 1
+            # Rank-1 cuts only: half cuts of half cuts grow dense with large coefficients.
+            rows = np.flatnonzero(self.kind != self.KIND_HALF).astype(np.int32)
+            _, starts, index, entries = self.highs.getRowsEntries(len(rows), rows)
+            starts = np.concatenate([np.asarray(starts, dtype=np.int64), [len(index)]])
+            index = np.asarray(index, dtype=np.int64)
+            entries = np.rint(np.asarray(entries)).astype(np.int64)
+            low = np.rint(self.low[rows]).astype(np.int64)
+            if HALF_CUT_ORACLE_SLACK > 0.0:
+                starts, index, entries, low = self._with_oracle_rows(values, starts, index,
+                                                                     entries, low)
+            cuts = separate_half_cuts(starts, index, entries, low, values,
+                                      min_violation=min_violation, max_cuts=limit)
+            new = []
+            for columns, coefficients, rhs in cuts:
+                key = (columns.tobytes(), coefficients.tobytes(), rhs)
+                if key in self.half_keys:
+                    continue
+                self.half_keys.add(key)
+                self.half_pool.append((columns, coefficients, rhs))
+                self.in_half = np.append(self.in_half, False)
+                new.append((columns, coefficients, rhs, len(self.half_pool) - 1))
+            if new:
+                self._add_half(new)
+            return len(new)
+        finally:
+            self.half_time_s += time.perf_counter() - started
+
+    def _with_oracle_rows(self, values, starts, index, entries, low):
+        """Append the cover and window rows outside the LP whose slack is small."""
+        oracle = self.oracle
+        window, total = oracle.masses(values)
+        window_slack = total[oracle.entry_target] - window - 1.0
+        extra_windows = np.flatnonzero(oracle.maximal & ~self.in_window
+                                       & (window_slack < HALF_CUT_ORACLE_SLACK))
+        extra_targets = np.flatnonzero((oracle.counts > 0) & ~self.in_cover
+                                       & (total - 2.0 < HALF_CUT_ORACLE_SLACK))
+        window_starts, window_index = oracle.window_rows(extra_windows)
+        cover_starts, cover_index = oracle.cover_rows(extra_targets)
+        starts = np.concatenate([starts, starts[-1] + window_starts[1:],
+                                 starts[-1] + window_starts[-1] + cover_starts[1:]])
+        index = np.concatenate([index, window_index, cover_index])
+        entries = np.concatenate([entries, np.ones(len(window_index) + len(cover_index),
+                                                   dtype=np.int64)])
+        low = np.concatenate([low, np.ones(len(extra_windows), dtype=np.int64),
+                              np.full(len(extra_targets), 2, dtype=np.int64)])
+        return starts, index, entries, low
+
     def purge(self) -> None:
         """Drop rows that stayed slack for more than the allowed number of rounds."""
         if len(self.kind) == 0:
@@ -260,8 +376,7 @@ class _ActiveLp:
         activity = np.asarray(self.highs.getSolution().row_value, dtype=float)
         if len(activity) != len(self.kind):
             return
-        low = np.where(self.kind == self.KIND_COVER, 2.0, 1.0)
-        self.age = np.where(activity - low > 1e-6, self.age + 1, 0)
+        self.age = np.where(activity - self.low > 1e-6, self.age + 1, 0)
         drop = np.flatnonzero(self.age > _MAX_ROW_AGE)
         if len(drop) == 0:
             return
@@ -270,9 +385,11 @@ class _ActiveLp:
         self.in_window[refs[kinds == self.KIND_WINDOW]] = False
         self.in_cover[refs[kinds == self.KIND_COVER]] = False
         self.in_pool[refs[kinds == self.KIND_LAZY]] = False
+        self.in_half[refs[kinds == self.KIND_HALF]] = False
         keep = np.ones(len(self.kind), dtype=bool)
         keep[drop] = False
         self.kind, self.ref, self.age = self.kind[keep], self.ref[keep], self.age[keep]
+        self.low = self.low[keep]
         self.row_id = self.row_id[keep]
 
     def snapshot(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -396,6 +513,7 @@ class BranchAndCut:
         self._trialled = False
         self._root_bound: Optional[float] = None
         self._root_reduced: Optional[np.ndarray] = None
+        self._root_cut_bound: Optional[float] = None
         self._fixed_zero = np.zeros(oracle.num_candidates, dtype=bool)
         self._fixed_one = np.zeros(oracle.num_candidates, dtype=bool)
         self._slice_end: Optional[float] = None
@@ -445,7 +563,8 @@ class BranchAndCut:
         end = self.deadline if self._slice_end is None else self._slice_end
         return end - time.monotonic()
 
-    def _solve_node(self, lower: np.ndarray, upper: np.ndarray, basis=None):
+    def _solve_node(self, lower: np.ndarray, upper: np.ndarray, basis=None,
+                    half_limit: int = 0):
         """
         Solve one node's LP with separation to a fixpoint.
 
@@ -460,6 +579,8 @@ class BranchAndCut:
         if basis is not None:
             lp.restore(basis)
         rounds = 0
+        half_rounds = 0
+        half_bounds: List[float] = []
         while True:
             if self._time_left() <= 0.0:
                 return 'timeout', -math.inf, None, None
@@ -484,11 +605,21 @@ class BranchAndCut:
                 added = lp.add_oracle_rows(entries, targets)
                 if added == 0:
                     added = lp.separate_pool(values)
+                if added == 0 and lp.half_pool:
+                    added = lp.readd_half(values, HALF_CUT_MIN_VIOLATION)
             self.separation_time_s += time.perf_counter() - started
             if added:
                 continue
             fractional = np.minimum(values, 1.0 - values)
             if fractional.max(initial=0.0) > _INTEGRAL_TOLERANCE:
+                half_bounds.append(bound)
+                stalled = len(half_bounds) > HALF_CUT_STALL_ROUNDS and \
+                    bound - half_bounds[-1 - HALF_CUT_STALL_ROUNDS] < HALF_CUT_STALL_GAIN
+                if half_rounds < half_limit and not stalled:
+                    half_rounds += 1
+                    if lp.separate_half(values, HALF_CUTS_PER_ROUND, HALF_CUT_MIN_VIOLATION):
+                        continue
+                    half_rounds = half_limit
                 return 'fractional', bound, values, reduced
             placement = np.flatnonzero(values > 0.5)
             started = time.perf_counter()
@@ -592,11 +723,17 @@ class BranchAndCut:
                 # The LP holds the parent's basis when the node is the child just created.
                 basis = node.basis if node is not self._warm else None
                 self._warm = None
-                status, bound, values, reduced = self._solve_node(lower, upper, basis)
+                # The root's half cuts wait for the tree (the incumbent then ends them once
+                # the bound reaches it), so root_bound() stays the bound of the plain LP.
+                half_limit = HALF_CUT_ROOT_ROUNDS if node.depth == 0 else HALF_CUT_NODE_ROUNDS
+                status, bound, values, reduced = self._solve_node(lower, upper, basis,
+                                                                  half_limit)
                 if status == 'timeout':
                     self._push(node)
                     break
                 self.nodes += 1
+                if node.depth == 0 and self._root_cut_bound is None:
+                    self._root_cut_bound = bound
                 if node.branch is not None and status != 'infeasible':
                     variable, side, change = node.branch
                     self._gain_sum[side, variable] += max(0.0, bound - node.bound) / change
@@ -766,4 +903,7 @@ class BranchAndCut:
                 'basis_restores': lp.restores, 'basis_restore_failures': lp.restore_failures,
                 'globally_fixed': int(self._fixed_zero.sum() + self._fixed_one.sum()),
                 'separation_time_s': round(self.separation_time_s, 4),
+                'half_cuts': len(lp.half_pool), 'half_cut_rounds': lp.half_rounds,
+                'half_cut_time_s': round(lp.half_time_s, 4),
+                'root_bound_with_half_cuts': self._root_cut_bound,
                 'check_time_s': round(self.check_time_s, 4)}

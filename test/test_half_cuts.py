@@ -190,7 +190,9 @@ def test_branch_and_cut_with_cuts_everywhere_keeps_the_optimum(monkeypatch):
     """Half cuts at the root and at every node: the tree proves the brute-force optimum."""
     pytest.importorskip('highspy')
     from test_exact import brute_cases
+    monkeypatch.setattr(branch_and_cut, 'HALF_CUTS', True)
     monkeypatch.setattr(branch_and_cut, 'HALF_CUT_ROOT_ROUNDS', 50)
+    monkeypatch.setattr(branch_and_cut, 'HALF_CUT_MAX_DEPTH', 1000)
     monkeypatch.setattr(branch_and_cut, 'HALF_CUT_NODE_ROUNDS', 5)
     monkeypatch.setattr(branch_and_cut, 'HALF_CUT_STALL_GAIN', 0.0)
     generated = 0

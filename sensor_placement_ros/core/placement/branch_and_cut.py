@@ -23,11 +23,12 @@ re-adds them when needed).  At an integral LP solution the placement is checked 
 ``Coverage.pair_valid``; each target it leaves uncovered yields a lazy cut (a maximal invalid
 set) kept in a pool, so the search is exact for every model, windows or not.
 
-Once the cover and window rows hold, {0, 1/2}-Chvátal–Gomory cuts of the active rows
-(:mod:`.half_cuts`) tighten the LP: a few rounds at the root node of the tree (after the
-incumbent search, so they stop as soon as the bound meets it) and one round at every other
-node.  They are globally valid and pooled: a cut that leaves the LP comes back whenever the LP
-solution violates it again.  :meth:`BranchAndCut.root_bound` is the bound before these cuts.
+With ``HALF_CUTS`` (off by default, see there), once the cover and window rows hold,
+{0, 1/2}-Chvátal–Gomory cuts of the active rows (:mod:`.half_cuts`) tighten the LP: a few
+rounds at the root node of the tree (after the incumbent search, so they stop as soon as the
+bound meets it) and one round at the nodes down to ``HALF_CUT_MAX_DEPTH``.  They are
+globally valid and pooled: a cut that leaves the LP comes back whenever the LP solution
+violates it again.  :meth:`BranchAndCut.root_bound` is the bound before these cuts.
 
 The tree is searched depth first, the branch y_j = 1 first, on the most fractional y_j.  The
 objective is integral, so a node is pruned once its LP bound exceeds (incumbent − 1); reduced
@@ -72,11 +73,19 @@ RELIABILITY = 1
 MAX_STRONG = 8
 STRONG_ITERATIONS = 100
 STRONG_LOOKAHEAD = 4
-#: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows: rounds at the root
-#: and at other nodes (0 turns them off there), cuts per round, least violation.
+#: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows.  Off by default: on
+#: (the settings below) they cut the nodes of the paper-size runs by ~5x and speed up some
+#: larger trees (grid 500x300 seed 2: 25.9 s -> 18-20 s), but the paper-size total grew by
+#: ~7 % (1.05 s against 0.975 s over 20 instances, 4-5 runs each), and the bounds of the
+#: instances that time out (grid 500x300 seed 1, uniform 2000x800 seed 0) did not move.
+HALF_CUTS = False
+#: Half-cut rounds at the root and at other nodes (0 turns them off there), cuts per round,
+#: least violation.
 HALF_CUT_ROOT_ROUNDS = 20
 HALF_CUT_NODE_ROUNDS = 1
 HALF_CUTS_PER_ROUND = 50
+#: Nodes deeper than this separate no new half cuts (pooled ones still come back).
+HALF_CUT_MAX_DEPTH = 10
 HALF_CUT_MIN_VIOLATION = 1e-3
 #: A node stops its half-cut rounds once the last this many raised its bound by less than
 #: HALF_CUT_STALL_GAIN.
@@ -725,7 +734,8 @@ class BranchAndCut:
                 self._warm = None
                 # The root's half cuts wait for the tree (the incumbent then ends them once
                 # the bound reaches it), so root_bound() stays the bound of the plain LP.
-                half_limit = HALF_CUT_ROOT_ROUNDS if node.depth == 0 else HALF_CUT_NODE_ROUNDS
+                half_limit = 0 if not HALF_CUTS else HALF_CUT_ROOT_ROUNDS if node.depth == 0 \
+                    else HALF_CUT_NODE_ROUNDS if node.depth <= HALF_CUT_MAX_DEPTH else 0
                 status, bound, values, reduced = self._solve_node(lower, upper, basis,
                                                                   half_limit)
                 if status == 'timeout':

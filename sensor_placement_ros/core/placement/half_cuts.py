@@ -177,21 +177,24 @@ def separate_half_cuts(starts: np.ndarray, index: np.ndarray, coefficients: np.n
     row_parity = np.concatenate([parity[candidates], np.zeros(len(columns), dtype=np.int64),
                                  np.ones(len(columns), dtype=np.int64)]).astype(bool)
     row_slack = np.concatenate([slack[candidates], values[columns], 1.0 - values[columns]])
-    matrix = _pack(bits[:, :len(columns)]) if len(columns) else \
-        np.zeros((len(bits), 1), dtype=np.uint64)
-    # Which original (candidate) rows each mod-2 row combines.
+    # One packed word array per mod-2 row: its columns, then its rhs parity (one word), then
+    # which original (candidate) rows it combines, so that one XOR updates all three.
     origin = np.zeros((len(bits), len(candidates)), dtype=bool)
     origin[np.arange(len(candidates)), np.arange(len(candidates))] = True
-    origin = _pack(origin)
+    words = _pack(bits[:, :len(columns)]).shape[1] if len(columns) else 1
+    state = np.concatenate([_pack(bits[:, :len(columns)]) if len(columns) else
+                            np.zeros((len(bits), 1), dtype=np.uint64),
+                            row_parity.astype(np.uint64)[:, None], _pack(origin)], axis=1)
     # How many original rows each mod-2 row sums (an upper bound: XOR may cancel some).
     row_count = np.concatenate([np.ones(len(candidates)), np.zeros(2 * len(columns))])
     alive = row_slack < 1.0 - min_violation
     found: List[Tuple[float, np.ndarray]] = []
 
     def harvest(rows: np.ndarray) -> None:
-        empty = rows[alive[rows] & row_parity[rows] & ~matrix[rows].any(axis=1)]
+        part = state[rows]
+        empty = rows[alive[rows] & (part[:, words] == 1) & ~part[:, :words].any(axis=1)]
         for row in empty:
-            found.append((float(row_slack[row]), origin[row].copy()))
+            found.append((float(row_slack[row]), state[row, words + 1:].copy()))
         alive[empty] = False
 
     harvest(np.arange(len(bits)))
@@ -201,16 +204,14 @@ def separate_half_cuts(starts: np.ndarray, index: np.ndarray, coefficients: np.n
         if not alive.any():
             break
         word, bit = divmod(int(column), 64)
-        holds = alive & ((matrix[:, word] >> np.uint64(bit)) & np.uint64(1)).astype(bool)
+        holds = alive & ((state[:, word] >> np.uint64(bit)) & np.uint64(1)).astype(bool)
         holders = np.flatnonzero(holds)
         if len(holders) == 0:
             continue
         # The row of least slack, of fewest summed rows among ties.
         pivot = int(holders[np.argmin(row_slack[holders] + 1e-7 * row_count[holders])])
         others = holders[holders != pivot]
-        matrix[others] ^= matrix[pivot]
-        origin[others] ^= origin[pivot]
-        row_parity[others] ^= row_parity[pivot]
+        state[others] ^= state[pivot]
         row_slack[others] += row_slack[pivot]
         row_count[others] += row_count[pivot]
         alive[pivot] = False

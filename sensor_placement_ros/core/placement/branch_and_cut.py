@@ -23,10 +23,10 @@ re-adds them when needed).  At an integral LP solution the placement is checked 
 ``Coverage.pair_valid``; each target it leaves uncovered yields a lazy cut (a maximal invalid
 set) kept in a pool, so the search is exact for every model, windows or not.
 
-With ``HALF_CUTS`` (off by default, see there), once the cover and window rows hold,
-{0, 1/2}-Chvátal–Gomory cuts of the active rows (:mod:`.half_cuts`) tighten the LP: a few
-rounds at the root node of the tree (after the incumbent search, so they stop as soon as the
-bound meets it) and one round at the nodes down to ``HALF_CUT_MAX_DEPTH``.  They are
+With ``HALF_CUTS`` (by default on from 150 candidates, see there), once the cover and window
+rows hold, {0, 1/2}-Chvátal–Gomory cuts of the active rows (:mod:`.half_cuts`) tighten the LP:
+a few rounds at the root node of the tree (after the incumbent search, so they stop as soon as
+the bound meets it) and one round at the nodes down to ``HALF_CUT_MAX_DEPTH``.  They are
 globally valid and pooled: a cut that leaves the LP comes back whenever the LP solution
 violates it again.  :meth:`BranchAndCut.root_bound` is the bound before these cuts.
 
@@ -73,12 +73,15 @@ RELIABILITY = 1
 MAX_STRONG = 8
 STRONG_ITERATIONS = 100
 STRONG_LOOKAHEAD = 4
-#: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows.  Off by default: on
-#: (the settings below) they cut the nodes of the paper-size runs by ~5x and speed up some
-#: larger trees (grid 500x300 seed 2: 25.9 s -> 18-20 s), but the paper-size total grew by
-#: ~7 % (1.05 s against 0.975 s over 20 instances, 4-5 runs each), and the bounds of the
-#: instances that time out (grid 500x300 seed 1, uniform 2000x800 seed 0) did not move.
-HALF_CUTS = False
+#: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows: True, False, or None
+#: for instances of at least HALF_CUT_MIN_CANDIDATES candidates.  At paper size (80
+#: candidates) they cut the nodes ~5x but the total over 20 instances grew ~7 % (1.05 s
+#: against 0.975 s, 4-5 runs each); at 150 candidates (250 targets, 5 seeds per sampling)
+#: grid 20.9 s -> 14.8 s and uniform 2.22 s -> 1.61 s, at grid 500x300 seed 2 25.9 s -> 20 s.
+#: The bounds of the instances that time out (grid 500x300 seed 1: 11, uniform 2000x800
+#: seed 0: 16) did not move.
+HALF_CUTS: Optional[bool] = None
+HALF_CUT_MIN_CANDIDATES = 150
 #: Half-cut rounds at the root and at other nodes (0 turns them off there), cuts per round,
 #: least violation.
 HALF_CUT_ROOT_ROUNDS = 20
@@ -559,6 +562,11 @@ class BranchAndCut:
         self._fixed_zero |= self._root_reduced > slack + 1e-7
         self._fixed_one |= self.useful & (self._root_reduced < -(slack + 1e-7))
 
+    def _half_cuts(self) -> bool:
+        if HALF_CUTS is None:
+            return self.oracle.num_candidates >= HALF_CUT_MIN_CANDIDATES
+        return bool(HALF_CUTS)
+
     def _goal(self) -> float:
         """Return the lower bound that closes the requested gap for the incumbent."""
         if not math.isfinite(self.upper):
@@ -734,8 +742,9 @@ class BranchAndCut:
                 self._warm = None
                 # The root's half cuts wait for the tree (the incumbent then ends them once
                 # the bound reaches it), so root_bound() stays the bound of the plain LP.
-                half_limit = 0 if not HALF_CUTS else HALF_CUT_ROOT_ROUNDS if node.depth == 0 \
-                    else HALF_CUT_NODE_ROUNDS if node.depth <= HALF_CUT_MAX_DEPTH else 0
+                half_limit = 0 if not self._half_cuts() else HALF_CUT_ROOT_ROUNDS \
+                    if node.depth == 0 else HALF_CUT_NODE_ROUNDS \
+                    if node.depth <= HALF_CUT_MAX_DEPTH else 0
                 status, bound, values, reduced = self._solve_node(lower, upper, basis,
                                                                   half_limit)
                 if status == 'timeout':

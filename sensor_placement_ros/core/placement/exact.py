@@ -85,8 +85,12 @@ SWAP_SEARCH_STALL = 4000
 #: Branch-and-cut and swap search alternate in slices that start here and double [s].
 FIRST_SLICE_S = 0.02
 MAX_SLICE_S = 8.0
-#: The swap search's first burst, before the first branch-and-cut slice [s].
-FIRST_SWAP_BURST_S = 0.005
+#: The swap search's first burst, before the first branch-and-cut slice [s], and the moves
+#: without a smaller cover after which it ends early.
+FIRST_SWAP_BURST_S = 0.03
+FIRST_SWAP_BURST_STALL = 60
+#: The greedy start breaks near ties by the root LP's y values.
+GREEDY_LP_PRIORITY = True
 #: A swap-search slice lasts this share of the preceding branch-and-cut slice; the share
 #: halves after each slice without a smaller cover, down to the minimum.
 SWAP_SLICE_SHARE = 0.5
@@ -268,14 +272,19 @@ def _gap_target(size: int, mip_gap: float) -> int:
 
 def _incumbent_search(oracle: CutOracle, offer: Callable[[np.ndarray, str], bool],
                       warm: Optional[np.ndarray], target_size: int, until: float,
-                      details: Dict[str, object],
-                      max_stall: int = 4000) -> SwapSearch:
-    """Offer the warm start and the greedy cover, then run the swap search until ``until``."""
+                      details: Dict[str, object], max_stall: int = 4000,
+                      priority: Optional[np.ndarray] = None) -> SwapSearch:
+    """
+    Offer the warm start and the greedy cover, then run the swap search until ``until``.
+
+    ``priority`` (such as the root LP's y values) breaks the greedy's near ties.
+
+    """
     started = time.monotonic()
     search = SwapSearch(oracle)
     if warm is not None:
         offer(warm, 'warm start')
-    greedy = search.greedy()
+    greedy = search.greedy(priority if GREEDY_LP_PRIORITY else None)
     offer(greedy, 'greedy')
     start = greedy
     if warm is not None and len(warm) < len(greedy) and len(oracle.uncovered(warm)) == 0:
@@ -306,9 +315,16 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
     root = tree.root_bound()
     details['root_lp_bound'] = root
     target = int(math.ceil(root - 1e-6)) if root is not None else 2
+    # The root LP's y values (the LP's last solve was the root's) guide the greedy.
+    root_values = None
+    if root is not None:
+        root_values = np.asarray(tree.lp.highs.getSolution().col_value, dtype=float)
+        if len(root_values) != oracle.num_candidates:
+            root_values = None
     # The greedy cover (and the warm start), a short burst of swap search, then the slices.
     search = _incumbent_search(oracle, tree.offer, warm, target,
-                               min(deadline, time.monotonic() + FIRST_SWAP_BURST_S), details)
+                               min(deadline, time.monotonic() + FIRST_SWAP_BURST_S), details,
+                               max_stall=FIRST_SWAP_BURST_STALL, priority=root_values)
     solve_started = time.monotonic()
     length = FIRST_SLICE_S
     share = SWAP_SLICE_SHARE

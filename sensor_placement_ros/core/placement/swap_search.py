@@ -17,26 +17,35 @@ A weighted swap search that gives the exact solver its first incumbents.
 
 The exact search prunes a node once its LP bound exceeds (incumbent − 1), so an incumbent of
 optimal size saves most of the tree.  This search keeps k sensors and minimises the weight of
-the targets they leave uncovered: each move swaps one placed sensor for one candidate (the swap
-with the least uncovered weight after it, recently moved sensors being tabu), and every target
-left uncovered gains weight, which steers the search out of local minima.  Whenever the k
-sensors cover everything, it records them and drops the sensor whose loss weighs least.
+the targets they leave uncovered: each move swaps one placed sensor for one candidate that sees
+a random uncovered target (the swap with the least uncovered weight after it, recently moved
+sensors being tabu), and every target left uncovered gains weight, which steers the search out
+of local minima.  Whenever the k sensors cover everything, it records them and drops the sensor
+whose loss weighs least.  The greedy start can take a priority per candidate (the exact solver
+passes the root LP's y values) that breaks its near ties and orders its pruning.
 
 For candidate p, ``partners(p)[t, c]`` says whether (p, c) is a valid pair for target t; the
 covered targets of a placement P are those where some p ∈ P has a partner in P.  For the
 angle-window models partners come from the orientations (with pair_is_valid's 1e-9 rad
-tolerance); otherwise from ``Coverage.pair_valid``.  Every placement it returns is confirmed
-by the exact check of :class:`~.cuts.CutOracle`.
+tolerance); otherwise from ``Coverage.pair_valid``.  A move's cost needs, for every placed
+sensor i, the targets that only pairs with i cover: they follow from the pair counts
+``total[t, j]`` = Σ_{p ∈ P} partners(p)[t, j] of the placed j (k·T numbers, no k·T·k array
+when partners are symmetric, as they are for the window models).  Every placement it returns
+is confirmed by the exact check of :class:`~.cuts.CutOracle`.
 """
 
 from collections import OrderedDict
 import time
+from typing import Optional, Tuple
 
 import numpy as np
 
 from .cuts import CutOracle
 
-__all__ = ['SwapSearch']
+__all__ = ['SwapSearch', 'GREEDY_PRIORITY_WEIGHT']
+
+#: Weight of the priority (e.g. the root LP's y) in the greedy's gain; a completed pair is 1000.
+GREEDY_PRIORITY_WEIGHT = 100.0
 
 
 class SwapSearch:
@@ -49,6 +58,8 @@ class SwapSearch:
         self.visible = coverage.visible
         self.num_targets, self.num_candidates = self.visible.shape
         self.window_only = coverage.window_only
+        # Window partners are symmetric by construction; other models are not assumed to be.
+        self.symmetric = bool(coverage.window_only)
         self.orientation = np.mod(coverage.directions_rad, np.pi)
         self.alpha = coverage.min_angle_rad
         self.rng = np.random.default_rng(seed)
@@ -83,8 +94,16 @@ class SwapSearch:
             self._cache.popitem(last=False)
         return result
 
-    def greedy(self) -> np.ndarray:
-        """Return a valid placement: add the candidate completing most pairs, then prune."""
+    def greedy(self, priority: Optional[np.ndarray] = None) -> np.ndarray:
+        """
+        Return a valid placement: add the candidate completing most pairs, then prune.
+
+        Ties (and near ties) go to the candidate of highest ``priority`` in [0, 1] (such as
+        the root LP's y values), then to the one that sees most open targets.
+
+        """
+        bonus = np.zeros(self.num_candidates) if priority is None else \
+            GREEDY_PRIORITY_WEIGHT * np.clip(np.asarray(priority, dtype=float), 0.0, 1.0)
         placed = []
         total = np.zeros(self.visible.shape, dtype=np.int16)
         covered = np.zeros(self.num_targets, dtype=bool)
@@ -93,25 +112,29 @@ class SwapSearch:
         while not covered[coverable].all():
             open_rows = ~covered & coverable
             gain = (total[open_rows] > 0).sum(axis=0) * 1000.0 \
-                + self.visible[open_rows].sum(axis=0) + self.rng.random(self.num_candidates)
+                + self.visible[open_rows].sum(axis=0) + bonus \
+                + self.rng.random(self.num_candidates)
             gain[placed] = -1.0
             best = int(np.argmax(gain))
             placed.append(best)
             total += self.partners(best)
             covered = (total[:, placed] > 0).any(axis=1)
-        return self.prune(np.array(placed))
+        return self.prune(np.array(placed), priority)
 
     def _covered(self, total: np.ndarray, placed: list) -> np.ndarray:
         return (total[:, placed] > 0).any(axis=1)
 
-    def prune(self, placed: np.ndarray) -> np.ndarray:
-        """Drop sensors whose removal keeps every covered target covered."""
+    def prune(self, placed: np.ndarray, priority: Optional[np.ndarray] = None) -> np.ndarray:
+        """Drop sensors whose removal keeps every covered target covered (low priority first)."""
         placed = [int(p) for p in placed]
         total = np.zeros(self.visible.shape, dtype=np.int16)
         for p in placed:
             total += self.partners(p)
         covered = self._covered(total, placed)
-        for p in sorted(placed, key=lambda c: self.visible[:, c].sum()):
+        rank = self.visible[:, placed].sum(axis=0).astype(float)
+        if priority is not None:
+            rank = np.asarray(priority, dtype=float)[placed] + 1e-6 * rank
+        for p in [placed[i] for i in np.argsort(rank, kind='stable')]:
             rest = [q for q in placed if q != p]
             without = total - self.partners(p)
             if (self._covered(without, rest) | ~covered).all():
@@ -126,6 +149,8 @@ class SwapSearch:
         self._current = [int(p) for p in self.best]
         self._stack = np.stack([self.partners(p) for p in self._current])
         self._total = self._stack.sum(axis=0, dtype=np.int16)
+        self._placed = np.zeros(self.num_candidates, dtype=bool)
+        self._placed[self._current] = True
         self._weight = np.where(self._coverable, 1.0, 0.0)
         self._removed_at = np.full(self.num_candidates, -10**9)
         self._added_at = np.full(self.num_candidates, -10**9)
@@ -135,10 +160,11 @@ class SwapSearch:
             self._drop_one()
 
     def _drop_one(self) -> None:
-        lost = self._lost(self._stack, self._total, self._current)
+        lost, _ = self._lost(self._total, self._current)
         loss = lost.astype(float) @ self._weight + 1e-6 * self.rng.random(len(self._current))
         index = int(np.argmin(loss))
         self._removed_at[self._current[index]] = self._iteration
+        self._placed[self._current[index]] = False
         self._total = self._total - self._stack[index]
         del self._current[index]
         self._stack = np.delete(self._stack, index, axis=0)
@@ -150,7 +176,7 @@ class SwapSearch:
         return self.run(target_size, deadline, max_stall, on_found)
 
     def run(self, target_size: int, deadline: float, max_stall: int = 4000,
-            on_found=None, tabu_add: int = 7, tabu_remove: int = 3) -> np.ndarray:
+            on_found=None, tabu_add: int = 3, tabu_remove: int = 1) -> np.ndarray:
         """
         Continue the search; return the smallest valid cover found so far.
 
@@ -168,8 +194,9 @@ class SwapSearch:
             self.stall += 1
             iteration = self._iteration
             current, stack, total = self._current, self._stack, self._total
-            covered = self._covered(total, current)
-            if covered[coverable].all():
+            lost, covered = self._lost(total, current)
+            open_targets = np.flatnonzero(~covered & coverable)
+            if len(open_targets) == 0:
                 candidate = np.array(sorted(current), dtype=np.int64)
                 if len(self.oracle.uncovered(candidate)) == 0:
                     self.best = candidate
@@ -180,50 +207,66 @@ class SwapSearch:
                         break
                     self._drop_one()
                     continue
-            lost = self._lost(stack, total, current) | ~covered[None, :]
-            lost &= coverable[None, :]
-            open_targets = np.flatnonzero(~covered & coverable)
-            if len(open_targets) == 0:
                 open_targets = np.flatnonzero(coverable)
+            # lost[i, t]: t is uncovered once sensor i is removed (or is uncovered now).
+            lost |= ~covered[None, :]
+            lost &= coverable[None, :]
             focus = open_targets[self.rng.integers(len(open_targets))]
-            columns = np.flatnonzero(self.visible[focus])
-            rows, targets = np.nonzero(lost)
-            cost = np.zeros((len(current), len(columns)), dtype=np.float32)
-            if len(rows):
-                rescued = (total[targets][:, columns] - stack[rows, targets][:, columns]) > 0
-                values = np.where(rescued, np.float32(0.0),
-                                  self._weight[targets][:, None].astype(np.float32))
-                present, starts = np.unique(rows, return_index=True)
-                cost[present] = np.add.reduceat(values, starts, axis=0)
-            cost[:, np.isin(columns, current)] = np.inf
-            cost[:, self._removed_at[columns] > iteration - tabu_add] = np.inf
-            recent = self._added_at[np.array(current)] > iteration - tabu_remove
-            cost[recent, :] = np.inf
-            cost += 1e-4 * self.rng.random(cost.shape, dtype=np.float32)
-            index, column = np.unravel_index(int(np.argmin(cost)), cost.shape)
-            if not np.isfinite(cost[index, column]):
+            usable = self.visible[focus] & ~self._placed \
+                & (self._removed_at <= iteration - tabu_add)
+            columns = np.flatnonzero(usable)
+            allowed = self._added_at[current] <= iteration - tabu_remove
+            if len(columns) == 0 or not allowed.any():
                 self._removed_at[:] = -10**9
                 self._added_at[:] = -10**9
                 continue
-            candidate = int(columns[column])
-            self._removed_at[current[index]] = iteration
-            self._added_at[candidate] = iteration
-            new = self.partners(candidate)
-            self._total = total - stack[index] + new
-            stack[index] = new
-            current[index] = candidate
-            self._weight[~self._covered(self._total, current) & coverable] += 1.0
+            rows, targets = np.nonzero(lost)
+            cost = np.zeros((len(current), len(columns)), dtype=np.float32)
+            if len(rows):
+                # Adding c rescues (i, t) if c has a partner at t among the sensors but i.
+                partners_left = total[targets][:, columns] - stack[rows, targets][:, columns]
+                values = np.where(partners_left > 0, np.float32(0.0),
+                                  self._weight[targets].astype(np.float32)[:, None])
+                counts = np.bincount(rows, minlength=len(current))
+                present = np.flatnonzero(counts)
+                starts = np.concatenate([[0], np.cumsum(counts[present])[:-1]])
+                cost[present] = np.add.reduceat(values, starts, axis=0)
+            cost[~allowed, :] = np.inf
+            cost += 1e-4 * self.rng.random(cost.shape, dtype=np.float32)
+            index, column = np.unravel_index(int(np.argmin(cost)), cost.shape)
+            self._swap(int(index), int(columns[column]), iteration)
+            self._weight[~self._covered_now() & coverable] += 1.0
         return self.best
 
-    @staticmethod
-    def _lost(stack: np.ndarray, total: np.ndarray, current: list) -> np.ndarray:
-        """Return (k, T): targets covered by the placement but not without sensor i."""
-        if not current:
-            return np.zeros((0, total.shape[0]), dtype=bool)
-        mine = total[:, current]
-        own = stack[:, :, current]
-        without = (mine[None, :, :] - own) > 0
-        size = len(current)
-        without[np.arange(size), :, np.arange(size)] = False
-        covered = (mine > 0).any(axis=1)
-        return covered[None, :] & ~without.any(axis=2)
+    def _swap(self, index: int, candidate: int, iteration: int) -> None:
+        """Replace the sensor at ``index`` of the current placement by ``candidate``."""
+        old = self._current[index]
+        self._removed_at[old] = iteration
+        self._added_at[candidate] = iteration
+        self._placed[old] = False
+        self._placed[candidate] = True
+        new = self.partners(candidate)
+        self._total = self._total - self._stack[index] + new
+        self._stack[index] = new
+        self._current[index] = candidate
+
+    def _covered_now(self) -> np.ndarray:
+        return self._total[:, self._current].sum(axis=1) > 0
+
+    def _lost(self, total: np.ndarray, current: list) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return ((k, T) lost, (T,) covered): t is covered, but not without sensor i.
+
+        ``total[t, j]`` counts the placed sensors that pair with j at t, so the ordered valid
+        pairs among the placement number Σ_j total[t, j] over placed j, and those that
+        involve sensor i number total[t, i] plus i's own partners among the placement.
+
+        """
+        mine = total[:, current].astype(np.int32)
+        pairs = mine.sum(axis=1)
+        if self.symmetric:
+            with_i = 2 * mine.T
+        else:
+            with_i = mine.T + self._stack[:, :, current].sum(axis=2, dtype=np.int32)
+        covered = pairs > 0
+        return covered[None, :] & (with_i >= pairs[None, :]), covered

@@ -1,0 +1,190 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Tests of the swap search: it reaches brute-forced optima and reports only valid covers.
+
+The optima come from enumerating candidate subsets by increasing size, each judged by
+``evaluate_placement`` (the checker's core), which shares no code with the search or the cut
+oracle.  The search's covered / lost bookkeeping is compared with the exact check of the
+oracle on random placements.
+"""
+
+import functools
+import itertools
+import math
+import time
+
+import numpy as np
+import pytest
+
+from sensor_placement_ros.core.coverage import build_coverage, evaluate_placement
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.placement.cuts import CutOracle
+from sensor_placement_ros.core.placement.swap_search import SwapSearch
+
+SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+WALL = [[0.45, 0.3], [0.55, 0.3], [0.55, 0.7], [0.45, 0.7]]
+# (model, U*, α*, D*): the window model (symmetric partners from orientations) and gdop
+# with a threshold (partners from Coverage.pair_valid).
+MODELS = {
+    'constrained': ('constrained', None, math.pi / 4, 0.7),
+    'gdop': ('gdop', 0.35, 0.0, None),
+}
+# Far more moves than these instances need; the deadline only guards a broken search.
+MAX_STALL = 5000
+DEADLINE_S = 120.0
+
+
+def random_instance(seed: int, model: str, num_targets: int, num_candidates: int):
+    """Return a random instance with a wall whose targets all have a valid pair, or None."""
+    rng = np.random.default_rng(seed)
+    name, u_star, alpha, d_star = MODELS[model]
+
+    def free_points(count):
+        points = rng.uniform(0.02, 0.98, size=(4 * count, 2))
+        inside = (np.abs(points[:, 0] - 0.5) < 0.06) & (np.abs(points[:, 1] - 0.5) < 0.21)
+        return points[~inside][:count]
+
+    instance = make_instance(SQUARE, [WALL], targets=free_points(num_targets),
+                             candidates=free_points(num_candidates), model=name,
+                             max_uncertainty=u_star, min_angle_rad=alpha,
+                             max_distance_m=d_star)
+    if not build_coverage(instance).coverable_targets().all():
+        return None
+    return instance
+
+
+def brute_force(instance):
+    """Return (optimum, one optimal subset) by enumeration with ``evaluate_placement``."""
+    count = instance.num_candidates
+    for size in range(2, count + 1):
+        for subset in itertools.combinations(range(count), size):
+            if evaluate_placement(instance, instance.candidates[list(subset)]).covered.all():
+                return size, np.array(subset, dtype=np.int64)
+    raise AssertionError('even all candidates leave a target uncovered')
+
+
+@functools.lru_cache(maxsize=None)
+def cases(model: str, wanted: int = 4):
+    """Return [(instance, optimum, optimal subset)] with optimum ≥ 4 (the search has work)."""
+    found = []
+    for seed in range(300):
+        rng = np.random.default_rng(7000 + seed)
+        instance = random_instance(seed, model, int(rng.integers(8, 16)),
+                                   int(rng.integers(9, 12)))
+        if instance is None:
+            continue
+        optimum, subset = brute_force(instance)
+        if optimum >= 4:
+            found.append((instance, optimum, subset))
+        if len(found) == wanted:
+            return found
+    raise AssertionError(f'too few {model} instances with an optimum of 4 or more')
+
+
+def valid(oracle: CutOracle, placement) -> bool:
+    return len(oracle.uncovered(np.asarray(placement, dtype=np.int64))) == 0
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_search_reaches_the_brute_force_optimum(model):
+    for instance, optimum, _ in cases(model):
+        oracle = CutOracle(build_coverage(instance))
+        for seed in range(3):
+            search = SwapSearch(oracle, seed=seed)
+            start = search.greedy()
+            assert valid(oracle, start)
+            assert len(start) >= optimum
+            reported = []
+            search.begin(start)
+            best = search.run(optimum, time.monotonic() + DEADLINE_S, max_stall=MAX_STALL,
+                              on_found=reported.append)
+            assert len(best) == optimum, (model, seed, len(start))
+            assert valid(oracle, best)
+            assert evaluate_placement(instance, instance.candidates[best]).covered.all()
+            # Every cover it reports is valid and smaller than the one before.
+            sizes = [len(start)] + [len(placement) for placement in reported]
+            assert all(a > b for a, b in zip(sizes, sizes[1:]))
+            assert all(valid(oracle, placement) for placement in reported)
+            if len(start) > optimum:
+                assert len(reported) and np.array_equal(reported[-1], best)
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_search_never_reports_below_the_optimum(model):
+    # Aiming below the optimum, the search must stop at the stall limit with a valid cover of
+    # optimal size: it cannot report a smaller one, since none exists.
+    instance, optimum, _ = cases(model)[0]
+    oracle = CutOracle(build_coverage(instance))
+    search = SwapSearch(oracle, seed=5)
+    reported = []
+    best = search.improve(search.greedy(), 2, time.monotonic() + DEADLINE_S, max_stall=300,
+                          on_found=reported.append)
+    assert len(best) == optimum
+    assert search.stall >= 300
+    assert all(len(placement) >= optimum and valid(oracle, placement) for placement in reported)
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_greedy_with_priority_is_a_valid_cover(model):
+    for instance, optimum, subset in cases(model):
+        oracle = CutOracle(build_coverage(instance))
+        search = SwapSearch(oracle, seed=1)
+        rng = np.random.default_rng(3)
+        for priority in (rng.random(instance.num_candidates),
+                         np.isin(np.arange(instance.num_candidates), subset).astype(float)):
+            placement = search.greedy(priority)
+            assert valid(oracle, placement)
+            assert len(placement) >= optimum
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_prune_drops_low_priority_sensors_first(model):
+    # From all candidates, pruning in priority order (the optimal subset highest) removes every
+    # other candidate first; then no sensor of the optimum can go, so the optimum remains.
+    for instance, optimum, subset in cases(model):
+        oracle = CutOracle(build_coverage(instance))
+        search = SwapSearch(oracle)
+        priority = np.isin(np.arange(instance.num_candidates), subset).astype(float)
+        pruned = search.prune(np.arange(instance.num_candidates), priority)
+        assert np.array_equal(pruned, np.sort(subset))
+        assert valid(oracle, pruned)
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_lost_targets_match_the_exact_check(model):
+    # lost[i, t]: t is covered by the placement but not once sensor i is removed.
+    instance, _, _ = cases(model)[0]
+    oracle = CutOracle(build_coverage(instance))
+    search = SwapSearch(oracle)
+    assert search.symmetric == (model == 'constrained')
+    rng = np.random.default_rng(11)
+    count = instance.num_candidates
+    checked = 0
+    for _ in range(40):
+        placement = np.sort(rng.choice(count, size=int(rng.integers(3, count)), replace=False))
+        current = [int(p) for p in placement]
+        search._stack = np.stack([search.partners(p) for p in current])
+        total = search._stack.sum(axis=0, dtype=np.int16)
+        lost, covered = search._lost(total, current)
+        exact_covered = np.ones(instance.num_targets, dtype=bool)
+        exact_covered[oracle.uncovered(placement)] = False
+        assert np.array_equal(covered, exact_covered)
+        for index in range(len(current)):
+            without = np.ones(instance.num_targets, dtype=bool)
+            without[oracle.uncovered(np.delete(placement, index))] = False
+            assert np.array_equal(lost[index], exact_covered & ~without)
+            checked += int(lost[index].sum())
+    assert checked > 0

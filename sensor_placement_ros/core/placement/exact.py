@@ -85,10 +85,12 @@ SWAP_SEARCH_STALL = 4000
 #: Branch-and-cut and swap search alternate in slices that start here and double [s].
 FIRST_SLICE_S = 0.02
 MAX_SLICE_S = 8.0
-#: The swap search's first burst, before the first branch-and-cut slice [s], and the moves
-#: without a smaller cover after which it ends early.
+#: The swap search's first burst, before the first branch-and-cut slice, lasts at most this
+#: long [s]; it ends earlier after FIRST_SWAP_BURST_STALL moves without a smaller cover, or
+#: after FIRST_SWAP_BURST_GAP_STALL if its cover is still two or more above the root bound.
 FIRST_SWAP_BURST_S = 0.03
 FIRST_SWAP_BURST_STALL = 60
+FIRST_SWAP_BURST_GAP_STALL = 200
 #: The greedy start breaks near ties by the root LP's y values.
 GREEDY_LP_PRIORITY = True
 #: A swap-search slice lasts this share of the preceding branch-and-cut slice; the share
@@ -322,9 +324,16 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
         if len(root_values) != oracle.num_candidates:
             root_values = None
     # The greedy cover (and the warm start), a short burst of swap search, then the slices.
-    search = _incumbent_search(oracle, tree.offer, warm, target,
-                               min(deadline, time.monotonic() + FIRST_SWAP_BURST_S), details,
+    burst_end = min(deadline, time.monotonic() + FIRST_SWAP_BURST_S)
+    search = _incumbent_search(oracle, tree.offer, warm, target, burst_end, details,
                                max_stall=FIRST_SWAP_BURST_STALL, priority=root_values)
+    # Two or more above the root bound, the cover is rarely optimal yet: the burst goes on.
+    if len(search.best) - target >= 2 and search.stall >= FIRST_SWAP_BURST_STALL:
+        resumed = time.monotonic()
+        search.run(target, burst_end, max_stall=FIRST_SWAP_BURST_GAP_STALL,
+                   on_found=lambda placement: tree.offer(placement, 'swap search'))
+        details['incumbent_time_s'] = round(
+            float(details['incumbent_time_s']) + time.monotonic() - resumed, 4)
     solve_started = time.monotonic()
     length = FIRST_SLICE_S
     share = SWAP_SLICE_SHARE

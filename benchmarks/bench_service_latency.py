@@ -29,11 +29,20 @@ long placement (``deploy: false``).
 The empty Localize service (same message types, no computation) separates what the message
 types cost in rclpy from what the node adds.
 
-``python benchmarks/bench_service_latency.py [--calls 300] [--no-solve]`` prints a markdown
-table; :func:`run` returns the figures as a dict.
+Compute edges (:func:`measure_compute_edges`): ``/localize`` called at a steady rate (100 Hz,
+each call sent on time whether or not the previous one has been answered) while a
+``compute_placement`` with ``deploy: true`` of the room and of a larger hall (about 1,900
+targets) runs; every call's latency is kept against its send time, and the maximum and p99
+are taken over the calls sent before the compute, around its start (the first 0.5 s after
+the request is sent) and around its end (the last 0.5 s before the reply and 0.2 s after).
+A pause of the node's executor shows up as the latency of the calls sent during it.
+
+``python benchmarks/bench_service_latency.py [--calls 300] [--no-solve] [--no-edges]
+[--edges-only]`` prints markdown tables; :func:`run` returns the figures as a dict.
 """
 
 import argparse
+import json
 import math
 import os
 import platform
@@ -43,7 +52,7 @@ import sys
 import tempfile
 import threading
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -59,6 +68,15 @@ HALL = {'boundary': [[0.0, 0.0], [24.0, 0.0], [24.0, 16.0], [0.0, 16.0]],
                       [[16.0, 5.0], [17.0, 5.0], [17.0, 11.0], [16.0, 11.0]]],
         'target_spacing': 0.5, 'candidate_spacing': 1.0, 'model': 'gdop',
         'max_uncertainty': 40.0}
+
+#: The larger workspace of the compute-edges phase: the hall with about 1,900 targets.
+HALL_2000 = dict(HALL, target_spacing=0.45, candidate_spacing=1.5)
+
+#: Rate of the /localize calls of the compute-edges phase [Hz].
+EDGES_RATE_HZ = 100.0
+
+#: Width of the windows at the compute's start and end [s].
+EDGES_WINDOW_S = 0.5
 
 
 def _isolated_env(log_dir: str) -> Dict[str, str]:
@@ -153,8 +171,14 @@ def _summary(values: List[float]) -> Dict[str, float]:
 
 
 def run(calls: int = 300, solve: bool = True, solve_algorithm: str = 'exact',
-        solve_time_limit_s: float = 20.0, quick: bool = False) -> Dict[str, Any]:
-    """Measure both services idle and during a solve; return the figures (see module doc)."""
+        solve_time_limit_s: float = 20.0, quick: bool = False, edges: bool = True,
+        phases: bool = True) -> Dict[str, Any]:
+    """
+    Measure both services idle and during a solve, then the compute edges (see module doc).
+
+    ``phases`` False skips the idle / solving comparison, ``edges`` False the compute edges.
+
+    """
     if quick:
         calls, solve_time_limit_s = min(calls, 100), min(solve_time_limit_s, 10.0)
     with tempfile.TemporaryDirectory(prefix='bench_latency_') as directory:
@@ -168,7 +192,7 @@ def run(calls: int = 300, solve: bool = True, solve_algorithm: str = 'exact',
         trigger = _start([os.path.abspath(__file__), '--trigger-server'], env,
                          'trigger server ready')
         try:
-            return _measure(calls, solve, solve_algorithm, solve_time_limit_s)
+            return _measure(calls, solve, solve_algorithm, solve_time_limit_s, edges, phases)
         finally:
             for process in (node, trigger):
                 process.send_signal(signal.SIGINT)
@@ -179,8 +203,9 @@ def run(calls: int = 300, solve: bool = True, solve_algorithm: str = 'exact',
                     process.kill()
 
 
-def _measure(calls: int, solve: bool, solve_algorithm: str,
-             solve_time_limit_s: float) -> Dict[str, Any]:
+def _measure(calls: int, solve: bool, solve_algorithm: str, solve_time_limit_s: float,
+             edges: bool = True, phases: bool = True,
+             edges_repeats: tuple = (5, 3)) -> Dict[str, Any]:
     import rclpy
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
@@ -206,6 +231,17 @@ def _measure(calls: int, solve: bool, solve_algorithm: str,
         future.add_done_callback(lambda _: done.set())
         return future, done
 
+    def timed_call_async(client: Any, request: Any) -> tuple:
+        done = threading.Event()
+        reply_time = [math.nan]
+        future = client.call_async(request)
+
+        def on_reply(_: Any) -> None:
+            reply_time[0] = time.perf_counter()
+            done.set()
+        future.add_done_callback(on_reply)
+        return future, done, reply_time
+
     def call(client: Any, request: Any, timeout_s: float = 60.0) -> Any:
         future, done = call_async(client, request)
         if not done.wait(timeout_s):
@@ -221,6 +257,16 @@ def _measure(calls: int, solve: bool, solve_algorithm: str,
         for client in (compute, localize, assign, trigger, empty):
             if not client.wait_for_service(timeout_sec=30.0):
                 raise RuntimeError(f'{client.srv_name} is not available')
+        cold = None
+        if edges:
+            # The node's first compute (nothing deployed yet: localize is refused, quickly).
+            first_request = Localize.Request()
+            first_request.sensor_ids = ['cam_00', 'cam_01']
+            first_request.bearings = [0.5, 2.0]
+            cold = measure_compute_edges(
+                lambda: timed_call_async(localize, first_request),
+                lambda: call_async(compute, instance_dict_to_request(
+                    ROOM, algorithm='greedy', time_limit_s=30.0, deploy=True)))
         deployed = call(compute, instance_dict_to_request(ROOM, algorithm='greedy',
                                                           time_limit_s=30.0), 300.0)
         if not deployed.success:
@@ -260,9 +306,24 @@ def _measure(calls: int, solve: bool, solve_algorithm: str,
         result: Dict[str, Any] = {
             'machine': f'{platform.machine()}, {os.cpu_count()} CPUs, Python '
                        f'{platform.python_version()}, load {os.getloadavg()[0]:.1f}',
-            'idle': sample(calls),
         }
-        if solve:
+        if phases:
+            result['idle'] = sample(calls)
+        if edges:
+            result['edges'] = {'room_first': pool_compute_edges([cold])}
+            for name, data, repeats in (('room', ROOM, edges_repeats[0]),
+                                        ('hall_2000', HALL_2000, edges_repeats[1])):
+                request_of_data = instance_dict_to_request(data, algorithm='greedy',
+                                                           time_limit_s=60.0, deploy=True)
+                result['edges'][name] = pool_compute_edges([
+                    measure_compute_edges(
+                        lambda: timed_call_async(localize, localize_request),
+                        lambda: call_async(compute, request_of_data))
+                    for _ in range(repeats)])
+            # Deploy the room again: the phases below localize in it.
+            call(compute, instance_dict_to_request(ROOM, algorithm='greedy',
+                                                   time_limit_s=30.0), 300.0)
+        if solve and phases:
             hall = instance_dict_to_request(HALL, algorithm=solve_algorithm,
                                             time_limit_s=solve_time_limit_s, deploy=False)
             future, solved = call_async(compute, hall)
@@ -284,13 +345,93 @@ def _measure(calls: int, solve: bool, solve_algorithm: str,
         rclpy.try_shutdown(context=context)
 
 
+def measure_compute_edges(send_localize: Callable[[], tuple],
+                          send_compute: Callable[[], tuple], rate_hz: float = EDGES_RATE_HZ,
+                          window_s: float = EDGES_WINDOW_S, before_s: float = 1.0,
+                          after_s: float = 1.0, timeout_s: float = 300.0) -> Dict[str, Any]:
+    """
+    Call /localize at ``rate_hz`` around one compute_placement; return its latency figures.
+
+    ``send_compute`` sends one request and returns (future, event), the event set when the
+    reply is in; ``send_localize`` returns (future, event, [reply time]) (time.perf_counter,
+    taken when the reply arrives).  Localize calls are sent on a fixed schedule (not after
+    the previous reply), for ``before_s`` before the compute request and ``after_s`` after
+    its reply.  Returns the windows' figures (``before``, ``start``, ``end``, ``during``:
+    count, max and p99 [ms]), the compute's duration and reply, and the timeline of
+    (send time relative to the compute request [s], latency [ms]).
+
+    """
+    period = 1.0 / rate_hz
+    sent: List[tuple] = []            # (send time, event, future)
+    compute_sent = compute_done = math.nan
+    compute = None
+    origin = time.perf_counter()
+    deadline = origin + timeout_s
+    tick = 0
+    while True:
+        now = time.perf_counter()
+        if compute is None and now >= origin + before_s:
+            compute_sent = time.perf_counter()
+            compute = send_compute()
+        if compute is not None and math.isnan(compute_done) and compute[1].is_set():
+            compute_done = time.perf_counter()
+        if not math.isnan(compute_done) and now >= compute_done + after_s:
+            break
+        if now > deadline:
+            raise RuntimeError(f'compute_placement gave no answer within {timeout_s} s')
+        started = time.perf_counter()
+        sent.append((started, *send_localize()))
+        tick += 1
+        pause = origin + tick * period - time.perf_counter()
+        if pause > 0.0:
+            time.sleep(pause)
+    latencies: List[tuple] = []
+    for started, _, done, reply_time in sent:
+        done.wait(30.0)
+        latencies.append((started - compute_sent, 1e3 * (reply_time[0] - started)))
+    answer = compute[0].result()
+
+    duration = compute_done - compute_sent
+    return {'compute_s': duration, 'compute': answer.message[:120],
+            'success': bool(answer.success), 'timeline': latencies,
+            **_edge_windows([(duration, latencies)], window_s)}
+
+
+def _edge_windows(runs: List[tuple], window_s: float = EDGES_WINDOW_S) -> Dict[str, Any]:
+    """Return the windows' figures pooled over runs of (compute duration [s], timeline)."""
+    def window(low: Callable[[float], float],
+               high: Callable[[float], float]) -> Dict[str, float]:
+        values = [latency for duration, timeline in runs for offset, latency in timeline
+                  if low(duration) <= offset < high(duration)]
+        return {'count': len(values), 'max_ms': max(values) if values else math.nan,
+                'p99_ms': _percentile(values, 0.99)}
+
+    return {'before': window(lambda d: -math.inf, lambda d: 0.0),
+            'start': window(lambda d: 0.0, lambda d: window_s),
+            'end': window(lambda d: d - window_s, lambda d: d + 0.2),
+            'during': window(lambda d: 0.0, lambda d: d + 0.2)}
+
+
+def pool_compute_edges(runs: List[Dict[str, Any]]) -> Dict[str, Any]:
+    """Pool :func:`measure_compute_edges` runs of one workspace (windows over all calls)."""
+    durations = [run['compute_s'] for run in runs]
+    return {'runs': len(runs), 'compute_s': _percentile(durations, 0.5),
+            'compute': runs[-1]['compute'], 'success': all(run['success'] for run in runs),
+            'per_run_max_ms': {window: [run[window]['max_ms'] for run in runs]
+                               for window in ('before', 'start', 'end', 'during')},
+            'timelines': [run['timeline'] for run in runs],
+            **_edge_windows([(run['compute_s'], run['timeline']) for run in runs])}
+
+
 def markdown(result: Dict[str, Any]) -> str:
     """Return the figures as a markdown table (the form benchmarks/run_all.py uses)."""
-    lines = [f'Machine: {result["machine"]}. Ratio: median / median of the empty Trigger. '
-             '`localize_empty` is a Localize service that computes nothing (the floor the '
-             'message types cost).', '',
-             '| phase | service | calls | median [ms] | p90 [ms] | p99 [ms] | ratio |',
-             '|---|---|---:|---:|---:|---:|---:|']
+    lines = [f'Machine: {result["machine"]}.']
+    if 'idle' in result:
+        lines += ['Ratio: median / median of the empty Trigger. `localize_empty` is a '
+                  'Localize service that computes nothing (the floor the message types '
+                  'cost).', '',
+                  '| phase | service | calls | median [ms] | p90 [ms] | p99 [ms] | ratio |',
+                  '|---|---|---:|---:|---:|---:|---:|']
     for phase in ('idle', 'solving'):
         if phase not in result:
             continue
@@ -303,6 +444,24 @@ def markdown(result: Dict[str, Any]) -> str:
                          f'{row["p90_ms"]:.3f} | {row["p99_ms"]:.3f} | {ratios[service]} |')
     if 'solving' in result:
         lines += ['', f'Concurrent solve: {result["solving"]["solve"]}']
+    if 'edges' in result:
+        lines += ['', f'/localize at {EDGES_RATE_HZ:g} Hz around compute_placement (deploy: '
+                  f'true, greedy); windows by send time: before the request, start = first '
+                  f'{EDGES_WINDOW_S:g} s, end = last {EDGES_WINDOW_S:g} s before the reply '
+                  "and 0.2 s after, during = the whole compute. room_first: the node's "
+                  'first compute (nothing deployed: /localize is refused).', '',
+                  '| workspace | runs | compute [s] | window | calls | max [ms] | p99 [ms] | '
+                  'max per run [ms] |', '|---|---:|---:|---|---:|---:|---:|---|']
+        for name, figures in result['edges'].items():
+            for window in ('before', 'start', 'end', 'during'):
+                row = figures[window]
+                per_run = ', '.join(f'{value:.1f}' for value in
+                                    figures['per_run_max_ms'][window])
+                lines.append(f'| {name} | {figures["runs"]} | {figures["compute_s"]:.2f} | '
+                             f'{window} | {row["count"]} | {row["max_ms"]:.1f} | '
+                             f'{row["p99_ms"]:.1f} | {per_run} |')
+        for name, figures in result['edges'].items():
+            lines.append(f'\n{name}: {figures["compute"]}')
     return '\n'.join(lines)
 
 
@@ -313,12 +472,23 @@ def main() -> None:
     parser.add_argument('--no-solve', action='store_true')
     parser.add_argument('--solve-algorithm', default='exact')
     parser.add_argument('--solve-time-limit', type=float, default=20.0)
+    parser.add_argument('--no-edges', action='store_true',
+                        help='skip the compute-edges phase')
+    parser.add_argument('--edges-only', action='store_true',
+                        help='only the compute-edges phase')
+    parser.add_argument('--timeline', metavar='FILE',
+                        help='write the compute-edges timelines (JSON) to FILE')
     parser.add_argument('--trigger-server', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.trigger_server:
         trigger_server()
         return
-    result = run(args.calls, not args.no_solve, args.solve_algorithm, args.solve_time_limit)
+    result = run(args.calls, not args.no_solve, args.solve_algorithm, args.solve_time_limit,
+                 edges=not args.no_edges, phases=not args.edges_only)
+    if args.timeline and 'edges' in result:
+        with open(args.timeline, 'w') as stream:
+            json.dump({name: figures['timelines'] for name, figures in result['edges'].items()},
+                      stream)
     print(markdown(result))
 
 

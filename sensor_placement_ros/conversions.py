@@ -44,7 +44,8 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 import yaml
 
-__all__ = ['PlacementDefaults', 'request_to_instance', 'request_options',
+__all__ = ['PlacementDefaults', 'request_to_instance', 'request_data',
+           'instance_from_request_data', 'request_options',
            'instance_dict_to_request', 'deployment_to_sensor_array', 'fill_placement_response',
            'fill_localize_response', 'result_code', 'error_message', 'stamp_to_time',
            'time_to_seconds', 'deployment_to_markers', 'MAX_MESSAGE_CHARS',
@@ -85,6 +86,20 @@ def request_to_instance(request: ComputePlacement.Request,
 
     Raises InvalidRequestError (with the core's message) or TooLargeError (vertices, targets,
     candidates beyond the limits, with the sizes and the limits in the message).
+    The same as :func:`instance_from_request_data` of :func:`request_data`.
+
+    """
+    return instance_from_request_data(request_data(request, defaults), defaults)
+
+
+def request_data(request: ComputePlacement.Request,
+                 defaults: PlacementDefaults) -> Dict[str, Any]:
+    """
+    Return the instance fields of a request as plain data (lists, arrays, numbers).
+
+    Only the size limits are checked here (TooLargeError, before anything is copied); the
+    rest, building and validating the Instance, is :func:`instance_from_request_data`, which
+    needs no ROS types (the node runs it in its solver process).
 
     """
     vertices = len(request.boundary.points) + sum(len(o.points) for o in request.obstacles)
@@ -98,23 +113,35 @@ def request_to_instance(request: ComputePlacement.Request,
         if len(points) > limit:
             raise TooLargeError(f'{len(points)} {what} exceed the limit of {limit} '
                                 f'(parameter max_{what})')
-    model = request.model.strip()
-    max_uncertainty = request.max_uncertainty
-    min_angle = request.min_angle
-    max_distance = request.max_distance
+    return {'boundary': _polygon_xy(request.boundary),
+            'obstacles': [_polygon_xy(o) for o in request.obstacles],
+            'targets': _points_xy(request.targets),
+            'candidates': _points_xy(request.candidates),
+            'target_spacing': request.target_spacing,
+            'candidate_spacing': request.candidate_spacing,
+            'model': request.model, 'max_uncertainty': request.max_uncertainty,
+            'min_angle': request.min_angle, 'max_distance': request.max_distance}
+
+
+def instance_from_request_data(data: Mapping[str, Any],
+                               defaults: PlacementDefaults) -> Instance:
+    """Build and validate the Instance of :func:`request_data`'s output, with the defaults."""
+    model = data['model'].strip()
+    max_uncertainty = data['max_uncertainty']
+    min_angle = data['min_angle']
+    max_distance = data['max_distance']
     if not model:
         model = defaults.model
         max_uncertainty = max_uncertainty or defaults.max_uncertainty
         min_angle = min_angle or defaults.min_angle_rad
         max_distance = max_distance or defaults.max_distance_m
     return make_instance(
-        boundary=_polygon_xy(request.boundary),
-        obstacles=[_polygon_xy(o) for o in request.obstacles],
-        targets=_points_xy(request.targets), candidates=_points_xy(request.candidates),
-        target_spacing_m=request.target_spacing or defaults.target_spacing_m,
-        candidate_spacing_m=request.candidate_spacing or defaults.candidate_spacing_m,
+        boundary=data['boundary'], obstacles=data['obstacles'], targets=data['targets'],
+        candidates=data['candidates'],
+        target_spacing_m=data['target_spacing'] or defaults.target_spacing_m,
+        candidate_spacing_m=data['candidate_spacing'] or defaults.candidate_spacing_m,
         model=model, max_uncertainty=max_uncertainty, min_angle_rad=min_angle,
-        max_distance_m=max_distance, limits=limits)
+        max_distance_m=max_distance, limits=defaults.limits)
 
 
 def request_options(request: ComputePlacement.Request,

@@ -23,9 +23,14 @@ on every change and at start-up when a network is loaded.
 Concurrency: the node runs on one thread, rclpy's ``SingleThreadedExecutor``
 (:func:`create_executor`).  ``localize`` and ``get_assignment`` are plain callbacks that
 answer in well under a millisecond.  ``compute_placement`` is a coroutine: it hands its
-blocking body (request conversion, the solve in a child process
-(:mod:`sensor_placement_ros.solver_worker`), building the deployment, markers, saving) to a
-worker thread and awaits the result, so the executor keeps serving queries during a solve.
+blocking body to a worker thread and awaits the result, so the executor keeps serving
+queries during a solve.  That body does little in this process: it copies the request's
+fields, and the solver process (:mod:`sensor_placement_ros.solver_worker`, a
+``SCHED_IDLE`` child) builds the instance, solves, and builds the deployment, its
+serialized SensorArray and MarkerArray and its file content; the thread then unpickles
+that, fills the response, writes the file and publishes the bytes.  (In this process that
+Python work held the GIL for 10-30 ms at the start and the end of each computation, and
+the executor's replies waited for it.)
 A ``compute_placement`` that arrives while one computes gets ``RESULT_BUSY`` at once (a
 non-blocking lock) instead of queueing behind it.  A deployment swap happens under a lock:
 first the file is written atomically (when ``deployment_file`` is set; a failure returns
@@ -66,16 +71,15 @@ from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Loc
 from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, error_message,
                                               fill_localize_response, fill_placement_response,
-                                              PlacementDefaults, request_options,
-                                              request_to_instance, result_code)
+                                              PlacementDefaults, request_data,
+                                              request_options, result_code)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
-from sensor_placement_ros.core.errors import (InvalidRequestError, NoDeploymentError,
-                                              SensorPlacementError)
-from sensor_placement_ros.core.instance import (Instance, instance_to_dict, load_instance,
-                                                SizeLimits)
+from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidRequestError,
+                                              NoDeploymentError, SensorPlacementError)
+from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
-from sensor_placement_ros.core.placement import ALGORITHMS, PlacementResult
-from sensor_placement_ros.solver_worker import SolverWorker
+from sensor_placement_ros.core.placement import ALGORITHMS
+from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['PlacementNode', 'LATCHED_QOS', 'create_executor', 'default_deployment_file',
@@ -333,15 +337,29 @@ class PlacementNode(Node):
         """Return the deployed network (None when there is none)."""
         return self._deployment
 
-    def _deploy(self, deployment: Deployment, persist: bool = True) -> None:
-        """Persist (atomically), swap and publish; DeploymentFileError keeps the old one."""
+    def _deploy(self, deployment: Deployment, persist: bool = True,
+                prepared: Optional[ComputeOutcome] = None) -> None:
+        """
+        Persist (atomically), swap and publish; DeploymentFileError keeps the old one.
+
+        ``prepared``: the solver process's outcome for ``deployment``, whose serialized
+        messages and file content are used instead of building them here.
+
+        """
         # Everything that can fail for reasons other than the file is done before the lock.
-        sensors = deployment_to_sensor_array(deployment)
-        markers = deployment_to_markers(deployment, self.get_clock().now().to_msg())
+        sensors: Any = prepared.sensors_message if prepared is not None else None
+        markers: Any = prepared.markers_message if prepared is not None else None
+        if sensors is None:
+            sensors = deployment_to_sensor_array(deployment)
+        if markers is None:
+            markers = deployment_to_markers(deployment, self.get_clock().now().to_msg())
         path = self._values['deployment_file']
         with self._state_lock:
             if persist and path:
-                warning = deployment.save(os.path.expanduser(path))
+                if prepared is not None and prepared.file_bytes is None:
+                    raise DeploymentFileError(prepared.file_error)
+                warning = deployment.save(os.path.expanduser(path),
+                                          prepared.file_bytes if prepared is not None else None)
                 if warning:
                     self.get_logger().warning(warning)
             self._deployment = deployment
@@ -405,14 +423,17 @@ class PlacementNode(Node):
     def _compute_workspace_file(self, workspace_file: str) -> None:
         """Compute and deploy ``workspace_file`` (the caller holds the compute lock)."""
         try:
-            instance = load_instance(workspace_file, limits=self._defaults().limits)
-            self.get_logger().info(
-                f'computing the placement of {workspace_file}: {instance.num_targets} targets, '
-                f'{instance.num_candidates} candidates')
-            result, deployment = self._solve(instance, self._values['algorithm'],
-                                             self._values['time_limit'],
-                                             self._values['frame_id'])
-            self._deploy(deployment)
+            def report(sizes: Dict[str, Any]) -> None:
+                self.get_logger().info(
+                    f'computing the placement of {workspace_file}: {sizes["num_targets"]} '
+                    f'targets, {sizes["num_candidates"]} candidates')
+
+            outcome = self._run_job(report, instance_file=workspace_file,
+                                    algorithm=self._values['algorithm'],
+                                    time_limit_s=self._values['time_limit'],
+                                    frame_id=self._values['frame_id'], messages=True)
+            result, deployment = outcome.result, outcome.deployment
+            self._deploy(deployment, prepared=outcome)
             self.get_logger().info(
                 f'deployed {deployment.num_sensors} sensors for {workspace_file} '
                 f'({result.status}, {result.algorithm}, lower bound {result.lower_bound}, '
@@ -429,18 +450,23 @@ class PlacementNode(Node):
         finally:
             self._compute_lock.release()
 
-    def _solve(self, instance: Instance, algorithm: str, time_limit_s: float,
-               frame_id: str) -> tuple:
+    def _run_job(self, progress: Callable[[Dict[str, Any]], None],
+                 **fields: Any) -> ComputeOutcome:
+        """
+        Run a :class:`ComputeJob` (``fields`` and the node's settings) in the solver process.
+
+        The child builds the instance, solves, and builds the deployment, its messages and
+        its file content; this thread only waits for and unpickles the outcome.
+
+        """
         self._start_worker()          # (again after a crash, so it is niced again)
-        result: PlacementResult = self._worker.solve(instance, algorithm,
-                                                     self._values['solver'], time_limit_s)
-        deployment = Deployment.from_placement(
-            instance, result.sensors, result.max_uncertainty,
-            bearing_stddev_rad=self._values['bearing_stddev'], frame_id=frame_id,
-            algorithm=result.algorithm, status=result.status,
-            lower_bound=result.lower_bound, open_plane=result.candidate_indices is None,
-            uncertainty_factor=max(1.0, float(result.details.get('uncertainty_factor', 1.0))))
-        return result, deployment
+        # The child stamps the markers with the system clock, the node's clock unless it
+        # uses simulated time, which the child cannot read: then they are built here, at
+        # deploy time, as before.
+        job = ComputeJob(defaults=self._defaults(), solver=self._values['solver'],
+                         bearing_stddev_rad=self._values['bearing_stddev'],
+                         markers=not self._values['use_sim_time'], **fields)
+        return self._worker.compute(job, progress)
 
     # ------------------------------------------------------------------ callbacks
 
@@ -536,18 +562,25 @@ class PlacementNode(Node):
         """Convert, solve, fill and (with ``deploy``) deploy; blocking, never raises."""
         try:
             defaults = self._defaults()
-            instance = request_to_instance(request, defaults)
+            data = request_data(request, defaults)
             algorithm, time_limit = request_options(request, defaults)
             frame_id = request.header.frame_id.strip() or self._values['frame_id']
-            self.get_logger().info(
-                f'compute_placement: {instance.num_targets} targets, '
-                f'{instance.num_candidates} candidates, {instance.model.name}, {algorithm}, '
-                f'time limit {time_limit:g} s, deploy={request.deploy}')
-            result, deployment = self._solve(instance, algorithm, time_limit, frame_id)
-            fill_placement_response(response, result, deployment)
-            if request.deploy:
+            deploy = bool(request.deploy)
+
+            def report(sizes: Dict[str, Any]) -> None:
+                self.get_logger().info(
+                    f'compute_placement: {sizes["num_targets"]} targets, '
+                    f'{sizes["num_candidates"]} candidates, {sizes["model"]}, {algorithm}, '
+                    f'time limit {time_limit:g} s, deploy={deploy}')
+
+            outcome = self._run_job(report, request=data, algorithm=algorithm,
+                                    time_limit_s=time_limit, frame_id=frame_id,
+                                    messages=deploy)
+            deployment = outcome.deployment
+            fill_placement_response(response, outcome.result, deployment)
+            if deploy:
                 try:
-                    self._deploy(deployment)
+                    self._deploy(deployment, prepared=outcome)
                 except SensorPlacementError as error:
                     old = self._deployment
                     response.success = False

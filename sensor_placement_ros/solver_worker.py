@@ -24,21 +24,36 @@ killed and replaced, and the call raises :class:`SolverError` (an internal error
 node survives everything a solver can do.  On Linux the child dies with its parent
 (``PR_SET_PDEATHSIG``), so a SIGKILLed node leaves no orphaned solve behind.
 
-ROS-free; the core stays free of process management.
+Besides a plain solve (:meth:`SolverWorker.solve`), the child runs a node's whole
+computation (:meth:`SolverWorker.compute` of a :class:`ComputeJob`): it builds the Instance
+from the request's plain data, solves it, builds the :class:`Deployment`, its uncertainty
+map, the serialized ``SensorArray`` and ``MarkerArray`` messages and the deployment file's
+content, and sends back a :class:`ComputeOutcome`.  That is all the Python-heavy work of a
+``compute_placement``; done in the node's process, it held the GIL for tens of milliseconds
+at the start and the end of every computation and paused the node's replies meanwhile.
+The node then only unpickles the outcome, fills its response, writes the file and
+publishes the bytes.
+
+This module imports no ROS package in the parent; the child imports the message types
+(through :mod:`sensor_placement_ros.conversions`) to build the messages.  The core stays free
+of process management.
 """
 
+from dataclasses import dataclass
 import multiprocessing
 from multiprocessing.connection import Connection
 import signal
 import threading
 import time
-from typing import Optional
+from typing import Any, Callable, Dict, Optional
 
-from sensor_placement_ros.core.errors import SensorPlacementError, SolverError
+from sensor_placement_ros.core.deployment import Deployment
+from sensor_placement_ros.core.errors import DeploymentFileError, SensorPlacementError, \
+    SolverError
 from sensor_placement_ros.core.instance import Instance
 from sensor_placement_ros.core.placement import PlacementResult
 
-__all__ = ['SolverWorker', 'RemoteError']
+__all__ = ['SolverWorker', 'RemoteError', 'ComputeJob', 'ComputeOutcome', 'run_compute_job']
 
 #: Seconds a solve may run beyond twice its time limit before the child is killed.
 DEFAULT_GRACE_S = 30.0
@@ -53,6 +68,110 @@ class RemoteError(SensorPlacementError):
         self.kind = kind
 
 
+@dataclass(frozen=True)
+class ComputeJob:
+    """
+    One computation of the node, run in the child by :func:`run_compute_job`.
+
+    Exactly one of ``request`` (the output of
+    :func:`sensor_placement_ros.conversions.request_data`, built with ``defaults``),
+    ``instance_file`` (an instance file's path, read with ``defaults.limits``) or
+    ``instance`` gives the problem.  ``messages``: also build the serialized SensorArray, the
+    MarkerArray (with ``markers``; stamped with the system clock when built) and the
+    deployment file's content, for a deployment.
+
+    """
+
+    defaults: Any                       # conversions.PlacementDefaults
+    algorithm: str
+    solver: str
+    time_limit_s: float
+    frame_id: str
+    bearing_stddev_rad: float
+    request: Optional[Dict[str, Any]] = None
+    instance_file: str = ''
+    instance: Optional[Instance] = None
+    messages: bool = False
+    markers: bool = True
+
+
+@dataclass
+class ComputeOutcome:
+    """
+    What the child sends back for a :class:`ComputeJob`.
+
+    ``sensors_message`` / ``markers_message``: the serialized SensorArray and MarkerArray
+    (None unless the job asked for them, ``markers_message`` also None with ``markers``
+    False); ``file_bytes``: the deployment file's content, or None with ``file_error`` the
+    reason it cannot be written.
+
+    """
+
+    result: PlacementResult
+    deployment: Deployment
+    num_targets: int
+    num_candidates: int
+    sensors_message: Optional[bytes] = None
+    markers_message: Optional[bytes] = None
+    file_bytes: Optional[bytes] = None
+    file_error: str = ''
+
+
+def run_compute_job(job: ComputeJob,
+                    progress: Callable[[Dict[str, Any]], None] = lambda info: None
+                    ) -> ComputeOutcome:
+    """
+    Build the instance, solve, build the deployment and its messages (see the module doc).
+
+    ``progress`` gets the instance's sizes once it is built.  Raises the core's errors.
+    The node runs this in the child; it needs no process of its own.
+
+    """
+    import shapely
+    from sensor_placement_ros import conversions
+    from sensor_placement_ros.core.instance import load_instance
+    from sensor_placement_ros.core.placement import solve
+
+    if job.request is not None:
+        instance = conversions.instance_from_request_data(job.request, job.defaults)
+    elif job.instance_file:
+        instance = load_instance(job.instance_file, limits=job.defaults.limits)
+    elif job.instance is not None:
+        instance = job.instance
+    else:
+        raise ValueError('a ComputeJob needs a request, an instance_file or an instance')
+    progress({'num_targets': instance.num_targets, 'num_candidates': instance.num_candidates,
+              'model': instance.model.name})
+    shapely.prepare(instance.workspace.free_space)
+    result = solve(instance, algorithm=job.algorithm, solver=job.solver,
+                   time_limit_s=job.time_limit_s)
+    deployment = Deployment.from_placement(
+        instance, result.sensors, result.max_uncertainty,
+        bearing_stddev_rad=job.bearing_stddev_rad, frame_id=job.frame_id,
+        algorithm=result.algorithm, status=result.status, lower_bound=result.lower_bound,
+        open_plane=result.candidate_indices is None,
+        uncertainty_factor=max(1.0, float(result.details.get('uncertainty_factor', 1.0))))
+    outcome = ComputeOutcome(result=result, deployment=deployment,
+                             num_targets=instance.num_targets,
+                             num_candidates=instance.num_candidates)
+    if job.messages:
+        from rclpy.serialization import serialize_message
+        outcome.sensors_message = serialize_message(
+            conversions.deployment_to_sensor_array(deployment))
+        if job.markers:
+            stamp = conversions.stamp_to_time(0.0)
+            stamp.sec, stamp.nanosec = divmod(time.time_ns(), 1_000_000_000)
+            outcome.markers_message = serialize_message(
+                conversions.deployment_to_markers(deployment, stamp))
+        else:
+            deployment.uncertainty_map()        # cached in the deployment it sends
+        try:
+            outcome.file_bytes = deployment.file_bytes()
+        except DeploymentFileError as error:
+            outcome.file_error = str(error)
+    return outcome
+
+
 def _die_with_parent() -> None:
     """Ask Linux to SIGKILL this process when its parent exits (no-op elsewhere)."""
     try:
@@ -65,10 +184,18 @@ def _die_with_parent() -> None:
 
 
 def _worker_main(connection: Connection) -> None:
-    """Child process loop: receive (instance, algorithm, solver, time limit), send results."""
+    """
+    Child process loop: receive jobs, send results.
+
+    A job is (instance, algorithm, solver, time limit) for a plain solve, or a
+    :class:`ComputeJob`; before the result of a ComputeJob the child sends
+    ``('progress', sizes)`` once the instance is built.
+
+    """
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's business
     import shapely
+    from sensor_placement_ros import conversions  # noqa: F401 - imported once, here
     from sensor_placement_ros.core.placement import solve
     connection.send(('ready', None))
     while True:
@@ -78,12 +205,15 @@ def _worker_main(connection: Connection) -> None:
             return
         if job is None:
             return
-        instance, algorithm, solver, time_limit_s = job
         try:
-            shapely.prepare(instance.workspace.free_space)
-            result = solve(instance, algorithm=algorithm, solver=solver,
-                           time_limit_s=time_limit_s)
-            reply = ('ok', result)
+            if isinstance(job, ComputeJob):
+                reply = ('ok', run_compute_job(
+                    job, lambda info: connection.send(('progress', info))))
+            else:
+                instance, algorithm, solver, time_limit_s = job
+                shapely.prepare(instance.workspace.free_space)
+                reply = ('ok', solve(instance, algorithm=algorithm, solver=solver,
+                                     time_limit_s=time_limit_s))
         except SensorPlacementError as error:
             reply = ('error', (error.code, type(error).__name__, str(error)))
         except MemoryError:
@@ -149,6 +279,23 @@ class SolverWorker:
         cannot be started.
 
         """
+        return self._run((instance, algorithm, solver, float(time_limit_s)),
+                         float(time_limit_s), startup_timeout_s)
+
+    def compute(self, job: ComputeJob,
+                progress: Callable[[Dict[str, Any]], None] = lambda info: None,
+                startup_timeout_s: float = 120.0) -> ComputeOutcome:
+        """
+        Run :func:`run_compute_job` in the child; errors as :meth:`solve`.
+
+        ``progress`` is called in this thread with the instance's sizes once the child has
+        built it.  The time limit of the answer covers the whole job.
+
+        """
+        return self._run(job, float(job.time_limit_s), startup_timeout_s, progress)
+
+    def _run(self, job: Any, time_limit_s: float, startup_timeout_s: float,
+             progress: Optional[Callable[[Dict[str, Any]], None]] = None) -> Any:
         self.start()
         try:
             if not self._ready:
@@ -156,8 +303,17 @@ class SolverWorker:
                 if message[0] != 'ready':
                     raise EOFError
                 self._ready = True
-            self._connection.send((instance, algorithm, solver, float(time_limit_s)))
-            kind, payload = self._receive(time.monotonic() + 2.0 * time_limit_s + self._grace_s)
+            self._connection.send(job)
+            deadline = time.monotonic() + 2.0 * time_limit_s + self._grace_s
+            while True:
+                kind, payload = self._receive(deadline)
+                if kind != 'progress':
+                    break
+                if progress is not None:
+                    try:
+                        progress(payload)
+                    except Exception:  # noqa: B902 - a report must not break the protocol
+                        pass
         except TimeoutError:
             self.stop()
             raise SolverError(

@@ -22,12 +22,12 @@ cameras sit near the corners, so every number below can be checked by hand.
 import json
 import math
 import os
+import pickle
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-
 from sensor_placement_ros.core.coverage import assign as core_assign
 from sensor_placement_ros.core.deployment import Deployment, load_deployment
 from sensor_placement_ros.core.errors import (
@@ -36,6 +36,7 @@ from sensor_placement_ros.core.errors import (
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (
     bearing_rad, pair_covariance, triangulate, triangulate_pair)
+import shapely
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 PILLAR = [[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]]
@@ -274,6 +275,39 @@ def test_save_load_round_trip(tmp_path):
     assert document['version'] == 1
     assert len(document['sha256']) == 64
     assert loaded.assign([5.0, 3.5]) == deployment.assign([5.0, 3.5])
+
+
+def test_pickle_round_trip_serves_the_same_answers():
+    # The node's solver process builds deployments and sends them pickled.
+    deployment = make_deployment()
+    deployment.uncertainty_map(400)
+    copy = pickle.loads(pickle.dumps(deployment))
+    assert copy.to_dict() == deployment.to_dict()    # (== fails on the NaN headings)
+    assert copy._geometry_lock is not deployment._geometry_lock
+    assert shapely.is_prepared(copy.workspace.free_space)
+    assert shapely.is_prepared(copy.instance.workspace.free_space)
+    assert copy.assign([5.0, 3.5]) == deployment.assign([5.0, 3.5])
+    bearings = bearings_to([2.5, 7.5], [0, 3])
+    fix = copy.localize(['cam_00', 'cam_03'], bearings).fix
+    np.testing.assert_allclose(fix.position, [2.5, 7.5], atol=1e-9)
+    spacing, points, values = copy.uncertainty_map(400)     # the cached map came along
+    assert spacing == deployment.uncertainty_map(400)[0]
+    np.testing.assert_array_equal(points, deployment.uncertainty_map(400)[1])
+    np.testing.assert_array_equal(values, deployment.uncertainty_map(400)[2])
+
+
+def test_save_of_given_file_bytes_writes_exactly_them(tmp_path):
+    deployment = make_deployment()
+    data = deployment.file_bytes()
+    path = tmp_path / 'deployment.json'
+    assert deployment.save(path, data) is None
+    assert path.read_bytes() == data == (tmp_path / 'deployment.json.bak').read_bytes()
+    assert load_deployment(path) == deployment
+    broken = make_deployment()
+    broken.max_uncertainty = 1.0
+    broken.stamp_s = math.nan             # not JSON: refused before anything is written
+    with pytest.raises(DeploymentFileError, match='cannot be serialised'):
+        broken.file_bytes()
 
 
 def test_missing_file_is_no_deployment(tmp_path):

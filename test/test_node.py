@@ -35,8 +35,10 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
-from sensor_placement_ros.conversions import instance_dict_to_request
+from sensor_placement_ros.conversions import (instance_dict_to_request, message_to_yaml,
+                                              time_to_seconds)
 from sensor_placement_ros.core.coverage import assign as core_assign
+from sensor_placement_ros.core.deployment import load_deployment
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (covariance_to_pose_covariance,
                                                      triangulate, triangulate_pair)
@@ -453,18 +455,93 @@ def _long_instance():
             'max_uncertainty': 40.0}
 
 
-def _solver_priority(node_pid):
-    """Return (niceness, scheduling policy) of the node's solver process (spawn child)."""
+def _solver_pid(node_pid):
+    """Return the process id of the node's solver process (its spawn child)."""
     found = []
     for task in os.listdir(f'/proc/{node_pid}/task'):
         with open(f'/proc/{node_pid}/task/{task}/children', encoding='ascii') as stream:
             for child in stream.read().split():
                 with open(f'/proc/{child}/cmdline', 'rb') as command:
                     if b'multiprocessing.spawn' in command.read():
-                        found.append((os.getpriority(os.PRIO_PROCESS, int(child)),
-                                      os.sched_getscheduler(int(child))))
+                        found.append(int(child))
     assert len(found) == 1, found
     return found[0]
+
+
+def _solver_priority(node_pid):
+    """Return (niceness, scheduling policy) of the node's solver process (spawn child)."""
+    child = _solver_pid(node_pid)
+    return os.getpriority(os.PRIO_PROCESS, child), os.sched_getscheduler(child)
+
+
+def _marker_stamps(markers):
+    """Return the set of (sec, nanosec) stamps of a MarkerArray's markers after DELETEALL."""
+    return {(m.header.stamp.sec, m.header.stamp.nanosec) for m in markers.markers[1:]}
+
+
+def test_the_solver_process_builds_what_the_node_deploys(tmp_path):
+    # The child builds the instance, the deployment, both messages and the file; the node
+    # publishes and writes exactly those.  Its own node: the test replaces the network.
+    path = str(tmp_path / 'deployment.json')
+    with placement_node(path, namespace='/childbuilt') as process:
+        helper = NodeClient('childbuilt_client', namespace='childbuilt')
+        try:
+            before = time.time()
+            response = helper.call(ComputePlacement, 'compute_placement', compute_request(),
+                                   timeout_s=120.0)
+            after = time.time()
+            assert response.success, response.message
+            # Stamped in the child with the system clock, the node's clock here.
+            stamps = _marker_stamps(helper.first_message(MarkerArray, 'placement_markers'))
+            assert len(stamps) == 1
+            sec, nanosec = stamps.pop()
+            assert before <= sec + 1e-9 * nanosec <= after
+            latched = helper.first_message(SensorArray, 'deployed_sensors')
+            assert message_to_yaml(latched) == message_to_yaml(response.placement)
+            saved = load_deployment(path)
+            assert [(s.sensor_id, s.x_m, s.y_m) for s in saved.sensors] == \
+                [(s.id, s.position.x, s.position.y) for s in response.placement.sensors]
+            assert saved.stamp_s == pytest.approx(time_to_seconds(latched.header.stamp),
+                                                  abs=1e-6)
+            # The sizes are reported by the child once it has built the instance.
+            assert (f'compute_placement: {response.num_targets} targets, '
+                    f'{response.num_candidates} candidates, gdop, greedy') in process.output
+            # A request the child refuses: the core's result and message, the same child,
+            # the same network.
+            pid = _solver_pid(process.popen.pid)
+            bowtie = [[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]]
+            refused = helper.call(ComputePlacement, 'compute_placement',
+                                  compute_request(dict(SMALL_INSTANCE, boundary=bowtie)))
+            assert refused.result == ComputePlacement.Response.RESULT_INVALID_REQUEST
+            assert 'boundary' in refused.message, refused.message
+            assert _solver_pid(process.popen.pid) == pid
+            again = helper.first_message(SensorArray, 'deployed_sensors')
+            assert message_to_yaml(again) == message_to_yaml(latched)
+            assert load_deployment(path).to_dict() == saved.to_dict()
+        finally:
+            helper.close()
+        assert process.interrupt() == 0
+
+
+def test_with_simulated_time_the_node_stamps_the_markers_itself(tmp_path):
+    # The child cannot read the simulated clock: the node builds the markers at the swap,
+    # stamped with its clock (0 without a /clock publisher); the rest comes from the child.
+    path = str(tmp_path / 'deployment.json')
+    with placement_node(path, 'use_sim_time:=true', namespace='/simtime') as process:
+        helper = NodeClient('simtime_client', namespace='simtime')
+        try:
+            response = helper.call(ComputePlacement, 'compute_placement', compute_request(),
+                                   timeout_s=120.0)
+            assert response.success, response.message
+            markers = helper.first_message(MarkerArray, 'placement_markers')
+            assert _marker_stamps(markers) == {(0, 0)}
+            texts = sorted(m.text for m in markers.markers if m.ns == 'sensor_ids')
+            assert texts == ids_of(response.placement)
+            latched = helper.first_message(SensorArray, 'deployed_sensors')
+            assert message_to_yaml(latched) == message_to_yaml(response.placement)
+        finally:
+            helper.close()
+        assert process.interrupt() == 0
 
 
 def test_localize_answers_during_a_long_solve_and_a_second_compute_is_busy(tmp_path):

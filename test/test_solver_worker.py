@@ -22,10 +22,20 @@ import time
 import numpy as np
 import pytest
 
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_placement_interfaces.msg import SensorArray
+from sensor_placement_ros.conversions import (deployment_to_markers,
+                                              deployment_to_sensor_array,
+                                              instance_dict_to_request, message_to_yaml,
+                                              PlacementDefaults, request_data,
+                                              request_to_instance)
+from sensor_placement_ros.core.deployment import Deployment, load_deployment
 from sensor_placement_ros.core.errors import SolverError
 from sensor_placement_ros.core.instance import make_instance, SizeLimits
 from sensor_placement_ros.core.placement import solve
-from sensor_placement_ros.solver_worker import RemoteError, SolverWorker
+from sensor_placement_ros.solver_worker import ComputeJob, RemoteError, SolverWorker
+import shapely
+from visualization_msgs.msg import MarkerArray
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 
@@ -72,6 +82,86 @@ def test_core_errors_keep_their_code(worker):
     # The worker is still the same process afterwards.
     pid = worker.pid
     worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)
+    assert worker.pid == pid
+
+
+ROOM_DATA = {'boundary': SQUARE, 'obstacles': [[[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]]],
+             'target_spacing': 1.0, 'candidate_spacing': 2.0, 'model': 'gdop',
+             'max_uncertainty': 60.0}
+
+
+def room_job(defaults=PlacementDefaults(), algorithm='greedy', **fields):
+    """Return the ComputeJob of the room with a pillar, as the node sends it."""
+    request = instance_dict_to_request(dict(ROOM_DATA, **fields.pop('data', {})))
+    return ComputeJob(defaults=defaults, algorithm=algorithm, solver='auto',
+                      time_limit_s=30.0, frame_id='floor', bearing_stddev_rad=0.02,
+                      request=request_data(request, defaults), **fields), request
+
+
+def test_a_compute_job_returns_the_deployment_its_messages_and_file(worker, tmp_path):
+    job, request = room_job(messages=True)
+    reports = []
+    before = time.time()
+    outcome = worker.compute(job, reports.append)
+    after = time.time()
+    # The same as building everything here, in this process.
+    instance = request_to_instance(request, job.defaults)
+    local = solve(instance, 'greedy')          # deterministic
+    np.testing.assert_array_equal(outcome.result.sensors, local.sensors)
+    assert reports == [{'num_targets': instance.num_targets,
+                        'num_candidates': instance.num_candidates, 'model': 'gdop'}]
+    assert (outcome.num_targets, outcome.num_candidates) == \
+        (instance.num_targets, instance.num_candidates)
+    deployment = outcome.deployment
+    expected = Deployment.from_placement(
+        instance, local.sensors, local.max_uncertainty, bearing_stddev_rad=0.02,
+        frame_id='floor', stamp_s=deployment.stamp_s, algorithm=local.algorithm,
+        status=local.status, lower_bound=local.lower_bound)
+    assert deployment.to_dict() == expected.to_dict()      # (== fails on NaN headings)
+    assert before <= deployment.stamp_s <= after
+    assert shapely.is_prepared(deployment.workspace.free_space)
+    assert deployment.assign([2.5, 7.5]) == expected.assign([2.5, 7.5])
+    # The messages this process would build, after the same trip through CDR, field by
+    # field (as YAML: their NaN headings defeat ==, CDR padding bytes are not defined).
+
+    def as_sent(message):
+        return message_to_yaml(deserialize_message(serialize_message(message), type(message)))
+
+    sensors = deserialize_message(outcome.sensors_message, SensorArray)
+    assert message_to_yaml(sensors) == as_sent(deployment_to_sensor_array(expected))
+    markers = deserialize_message(outcome.markers_message, MarkerArray)
+    stamp = markers.markers[1].header.stamp
+    assert before <= stamp.sec + 1e-9 * stamp.nanosec <= after
+    assert len(markers.markers) == 3 + 1 + deployment.num_sensors + 1
+    assert message_to_yaml(markers) == as_sent(deployment_to_markers(expected, stamp))
+    path = tmp_path / 'deployment.json'
+    path.write_bytes(outcome.file_bytes)
+    assert outcome.file_error == ''
+    assert load_deployment(path).to_dict() == deployment.to_dict()
+
+
+def test_a_compute_job_without_messages_or_markers(worker):
+    outcome = worker.compute(room_job()[0])
+    assert outcome.sensors_message is outcome.markers_message is outcome.file_bytes is None
+    outcome = worker.compute(room_job(messages=True, markers=False)[0])
+    assert outcome.markers_message is None
+    assert deserialize_message(outcome.sensors_message, SensorArray).sensors
+    assert outcome.file_bytes and outcome.deployment._uncertainty_map is not None
+
+
+def test_compute_job_errors_keep_their_code_and_the_worker(worker):
+    pid = worker.pid
+    with pytest.raises(RemoteError) as raised:
+        worker.compute(room_job(data={'model': 'sonar'})[0])
+    assert raised.value.code == 'invalid_request' and 'sonar' in str(raised.value)
+    small = PlacementDefaults(limits=SizeLimits(max_targets=10))
+    with pytest.raises(RemoteError) as raised:
+        worker.compute(room_job(defaults=small)[0])
+    assert raised.value.code == 'too_large'
+    assert str(raised.value) == '100 targets exceed the limit of 10'
+    with pytest.raises(RemoteError) as raised:
+        worker.compute(room_job(data={'max_uncertainty': 0.01})[0])
+    assert raised.value.code == 'infeasible'
     assert worker.pid == pid
 
 

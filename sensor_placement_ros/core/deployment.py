@@ -243,6 +243,20 @@ class Deployment:
         self._edges = _FreeSpaceEdges.of(self.workspace)
         self._min_angle = effective_min_angle(model, u_star, alpha)
 
+    def __getstate__(self) -> Dict[str, Any]:
+        """Return the state to pickle (the solver process sends deployments): all but the lock."""
+        state = dict(self.__dict__)
+        del state['_geometry_lock']
+        return state
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        """Restore a pickled deployment: a new lock, the free spaces prepared again."""
+        self.__dict__.update(state)
+        self._geometry_lock = threading.RLock()
+        # Pickled shapely geometries come back unprepared; the queries rely on preparation.
+        shapely.prepare(self.workspace.free_space)
+        shapely.prepare(self.instance.workspace.free_space)
+
     # ------------------------------------------------------------------ construction
 
     @classmethod
@@ -334,17 +348,13 @@ class Deployment:
 
     # ------------------------------------------------------------------ persistence
 
-    def save(self, path: str | os.PathLike) -> Optional[str]:
+    def file_bytes(self) -> bytes:
         """
-        Write the deployment atomically to ``path`` and then to ``path + '.bak'``.
+        Return the content of the deployment file (the module docstring's format).
 
-        The main file is the commit point: raises DeploymentFileError (with the OS reason)
-        when it cannot be written, and the file is then still the old complete content.  A
-        failure to write the ``.bak`` copy afterwards only returns a warning message (the
-        deployment is persisted); None when both were written.
+        Raises DeploymentFileError when the deployment cannot be serialised.
 
         """
-        path = Path(path)
         payload = self.to_dict()
         try:
             body = _canonical(payload)
@@ -353,7 +363,23 @@ class Deployment:
         document = {'format': FORMAT_NAME, 'version': FORMAT_VERSION,
                     'sha256': hashlib.sha256(body).hexdigest(), 'deployment': payload}
         text = json.dumps(document, indent=1, sort_keys=True, allow_nan=False) + '\n'
-        data = text.encode('utf-8')
+        return text.encode('utf-8')
+
+    def save(self, path: str | os.PathLike, data: Optional[bytes] = None) -> Optional[str]:
+        """
+        Write the deployment atomically to ``path`` and then to ``path + '.bak'``.
+
+        ``data`` is :meth:`file_bytes` when the caller has it already (the node gets it from
+        its solver process); None computes it.  The main file is the commit point: raises
+        DeploymentFileError (with the OS reason) when it cannot be written, and the file is
+        then still the old complete content.  A failure to write the ``.bak`` copy
+        afterwards only returns a warning message (the deployment is persisted); None when
+        both were written.
+
+        """
+        path = Path(path)
+        if data is None:
+            data = self.file_bytes()
         _atomic_write(path, data)
         try:
             _atomic_write(Path(str(path) + '.bak'), data)

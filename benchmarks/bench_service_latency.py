@@ -42,6 +42,7 @@ A pause of the node's executor shows up as the latency of the calls sent during 
 """
 
 import argparse
+import gc
 import json
 import math
 import os
@@ -362,7 +363,23 @@ def measure_compute_edges(send_localize: Callable[[], tuple],
 
     """
     period = 1.0 / rate_hz
-    sent: List[tuple] = []            # (send time, event, future)
+    sent: List[tuple] = []            # (send time, future, event, [reply time])
+    # The client's own garbage collector would pause its executor thread (a full
+    # collection of this process took 12-15 ms, showing up as a server pause): off while
+    # sampling, on again before returning.
+    gc.collect()
+    gc.disable()
+    try:
+        return _sample_compute_edges(send_localize, send_compute, sent, period, window_s,
+                                     before_s, after_s, timeout_s)
+    finally:
+        gc.enable()
+
+
+def _sample_compute_edges(send_localize: Callable[[], tuple],
+                          send_compute: Callable[[], tuple], sent: List[tuple],
+                          period: float, window_s: float, before_s: float, after_s: float,
+                          timeout_s: float) -> Dict[str, Any]:
     compute_sent = compute_done = math.nan
     compute = None
     origin = time.perf_counter()

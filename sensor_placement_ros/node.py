@@ -48,6 +48,7 @@ message, anything else ``RESULT_INTERNAL_ERROR`` with the exception text; each f
 logged once (warnings for bad requests, errors with a traceback for internal ones).
 """
 
+import gc
 import math
 import os
 import threading
@@ -672,6 +673,11 @@ def main(args: Optional[List[str]] = None) -> None:
         node = PlacementNode()
         executor = create_executor()
         executor.add_node(node)
+        # The start-up's objects (modules, message types, the loaded network: about 40,000)
+        # go to the permanent generation, so that a full collection of the garbage
+        # collector, which runs in whichever callback allocates at that moment, no longer
+        # scans them: about 12 ms (a /localize reply held up that long) -> 1-2 ms.
+        gc.freeze()
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

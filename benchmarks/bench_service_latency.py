@@ -35,7 +35,10 @@ each call sent on time whether or not the previous one has been answered) while 
 targets) runs; every call's latency is kept against its send time, and the maximum and p99
 are taken over the calls sent before the compute, around its start (the first 0.5 s after
 the request is sent) and around its end (the last 0.5 s before the reply and 0.2 s after).
-A pause of the node's executor shows up as the latency of the calls sent during it.
+A pause of the node's executor shows up as the latency of the calls sent during it.  The
+room is computed 5 times and the hall 3 times (plus the node's first compute, of the room,
+before anything is deployed); the windows pool all calls of a workspace.  The client does not
+collect garbage while it samples (its own collections looked like server pauses).
 
 ``python benchmarks/bench_service_latency.py [--calls 300] [--no-solve] [--no-edges]
 [--edges-only]`` prints markdown tables; :func:`run` returns the figures as a dict.

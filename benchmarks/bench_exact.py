@@ -128,7 +128,8 @@ def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s
             'formulation': result.formulation,
             'status': result.status, 'sensors': result.num_sensors,
             'lower_bound': result.lower_bound, 'gap': result.gap,
-            'root_lp_bound': details.get('root_lp_bound'), 'solve_s': solve_s,
+            'root_lp_bound': details.get('root_lp_bound'),
+            'root_cut_bound': details.get('root_bound_with_half_cuts'), 'solve_s': solve_s,
             'search_s': details.get('search_time_s'), 'time_limit_s': time_limit_s,
             'nodes': details.get('nodes'), 'rounds': details.get('rounds'),
             'variables': details.get('variables'), 'valid': bool(result.check.valid),
@@ -338,19 +339,20 @@ def markdown(result: Dict[str, Any]) -> str:
                 f'(T·C)^{value["memory_slope"]:.2f}.')
     lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each run in a '
               'fresh process:', '',
-              '| sampling | T × C | seed | status | sensors | lower bound | root LP | gap | '
-              'solve | search | limit | nodes | peak RSS |',
-              '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
+              '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
+              'root + {0,1/2} cuts | gap | solve | search | limit | nodes | peak RSS |',
+              '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for row in result['ladder']:
         if 'error' in row:
             lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | | | '
-                         '| |')
+                         '| | |')
             continue
-        root = row['root_lp_bound']
+        root, cut = row['root_lp_bound'], row.get('root_cut_bound')
         lines.append(
             f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
             f'{row["seed"]} | {row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '
-            f'{"" if root is None else f"{root:.2f}"} | {100 * row["gap"]:.1f} % | '
+            f'{"" if root is None else f"{root:.2f}"} | '
+            f'{"—" if cut is None else f"{cut:.2f}"} | {100 * row["gap"]:.1f} % | '
             f'{_seconds(row["solve_s"])} | {_seconds(row["search_s"])} | '
             f'{row["time_limit_s"]:g} s | {row["nodes"]} | '
             f'{row["peak_rss_bytes"] / 2**20:.0f} MiB |')

@@ -325,8 +325,9 @@ class _ActiveLp:
         """
         Add new violated {0, 1/2}-cuts of the active rows; return how many.
 
-        The cuts combine rows that are valid for every 0/1 placement (cover, window, lazy and
-        earlier half cuts), so they are globally valid and pooled like the lazy cuts.
+        The cuts combine rows that are valid for every 0/1 placement (cover, window and lazy
+        rows; not earlier half cuts, so every cut has rank 1), so they are globally valid and
+        pooled like the lazy cuts.
 
         """
         started = time.perf_counter()
@@ -525,6 +526,7 @@ class BranchAndCut:
         self._trialled = False
         self._root_bound: Optional[float] = None
         self._root_reduced: Optional[np.ndarray] = None
+        self._root_values: Optional[np.ndarray] = None
         self._root_cut_bound: Optional[float] = None
         self._fixed_zero = np.zeros(oracle.num_candidates, dtype=bool)
         self._fixed_one = np.zeros(oracle.num_candidates, dtype=bool)
@@ -660,12 +662,19 @@ class BranchAndCut:
             if status == 'timeout':
                 return None
             self._root_bound = bound
+            if values is not None:
+                self._root_values = values.copy()
             if reduced is not None and status == 'fractional':
                 self._root_reduced = reduced.copy()
                 self._fix_globally()
             self._say(f'root LP bound {bound:.4f} ({self.lp.num_rows} active rows, '
                       f'{self.lp.solves} LP solves)')
         return self._root_bound
+
+    @property
+    def root_values(self) -> Optional[np.ndarray]:
+        """Return the root LP's y values (None before :meth:`root_bound` has solved it)."""
+        return self._root_values
 
     def _open_nodes(self):
         nodes = [entry[-1] for entry in self._open] if self._open is not None else []

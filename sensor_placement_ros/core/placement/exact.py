@@ -317,12 +317,8 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
     root = tree.root_bound()
     details['root_lp_bound'] = root
     target = int(math.ceil(root - 1e-6)) if root is not None else 2
-    # The root LP's y values (the LP's last solve was the root's) guide the greedy.
-    root_values = None
-    if root is not None:
-        root_values = np.asarray(tree.lp.highs.getSolution().col_value, dtype=float)
-        if len(root_values) != oracle.num_candidates:
-            root_values = None
+    # The root LP's y values guide the greedy.
+    root_values = tree.root_values
     # The greedy cover (and the warm start), a short burst of swap search, then the slices.
     burst_end = min(deadline, time.monotonic() + FIRST_SWAP_BURST_S)
     search = _incumbent_search(oracle, tree.offer, warm, target, burst_end, details,

@@ -310,6 +310,13 @@ def _seconds(value: Optional[float]) -> str:
     return f'{value * 1e3:.0f} ms' if value < 1.0 else f'{value:.2f} s'
 
 
+def _cut_bound(bound: Optional[float]) -> str:
+    """Render the bound of the tree's first node ('closed': it left nothing open)."""
+    if bound is None:
+        return '—'
+    return f'{bound:.2f}' if math.isfinite(bound) else 'closed'
+
+
 def markdown(result: Dict[str, Any]) -> str:
     """Render the result as markdown tables."""
     summary = result['summary']
@@ -338,9 +345,11 @@ def markdown(result: Dict[str, Any]) -> str:
                 f'grows as (T·C)^{value["time_slope"]:.2f}, peak memory as '
                 f'(T·C)^{value["memory_slope"]:.2f}.')
     lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each run in a '
-              'fresh process:', '',
+              'fresh process ("root node": the bound of the tree\'s first node, with the '
+              'incumbent\'s reduced-cost fixing and, from 150 candidates, {0,1/2} cuts; '
+              '"closed": that node left nothing open):', '',
               '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
-              'root + {0,1/2} cuts | gap | solve | search | limit | nodes | peak RSS |',
+              'root node | gap | solve | search | limit | nodes | peak RSS |',
               '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for row in result['ladder']:
         if 'error' in row:
@@ -352,7 +361,7 @@ def markdown(result: Dict[str, Any]) -> str:
             f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
             f'{row["seed"]} | {row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '
             f'{"" if root is None else f"{root:.2f}"} | '
-            f'{"—" if cut is None else f"{cut:.2f}"} | {100 * row["gap"]:.1f} % | '
+            f'{_cut_bound(cut)} | {100 * row["gap"]:.1f} % | '
             f'{_seconds(row["solve_s"])} | {_seconds(row["search_s"])} | '
             f'{row["time_limit_s"]:g} s | {row["nodes"]} | '
             f'{row["peak_rss_bytes"] / 2**20:.0f} MiB |')

@@ -345,8 +345,8 @@ def markdown(result: Dict[str, Any]) -> str:
                 f'grows as (T·C)^{value["time_slope"]:.2f}, peak memory as '
                 f'(T·C)^{value["memory_slope"]:.2f}.')
     lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each run in a '
-              'fresh process ("root node": the bound of the tree\'s first node, with the '
-              'incumbent\'s reduced-cost fixing and, from 150 candidates, {0,1/2} cuts; '
+              'fresh process ("root node": the bound of the first node of the tree, with the '
+              'reduced-cost fixing of the incumbent and, from 150 candidates, {0,1/2} cuts; '
               '"closed": that node left nothing open):', '',
               '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
               'root node | gap | solve | search | limit | nodes | peak RSS |',

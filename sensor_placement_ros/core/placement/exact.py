@@ -93,6 +93,11 @@ FIRST_SWAP_BURST_STALL = 60
 FIRST_SWAP_BURST_GAP_STALL = 200
 #: The greedy start breaks near ties by the root LP's y values.
 GREEDY_LP_PRIORITY = True
+#: From this many candidates up, a first burst that ends above the root bound is followed by
+#: a second one from the greedy cover without the LP's guidance (another start; up to
+#: SWAP_SEARCH_SHARE of the time left, at most SWAP_SEARCH_MAX_S, until
+#: SWAP_SEARCH_WARM_STALL moves find nothing smaller).
+SECOND_START_MIN_CANDIDATES = 150
 #: A swap-search slice lasts this share of the preceding branch-and-cut slice; the share
 #: halves after each slice without a smaller cover, down to the minimum.
 SWAP_SLICE_SHARE = 0.5
@@ -298,6 +303,22 @@ def _incumbent_search(oracle: CutOracle, offer: Callable[[np.ndarray, str], bool
     return search
 
 
+def _second_start(oracle: CutOracle, offer: Callable[[np.ndarray, str], bool],
+                  search: SwapSearch, target_size: int, deadline: float,
+                  details: Dict[str, object]) -> SwapSearch:
+    """Run a swap search from the unguided greedy cover; return the better of the two."""
+    started = time.monotonic()
+    second = SwapSearch(oracle)
+    start = second.greedy()
+    offer(start, 'greedy without LP guidance')
+    second.begin(start)
+    budget = min(SWAP_SEARCH_MAX_S, SWAP_SEARCH_SHARE * max(0.0, deadline - started))
+    second.run(target_size, min(deadline, started + budget), max_stall=SWAP_SEARCH_WARM_STALL,
+               on_found=lambda placement: offer(placement, 'swap search (second start)'))
+    details['second_start_time_s'] = round(time.monotonic() - started, 4)
+    return second if len(second.best) < len(search.best) else search
+
+
 def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progress,
                           warm: Optional[np.ndarray], mip_gap: float,
                           details: Dict[str, object]):
@@ -330,6 +351,8 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
                    on_found=lambda placement: tree.offer(placement, 'swap search'))
         details['incumbent_time_s'] = round(
             float(details['incumbent_time_s']) + time.monotonic() - resumed, 4)
+    if oracle.num_candidates >= SECOND_START_MIN_CANDIDATES and len(search.best) > target:
+        search = _second_start(oracle, tree.offer, search, target, deadline, details)
     solve_started = time.monotonic()
     length = FIRST_SLICE_S
     share = SWAP_SLICE_SHARE

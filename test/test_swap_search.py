@@ -188,3 +188,32 @@ def test_lost_targets_match_the_exact_check(model):
             assert np.array_equal(lost[index], exact_covered & ~without)
             checked += int(lost[index].sum())
     assert checked > 0
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_second_start_keeps_the_better_search_and_offers_valid_covers(model):
+    from sensor_placement_ros.core.placement import exact
+    for instance, optimum, subset in cases(model):
+        oracle = CutOracle(build_coverage(instance))
+        offered = []
+
+        def offer(placement, source):
+            offered.append(np.asarray(placement, dtype=np.int64))
+            return True
+
+        # A first search stuck at every candidate: the second start replaces it.
+        stuck = SwapSearch(oracle)
+        stuck.begin(np.arange(instance.num_candidates))
+        details = {}
+        chosen = exact._second_start(oracle, offer, stuck, optimum,
+                                     time.monotonic() + DEADLINE_S, details)
+        assert chosen is not stuck
+        assert optimum <= len(chosen.best) < instance.num_candidates
+        assert valid(oracle, chosen.best)
+        assert offered and all(valid(oracle, placement) for placement in offered)
+        assert details['second_start_time_s'] >= 0.0
+        # A first search already at the optimum is kept: the second cannot beat it.
+        at_optimum = SwapSearch(oracle)
+        at_optimum.begin(subset)
+        assert exact._second_start(oracle, offer, at_optimum, optimum,
+                                   time.monotonic() + DEADLINE_S, {}) is at_optimum

@@ -129,7 +129,7 @@ def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s
             'status': result.status, 'sensors': result.num_sensors,
             'lower_bound': result.lower_bound, 'gap': result.gap,
             'root_lp_bound': details.get('root_lp_bound'),
-            'root_cut_bound': details.get('root_bound_with_half_cuts'), 'solve_s': solve_s,
+            'root_node_bound': details.get('root_node_bound'), 'solve_s': solve_s,
             'search_s': details.get('search_time_s'), 'time_limit_s': time_limit_s,
             'nodes': details.get('nodes'), 'rounds': details.get('rounds'),
             'variables': details.get('variables'), 'valid': bool(result.check.valid),
@@ -356,7 +356,7 @@ def markdown(result: Dict[str, Any]) -> str:
             lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | | | '
                          '| | |')
             continue
-        root, cut = row['root_lp_bound'], row.get('root_cut_bound')
+        root, cut = row['root_lp_bound'], row.get('root_node_bound')
         lines.append(
             f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
             f'{row["seed"]} | {row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '

@@ -21,7 +21,6 @@ shares no code with the cut oracle, the branch-and-cut or the MIP models.
 """
 
 import functools
-import itertools
 import math
 import time
 
@@ -30,8 +29,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from sensor_placement_ros.core.coverage import build_coverage, check_placement, \
-    evaluate_placement
+from sensor_placement_ros.core.coverage import build_coverage, check_placement
 from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import exact
@@ -39,9 +37,8 @@ from sensor_placement_ros.core.placement.cuts import CutOracle, window_exact
 from sensor_placement_ros.core.placement.exact import available_solvers, lp_lower_bound, \
     solve_exact
 from sensor_placement_ros.core.placement.result import STATUS_FEASIBLE, STATUS_OPTIMAL
+from small_instances import brute_force, random_instance, SQUARE, WALL
 
-SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-WALL = [[0.45, 0.3], [0.55, 0.3], [0.55, 0.7], [0.45, 0.7]]
 SOLVERS = available_solvers()
 MIP_SOLVERS = [name for name in SOLVERS if name != 'bc']
 
@@ -55,38 +52,14 @@ MODELS = {
 
 def brute_force_optimum(instance) -> int:
     """Return the smallest number of candidates that gives every target a valid pair."""
-    count = instance.num_candidates
-    for size in range(2, count + 1):
-        for subset in itertools.combinations(range(count), size):
-            if evaluate_placement(instance, instance.candidates[list(subset)]).covered.all():
-                return size
-    raise AssertionError('even all candidates leave a target uncovered')
-
-
-def random_instance(seed: int, model: str, num_targets: int, num_candidates: int):
-    """Return a feasible random instance with a wall, or None if this seed is infeasible."""
-    rng = np.random.default_rng(seed)
-    name, u_star, alpha, d_star = MODELS[model]
-
-    def free_points(count):
-        points = rng.uniform(0.02, 0.98, size=(4 * count, 2))
-        inside = (np.abs(points[:, 0] - 0.5) < 0.06) & (np.abs(points[:, 1] - 0.5) < 0.21)
-        return points[~inside][:count]
-
-    instance = make_instance(SQUARE, [WALL], targets=free_points(num_targets),
-                             candidates=free_points(num_candidates), model=name,
-                             max_uncertainty=u_star, min_angle_rad=alpha,
-                             max_distance_m=d_star)
-    if not build_coverage(instance).coverable_targets().all():
-        return None
-    return instance
+    return brute_force(instance)[0]
 
 
 def feasible_instances(model: str, wanted: int, num_targets=(5, 15), num_candidates=(6, 10)):
     found = []
     for seed in range(200):
         rng = np.random.default_rng(1000 + seed)
-        instance = random_instance(seed, model, int(rng.integers(*num_targets)),
+        instance = random_instance(seed, MODELS[model], int(rng.integers(*num_targets)),
                                    int(rng.integers(*num_candidates)))
         if instance is not None:
             found.append(instance)
@@ -143,7 +116,7 @@ def test_grid_with_exact_window_angles_matches_brute_force():
 
 def test_wide_window_needs_lazy_rows():
     # alpha = 70 deg > pi/3: windows are not every maximal invalid set, lazy rows are needed.
-    instance = random_instance(3, 'constrained', 8, 9)
+    instance = random_instance(3, MODELS['constrained'], 8, 9)
     instance = make_instance(SQUARE, [WALL], targets=instance.targets,
                              candidates=np.vstack([instance.candidates, [[0.05, 0.95],
                                                                          [0.95, 0.05]]]),
@@ -315,7 +288,7 @@ def tiny_instances(draw):
 @given(tiny_instances())
 def test_formulations_agree_on_random_instances(case):
     model, seed, num_targets, num_candidates = case
-    instance = random_instance(seed, model, num_targets, num_candidates)
+    instance = random_instance(seed, MODELS[model], num_targets, num_candidates)
     if instance is None:
         return
     optima = {}

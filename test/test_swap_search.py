@@ -22,7 +22,6 @@ oracle on random placements.
 """
 
 import functools
-import itertools
 import math
 import time
 
@@ -30,12 +29,10 @@ import numpy as np
 import pytest
 
 from sensor_placement_ros.core.coverage import build_coverage, evaluate_placement
-from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement.cuts import CutOracle
 from sensor_placement_ros.core.placement.swap_search import SwapSearch
+from small_instances import brute_force, random_instance
 
-SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-WALL = [[0.45, 0.3], [0.55, 0.3], [0.55, 0.7], [0.45, 0.7]]
 # (model, U*, α*, D*): the window model (symmetric partners from orientations) and gdop
 # with a threshold (partners from Coverage.pair_valid).
 MODELS = {
@@ -47,42 +44,13 @@ MAX_STALL = 5000
 DEADLINE_S = 120.0
 
 
-def random_instance(seed: int, model: str, num_targets: int, num_candidates: int):
-    """Return a random instance with a wall whose targets all have a valid pair, or None."""
-    rng = np.random.default_rng(seed)
-    name, u_star, alpha, d_star = MODELS[model]
-
-    def free_points(count):
-        points = rng.uniform(0.02, 0.98, size=(4 * count, 2))
-        inside = (np.abs(points[:, 0] - 0.5) < 0.06) & (np.abs(points[:, 1] - 0.5) < 0.21)
-        return points[~inside][:count]
-
-    instance = make_instance(SQUARE, [WALL], targets=free_points(num_targets),
-                             candidates=free_points(num_candidates), model=name,
-                             max_uncertainty=u_star, min_angle_rad=alpha,
-                             max_distance_m=d_star)
-    if not build_coverage(instance).coverable_targets().all():
-        return None
-    return instance
-
-
-def brute_force(instance):
-    """Return (optimum, one optimal subset) by enumeration with ``evaluate_placement``."""
-    count = instance.num_candidates
-    for size in range(2, count + 1):
-        for subset in itertools.combinations(range(count), size):
-            if evaluate_placement(instance, instance.candidates[list(subset)]).covered.all():
-                return size, np.array(subset, dtype=np.int64)
-    raise AssertionError('even all candidates leave a target uncovered')
-
-
 @functools.lru_cache(maxsize=None)
 def cases(model: str, wanted: int = 4):
     """Return [(instance, optimum, optimal subset)] with optimum ≥ 4 (the search has work)."""
     found = []
     for seed in range(300):
         rng = np.random.default_rng(7000 + seed)
-        instance = random_instance(seed, model, int(rng.integers(8, 16)),
+        instance = random_instance(seed, MODELS[model], int(rng.integers(8, 16)),
                                    int(rng.integers(9, 12)))
         if instance is None:
             continue

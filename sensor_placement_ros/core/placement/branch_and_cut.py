@@ -94,8 +94,6 @@ HALF_CUT_MIN_VIOLATION = 1e-3
 #: HALF_CUT_STALL_GAIN.
 HALF_CUT_STALL_ROUNDS = 3
 HALF_CUT_STALL_GAIN = 0.01
-#: The separator also reads the cover and window rows outside the LP with slack below this.
-HALF_CUT_ORACLE_SLACK = 0.0
 #: Rows that stay slack at the end of more nodes than this leave the LP.
 _MAX_ROW_AGE = 3
 #: A node stops separating cover and window rows after this many rounds (its LP bound is
@@ -342,9 +340,6 @@ class _ActiveLp:
             index = np.asarray(index, dtype=np.int64)
             entries = np.rint(np.asarray(entries)).astype(np.int64)
             low = np.rint(self.low[rows]).astype(np.int64)
-            if HALF_CUT_ORACLE_SLACK > 0.0:
-                starts, index, entries, low = self._with_oracle_rows(values, starts, index,
-                                                                     entries, low)
             cuts = separate_half_cuts(starts, index, entries, low, values,
                                       min_violation=min_violation, max_cuts=limit)
             new = []
@@ -354,33 +349,13 @@ class _ActiveLp:
                     continue
                 self.half_keys.add(key)
                 self.half_pool.append((columns, coefficients, rhs))
-                self.in_half = np.append(self.in_half, False)
                 new.append((columns, coefficients, rhs, len(self.half_pool) - 1))
             if new:
+                self.in_half = np.concatenate([self.in_half, np.zeros(len(new), dtype=bool)])
                 self._add_half(new)
             return len(new)
         finally:
             self.half_time_s += time.perf_counter() - started
-
-    def _with_oracle_rows(self, values, starts, index, entries, low):
-        """Append the cover and window rows outside the LP whose slack is small."""
-        oracle = self.oracle
-        window, total = oracle.masses(values)
-        window_slack = total[oracle.entry_target] - window - 1.0
-        extra_windows = np.flatnonzero(oracle.maximal & ~self.in_window
-                                       & (window_slack < HALF_CUT_ORACLE_SLACK))
-        extra_targets = np.flatnonzero((oracle.counts > 0) & ~self.in_cover
-                                       & (total - 2.0 < HALF_CUT_ORACLE_SLACK))
-        window_starts, window_index = oracle.window_rows(extra_windows)
-        cover_starts, cover_index = oracle.cover_rows(extra_targets)
-        starts = np.concatenate([starts, starts[-1] + window_starts[1:],
-                                 starts[-1] + window_starts[-1] + cover_starts[1:]])
-        index = np.concatenate([index, window_index, cover_index])
-        entries = np.concatenate([entries, np.ones(len(window_index) + len(cover_index),
-                                                   dtype=np.int64)])
-        low = np.concatenate([low, np.ones(len(extra_windows), dtype=np.int64),
-                              np.full(len(extra_targets), 2, dtype=np.int64)])
-        return starts, index, entries, low
 
     def purge(self) -> None:
         """Drop rows that stayed slack for more than the allowed number of rounds."""
@@ -527,7 +502,7 @@ class BranchAndCut:
         self._root_bound: Optional[float] = None
         self._root_reduced: Optional[np.ndarray] = None
         self._root_values: Optional[np.ndarray] = None
-        self._root_cut_bound: Optional[float] = None
+        self._root_node_bound: Optional[float] = None
         self._fixed_zero = np.zeros(oracle.num_candidates, dtype=bool)
         self._fixed_one = np.zeros(oracle.num_candidates, dtype=bool)
         self._slice_end: Optional[float] = None
@@ -568,6 +543,18 @@ class BranchAndCut:
         if HALF_CUTS is None:
             return self.oracle.num_candidates >= HALF_CUT_MIN_CANDIDATES
         return bool(HALF_CUTS)
+
+    def _half_cut_rounds(self, depth: int) -> int:
+        """
+        Return the {0, 1/2}-cut rounds a node at ``depth`` of the tree may run.
+
+        The root's rounds wait for the tree (the incumbent then ends them once the bound
+        reaches it), so :meth:`root_bound` stays the bound of the plain LP.
+
+        """
+        if not self._half_cuts() or depth > HALF_CUT_MAX_DEPTH:
+            return 0
+        return HALF_CUT_ROOT_ROUNDS if depth == 0 else HALF_CUT_NODE_ROUNDS
 
     def _goal(self) -> float:
         """Return the lower bound that closes the requested gap for the incumbent."""
@@ -749,19 +736,14 @@ class BranchAndCut:
                 # The LP holds the parent's basis when the node is the child just created.
                 basis = node.basis if node is not self._warm else None
                 self._warm = None
-                # The root's half cuts wait for the tree (the incumbent then ends them once
-                # the bound reaches it), so root_bound() stays the bound of the plain LP.
-                half_limit = 0 if not self._half_cuts() else HALF_CUT_ROOT_ROUNDS \
-                    if node.depth == 0 else HALF_CUT_NODE_ROUNDS \
-                    if node.depth <= HALF_CUT_MAX_DEPTH else 0
-                status, bound, values, reduced = self._solve_node(lower, upper, basis,
-                                                                  half_limit)
+                status, bound, values, reduced = self._solve_node(
+                    lower, upper, basis, self._half_cut_rounds(node.depth))
                 if status == 'timeout':
                     self._push(node)
                     break
                 self.nodes += 1
-                if node.depth == 0 and self._root_cut_bound is None:
-                    self._root_cut_bound = bound
+                if node.depth == 0 and self._root_node_bound is None:
+                    self._root_node_bound = bound
                 if node.branch is not None and status != 'infeasible':
                     variable, side, change = node.branch
                     self._gain_sum[side, variable] += max(0.0, bound - node.bound) / change
@@ -933,5 +915,5 @@ class BranchAndCut:
                 'separation_time_s': round(self.separation_time_s, 4),
                 'half_cuts': len(lp.half_pool), 'half_cut_rounds': lp.half_rounds,
                 'half_cut_time_s': round(lp.half_time_s, 4),
-                'root_bound_with_half_cuts': self._root_cut_bound,
+                'root_node_bound': self._root_node_bound,
                 'check_time_s': round(self.check_time_s, 4)}

@@ -303,19 +303,21 @@ def _incumbent_search(oracle: CutOracle, offer: Callable[[np.ndarray, str], bool
     return search
 
 
+def _warm_search_end(deadline: float) -> float:
+    """Return when an incumbent search before the MIP ends: a share of the time left, capped."""
+    now = time.monotonic()
+    return min(deadline, now + min(SWAP_SEARCH_MAX_S,
+                                   SWAP_SEARCH_SHARE * max(0.0, deadline - now)))
+
+
 def _second_start(oracle: CutOracle, offer: Callable[[np.ndarray, str], bool],
                   search: SwapSearch, target_size: int, deadline: float,
                   details: Dict[str, object]) -> SwapSearch:
     """Run a swap search from the unguided greedy cover; return the better of the two."""
-    started = time.monotonic()
-    second = SwapSearch(oracle)
-    start = second.greedy()
-    offer(start, 'greedy without LP guidance')
-    second.begin(start)
-    budget = min(SWAP_SEARCH_MAX_S, SWAP_SEARCH_SHARE * max(0.0, deadline - started))
-    second.run(target_size, min(deadline, started + budget), max_stall=SWAP_SEARCH_WARM_STALL,
-               on_found=lambda placement: offer(placement, 'swap search (second start)'))
-    details['second_start_time_s'] = round(time.monotonic() - started, 4)
+    second_details: Dict[str, object] = {}
+    second = _incumbent_search(oracle, offer, None, target_size, _warm_search_end(deadline),
+                               second_details, max_stall=SWAP_SEARCH_WARM_STALL)
+    details['second_start_time_s'] = second_details['incumbent_time_s']
     return second if len(second.best) < len(search.best) else search
 
 
@@ -477,9 +479,7 @@ def _solve_rounds(coverage: Coverage, solver: str, deadline: float, progress: Pr
             progress(f'incumbent {len(placement)} sensors ({source})')
         return True
 
-    budget = min(SWAP_SEARCH_MAX_S, SWAP_SEARCH_SHARE * max(0.0, deadline - time.monotonic()))
-    _incumbent_search(oracle, offer, warm, lower_bound,
-                      min(deadline, time.monotonic() + budget), details,
+    _incumbent_search(oracle, offer, warm, lower_bound, _warm_search_end(deadline), details,
                       max_stall=SWAP_SEARCH_WARM_STALL)
     rounds = 0
     proven = False

@@ -181,10 +181,11 @@ def separate_half_cuts(starts: np.ndarray, index: np.ndarray, coefficients: np.n
     # which original (candidate) rows it combines, so that one XOR updates all three.
     origin = np.zeros((len(bits), len(candidates)), dtype=bool)
     origin[np.arange(len(candidates)), np.arange(len(candidates))] = True
-    words = _pack(bits[:, :len(columns)]).shape[1] if len(columns) else 1
-    state = np.concatenate([_pack(bits[:, :len(columns)]) if len(columns) else
-                            np.zeros((len(bits), 1), dtype=np.uint64),
-                            row_parity.astype(np.uint64)[:, None], _pack(origin)], axis=1)
+    column_words = _pack(bits[:, :len(columns)]) if len(columns) else \
+        np.zeros((len(bits), 1), dtype=np.uint64)
+    words = column_words.shape[1]
+    state = np.concatenate([column_words, row_parity.astype(np.uint64)[:, None],
+                            _pack(origin)], axis=1)
     # How many original rows each mod-2 row sums (an upper bound: XOR may cancel some).
     row_count = np.concatenate([np.ones(len(candidates)), np.zeros(2 * len(columns))])
     alive = row_slack < 1.0 - min_violation

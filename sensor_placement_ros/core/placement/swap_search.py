@@ -235,7 +235,7 @@ class SwapSearch:
             cost += 1e-4 * self.rng.random(cost.shape, dtype=np.float32)
             index, column = np.unravel_index(int(np.argmin(cost)), cost.shape)
             self._swap(int(index), int(columns[column]), iteration)
-            self._weight[~self._covered_now() & coverable] += 1.0
+            self._weight[~self._covered(self._total, self._current) & coverable] += 1.0
         return self.best
 
     def _swap(self, index: int, candidate: int, iteration: int) -> None:
@@ -249,9 +249,6 @@ class SwapSearch:
         self._total = self._total - self._stack[index] + new
         self._stack[index] = new
         self._current[index] = candidate
-
-    def _covered_now(self) -> np.ndarray:
-        return self._total[:, self._current].sum(axis=1) > 0
 
     def _lost(self, total: np.ndarray, current: list) -> Tuple[np.ndarray, np.ndarray]:
         """

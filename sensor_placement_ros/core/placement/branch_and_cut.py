@@ -42,7 +42,6 @@ never bind.
 """
 
 from dataclasses import dataclass, field
-import heapq
 import math
 import time
 from typing import Callable, Dict, List, Optional, Tuple
@@ -60,19 +59,6 @@ _INTEGRAL_TOLERANCE = 1e-6
 NODE_SEPARATION_ROUNDS = 2
 #: Rows added per separation round (the most violated first).
 ROWS_PER_ROUND = 100
-#: Branching rule (experiments).
-BRANCHING = 'frac'
-#: Node selection: 'best' (best bound, plunging into the up child) or 'dfs'.
-NODE_SELECTION = 'dfs'
-#: Restore the parent's basis before a node's LP.
-RESTORE_BASIS = True
-#: Reliability branching: strong branching until a variable has this many pseudo-cost
-#: observations per side, at most MAX_STRONG candidates per node, each LP limited to
-#: STRONG_ITERATIONS dual simplex iterations; stop after STRONG_LOOKAHEAD without a better one.
-RELIABILITY = 1
-MAX_STRONG = 8
-STRONG_ITERATIONS = 100
-STRONG_LOOKAHEAD = 4
 #: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows: True, False, or None
 #: for instances of at least HALF_CUT_MIN_CANDIDATES candidates.  At paper size (80
 #: candidates) they cut the nodes ~5x but the total over 20 instances grew ~7 % (1.05 s
@@ -155,8 +141,6 @@ class _ActiveLp:
         self.lower = np.zeros(count)
         self.upper = useful.astype(float)
         self.solves = 0
-        self.trials = 0
-        self.trial_iterations = 0
         self.iterations = 0
         self.rows_added = 0
         self.lp_time_s = 0.0
@@ -185,40 +169,6 @@ class _ActiveLp:
         values = np.clip(np.asarray(solution.col_value, dtype=float), 0.0, 1.0)
         return (float(highs.getInfo().objective_function_value), values,
                 np.asarray(solution.col_dual, dtype=float))
-
-    def trial(self, column: int, lower: float, upper: float, iteration_limit: int,
-              time_left_s: float) -> Tuple[float, bool]:
-        """
-        Return (LP value, proven) with one column's bounds changed, then restore the bounds.
-
-        The value is +inf when that LP is infeasible and -inf when out of time; at the
-        iteration limit it is the dual simplex's current objective, a score only (proven is
-        False: with perturbed costs it need not bound the LP).
-
-        """
-        highs = self.highs
-        highs.changeColBounds(int(column), float(lower), float(upper))
-        highs.setOptionValue('simplex_iteration_limit', int(iteration_limit))
-        highs.setOptionValue('time_limit',
-                             float(highs.getRunTime()) + max(1e-3, float(time_left_s)))
-        started = time.perf_counter()
-        highs.run()
-        self.lp_time_s += time.perf_counter() - started
-        self.trials += 1
-        info = highs.getInfo()
-        self.trial_iterations += int(info.simplex_iteration_count)
-        status = highs.getModelStatus()
-        statuses = self._highspy.HighsModelStatus
-        proven = status in (statuses.kOptimal, statuses.kInfeasible)
-        if status == statuses.kOptimal or status == statuses.kIterationLimit:
-            value = float(info.objective_function_value)
-        elif status == statuses.kInfeasible:
-            value = math.inf
-        else:
-            value = -math.inf
-        highs.setOptionValue('simplex_iteration_limit', 2**31 - 1)
-        highs.changeColBounds(int(column), float(self.lower[column]), float(self.upper[column]))
-        return value, proven
 
     def status_name(self) -> str:
         return self.highs.modelStatusToString(self.highs.getModelStatus())
@@ -421,46 +371,19 @@ class _ActiveLp:
         return len(self.kind)
 
 
-def _score(down: np.ndarray, up: np.ndarray, gap: float) -> np.ndarray:
-    """Return the branching score of LP gains (down, up) with ``gap`` left to the cut-off."""
-    if math.isfinite(gap) and gap > 0.0 and SCORE_CAP:
-        down = np.minimum(down, gap)
-        up = np.minimum(up, gap)
-    down = np.maximum(down, 1e-6)
-    up = np.maximum(up, 1e-6)
-    if SCORE == 'product':
-        return down * up
-    if SCORE == 'min':
-        return np.minimum(down, up) + 1e-3 * np.maximum(down, up)
-    if SCORE == 'max':
-        return np.maximum(down, up) + 1e-3 * np.minimum(down, up)
-    if SCORE == 'sum':
-        return down + up
-    if SCORE == 'down':
-        return down + 1e-3 * up
-    if SCORE == 'up':
-        return up + 1e-3 * down
-    raise ValueError(SCORE)
-
-
-SCORE = 'product'
-SCORE_CAP = True
-
-
 class _Node:
     """An open node: 0/1 bounds of the candidates, the parent's LP bound and basis."""
 
-    __slots__ = ('bound', 'lower', 'upper', 'basis', 'depth', 'branch')
+    __slots__ = ('bound', 'lower', 'upper', 'basis', 'depth')
 
     def __init__(self, bound: float, lower: np.ndarray, upper: np.ndarray,
                  basis: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]],
-                 depth: int, branch: Optional[Tuple[int, int, float]] = None) -> None:
+                 depth: int) -> None:
         self.bound = bound
         self.lower = lower
         self.upper = upper
         self.basis = basis
         self.depth = depth
-        self.branch = branch
 
 
 class BranchAndCut:
@@ -495,10 +418,7 @@ class BranchAndCut:
         self.max_open = 0
         self._last_report = time.monotonic()
         self._open: Optional[list] = None
-        self._dive: Optional[_Node] = None
-        self._serial = 0
         self._warm: Optional[_Node] = None
-        self._trialled = False
         self._root_bound: Optional[float] = None
         self._root_reduced: Optional[np.ndarray] = None
         self._root_values: Optional[np.ndarray] = None
@@ -506,10 +426,6 @@ class BranchAndCut:
         self._fixed_zero = np.zeros(oracle.num_candidates, dtype=bool)
         self._fixed_one = np.zeros(oracle.num_candidates, dtype=bool)
         self._slice_end: Optional[float] = None
-        count = oracle.num_candidates
-        # Pseudo-costs: LP gain per unit change of y_j, summed, and their counts (down, up).
-        self._gain_sum = np.zeros((2, count))
-        self._gain_count = np.zeros((2, count), dtype=np.int64)
 
     def _say(self, message: str) -> None:
         if self.progress is not None:
@@ -663,48 +579,24 @@ class BranchAndCut:
         """Return the root LP's y values (None before :meth:`root_bound` has solved it)."""
         return self._root_values
 
-    def _open_nodes(self):
-        nodes = [entry[-1] for entry in self._open] if self._open is not None else []
-        if self._dive is not None:
-            nodes.append(self._dive)
-        return nodes
-
     def lower_bound(self) -> float:
         """Return the proven lower bound so far (fractional; the optimum is at least its ceil)."""
         root = self._root_bound if self._root_bound is not None else -math.inf
         if self._open is None:
             return root
-        nodes = self._open_nodes()
-        if not nodes:
+        if not self._open:
             return max(root, self._goal()) if self.incumbent is not None else math.inf
-        if NODE_SELECTION == 'best' and self._open:
-            open_bound = self._open[0][0]
-            if self._dive is not None:
-                open_bound = min(open_bound, self._dive.bound)
-        else:
-            open_bound = min(node.bound for node in nodes)
+        open_bound = min(entry[0] for entry in self._open)
         return max(root, min(open_bound, self._goal()))
 
     @property
     def finished(self) -> bool:
         """Return True when the tree is exhausted (the incumbent is then proven)."""
-        return self._open is not None and not self._open and self._dive is None
+        return self._open is not None and not self._open
 
     def _push(self, node: _Node) -> None:
-        self._serial += 1
-        if NODE_SELECTION == 'best':
-            heapq.heappush(self._open, (node.bound, -node.depth, self._serial, node))
-        else:
-            self._open.append((node.bound, -node.depth, self._serial, node))
+        self._open.append((node.bound, node))
         self.max_open = max(self.max_open, len(self._open))
-
-    def _pop(self) -> _Node:
-        if self._dive is not None:
-            node, self._dive = self._dive, None
-            return node
-        if NODE_SELECTION == 'best':
-            return heapq.heappop(self._open)[-1]
-        return self._open.pop()[-1]
 
     def run(self, until: Optional[float] = None) -> BranchAndCutOutcome:
         """
@@ -720,8 +612,8 @@ class BranchAndCut:
             self._push(_Node(-math.inf, np.zeros(count, dtype=np.int8),
                              self.useful.astype(np.int8), None, 0))
         try:
-            while self._open or self._dive is not None:
-                node = self._pop()
+            while self._open:
+                node = self._open.pop()[1]
                 if node.bound > self._cutoff():
                     continue
                 if self._time_left() <= 0.0:
@@ -744,10 +636,6 @@ class BranchAndCut:
                 self.nodes += 1
                 if node.depth == 0 and self._root_node_bound is None:
                     self._root_node_bound = bound
-                if node.branch is not None and status != 'infeasible':
-                    variable, side, change = node.branch
-                    self._gain_sum[side, variable] += max(0.0, bound - node.bound) / change
-                    self._gain_count[side, variable] += 1
                 if status in ('infeasible', 'pruned'):
                     continue
                 if status == 'integral':
@@ -760,6 +648,7 @@ class BranchAndCut:
         return self.outcome()
 
     def _branch(self, node, lower, upper, bound, values, reduced) -> None:
+        """Fix by reduced costs, then push the children of the most fractional y_j (up on top)."""
         if math.isfinite(self.upper):
             slack = self._goal() - 1.0 - bound
             lower, upper = lower.copy(), upper.copy()
@@ -767,19 +656,8 @@ class BranchAndCut:
             lower[(upper == 1.0) & (reduced < -(slack + 1e-7))] = 1.0
         fractional = np.minimum(values, 1.0 - values)
         fractional[lower == upper] = -1.0
-        basis = self.lp.snapshot() if RESTORE_BASIS or BRANCHING == 'reliable' else None
-        branch = self._choose(fractional, values, reduced, lower, upper, bound)
-        if self._trialled:
-            self.lp.set_bounds(lower, upper)
-            self.lp.restore(basis)
-            self._trialled = False
-            if branch < 0:
-                return
-            # Strong branching may have fixed variables (a side that the cut-off prunes).
-            fractional = np.minimum(values, 1.0 - values)
-            fractional[lower == upper] = -1.0
-        if not RESTORE_BASIS:
-            basis = None
+        basis = self.lp.snapshot()
+        branch = int(np.argmax(fractional + 1e-9 * values))
         lower8, upper8 = lower.astype(np.int8), upper.astype(np.int8)
         if fractional[branch] <= _INTEGRAL_TOLERANCE:
             # Reduced-cost fixing moved every fractional variable: solve the node again.
@@ -789,93 +667,10 @@ class BranchAndCut:
         zero_upper[branch] = 0
         one_lower = lower8.copy()
         one_lower[branch] = 1
-        value = float(values[branch])
-        down = _Node(bound, lower8, zero_upper, basis, node.depth + 1, (branch, 0, value))
-        up = _Node(bound, one_lower, upper8, basis, node.depth + 1, (branch, 1, 1.0 - value))
-        self._push(down)
-        if NODE_SELECTION == 'best':
-            self._dive = up
-        else:
-            self._push(up)
+        self._push(_Node(bound, lower8, zero_upper, basis, node.depth + 1))
+        up = _Node(bound, one_lower, upper8, basis, node.depth + 1)
+        self._push(up)
         self._warm = up
-
-    def _choose(self, fractional, values, reduced, lower, upper, bound) -> int:
-        rule = BRANCHING
-        if rule == 'frac':
-            return int(np.argmax(fractional + 1e-9 * values))
-        if rule == 'maxy':
-            return int(np.argmax(np.where(fractional > _INTEGRAL_TOLERANCE, values, -1.0)))
-        if rule == 'reliable':
-            return self._reliable(fractional, values, lower, upper, bound)
-        raise ValueError(rule)
-
-    def _reliable(self, fractional, values, lower, upper, bound) -> int:
-        """
-        Reliability branching: pseudo-cost scores, strong branching while they are unreliable.
-
-        Strong branching solves both children's LPs (current rows, limited iterations); a side
-        whose LP is infeasible or above the cut-off is fixed the other way in ``lower`` and
-        ``upper`` (in place).  Returns -1 when both sides of some variable are cut off (the node
-        is then pruned).
-
-        """
-        candidates = np.flatnonzero(fractional > _INTEGRAL_TOLERANCE)
-        down_change = values[candidates]
-        up_change = 1.0 - values[candidates]
-        counts = self._gain_count[:, candidates]
-        sums = self._gain_sum[:, candidates]
-        known = self._gain_count.sum(axis=1)
-        average = np.where(known > 0, self._gain_sum.sum(axis=1) / np.maximum(known, 1), 1.0)
-        unit = np.where(counts > 0, sums / np.maximum(counts, 1), average[:, None])
-        estimate_down = unit[0] * down_change
-        estimate_up = unit[1] * up_change
-        score = _score(estimate_down, estimate_up, self._cutoff() - bound)
-        order = np.argsort(-(score + 1e-9 * fractional[candidates]), kind='stable')
-        best, best_score = int(candidates[order[0]]), -math.inf
-        stale = 0
-        trials = 0
-        cutoff = self._cutoff()
-        for position in order:
-            j = int(candidates[position])
-            if min(counts[0, position], counts[1, position]) >= RELIABILITY:
-                value = score[position]
-            elif trials < MAX_STRONG and self._time_left() > 0.0:
-                trials += 1
-                self._trialled = True
-                down, down_proven = self.lp.trial(j, 0.0, 0.0, STRONG_ITERATIONS,
-                                                  self._time_left())
-                up, up_proven = self.lp.trial(j, 1.0, 1.0, STRONG_ITERATIONS, self._time_left())
-                if math.isfinite(down) and down > -math.inf:
-                    self._gain_sum[0, j] += max(0.0, down - bound) / values[j]
-                    self._gain_count[0, j] += 1
-                if math.isfinite(up) and up > -math.inf:
-                    self._gain_sum[1, j] += max(0.0, up - bound) / (1.0 - values[j])
-                    self._gain_count[1, j] += 1
-                down_cut, up_cut = down_proven and down > cutoff, up_proven and up > cutoff
-                if down_cut and up_cut:
-                    return -1
-                if down_cut:
-                    lower[j] = 1.0
-                    continue
-                if up_cut:
-                    upper[j] = 0.0
-                    continue
-                value = float(_score(np.array([down - bound]), np.array([up - bound]),
-                                     cutoff - bound)[0])
-            else:
-                value = score[position]
-            if value > best_score:
-                best, best_score, stale = j, value, 0
-            else:
-                stale += 1
-                if stale >= STRONG_LOOKAHEAD and trials > 0:
-                    break
-        if lower[best] == upper[best]:
-            free = np.flatnonzero((fractional > _INTEGRAL_TOLERANCE) & (lower != upper))
-            if len(free) == 0:
-                return best
-            best = int(free[np.argmax(fractional[free])])
-        return best
 
     def outcome(self) -> BranchAndCutOutcome:
         """Return the incumbent and the proven bound as of now."""
@@ -908,8 +703,6 @@ class BranchAndCut:
                 'lp_time_s': round(lp.lp_time_s, 4), 'rows_added': lp.rows_added,
                 'active_rows': lp.num_rows, 'lazy_cuts': len(lp.pool),
                 'lazy_rounds': self.lazy_rounds, 'max_open_nodes': self.max_open,
-                'strong_branching_lps': lp.trials,
-                'strong_branching_iterations': lp.trial_iterations,
                 'basis_restores': lp.restores, 'basis_restore_failures': lp.restore_failures,
                 'globally_fixed': int(self._fixed_zero.sum() + self._fixed_one.sum()),
                 'separation_time_s': round(self.separation_time_s, 4),

@@ -33,6 +33,7 @@ from sensor_placement_ros.core.coverage import build_coverage, check_placement
 from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import exact
+from sensor_placement_ros.core.placement.branch_and_cut import BranchAndCut
 from sensor_placement_ros.core.placement.cuts import CutOracle, window_exact
 from sensor_placement_ros.core.placement.exact import available_solvers, lp_lower_bound, \
     solve_exact
@@ -250,6 +251,25 @@ def test_details_describe_the_model_and_the_search():
     assert paper.details['x_variables'] == x_count
     assert paper.details['variables'] == x_count + paper.details['z_variables'] + \
         instance.num_candidates
+
+
+def test_tree_restores_every_stored_basis_and_proves_the_optimum():
+    """
+    Backtracking to an open node installs its parent's basis; rows that basis needs stay.
+
+    On this grid instance the tree alone (no incumbent search) needs tens of nodes, many of
+    them entered by backtracking after rows were purged; before rows nonbasic in a stored
+    basis were kept, about a third of those restores failed.
+    """
+    from benchmarks.instances import make_benchmark_instance
+    instance = make_benchmark_instance(65, 80, 2, sampling='grid')
+    tree = BranchAndCut(CutOracle(build_coverage(instance)), time.monotonic() + 60.0)
+    outcome = tree.run()
+    assert outcome.proven and len(outcome.placement) == 12
+    assert check_placement(instance, instance.candidates[outcome.placement]).valid
+    assert outcome.stats['nodes'] >= 20
+    assert outcome.stats['basis_restores'] >= 10
+    assert outcome.stats['basis_restore_failures'] == 0
 
 
 def test_cut_oracle_windows_are_invalid_sets_and_lazy_cuts_maximal():

@@ -80,6 +80,8 @@ HALF_CUT_MIN_VIOLATION = 1e-3
 #: HALF_CUT_STALL_GAIN.
 HALF_CUT_STALL_ROUNDS = 3
 HALF_CUT_STALL_GAIN = 0.01
+#: HighsBasisStatus.kBasic as an int.
+_BASIC = 1
 #: Rows that stay slack at the end of more nodes than this leave the LP.
 _MAX_ROW_AGE = 3
 #: A node stops separating cover and window rows after this many rounds (its LP bound is
@@ -124,6 +126,9 @@ class _ActiveLp:
         self.row_id = np.zeros(0, dtype=np.int64)
         self.low = np.zeros(0)
         self._next_row_id = 0
+        # Per row id: how many open nodes hold a basis in which the row is nonbasic.  Such
+        # rows stay in the LP (purge skips them), so that those bases still fit.
+        self._pins = np.zeros(0, dtype=np.int64)
         self.half_pool: List[Tuple[np.ndarray, np.ndarray, int]] = []
         self.half_keys: set = set()
         self.in_half = np.zeros(0, dtype=bool)
@@ -191,6 +196,10 @@ class _ActiveLp:
         self.row_id = np.concatenate([self.row_id, self._next_row_id + np.arange(len(kinds))])
         self._next_row_id += len(kinds)
         self.rows_added += len(kinds)
+        if len(self._pins) < self._next_row_id:
+            grown = np.zeros(max(self._next_row_id, 2 * len(self._pins)), dtype=np.int64)
+            grown[:len(self._pins)] = self._pins
+            self._pins = grown
 
     def add_oracle_rows(self, entries: np.ndarray, targets: np.ndarray) -> int:
         entries = entries[~self.in_window[entries]]
@@ -315,7 +324,7 @@ class _ActiveLp:
         if len(activity) != len(self.kind):
             return
         self.age = np.where(activity - self.low > 1e-6, self.age + 1, 0)
-        drop = np.flatnonzero(self.age > _MAX_ROW_AGE)
+        drop = np.flatnonzero((self.age > _MAX_ROW_AGE) & (self._pins[self.row_id] == 0))
         if len(drop) == 0:
             return
         self.highs.deleteRows(len(drop), drop.astype(np.int32))
@@ -337,12 +346,18 @@ class _ActiveLp:
         rows = np.fromiter((int(v) for v in basis.row_status), dtype=np.int8)
         return columns, self.row_id.copy(), rows
 
+    def pin(self, snapshot: Tuple[np.ndarray, np.ndarray, np.ndarray], count: int) -> None:
+        """Keep the rows that are nonbasic in ``snapshot`` for ``count`` more open nodes."""
+        _, ids, statuses = snapshot
+        np.add.at(self._pins, ids[statuses != _BASIC], count)
+
     def restore(self, snapshot: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> bool:
         """
         Install a basis taken by :meth:`snapshot` on the current rows; False if it does not fit.
 
         Rows added since are basic; the basis fits when the basic count still equals the
-        number of rows (rows deleted since were basic in it).
+        number of rows, i.e. when every row deleted since was basic in it, which
+        :meth:`pin` ensures for the bases of open nodes.
 
         """
         columns, ids, statuses = snapshot
@@ -351,8 +366,7 @@ class _ActiveLp:
             where = np.clip(np.searchsorted(ids, self.row_id), 0, len(ids) - 1)
             found = ids[where] == self.row_id
             rows[found] = statuses[where[found]]
-        basic = 1
-        if int((columns == basic).sum() + (rows == basic).sum()) != len(rows):
+        if int((columns == _BASIC).sum() + (rows == _BASIC).sum()) != len(rows):
             self.restore_failures += 1
             return False
         status = self._highspy.HighsBasisStatus
@@ -614,15 +628,15 @@ class BranchAndCut:
         try:
             while self._open:
                 node = self._open.pop()[1]
-                if node.bound > self._cutoff():
+                lower = node.lower.astype(float)
+                upper = node.upper.astype(float)
+                if node.bound > self._cutoff() or (lower > 0.0)[self._fixed_zero].any() \
+                        or (upper < 1.0)[self._fixed_one].any():
+                    self._release(node)
                     continue
                 if self._time_left() <= 0.0:
                     self._push(node)
                     break
-                lower = node.lower.astype(float)
-                upper = node.upper.astype(float)
-                if (lower > 0.0)[self._fixed_zero].any() or (upper < 1.0)[self._fixed_one].any():
-                    continue
                 upper[self._fixed_zero] = 0.0
                 lower[self._fixed_one] = 1.0
                 # The LP holds the parent's basis when the node is the child just created.
@@ -633,6 +647,7 @@ class BranchAndCut:
                 if status == 'timeout':
                     self._push(node)
                     break
+                self._release(node)
                 self.nodes += 1
                 if node.depth == 0 and self._root_node_bound is None:
                     self._root_node_bound = bound
@@ -646,6 +661,11 @@ class BranchAndCut:
         finally:
             self._slice_end = None
         return self.outcome()
+
+    def _release(self, node: _Node) -> None:
+        """Unpin the rows of a node's basis: the node has been solved or discarded."""
+        if node.basis is not None:
+            self.lp.pin(node.basis, -1)
 
     def _branch(self, node, lower, upper, bound, values, reduced) -> None:
         """Fix by reduced costs, then push the children of the most fractional y_j (up on top)."""
@@ -661,8 +681,10 @@ class BranchAndCut:
         lower8, upper8 = lower.astype(np.int8), upper.astype(np.int8)
         if fractional[branch] <= _INTEGRAL_TOLERANCE:
             # Reduced-cost fixing moved every fractional variable: solve the node again.
+            self.lp.pin(basis, 1)
             self._push(_Node(bound, lower8, upper8, basis, node.depth))
             return
+        self.lp.pin(basis, 2)
         zero_upper = upper8.copy()
         zero_upper[branch] = 0
         one_lower = lower8.copy()

@@ -82,8 +82,10 @@ HALF_CUT_STALL_ROUNDS = 3
 HALF_CUT_STALL_GAIN = 0.01
 #: HighsBasisStatus.kBasic as an int.
 _BASIC = 1
-#: Rows that stay slack at the end of more nodes than this leave the LP.
-_MAX_ROW_AGE = 3
+#: Rows that stay slack at the end of more nodes than this leave the LP (unless a stored
+#: basis needs them).  With the bases pinned, a small LP pays: mid set (250x150-1000x500)
+#: 52-55 s at 3, 43-47 s at 1, 41-47 s at 0; grid 1000x500 seed 0 64 s at 3, 55 s at 1.
+_MAX_ROW_AGE = 1
 #: A node stops separating cover and window rows after this many rounds (its LP bound is
 #: still valid; integral solutions are always checked exactly).
 _MAX_SEPARATION_ROUNDS = 100

@@ -272,6 +272,31 @@ def test_tree_restores_every_stored_basis_and_proves_the_optimum():
     assert outcome.stats['basis_restore_failures'] == 0
 
 
+def test_branching_prefers_the_variable_whose_children_gained_most():
+    """
+    Pseudo-cost scores, derived by hand: per side, gain per unit change times the change.
+
+    y = (0.5, 0.2, 0.4, 1, 0, ...) at an LP bound of 10.  Without history every unit gain is
+    1: scores 0.5·0.5, 0.2·0.8, 0.4·0.6, so y_0, the most fractional, wins.  After y_0's
+    children gained 1 per unit and y_1's 10 (the average, for y_2, is 5.5 per side), with
+    incumbent 20: y_0 0.25, y_1 (10·0.2)·(10·0.8) = 16, y_2 (5.5·0.4)·(5.5·0.6) = 7.26, so
+    y_1.  With incumbent 12 every estimate is capped at the gap 1 to the cut-off: y_1 and
+    y_2 both score 1 and the more fractional y_2 wins.
+    """
+    instance, _ = brute_cases('constrained')[0]
+    tree = BranchAndCut(CutOracle(build_coverage(instance)), time.monotonic() + 10.0)
+    values = np.zeros(tree.oracle.num_candidates)
+    values[:4] = [0.5, 0.2, 0.4, 1.0]
+    fractional = np.minimum(values, 1.0 - values)
+    tree.upper = 20.0
+    assert tree._choose(fractional, values, 10.0) == 0
+    tree._gain_sum[:, :2] = [[1.0, 10.0], [1.0, 10.0]]
+    tree._gain_count[:, :2] = 1
+    assert tree._choose(fractional, values, 10.0) == 1
+    tree.upper = 12.0
+    assert tree._choose(fractional, values, 10.0) == 2
+
+
 def test_cut_oracle_windows_are_invalid_sets_and_lazy_cuts_maximal():
     from benchmarks.instances import make_benchmark_instance
     instance = make_benchmark_instance(65, 80, seed=2, sampling='grid')

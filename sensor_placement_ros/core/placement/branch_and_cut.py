@@ -30,7 +30,11 @@ the bound meets it) and one round at the nodes down to ``HALF_CUT_MAX_DEPTH``.  
 globally valid and pooled: a cut that leaves the LP comes back whenever the LP solution
 violates it again.  :meth:`BranchAndCut.root_bound` is the bound before these cuts.
 
-The tree is searched depth first, the branch y_j = 1 first, on the most fractional y_j.  The
+The tree is searched depth first, the branch y_j = 1 first.  It branches on the y_j with the
+best pseudo-cost score: each solved child records its LP gain per unit of the change of y_j,
+and the score of a fractional y_j is the product of the estimated gains of its two children
+(each capped at the gap to the cut-off); y_j never branched on count with the average gain,
+so the first choices are the most fractional.  The
 objective is integral, so a node is pruned once its LP bound exceeds (incumbent − 1); reduced
 costs fix variables against the same cut-off (y_j = 0 when LP + d_j > incumbent − 1).  On a
 time limit the proven lower bound is the smallest bound among the open nodes.
@@ -390,16 +394,18 @@ class _ActiveLp:
 class _Node:
     """An open node: 0/1 bounds of the candidates, the parent's LP bound and basis."""
 
-    __slots__ = ('bound', 'lower', 'upper', 'basis', 'depth')
+    __slots__ = ('bound', 'lower', 'upper', 'basis', 'depth', 'branch')
 
     def __init__(self, bound: float, lower: np.ndarray, upper: np.ndarray,
                  basis: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]],
-                 depth: int) -> None:
+                 depth: int, branch: Optional[Tuple[int, int, float]] = None) -> None:
         self.bound = bound
         self.lower = lower
         self.upper = upper
         self.basis = basis
         self.depth = depth
+        # (variable, side 0 = down / 1 = up, change of the variable's LP value)
+        self.branch = branch
 
 
 class BranchAndCut:
@@ -442,6 +448,9 @@ class BranchAndCut:
         self._fixed_zero = np.zeros(oracle.num_candidates, dtype=bool)
         self._fixed_one = np.zeros(oracle.num_candidates, dtype=bool)
         self._slice_end: Optional[float] = None
+        # Pseudo-costs: LP gain per unit change of y_j summed, and counted, per side.
+        self._gain_sum = np.zeros((2, oracle.num_candidates))
+        self._gain_count = np.zeros((2, oracle.num_candidates), dtype=np.int64)
 
     def _say(self, message: str) -> None:
         if self.progress is not None:
@@ -651,6 +660,10 @@ class BranchAndCut:
                     break
                 self._release(node)
                 self.nodes += 1
+                if node.branch is not None and status != 'infeasible':
+                    variable, side, change = node.branch
+                    self._gain_sum[side, variable] += max(0.0, bound - node.bound) / change
+                    self._gain_count[side, variable] += 1
                 if node.depth == 0 and self._root_node_bound is None:
                     self._root_node_bound = bound
                 if status in ('infeasible', 'pruned'):
@@ -670,7 +683,7 @@ class BranchAndCut:
             self.lp.pin(node.basis, -1)
 
     def _branch(self, node, lower, upper, bound, values, reduced) -> None:
-        """Fix by reduced costs, then push the children of the most fractional y_j (up on top)."""
+        """Fix by reduced costs, then push the children of the best-scored y_j (up on top)."""
         if math.isfinite(self.upper):
             slack = self._goal() - 1.0 - bound
             lower, upper = lower.copy(), upper.copy()
@@ -679,7 +692,7 @@ class BranchAndCut:
         fractional = np.minimum(values, 1.0 - values)
         fractional[lower == upper] = -1.0
         basis = self.lp.snapshot()
-        branch = int(np.argmax(fractional + 1e-9 * values))
+        branch = self._choose(fractional, values, bound)
         lower8, upper8 = lower.astype(np.int8), upper.astype(np.int8)
         if fractional[branch] <= _INTEGRAL_TOLERANCE:
             # Reduced-cost fixing moved every fractional variable: solve the node again.
@@ -691,10 +704,29 @@ class BranchAndCut:
         zero_upper[branch] = 0
         one_lower = lower8.copy()
         one_lower[branch] = 1
-        self._push(_Node(bound, lower8, zero_upper, basis, node.depth + 1))
-        up = _Node(bound, one_lower, upper8, basis, node.depth + 1)
+        value = float(values[branch])
+        self._push(_Node(bound, lower8, zero_upper, basis, node.depth + 1, (branch, 0, value)))
+        up = _Node(bound, one_lower, upper8, basis, node.depth + 1, (branch, 1, 1.0 - value))
         self._push(up)
         self._warm = up
+
+    def _choose(self, fractional: np.ndarray, values: np.ndarray, bound: float) -> int:
+        """Return the fractional y_j with the best pseudo-cost score (see the module docstring)."""
+        candidates = np.flatnonzero(fractional > _INTEGRAL_TOLERANCE)
+        if len(candidates) == 0:
+            return int(np.argmax(fractional))
+        counts = self._gain_count[:, candidates]
+        known = self._gain_count.sum(axis=1)
+        average = np.where(known > 0, self._gain_sum.sum(axis=1) / np.maximum(known, 1), 1.0)
+        unit = np.where(counts > 0, self._gain_sum[:, candidates] / np.maximum(counts, 1),
+                        average[:, None])
+        down = unit[0] * values[candidates]
+        up = unit[1] * (1.0 - values[candidates])
+        gap = self._cutoff() - bound
+        if math.isfinite(gap) and gap > 0.0:
+            down, up = np.minimum(down, gap), np.minimum(up, gap)
+        score = np.maximum(down, 1e-6) * np.maximum(up, 1e-6)
+        return int(candidates[np.argmax(score + 1e-9 * fractional[candidates])])
 
     def outcome(self) -> BranchAndCutOutcome:
         """Return the incumbent and the proven bound as of now."""

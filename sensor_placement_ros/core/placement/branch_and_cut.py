@@ -59,8 +59,11 @@ __all__ = ['BranchAndCut', 'BranchAndCutOutcome']
 
 #: LP values closer than this to 0 or 1 count as integral.
 _INTEGRAL_TOLERANCE = 1e-6
-#: Separation rounds at a node other than the root.
-NODE_SEPARATION_ROUNDS = 2
+#: Separation rounds of cover and window rows at a node other than the root (at least 1:
+#: an integral LP solution's lazy cut may be pooled already and must come back).  With
+#: pseudo-cost branching, mid set (250x150-1000x500) 31-37 s at 2, 30-33 s at 1, 46 s at 4;
+#: grid 1000x500 seed 0 33 s at 2, 25 s at 1.
+NODE_SEPARATION_ROUNDS = 1
 #: Rows added per separation round (the most violated first).
 ROWS_PER_ROUND = 100
 #: {0, 1/2}-Chvátal–Gomory cuts (:mod:`.half_cuts`) of the active rows: True, False, or None

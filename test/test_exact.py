@@ -272,6 +272,25 @@ def test_tree_restores_every_stored_basis_and_proves_the_optimum():
     assert outcome.stats['basis_restore_failures'] == 0
 
 
+def test_a_pooled_lazy_cut_that_left_the_lp_comes_back():
+    """A lazy cut purged from the LP (slack for two nodes) re-enters it when offered again."""
+    instance, _ = brute_cases('constrained')[0]
+    tree = BranchAndCut(CutOracle(build_coverage(instance)), time.monotonic() + 10.0)
+    lp = tree.lp
+    assert lp.add_lazy(0, np.array([2, 1]))
+    assert not lp.add_lazy(0, np.array([1, 2]))
+    lower = np.zeros(tree.oracle.num_candidates)
+    lower[[1, 2]] = 1.0
+    lp.set_bounds(lower, tree.useful.astype(float))
+    for _ in range(2):   # activity 2 > 1: slack at the end of two nodes, then purged
+        assert lp.solve(10.0) is not None
+        lp.purge()
+    assert lp.num_rows == 0 and not lp.in_pool[0]
+    assert lp.add_lazy(0, np.array([1, 2]))
+    assert lp.num_rows == 1 and lp.in_pool[0] and len(lp.pool) == 1
+    assert not lp.add_lazy(0, np.array([1, 2]))
+
+
 def test_branching_prefers_the_variable_whose_children_gained_most():
     """
     Pseudo-cost scores, derived by hand: per side, gain per unit change times the change.

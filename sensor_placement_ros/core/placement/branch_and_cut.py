@@ -228,16 +228,27 @@ class _ActiveLp:
         return len(kinds)
 
     def add_lazy(self, target: int, support: np.ndarray) -> bool:
-        """Add a lazy cut to the pool and the LP; False if the same row is pooled already."""
+        """
+        Add a lazy cut to the LP, and to the pool if it is new; False if the LP holds it.
+
+        A pooled cut that left the LP comes back: the cut of an uncovered integral solution
+        is violated by it, so it can never be in the LP already.
+
+        """
         support = np.sort(np.asarray(support, dtype=np.int64))
-        for existing in self.pool:
+        starts = np.array([0, len(support)], dtype=np.int64)
+        for number, existing in enumerate(self.pool):
             if len(existing) == len(support) and np.array_equal(existing, support):
-                return False
+                if self.in_pool[number]:
+                    return False
+                self._add(np.array([self.KIND_LAZY], dtype=np.int8), np.array([number]),
+                          np.ones(1), starts, support)
+                self.in_pool[number] = True
+                return True
         self.pool.append(support)
         self.pool_target.append(int(target))
         self.in_pool = np.append(self.in_pool, True)
         self._pool_csr = None
-        starts = np.array([0, len(support)], dtype=np.int64)
         self._add(np.array([self.KIND_LAZY], dtype=np.int8),
                   np.array([len(self.pool) - 1]), np.ones(1), starts, support)
         return True

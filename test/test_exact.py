@@ -270,6 +270,8 @@ def test_tree_restores_every_stored_basis_and_proves_the_optimum():
     assert outcome.stats['nodes'] >= 20
     assert outcome.stats['basis_restores'] >= 10
     assert outcome.stats['basis_restore_failures'] == 0
+    # Every open node's basis was released when the node was solved or discarded.
+    assert not tree.lp._pins.any()
 
 
 def test_a_pooled_lazy_cut_that_left_the_lp_comes_back():

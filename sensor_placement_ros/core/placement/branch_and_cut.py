@@ -18,8 +18,9 @@ Branch-and-cut for the y-only placement model, with HiGHS solving the LPs.
 min Σ y_c over y ∈ {0, 1}^C subject to the rows of :mod:`.cuts`.  The LP holds only an
 *active set* of rows: cover rows and window rows are separated over all targets at once
 whenever the LP solution violates them (at most one window per target per round, the most
-violated first), and rows that stay slack for a few rounds leave the LP again (the oracle
-re-adds them when needed).  At an integral LP solution the placement is checked exactly with
+violated first), and rows that are slack at the end of a node leave the LP again (the oracle
+re-adds them when needed), except rows that are nonbasic in the stored basis of an open node:
+those stay, so that backtracking to that node can always restart from its parent's basis.  At an integral LP solution the placement is checked exactly with
 ``Coverage.pair_valid``; each target it leaves uncovered yields a lazy cut (a maximal invalid
 set) kept in a pool, so the search is exact for every model, windows or not.
 
@@ -34,10 +35,11 @@ The tree is searched depth first, the branch y_j = 1 first.  It branches on the 
 best pseudo-cost score: each solved child records its LP gain per unit of the change of y_j,
 and the score of a fractional y_j is the product of the estimated gains of its two children
 (each capped at the gap to the cut-off); y_j never branched on count with the average gain,
-so the first choices are the most fractional.  The
-objective is integral, so a node is pruned once its LP bound exceeds (incumbent − 1); reduced
-costs fix variables against the same cut-off (y_j = 0 when LP + d_j > incumbent − 1).  On a
-time limit the proven lower bound is the smallest bound among the open nodes.
+so the first choices are the most fractional (strong branching to initialise the
+pseudo-costs, at every node or only at the top, measured slower).  The objective is integral,
+so a node is pruned once its LP bound exceeds (incumbent − 1); reduced costs fix variables
+against the same cut-off (y_j = 0 when LP + d_j > incumbent − 1).  On a time limit the proven
+lower bound is the smallest bound among the open nodes.
 
 This is ours rather than a MIP solver's because the rows are exponentially many but separate
 in microseconds, and because the HiGHS MIP exposes no lazy-constraint callback: a solver that

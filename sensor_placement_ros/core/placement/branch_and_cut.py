@@ -18,9 +18,10 @@ Branch-and-cut for the y-only placement model, with HiGHS solving the LPs.
 min Σ y_c over y ∈ {0, 1}^C subject to the rows of :mod:`.cuts`.  The LP holds only an
 *active set* of rows: cover rows and window rows are separated over all targets at once
 whenever the LP solution violates them (at most one window per target per round, the most
-violated first), and rows that are slack at the end of a node leave the LP again (the oracle
-re-adds them when needed), except rows that are nonbasic in the stored basis of an open node:
-those stay, so that backtracking to that node can always restart from its parent's basis.  At an integral LP solution the placement is checked exactly with
+violated first), and rows that are slack at the end of two nodes in a row leave the LP again
+(the oracle re-adds them when needed), except rows that are nonbasic in the stored basis of an
+open node: those stay, so that backtracking to that node always restarts from its parent's
+basis.  At an integral LP solution the placement is checked exactly with
 ``Coverage.pair_valid``; each target it leaves uncovered yields a lazy cut (a maximal invalid
 set) kept in a pool, so the search is exact for every model, windows or not.
 

@@ -346,8 +346,8 @@ def markdown(result: Dict[str, Any]) -> str:
                 f'(T·C)^{value["memory_slope"]:.2f}.')
     lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each run in a '
               'fresh process ("root node": the bound of the first node of the tree, with the '
-              'reduced-cost fixing of the incumbent and, from 150 candidates, {0,1/2} cuts; '
-              '"closed": that node left nothing open):', '',
+              'reduced-cost fixing of the incumbent; "closed": that node left nothing open):',
+              '',
               '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
               'root node | gap | solve | search | limit | nodes | peak RSS |',
               '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']

@@ -25,7 +25,7 @@ basis.  At an integral LP solution the placement is checked exactly with
 ``Coverage.pair_valid``; each target it leaves uncovered yields a lazy cut (a maximal invalid
 set) kept in a pool, so the search is exact for every model, windows or not.
 
-With ``HALF_CUTS`` (by default on from 150 candidates, see there), once the cover and window
+With ``HALF_CUTS`` (off by default, see there for the measurements), once the cover and window
 rows hold, {0, 1/2}-Chvátal–Gomory cuts of the active rows (:mod:`.half_cuts`) tighten the LP:
 a few rounds at the root node of the tree (after the incumbent search, so they stop as soon as
 the bound meets it) and one round at the nodes down to ``HALF_CUT_MAX_DEPTH``.  They are
@@ -75,8 +75,12 @@ ROWS_PER_ROUND = 100
 #: against 0.975 s, 4-5 runs each); at 150 candidates (250 targets, 5 seeds per sampling)
 #: grid 20.9 s -> 14.8 s and uniform 2.22 s -> 1.61 s, at grid 500x300 seed 2 25.9 s -> 20 s.
 #: The bounds of the instances that time out (grid 500x300 seed 1: 11, uniform 2000x800
-#: seed 0: 16) did not move.
-HALF_CUTS: Optional[bool] = None
+#: seed 0: 16) did not move.  Those figures were with most-fractional branching; with the
+#: pseudo-costs and the small LP (rows out after two slack nodes) they no longer pay, so the
+#: default is off: mid set (250x150-1000x500) 27.5 and 32.4 s off against 31.1 and 34.6 s on,
+#: grid 1000x500 seeds 0 and 1 22.7 / 42.5 s against 26.3 / 58.4 s, grid 2000x800 20.7 and
+#: 16.0 s against 18.8 and 18.3 s.
+HALF_CUTS: Optional[bool] = False
 HALF_CUT_MIN_CANDIDATES = 150
 #: Half-cut rounds at the root and at other nodes (0 turns them off there), cuts per round,
 #: least violation.

@@ -62,10 +62,10 @@ __all__ = ['BranchAndCut', 'BranchAndCutOutcome']
 
 #: LP values closer than this to 0 or 1 count as integral.
 _INTEGRAL_TOLERANCE = 1e-6
-#: Separation rounds of cover and window rows at a node other than the root (at least 1:
-#: an integral LP solution's lazy cut may be pooled already and must come back).  With
-#: pseudo-cost branching, mid set (250x150-1000x500) 31-37 s at 2, 30-33 s at 1, 46 s at 4;
-#: grid 1000x500 seed 0 33 s at 2, 25 s at 1.
+#: Separation rounds of cover and window rows at a node other than the root (integral LP
+#: solutions are always checked and cut exactly, whatever this is).  With pseudo-cost
+#: branching, mid set (250x150-1000x500) 31-37 s at 2, 30-33 s at 1, 46 s at 4; grid
+#: 1000x500 seed 0 33 s at 2, 25 s at 1.
 NODE_SEPARATION_ROUNDS = 1
 #: Rows added per separation round (the most violated first).
 ROWS_PER_ROUND = 100
@@ -156,6 +156,7 @@ class _ActiveLp:
         self.in_cover = np.zeros(oracle.num_targets, dtype=bool)
         self.in_window = np.zeros(len(oracle.entry_target), dtype=bool)
         self.pool: List[np.ndarray] = []
+        self._pool_number: Dict[bytes, int] = {}
         self.pool_target: List[int] = []
         self.in_pool = np.zeros(0, dtype=bool)
         self._pool_csr: Optional[Tuple[np.ndarray, np.ndarray]] = None
@@ -242,22 +243,20 @@ class _ActiveLp:
         is violated by it, so it can never be in the LP already.
 
         """
-        support = np.sort(np.asarray(support, dtype=np.int64))
-        starts = np.array([0, len(support)], dtype=np.int64)
-        for number, existing in enumerate(self.pool):
-            if len(existing) == len(support) and np.array_equal(existing, support):
-                if self.in_pool[number]:
-                    return False
-                self._add(np.array([self.KIND_LAZY], dtype=np.int8), np.array([number]),
-                          np.ones(1), starts, support)
-                self.in_pool[number] = True
-                return True
-        self.pool.append(support)
-        self.pool_target.append(int(target))
-        self.in_pool = np.append(self.in_pool, True)
-        self._pool_csr = None
-        self._add(np.array([self.KIND_LAZY], dtype=np.int8),
-                  np.array([len(self.pool) - 1]), np.ones(1), starts, support)
+        support = np.unique(np.asarray(support, dtype=np.int64))
+        number = self._pool_number.get(support.tobytes())
+        if number is None:
+            number = len(self.pool)
+            self._pool_number[support.tobytes()] = number
+            self.pool.append(support)
+            self.pool_target.append(int(target))
+            self.in_pool = np.append(self.in_pool, False)
+            self._pool_csr = None
+        elif self.in_pool[number]:
+            return False
+        self._add(np.array([self.KIND_LAZY], dtype=np.int8), np.array([number]), np.ones(1),
+                  np.array([0, len(support)], dtype=np.int64), support)
+        self.in_pool[number] = True
         return True
 
     def separate_pool(self, values: np.ndarray, tolerance: float = 1e-6) -> int:
@@ -344,7 +343,7 @@ class _ActiveLp:
             self.half_time_s += time.perf_counter() - started
 
     def purge(self) -> None:
-        """Drop rows that stayed slack for more than the allowed number of rounds."""
+        """Drop rows slack at the end of more than ``_MAX_ROW_AGE`` nodes, unless pinned."""
         if len(self.kind) == 0:
             return
         activity = np.asarray(self.highs.getSolution().row_value, dtype=float)
@@ -460,7 +459,7 @@ class BranchAndCut:
         self.check_time_s = 0.0
         self.max_open = 0
         self._last_report = time.monotonic()
-        self._open: Optional[list] = None
+        self._open: Optional[List[_Node]] = None
         self._warm: Optional[_Node] = None
         self._root_bound: Optional[float] = None
         self._root_reduced: Optional[np.ndarray] = None
@@ -632,7 +631,7 @@ class BranchAndCut:
             return root
         if not self._open:
             return max(root, self._goal()) if self.incumbent is not None else math.inf
-        open_bound = min(entry[0] for entry in self._open)
+        open_bound = min(node.bound for node in self._open)
         return max(root, min(open_bound, self._goal()))
 
     @property
@@ -641,7 +640,7 @@ class BranchAndCut:
         return self._open is not None and not self._open
 
     def _push(self, node: _Node) -> None:
-        self._open.append((node.bound, node))
+        self._open.append(node)
         self.max_open = max(self.max_open, len(self._open))
 
     def run(self, until: Optional[float] = None) -> BranchAndCutOutcome:
@@ -659,16 +658,16 @@ class BranchAndCut:
                              self.useful.astype(np.int8), None, 0))
         try:
             while self._open:
-                node = self._open.pop()[1]
-                lower = node.lower.astype(float)
-                upper = node.upper.astype(float)
-                if node.bound > self._cutoff() or (lower > 0.0)[self._fixed_zero].any() \
-                        or (upper < 1.0)[self._fixed_one].any():
+                node = self._open.pop()
+                if node.bound > self._cutoff() or node.lower[self._fixed_zero].any() \
+                        or (node.upper[self._fixed_one] == 0).any():
                     self._release(node)
                     continue
                 if self._time_left() <= 0.0:
                     self._push(node)
                     break
+                lower = node.lower.astype(float)
+                upper = node.upper.astype(float)
                 upper[self._fixed_zero] = 0.0
                 lower[self._fixed_one] = 1.0
                 # The LP holds the parent's basis when the node is the child just created.

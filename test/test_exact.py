@@ -274,6 +274,76 @@ def test_tree_restores_every_stored_basis_and_proves_the_optimum():
     assert not tree.lp._pins.any()
 
 
+def _grid_tree(threads: int, seed: int = 2):
+    from benchmarks.instances import make_benchmark_instance
+    instance = make_benchmark_instance(65, 80, seed, sampling='grid')
+    tree = BranchAndCut(CutOracle(build_coverage(instance)), time.monotonic() + 60.0,
+                        threads=threads)
+    return instance, tree
+
+
+def test_two_threads_prove_the_optimum_and_release_every_pin():
+    """
+    Two workers (each its own LP, the second a copy of the first's root LP) search one tree.
+
+    Same instance as above (optimum 12, tens of nodes): the workers take nodes from each
+    other, every stored basis either restores or is released by its owner, and the proof
+    matches the single-threaded one.
+    """
+    instance, tree = _grid_tree(threads=2)
+    tree.root_bound()
+    outcome = tree.run()
+    assert outcome.proven and len(outcome.placement) == 12 and outcome.lower_bound == 12
+    assert check_placement(instance, instance.candidates[outcome.placement]).valid
+    stats = outcome.stats
+    assert stats['threads'] == 2 and stats['steals'] >= 1
+    assert stats['basis_restore_failures'] == 0
+    assert all(worker.lp.solves > 0 and not worker.lp._pins.any() for worker in tree._workers)
+    assert not any(worker.open or worker.released or worker.current for worker in tree._workers)
+
+
+def test_two_threads_in_slices_keep_a_valid_bound():
+    """Stopped every few milliseconds, the threaded tree's bound never passes the optimum."""
+    _, tree = _grid_tree(threads=2)
+    tree.root_bound()
+    bounds = []
+    slices = 0
+    while not tree.finished:
+        slices += 1
+        tree.run(until=time.monotonic() + 0.003)
+        bounds.append(tree.lower_bound())
+        assert all(worker.current is None for worker in tree._workers)
+    assert slices >= 3
+    assert all(bound <= 12 + 1e-9 for bound in bounds)
+    assert all(later >= earlier - 1e-9 for earlier, later in zip(bounds, bounds[1:]))
+    assert math.ceil(bounds[-1] - 1e-6) == 12
+    assert tree.outcome().proven and len(tree.incumbent) == 12
+
+
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_two_threads_match_brute_force(model):
+    for instance, optimum in brute_cases(model):
+        tree = BranchAndCut(CutOracle(build_coverage(instance)), time.monotonic() + 60.0,
+                            threads=2)
+        tree.root_bound()
+        outcome = tree.run()
+        assert outcome.proven and len(outcome.placement) == optimum
+
+
+def test_threads_by_instance_size(monkeypatch):
+    from sensor_placement_ros.core.placement import branch_and_cut
+    small = branch_and_cut.PARALLEL_MIN_CANDIDATES - 1
+    monkeypatch.setattr(branch_and_cut, 'TREE_THREADS', 3)
+    assert branch_and_cut.default_threads(small) == 1
+    assert branch_and_cut.default_threads(small + 1) == 3
+    monkeypatch.setattr(branch_and_cut, 'TREE_THREADS', None)
+    monkeypatch.setattr(branch_and_cut.os, 'sched_getaffinity', lambda pid: {0, 1, 2, 3, 4},
+                        raising=False)
+    assert branch_and_cut.default_threads(small + 1) == branch_and_cut.MAX_TREE_THREADS
+    monkeypatch.setattr(branch_and_cut.os, 'sched_getaffinity', lambda pid: {0})
+    assert branch_and_cut.default_threads(small + 1) == 1
+
+
 def test_a_pooled_lazy_cut_that_left_the_lp_comes_back():
     """A lazy cut purged from the LP (slack for two nodes) re-enters it when offered again."""
     instance, _ = brute_cases('constrained')[0]

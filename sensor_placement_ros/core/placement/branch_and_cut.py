@@ -50,6 +50,8 @@ never bind.
 
 from dataclasses import dataclass, field
 import math
+import os
+import threading
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
@@ -58,7 +60,7 @@ import numpy as np
 from .cuts import CutOracle
 from .half_cuts import separate_half_cuts
 
-__all__ = ['BranchAndCut', 'BranchAndCutOutcome']
+__all__ = ['BranchAndCut', 'BranchAndCutOutcome', 'default_threads']
 
 #: LP values closer than this to 0 or 1 count as integral.
 _INTEGRAL_TOLERANCE = 1e-6
@@ -100,6 +102,12 @@ _BASIC = 1
 #: basis needs them).  With the bases pinned, a small LP pays: mid set (250x150-1000x500)
 #: 52-55 s at 3, 43-47 s at 1, 41-47 s at 0; grid 1000x500 seed 0 64 s at 3, 55 s at 1.
 _MAX_ROW_AGE = 1
+#: Threads of the tree search (None: the cores this process may use, at most
+#: MAX_TREE_THREADS) for instances of at least PARALLEL_MIN_CANDIDATES candidates; smaller
+#: trees are searched by one thread (their nodes take well under a millisecond).
+TREE_THREADS: Optional[int] = None
+MAX_TREE_THREADS = 2
+PARALLEL_MIN_CANDIDATES = 150
 #: A node stops separating cover and window rows after this many rounds (its LP bound is
 #: still valid; integral solutions are always checked exactly).
 _MAX_SEPARATION_ROUNDS = 100
@@ -136,6 +144,7 @@ class _ActiveLp:
         highs.addVars(count, np.zeros(count), useful.astype(float))
         highs.changeColsCost(count, np.arange(count, dtype=np.int32), np.ones(count))
         self.highs = highs
+        self.useful = useful
         self.kind = np.zeros(0, dtype=np.int8)
         self.ref = np.zeros(0, dtype=np.int64)
         self.age = np.zeros(0, dtype=np.int64)
@@ -406,6 +415,29 @@ class _ActiveLp:
         self.restore_failures += not ok
         return ok
 
+    def clone(self) -> '_ActiveLp':
+        """
+        Return a copy of this LP (rows, bounds, basis, lazy-cut pool) on its own HiGHS.
+
+        The copy shares nothing mutable with the original, so another thread can solve it;
+        no open node holds a basis of it yet, so none of its rows is pinned.
+
+        """
+        twin = _ActiveLp(self.oracle, self.useful)
+        twin.highs.passModel(self.highs.getLp())
+        twin.highs.setBasis(self.highs.getBasis())
+        for name in ('kind', 'ref', 'age', 'row_id', 'low', 'in_cover', 'in_window', 'in_pool',
+                     'in_half', 'lower', 'upper'):
+            setattr(twin, name, getattr(self, name).copy())
+        twin._next_row_id = self._next_row_id
+        twin._pins = np.zeros_like(self._pins)
+        twin.pool = list(self.pool)
+        twin._pool_number = dict(self._pool_number)
+        twin.pool_target = list(self.pool_target)
+        twin.half_pool = list(self.half_pool)
+        twin.half_keys = set(self.half_keys)
+        return twin
+
     @property
     def num_rows(self) -> int:
         return len(self.kind)
@@ -428,29 +460,66 @@ class _Node:
         self.branch = branch
 
 
+class _Worker:
+    """One thread of the search: its own LP, its depth-first stack and the node it solves."""
+
+    def __init__(self, lp: _ActiveLp, rng: np.random.Generator) -> None:
+        self.lp = lp
+        self.rng = rng
+        self.open: List[_Node] = []
+        # The child just created: the LP still holds its parent's basis.
+        self.warm: Optional[_Node] = None
+        self.current: Optional[_Node] = None
+        # Bases of nodes another worker took from this stack: their pins are released by
+        # this worker (only it touches its LP).
+        self.released: List[Tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.steals = 0
+
+
+def default_threads(num_candidates: int) -> int:
+    """Return the tree's threads for an instance: TREE_THREADS, or 1 below the size limit."""
+    if num_candidates < PARALLEL_MIN_CANDIDATES:
+        return 1
+    if TREE_THREADS is not None:
+        return max(1, int(TREE_THREADS))
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return max(1, min(MAX_TREE_THREADS, cores))
+
+
 class BranchAndCut:
     """
     Exact search for the smallest valid placement over the oracle's candidates.
 
     ``progress`` receives one line per new incumbent and a status line every few seconds.
+    ``threads`` (default :func:`default_threads`) workers search the tree at once.
 
     """
 
     def __init__(self, oracle: CutOracle, deadline: float,
                  progress: Optional[Callable[[str], None]] = None,
                  rows_per_round: Optional[int] = None, lazy_cuts_per_round: int = 20,
-                 seed: int = 0, mip_gap: float = 0.0) -> None:
+                 seed: int = 0, mip_gap: float = 0.0, threads: Optional[int] = None) -> None:
         self.oracle = oracle
         self.deadline = deadline
         self.progress = progress
         self.rows_per_round = ROWS_PER_ROUND if rows_per_round is None else rows_per_round
         self.lazy_cuts_per_round = lazy_cuts_per_round
-        self.rng = np.random.default_rng(seed)
+        self.seed = seed
         self.mip_gap = float(mip_gap)
+        self.threads = default_threads(oracle.num_candidates) if threads is None \
+            else max(1, int(threads))
         useful = np.zeros(oracle.num_candidates, dtype=bool)
         useful[oracle.entry_candidate] = True
         self.useful = useful
         self.lp = _ActiveLp(oracle, useful)
+        self._workers = [_Worker(self.lp, np.random.default_rng(seed))]
+        # One lock guards the open stacks, the incumbent and the pseudo-costs; the LPs and
+        # the separation run outside it (HiGHS releases the GIL while it solves).
+        self._lock = threading.RLock()
+        self._wake = threading.Condition(self._lock)
         self.incumbent: Optional[np.ndarray] = None
         self.upper = math.inf
         self.nodes = 0
@@ -459,8 +528,7 @@ class BranchAndCut:
         self.check_time_s = 0.0
         self.max_open = 0
         self._last_report = time.monotonic()
-        self._open: Optional[List[_Node]] = None
-        self._warm: Optional[_Node] = None
+        self._started = False
         self._root_bound: Optional[float] = None
         self._root_reduced: Optional[np.ndarray] = None
         self._root_values: Optional[np.ndarray] = None
@@ -483,14 +551,15 @@ class BranchAndCut:
             return False
         started = time.perf_counter()
         uncovered = self.oracle.uncovered(placement)
-        self.check_time_s += time.perf_counter() - started
-        if len(uncovered):
-            return False
-        self.incumbent = placement
-        self.upper = len(placement)
-        self._say(f'incumbent {len(placement)} sensors ({source})')
-        self._fix_globally()
-        return True
+        with self._lock:
+            self.check_time_s += time.perf_counter() - started
+            if len(uncovered) or len(placement) >= self.upper:
+                return False
+            self.incumbent = placement
+            self.upper = len(placement)
+            self._say(f'incumbent {len(placement)} sensors ({source})')
+            self._fix_globally()
+            return True
 
     def _fix_globally(self) -> None:
         """Fix variables by the root LP's reduced costs against the current cut-off."""
@@ -530,7 +599,7 @@ class BranchAndCut:
         end = self.deadline if self._slice_end is None else self._slice_end
         return end - time.monotonic()
 
-    def _solve_node(self, lower: np.ndarray, upper: np.ndarray, basis=None,
+    def _solve_node(self, worker: _Worker, lower: np.ndarray, upper: np.ndarray, basis=None,
                     half_limit: int = 0):
         """
         Solve one node's LP with separation to a fixpoint.
@@ -538,7 +607,7 @@ class BranchAndCut:
         Returns ('infeasible' | 'pruned' | 'integral' | 'fractional' | 'timeout', bound, y, d).
 
         """
-        lp = self.lp
+        lp = worker.lp
         # Rows leave the LP only between nodes: within a node the rows only grow, so the
         # separation loop below ends (there are finitely many rows).
         lp.purge()
@@ -568,7 +637,7 @@ class BranchAndCut:
             if rounds <= (_MAX_SEPARATION_ROUNDS if self._root_bound is None
                           else NODE_SEPARATION_ROUNDS):
                 entries, targets = self.oracle.separate(values, limit=self.rows_per_round,
-                                                        rng=self.rng)
+                                                        rng=worker.rng)
                 added = lp.add_oracle_rows(entries, targets)
                 if added == 0:
                     added = lp.separate_pool(values)
@@ -606,7 +675,8 @@ class BranchAndCut:
         """Solve the root LP (rows separated to a fixpoint); None if out of time."""
         if self._root_bound is None:
             status, bound, values, reduced = self._solve_node(
-                np.zeros(self.oracle.num_candidates), self.useful.astype(float))
+                self._workers[0], np.zeros(self.oracle.num_candidates),
+                self.useful.astype(float))
             if status == 'timeout':
                 return None
             self._root_bound = bound
@@ -624,24 +694,31 @@ class BranchAndCut:
         """Return the root LP's y values (None before :meth:`root_bound` has solved it)."""
         return self._root_values
 
+    def _pending(self) -> List[_Node]:
+        """Return the nodes not yet solved: the open ones and those being solved."""
+        with self._lock:
+            return [node for worker in self._workers for node in worker.open] + \
+                [worker.current for worker in self._workers if worker.current is not None]
+
     def lower_bound(self) -> float:
         """Return the proven lower bound so far (fractional; the optimum is at least its ceil)."""
         root = self._root_bound if self._root_bound is not None else -math.inf
-        if self._open is None:
+        if not self._started:
             return root
-        if not self._open:
+        pending = self._pending()
+        if not pending:
             return max(root, self._goal()) if self.incumbent is not None else math.inf
-        open_bound = min(node.bound for node in self._open)
+        open_bound = min(node.bound for node in pending)
         return max(root, min(open_bound, self._goal()))
 
     @property
     def finished(self) -> bool:
         """Return True when the tree is exhausted (the incumbent is then proven)."""
-        return self._open is not None and not self._open
+        return self._started and not self._pending()
 
-    def _push(self, node: _Node) -> None:
-        self._open.append(node)
-        self.max_open = max(self.max_open, len(self._open))
+    def _push(self, worker: _Worker, node: _Node) -> None:
+        worker.open.append(node)
+        self.max_open = max(self.max_open, sum(len(w.open) for w in self._workers))
 
     def run(self, until: Optional[float] = None) -> BranchAndCutOutcome:
         """
@@ -652,33 +729,113 @@ class BranchAndCut:
         """
         self._slice_end = self.deadline if until is None else min(until, self.deadline)
         count = self.oracle.num_candidates
-        if self._open is None:
-            self._open = []
-            self._push(_Node(-math.inf, np.zeros(count, dtype=np.int8),
-                             self.useful.astype(np.int8), None, 0))
+        if not self._started:
+            self._started = True
+            self._push(self._workers[0], _Node(-math.inf, np.zeros(count, dtype=np.int8),
+                                               self.useful.astype(np.int8), None, 0))
         try:
-            while self._open:
-                node = self._open.pop()
+            if self.threads > 1 and self._root_bound is not None:
+                self._run_threads()
+            else:
+                self._work(self._workers[0])
+        finally:
+            self._slice_end = None
+            for worker in self._workers:
+                self._release_taken(worker)
+        return self.outcome()
+
+    def _run_threads(self) -> None:
+        """Run the workers (the first in this thread) until the slice ends or the tree does."""
+        while len(self._workers) < self.threads:
+            # The LP of the first worker holds the root's rows and basis: a good start.
+            self._workers.append(_Worker(self.lp.clone(),
+                                         np.random.default_rng(self.seed + len(self._workers))))
+        errors: List[BaseException] = []
+
+        def work(worker: _Worker) -> None:
+            try:
+                self._work(worker)
+            except BaseException as error:   # re-raised in the calling thread below
+                with self._wake:
+                    errors.append(error)
+                    self._slice_end = -math.inf
+                    self._wake.notify_all()
+
+        others = [threading.Thread(target=work, args=(worker,), daemon=True)
+                  for worker in self._workers[1:]]
+        for thread in others:
+            thread.start()
+        work(self._workers[0])
+        for thread in others:
+            thread.join()
+        if errors:
+            raise errors[0]
+
+    def _take(self, worker: _Worker) -> Optional[Tuple[_Node, bool]]:
+        """
+        Return the worker's next node and whether it came from another worker's stack.
+
+        Its own stack's top comes first, else the shallowest node of the fullest stack;
+        None when every stack is empty.  Call with the lock held.  A taken node's basis
+        stays with its owner, who releases it.
+
+        """
+        if worker.open:
+            return worker.open.pop(), False
+        victim = max(self._workers, key=lambda other: len(other.open))
+        if not victim.open:
+            return None
+        node = victim.open.pop(0)
+        if node.basis is not None:
+            victim.released.append(node.basis)
+            node.basis = None
+        worker.steals += 1
+        return node, True
+
+    def _release_taken(self, worker: _Worker) -> None:
+        """Unpin the bases of the nodes other workers took from this one (lock held)."""
+        while worker.released:
+            worker.lp.pin(worker.released.pop(), -1)
+
+    def _work(self, worker: _Worker) -> None:
+        """Solve nodes from the worker's stack (or others') until the slice or the tree ends."""
+        while True:
+            with self._wake:
+                self._release_taken(worker)
+                taken = None
+                while taken is None:
+                    if self._time_left() <= 0.0:
+                        return
+                    taken = self._take(worker)
+                    if taken is None:
+                        if all(other.current is None for other in self._workers):
+                            self._wake.notify_all()
+                            return
+                        self._wake.wait(timeout=max(1e-3, min(0.05, self._time_left())))
+                node, _ = taken
                 if node.bound > self._cutoff() or node.lower[self._fixed_zero].any() \
                         or (node.upper[self._fixed_one] == 0).any():
-                    self._release(node)
+                    self._release(worker, node)
                     continue
-                if self._time_left() <= 0.0:
-                    self._push(node)
-                    break
+                worker.current = node
                 lower = node.lower.astype(float)
                 upper = node.upper.astype(float)
                 upper[self._fixed_zero] = 0.0
                 lower[self._fixed_one] = 1.0
-                # The LP holds the parent's basis when the node is the child just created.
-                basis = node.basis if node is not self._warm else None
-                self._warm = None
-                status, bound, values, reduced = self._solve_node(
-                    lower, upper, basis, self._half_cut_rounds(node.depth))
+            # The LP holds the parent's basis when the node is the child just created.
+            basis = node.basis if node is not worker.warm else None
+            worker.warm = None
+            status, bound, values, reduced = self._solve_node(
+                worker, lower, upper, basis, self._half_cut_rounds(node.depth))
+            children = None
+            if status == 'fractional':
+                children = self._children(worker, node, lower, upper, bound, values, reduced)
+            with self._wake:
+                worker.current = None
                 if status == 'timeout':
-                    self._push(node)
-                    break
-                self._release(node)
+                    self._push(worker, node)
+                    return
+                self._release(worker, node)
                 self.nodes += 1
                 if node.branch is not None and status != 'infeasible':
                     variable, side, change = node.branch
@@ -686,49 +843,55 @@ class BranchAndCut:
                     self._gain_count[side, variable] += 1
                 if node.depth == 0 and self._root_node_bound is None:
                     self._root_node_bound = bound
-                if status in ('infeasible', 'pruned'):
-                    continue
                 if status == 'integral':
                     self.offer(np.flatnonzero(values > 0.5), f'branch-and-cut node {self.nodes}')
-                    continue
-                self._branch(node, lower, upper, bound, values, reduced)
+                if children:
+                    for child in children:
+                        self._push(worker, child)
+                    worker.warm = children[-1]
+                self._wake.notify_all()
                 self._report()
-        finally:
-            self._slice_end = None
-        return self.outcome()
 
-    def _release(self, node: _Node) -> None:
+    def _release(self, worker: _Worker, node: _Node) -> None:
         """Unpin the rows of a node's basis: the node has been solved or discarded."""
         if node.basis is not None:
-            self.lp.pin(node.basis, -1)
+            worker.lp.pin(node.basis, -1)
 
-    def _branch(self, node, lower, upper, bound, values, reduced) -> None:
-        """Fix by reduced costs, then push the children of the best-scored y_j (up on top)."""
+    def _children(self, worker: _Worker, node, lower, upper, bound, values,
+                  reduced) -> List[_Node]:
+        """
+        Fix by reduced costs, then return the children of the best-scored y_j (up last).
+
+        The children hold the LP's basis (pinned once per child) and the larger of the
+        node's LP bound and its parent's (both bound the node's whole subtree; the node's
+        own LP can be weaker when rows its parent's LP had left it).
+
+        """
         if math.isfinite(self.upper):
+            # Reduced-cost fixing holds against this LP's own objective, not the parent's.
             slack = self._goal() - 1.0 - bound
             lower, upper = lower.copy(), upper.copy()
             upper[(lower == 0.0) & (reduced > slack + 1e-7)] = 0.0
             lower[(upper == 1.0) & (reduced < -(slack + 1e-7))] = 1.0
         fractional = np.minimum(values, 1.0 - values)
         fractional[lower == upper] = -1.0
-        basis = self.lp.snapshot()
-        branch = self._choose(fractional, values, bound)
+        basis = worker.lp.snapshot()
+        with self._lock:
+            branch = self._choose(fractional, values, bound)
         lower8, upper8 = lower.astype(np.int8), upper.astype(np.int8)
+        bound = max(bound, node.bound)
         if fractional[branch] <= _INTEGRAL_TOLERANCE:
             # Reduced-cost fixing moved every fractional variable: solve the node again.
-            self.lp.pin(basis, 1)
-            self._push(_Node(bound, lower8, upper8, basis, node.depth))
-            return
-        self.lp.pin(basis, 2)
+            worker.lp.pin(basis, 1)
+            return [_Node(bound, lower8, upper8, basis, node.depth)]
+        worker.lp.pin(basis, 2)
         zero_upper = upper8.copy()
         zero_upper[branch] = 0
         one_lower = lower8.copy()
         one_lower[branch] = 1
         value = float(values[branch])
-        self._push(_Node(bound, lower8, zero_upper, basis, node.depth + 1, (branch, 0, value)))
-        up = _Node(bound, one_lower, upper8, basis, node.depth + 1, (branch, 1, 1.0 - value))
-        self._push(up)
-        self._warm = up
+        return [_Node(bound, lower8, zero_upper, basis, node.depth + 1, (branch, 0, value)),
+                _Node(bound, one_lower, upper8, basis, node.depth + 1, (branch, 1, 1.0 - value))]
 
     def _choose(self, fractional: np.ndarray, values: np.ndarray, bound: float) -> int:
         """Return the fractional y_j with the best pseudo-cost score (see the module docstring)."""
@@ -767,22 +930,31 @@ class BranchAndCut:
         if self.progress is None or now - self._last_report < 2.0:
             return
         self._last_report = now
-        self._say(f'{self.nodes} nodes, {len(self._open)} open, bound '
-                  f'{self.lower_bound():.3f}, incumbent '
+        self._say(f'{self.nodes} nodes, {sum(len(w.open) for w in self._workers)} open, '
+                  f'bound {self.lower_bound():.3f}, incumbent '
                   f'{self.upper if math.isfinite(self.upper) else "none"}, '
                   f'{self.lp.num_rows} active rows')
 
     def stats(self) -> Dict[str, float]:
-        """Return search statistics for the result's details."""
-        lp = self.lp
-        return {'nodes': self.nodes, 'lp_solves': lp.solves, 'lp_iterations': lp.iterations,
-                'lp_time_s': round(lp.lp_time_s, 4), 'rows_added': lp.rows_added,
-                'active_rows': lp.num_rows, 'lazy_cuts': len(lp.pool),
+        """Return search statistics for the result's details (LP figures summed over workers)."""
+        lps = [worker.lp for worker in self._workers]
+
+        def total(name: str) -> float:
+            return sum(getattr(lp, name) for lp in lps)
+
+        return {'nodes': self.nodes, 'threads': len(self._workers),
+                'steals': sum(worker.steals for worker in self._workers),
+                'lp_solves': total('solves'), 'lp_iterations': total('iterations'),
+                'lp_time_s': round(total('lp_time_s'), 4), 'rows_added': total('rows_added'),
+                'active_rows': self.lp.num_rows,
+                'lazy_cuts': max(len(lp.pool) for lp in lps),
                 'lazy_rounds': self.lazy_rounds, 'max_open_nodes': self.max_open,
-                'basis_restores': lp.restores, 'basis_restore_failures': lp.restore_failures,
+                'basis_restores': total('restores'),
+                'basis_restore_failures': total('restore_failures'),
                 'globally_fixed': int(self._fixed_zero.sum() + self._fixed_one.sum()),
                 'separation_time_s': round(self.separation_time_s, 4),
-                'half_cuts': len(lp.half_pool), 'half_cut_rounds': lp.half_rounds,
-                'half_cut_time_s': round(lp.half_time_s, 4),
+                'half_cuts': max(len(lp.half_pool) for lp in lps),
+                'half_cut_rounds': total('half_rounds'),
+                'half_cut_time_s': round(total('half_time_s'), 4),
                 'root_node_bound': self._root_node_bound,
                 'check_time_s': round(self.check_time_s, 4)}

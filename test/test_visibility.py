@@ -194,6 +194,39 @@ def _reference_matrix(workspace, targets, sensors):
     return result.reshape(len(targets), len(sensors))
 
 
+def test_sensors_on_walls_are_decided_without_shapely(monkeypatch):
+    """
+    Sensors inside an edge looking to the free side need no shapely fallback, and agree with it.
+
+    Room 3 m x 3 m with the box [1, 2]^2: sensors at the middle of the room's bottom wall
+    (1.5, 0), of its left wall (0, 1.5) and of the box's bottom edge (1.5, 1); random targets
+    in free space (no segment passes a vertex) and three by hand: (1.5, 1) sees (1.5, 0.5)
+    (straight down, away from the box) and not (1.5, 2.5) (through the box); (1.5, 0) sees
+    (0.5, 0.5) and not (1.5, 2.5).  Every segment touches the boundary at its sensor, so the
+    old rule sent all of them to shapely.
+    """
+    from sensor_placement_ros.core import visibility
+    workspace = Workspace.from_coordinates(ROOM, [BOX])
+    points = np.random.default_rng(7).uniform(0.0, 3.0, size=(200, 2))
+    hand = np.array([[1.5, 0.5], [1.5, 2.5], [0.5, 0.5]])
+    targets = np.vstack([hand, points[workspace.contains(points)]])
+    sensors = np.array([[1.5, 0.0], [0.0, 1.5], [1.5, 1.0]])
+    decided_by_shapely = []
+    original = visibility._covered_by_free_space
+
+    def counting(*args):
+        decided_by_shapely.append(len(args[1]))
+        return original(*args)
+
+    monkeypatch.setattr(visibility, '_covered_by_free_space', counting)
+    visible = visibility_matrix(workspace, targets, sensors)
+    assert sum(decided_by_shapely) == 0
+    assert np.array_equal(visible, _reference_matrix(workspace, targets, sensors))
+    assert visible[0, 2] and not visible[1, 2]
+    assert visible[2, 0] and not visible[1, 0]
+    assert 0 < visible.sum() < visible.size
+
+
 half = st.integers(min_value=0, max_value=16).map(lambda k: k / 2.0)
 
 

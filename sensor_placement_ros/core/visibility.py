@@ -19,8 +19,9 @@ Who sees whom: a sensor sees a target when the segment between them lies in free
 segment whose end points lie in the closed free space leaves it only by properly crossing an
 edge of the free space, or by touching the boundary (through a vertex, along an edge).  Proper
 crossings are found with vectorised orientation tests, one numpy pass per edge over all pairs;
-the few pairs that touch the boundary are decided by shapely's ``covers`` on just those
-segments.  Cameras with a heading and field of view, and a maximum range, restrict it further.
+a segment that only starts on an edge and leaves it towards the free side (a sensor on a
+wall) is decided there too; the few other pairs that touch the boundary are decided by
+shapely's ``covers`` on just those segments.  Cameras with a heading and field of view, and a maximum range, restrict it further.
 """
 
 from typing import Optional
@@ -90,8 +91,13 @@ def segments_in_free_space(workspace: Workspace, starts: np.ndarray, ends: np.nd
         straddle_edge = (o_p * o_q <= 0) | zero_p | zero_q
         straddle_segment = (o_a * o_b <= 0) | zero_a | zero_b
         contact = (zero_a | zero_b | zero_p | zero_q) & straddle_edge & straddle_segment
+        # An end point inside the edge (not at its vertices) with the other end strictly on
+        # the free side (the left: rings are oriented) only touches where the segment
+        # starts: a sensor on a wall looking into the room.
+        inside_edge = (o_a * o_b < 0) & ~zero_a & ~zero_b
+        from_edge = inside_edge & ((zero_q & ~zero_p & (o_p > 0)) | (zero_p & ~zero_q & (o_q > 0)))
         blocked[index[proper]] = True
-        touching[index[contact & ~proper]] = True
+        touching[index[contact & ~proper & ~from_edge]] = True
     visible = ~blocked
     if not ends_checked:
         visible &= workspace.contains(starts) & workspace.contains(ends)

@@ -21,7 +21,8 @@ edge of the free space, or by touching the boundary (through a vertex, along an 
 crossings are found with vectorised orientation tests, one numpy pass per edge over all pairs;
 a segment that only starts on an edge and leaves it towards the free side (a sensor on a
 wall) is decided there too; the few other pairs that touch the boundary are decided by
-shapely's ``covers`` on just those segments.  Cameras with a heading and field of view, and a maximum range, restrict it further.
+shapely's ``covers`` on just those segments.  Cameras with a heading and field of view, and
+a maximum range, restrict it further.
 """
 
 from typing import Optional

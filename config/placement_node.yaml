@@ -31,6 +31,9 @@ placement_node:
     solver: auto
     # Default solver time limit [s], > 0. Default: 30.0
     time_limit: 30.0
+    # Threads of the exact tree search, 0..64; 0 = auto: the cores the solver process may
+    # use, at most 2, from 150 candidates up (that process is niced). Default: 0
+    solver_threads: 0
     # 1-sigma bearing noise of deployed cameras [rad], used when a localize request gives
     # none. Default: 0.01
     bearing_stddev: 0.01

@@ -18,8 +18,8 @@
 Usage::
 
     sensor-placement solve INSTANCE [--algorithm auto|exact|greedy|constant_factor]
-                           [--solver NAME] [--time-limit S] [--json] [--output PLACEMENT.json]
-                           [--plot OUT.png] [--quiet]
+                           [--solver NAME] [--time-limit S] [--threads N] [--json]
+                           [--output PLACEMENT.json] [--plot OUT.png] [--quiet]
     sensor-placement evaluate INSTANCE PLACEMENT [--json] [--plot OUT.png] [--quiet]
 
 ``INSTANCE`` is a JSON/YAML instance file (format: :mod:`sensor_placement_ros.core.instance`).
@@ -106,6 +106,18 @@ def _seconds(text: str) -> float:
     return value
 
 
+def _threads(text: str) -> int:
+    """Parse a thread count in [1, MAX_THREADS] (argparse type)."""
+    from sensor_placement_ros.core.placement.exact import MAX_THREADS
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number of threads') from None
+    if not 1 <= value <= MAX_THREADS:
+        raise argparse.ArgumentTypeError(f'{text!r}: threads must be in [1, {MAX_THREADS}]')
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``sensor-placement``."""
     parser = _Parser(prog=PROGRAM, description='Plan and check camera placements for '
@@ -125,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
                               '... as installed (default: auto)')
     solve_parser.add_argument('--time-limit', type=_seconds, default=60.0, metavar='S',
                               help='time limit for the whole solve [s] (default: 60)')
+    solve_parser.add_argument('--threads', type=_threads, default=None, metavar='N',
+                              help='threads of the exact tree search (default: the cores '
+                              'this process may use, at most 2, from 150 candidates up)')
     solve_parser.add_argument('--output', metavar='PLACEMENT.json',
                               help='write the placement (JSON, readable by evaluate)')
     _add_common(solve_parser)
@@ -434,6 +449,7 @@ def _run_solve(args: argparse.Namespace) -> int:
                  f'candidates; solving with {args.algorithm} (time limit {args.time_limit:g} s)')
     with _native_stdout_to_stderr(quiet=args.quiet):
         result = solve(instance, algorithm=args.algorithm, solver=args.solver,
+                       threads=args.threads,
                        time_limit_s=args.time_limit, progress=progress)
     data = result_to_dict(instance, result)
     if args.output:

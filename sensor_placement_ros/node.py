@@ -162,6 +162,9 @@ _PARAMETERS = (
     ('solver', 'auto', 'ILP back-end of exact/auto: auto or an installed one (highs, cbc, '
      'cpsat, ...).', None, False),
     ('time_limit', 30.0, 'Default solver time limit [s].', _float_range(0.01, 86400.0), False),
+    ('solver_threads', 0, 'Threads of the exact tree search; 0 = auto: the cores the solver '
+     'process may use, at most 2, from 150 candidates up (the solver process is niced, so '
+     'the node answers first).', _int_range(0, 64), False),
     ('bearing_stddev', 0.01, '1-sigma bearing noise of deployed cameras [rad], used when a '
      'localize request gives none.', _float_range(1e-9, math.pi), False),
     ('max_targets', 20000, 'Requests with more targets are refused with RESULT_TOO_LARGE.',
@@ -465,6 +468,7 @@ class PlacementNode(Node):
         # uses simulated time, which the child cannot read: then they are built here, at
         # deploy time, as before.
         job = ComputeJob(defaults=self._defaults(), solver=self._values['solver'],
+                         threads=self._values['solver_threads'] or None,
                          bearing_stddev_rad=self._values['bearing_stddev'],
                          markers=not self._values['use_sim_time'], **fields)
         return self._worker.compute(job, progress)

@@ -93,6 +93,7 @@ class ComputeJob:
     instance: Optional[Instance] = None
     messages: bool = False
     markers: bool = True
+    threads: Optional[int] = None       # of the exact tree search; None = by instance size
 
 
 @dataclass
@@ -144,7 +145,7 @@ def run_compute_job(job: ComputeJob,
               'model': instance.model.name})
     shapely.prepare(instance.workspace.free_space)
     result = solve(instance, algorithm=job.algorithm, solver=job.solver,
-                   time_limit_s=job.time_limit_s)
+                   time_limit_s=job.time_limit_s, threads=job.threads)
     deployment = Deployment.from_placement(
         instance, result.sensors, result.max_uncertainty,
         bearing_stddev_rad=job.bearing_stddev_rad, frame_id=job.frame_id,

@@ -200,6 +200,18 @@ def test_every_shipped_instance_solves(path, algorithm, capsys):
     assert check_placement(instance, sensors).valid
 
 
+def test_threads_option_gives_the_same_optimum(capsys):
+    sizes = []
+    for threads in ('1', '2'):
+        code, out, err = _run(capsys, 'solve', DEFAULT_WORKSPACE, '--algorithm', 'exact',
+                              '--threads', threads, '--json', '--quiet', '--time-limit', '120')
+        assert code == cli.EXIT_OK, err
+        data = json.loads(out)
+        assert data['status'] == 'optimal' and data['valid']
+        sizes.append(data['num_sensors'])
+    assert sizes[0] == sizes[1]
+
+
 def _square(**extra) -> dict:
     data = {'boundary': [[0, 0], [10, 0], [10, 10], [0, 10]], 'target_spacing': 2.0,
             'candidate_spacing': 2.5, 'model': 'gdop', 'max_uncertainty': 200.0}
@@ -270,6 +282,8 @@ def test_too_large_instance_exits_4(tmp_path, capsys):
     (['solve', 'x.yaml', '--time-limit', 'soon'], 'soon'),
     (['solve', 'x.yaml', '--time-limit', '-1'], 'must be > 0 s'),
     (['solve', 'x.yaml', '--time-limit', 'nan'], 'must be > 0 s'),
+    (['solve', 'x.yaml', '--threads', '0'], 'threads must be in [1, 64]'),
+    (['solve', 'x.yaml', '--threads', 'two'], 'whole number of threads'),
     (['frobnicate'], 'frobnicate'),
     ([], 'COMMAND'),
 ])

@@ -232,6 +232,9 @@ def test_warm_start_and_request_errors():
         solve_exact(instance, time_limit_s=float('nan'))
     with pytest.raises(InvalidRequestError, match='mip_gap'):
         solve_exact(instance, mip_gap=1.5)
+    for threads in (0, 65, 1.5, True, '2'):
+        with pytest.raises(InvalidRequestError, match='threads'):
+            solve_exact(instance, threads=threads)
     if 'bc' in SOLVERS:
         with pytest.raises(InvalidRequestError, match='paper'):
             solve_exact(instance, solver='bc', formulation='paper')
@@ -328,6 +331,13 @@ def test_two_threads_match_brute_force(model):
         tree.root_bound()
         outcome = tree.run()
         assert outcome.proven and len(outcome.placement) == optimum
+
+
+def test_requested_threads_reach_the_tree():
+    instance, optimum = brute_cases('constrained')[0]
+    assert solve_exact(instance).details['threads'] == 1      # small: one thread by default
+    result = solve_exact(instance, threads=2)
+    assert result.details['threads'] == 2 and result.num_sensors == optimum
 
 
 def test_threads_by_instance_size(monkeypatch):

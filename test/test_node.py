@@ -426,6 +426,8 @@ def _set_parameter(client, name, value):
     ('min_angle', 1.6, ''),
     ('bearing_stddev', 0.0, ''),
     ('max_targets', 0, ''),
+    ('solver_threads', -1, ''),
+    ('solver_threads', 65, ''),
     ('localize_mode', 'median', 'localize_mode'),
     ('frame_id', '', 'frame_id'),
     ('deployment_file', '/tmp/elsewhere.json', 'read-only'),

@@ -53,13 +53,14 @@ Progress = Optional[Callable[[str], None]]
 
 def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
           time_limit_s: float = 60.0, progress: Progress = None,
-          cover_disks: int = 1) -> PlacementResult:
+          cover_disks: int = 1, threads: Optional[int] = None) -> PlacementResult:
     """
     Place sensors for ``instance`` with ``algorithm`` (see the module table).
 
     ``solver`` names the ILP back-end for ``exact``/``auto`` (``auto``, ``highs``, ``cbc``,
     ``cpsat``, as installed); ``time_limit_s`` bounds the whole call.  ``cover_disks`` (1..7)
-    selects the (α, β) trade-off of the constant-factor algorithm.
+    selects the (α, β) trade-off of the constant-factor algorithm.  ``threads`` is how many
+    threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).
 
     """
     if algorithm not in ALGORITHMS:
@@ -82,14 +83,15 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
         return greedy.solve_greedy(instance, coverage)
     if algorithm == 'exact':
         return exact.solve_exact(instance, coverage, solver=solver, time_limit_s=time_limit_s,
-                                 progress=progress)
+                                 progress=progress, threads=threads)
     fast = greedy.solve_greedy(instance, coverage)
     remaining = time_limit_s - (time.monotonic() - started)
     if remaining <= 0.05:
         return _with_lp_bound(fast, instance, coverage)
     try:
         result = exact.solve_exact(instance, coverage, solver=solver, time_limit_s=remaining,
-                                   progress=progress, warm_start=fast.candidate_indices)
+                                   progress=progress, warm_start=fast.candidate_indices,
+                                   threads=threads)
     except SolverError as error:
         if progress is not None:
             progress(f'exact solver gave no placement ({error}); using the fast mode')

@@ -73,6 +73,8 @@ FORMULATIONS = ('auto', 'windows', 'lazy', 'paper')
 SOLVERS = ('bc', 'highs', 'cpsat', 'cbc')
 #: CP-SAT search workers; with its 2-worker default on two cores it stalls on these models.
 CPSAT_WORKERS = 8
+#: Upper limit of the ``threads`` argument.
+MAX_THREADS = 64
 #: The paper formulation is refused beyond this many variables (x, z and y together).
 PAPER_MAX_VARIABLES = 3_000_000
 #: The MIP back-ends start from a swap-search incumbent: at most this share of the time
@@ -207,14 +209,16 @@ def _resolve(coverage: Coverage, solver: str, formulation: str) -> Tuple[str, st
 def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
                 solver: str = 'auto', formulation: str = 'auto', time_limit_s: float = 60.0,
                 progress: Progress = None, warm_start: Optional[np.ndarray] = None,
-                mip_gap: float = 0.0) -> PlacementResult:
+                mip_gap: float = 0.0, threads: Optional[int] = None) -> PlacementResult:
     """
     Return a proven-optimal placement, or at the time limit the best one with its bound.
 
     ``warm_start`` holds candidate indices of a known placement (used if valid).  The search
-    stops once (|S| − bound)/|S| ≤ ``mip_gap``.  Raises InfeasibleError (naming the targets)
-    before any solver runs when some target has no valid pair among all candidates, and
-    SolverError when a solver fails or nothing valid was found in time.
+    stops once (|S| − bound)/|S| ≤ ``mip_gap``.  ``threads``: threads of the branch-and-cut
+    tree search (None: :func:`.branch_and_cut.default_threads`, by instance size; the MIP
+    back-ends ignore it).  Raises InfeasibleError (naming the targets) before any solver
+    runs when some target has no valid pair among all candidates, and SolverError when a
+    solver fails or nothing valid was found in time.
 
     """
     started = time.monotonic()
@@ -223,6 +227,10 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
         raise InvalidRequestError(f'time_limit_s must be a positive number, got {time_limit_s!r}')
     if not (isinstance(mip_gap, (int, float)) and 0.0 <= mip_gap < 1.0):
         raise InvalidRequestError(f'mip_gap must be in [0, 1), got {mip_gap!r}')
+    if threads is not None and not (isinstance(threads, int) and not isinstance(threads, bool)
+                                    and 1 <= threads <= MAX_THREADS):
+        raise InvalidRequestError(f'threads must be an integer in [1, {MAX_THREADS}] or None, '
+                                  f'got {threads!r}')
     deadline = started + float(time_limit_s)
     coverage = coverage or build_coverage(instance)
     solver, formulation = _resolve(coverage, solver, formulation)
@@ -235,7 +243,7 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
                                                       warm, details)
     elif solver == 'bc':
         placement, lower_bound, proven = _solve_branch_and_cut(
-            coverage, deadline, progress, warm, mip_gap, details)
+            coverage, deadline, progress, warm, mip_gap, details, threads)
     else:
         placement, lower_bound, proven = _solve_rounds(coverage, solver, deadline, progress,
                                                        warm, mip_gap, details, formulation)
@@ -323,7 +331,7 @@ def _second_start(oracle: CutOracle, offer: Callable[[np.ndarray, str], bool],
 
 def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progress,
                           warm: Optional[np.ndarray], mip_gap: float,
-                          details: Dict[str, object]):
+                          details: Dict[str, object], threads: Optional[int] = None):
     """
     Alternate branch-and-cut and swap search in growing time slices.
 
@@ -336,7 +344,7 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
     oracle = CutOracle(coverage)
     details['build_time_s'] = round(time.monotonic() - built, 4)
     details.update(_model_size(oracle))
-    tree = BranchAndCut(oracle, deadline, progress, mip_gap=mip_gap)
+    tree = BranchAndCut(oracle, deadline, progress, mip_gap=mip_gap, threads=threads)
     root = tree.root_bound()
     details['root_lp_bound'] = root
     target = int(math.ceil(root - 1e-6)) if root is not None else 2

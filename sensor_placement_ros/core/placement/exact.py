@@ -101,9 +101,14 @@ GREEDY_LP_PRIORITY = True
 #: SWAP_SEARCH_WARM_STALL moves find nothing smaller).
 SECOND_START_MIN_CANDIDATES = 150
 #: A swap-search slice lasts this share of the preceding branch-and-cut slice; the share
-#: halves after each slice without a smaller cover, down to the minimum.
+#: halves after each slice without a smaller cover, down to the minimum.  Slices run only
+#: while the cover is at least SWAP_SLICE_MIN_GAP above the tree's bound: one above, the
+#: question is whether the bound is tight, and the tree answers it faster (paper size, 20
+#: instances x 3 runs: 0.644 s in all, max 91 ms, against 0.705 s, max 110 ms, at 1; mid
+#: set 18.2 s against 19.5 s).
 SWAP_SLICE_SHARE = 0.5
 SWAP_SLICE_MIN_SHARE = 0.0625
+SWAP_SLICE_MIN_GAP = 2
 #: Seconds PuLP needs per nonzero to hand a model to CBC (MPS file, measured on 2 cores).
 CBC_TRANSFER_S_PER_NONZERO = 2.0e-4
 #: Lazy rows added per round of the MIP back-ends (most uncovered targets first).
@@ -373,7 +378,7 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
         target = int(math.ceil(tree.lower_bound() - 1e-6))
         if tree.incumbent is not None and len(tree.incumbent) < len(search.best):
             search.begin(tree.incumbent)
-        if search.stall < SWAP_SEARCH_STALL and len(search.best) > target:
+        if search.stall < SWAP_SEARCH_STALL and len(search.best) >= target + SWAP_SLICE_MIN_GAP:
             size = len(search.best)
             search.run(target, min(deadline, time.monotonic() + share * length),
                        max_stall=SWAP_SEARCH_STALL,

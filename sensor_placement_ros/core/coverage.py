@@ -182,7 +182,10 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
                                 max_range_m=instance.max_distance_m)
     min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
                                     instance.min_angle_rad)
-    width = min(len(sensors), max_sensors_per_point)
+    # Pairs among the sensors a point sees: no point needs more columns than the most any
+    # point sees (then every seen sensor is among them and the result is exact).
+    most_seen = int(visible.sum(axis=1).max())
+    width = min(len(sensors), max_sensors_per_point, max(2, most_seen))
     local_i, local_j = np.triu_indices(width, k=1)
     # The same 1e-9 rad angle tolerance as models.pair_is_valid.
     sin_min = math.sin(min_angle - 1e-9) if min_angle > 1e-9 else 0.0

@@ -42,6 +42,15 @@ so a node is pruned once its LP bound exceeds (incumbent − 1); reduced costs f
 against the same cut-off (y_j = 0 when LP + d_j > incumbent − 1).  On a time limit the proven
 lower bound is the smallest bound among the open nodes.
 
+From ``PARALLEL_MIN_CANDIDATES`` candidates up, ``threads`` workers search the tree at once
+(:func:`default_threads`).  Each has its own LP (the others start as copies of the first's
+root LP: rows, bounds, basis) and its own depth-first stack; a worker whose stack is empty
+takes the shallowest node of the fullest other stack, solves it from its own LP's current
+basis, and the owner releases the taken node's pinned rows.  The incumbent, the pseudo-costs,
+the reduced-cost fixings and the node count are shared under one lock; the LPs and the
+separation run outside it, and HiGHS releases the GIL while it solves, which is most of the
+work.  The lower bound counts the nodes being solved as well as the open ones.
+
 This is ours rather than a MIP solver's because the rows are exponentially many but separate
 in microseconds, and because the HiGHS MIP exposes no lazy-constraint callback: a solver that
 needs every row up front (or one restart per round of lazy rows) spends its time on rows that

@@ -354,6 +354,27 @@ def test_threads_by_instance_size(monkeypatch):
     assert branch_and_cut.default_threads(small + 1) == 1
 
 
+def test_the_tree_takes_the_same_path_whatever_its_slices():
+    """
+    Slices end between nodes, never inside one: the same nodes in one run or in 0.5 ms slices.
+
+    Before, a slice that ended in a node's separation left rows behind and re-solved the node
+    from its stored basis later, so the path (and the node count) depended on the clock.
+    """
+    counts = []
+    for slice_s in (None, 0.0005):
+        _, tree = _grid_tree(threads=1)
+        tree.root_bound()
+        if slice_s is None:
+            tree.run()
+        else:
+            while not tree.finished:
+                tree.run(until=time.monotonic() + slice_s)
+        assert tree.outcome().proven and len(tree.incumbent) == 12
+        counts.append((tree.nodes, tree.lp.solves, tree.lp.iterations))
+    assert counts[0] == counts[1]
+
+
 def test_a_pooled_lazy_cut_that_left_the_lp_comes_back():
     """A lazy cut purged from the LP (slack for two nodes) re-enters it when offered again."""
     instance, _ = brute_cases('constrained')[0]

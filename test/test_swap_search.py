@@ -185,3 +185,39 @@ def test_second_start_keeps_the_better_search_and_offers_valid_covers(model):
         at_optimum.begin(subset)
         assert exact._second_start(oracle, offer, at_optimum, optimum,
                                    time.monotonic() + DEADLINE_S, {}) is at_optimum
+
+
+def _paper_size_search(seed: int = 3):
+    from benchmarks.instances import make_benchmark_instance
+    oracle = CutOracle(build_coverage(make_benchmark_instance(65, 80, seed, sampling='grid')))
+    search = SwapSearch(oracle)
+    search.begin(search.greedy())
+    return oracle, search
+
+
+def test_run_stops_after_max_moves():
+    _, search = _paper_size_search()
+    search.run(1, time.monotonic() + 60.0, max_stall=10**9, max_moves=37)
+    assert search.iterations == 37
+    search.run(1, time.monotonic() + 60.0, max_stall=10**9, max_moves=5)
+    assert search.iterations == 42
+
+
+def test_first_burst_makes_its_moves_when_its_clock_runs_out(monkeypatch):
+    """A burst whose 30 ms went by (a slow machine) still makes FIRST_SWAP_BURST_MIN_MOVES."""
+    from sensor_placement_ros.core.placement import exact
+    from sensor_placement_ros.core.placement.branch_and_cut import BranchAndCut
+    oracle, search = _paper_size_search()
+    tree = BranchAndCut(oracle, time.monotonic() + 60.0)
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_MIN_MOVES', 50)
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_MAX_S', 60.0)
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_STALL', 10**9)
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_GAP_STALL', 10**9)
+    # Started "1 s ago": the 30 ms are over before the first move; the target is unreachable.
+    exact._finish_burst(search, tree, 1, time.monotonic() - 1.0, time.monotonic() + 60.0)
+    assert search.iterations == 50
+    assert tree.incumbent is None or len(tree.incumbent) == len(search.best)
+    # Past FIRST_SWAP_BURST_MAX_S nothing more runs.
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_MIN_MOVES', 80)
+    exact._finish_burst(search, tree, 1, time.monotonic() - 61.0, time.monotonic() + 60.0)
+    assert search.iterations == 50

@@ -202,12 +202,13 @@ class _ActiveLp:
         highs.run()
         self.lp_time_s += time.perf_counter() - started
         self.solves += 1
-        self.iterations += int(highs.getInfo().simplex_iteration_count)
+        info = highs.getInfo()
+        self.iterations += int(info.simplex_iteration_count)
         if highs.getModelStatus() != self._highspy.HighsModelStatus.kOptimal:
             return None
         solution = highs.getSolution()
         values = np.clip(np.asarray(solution.col_value, dtype=float), 0.0, 1.0)
-        return (float(highs.getInfo().objective_function_value), values,
+        return (float(info.objective_function_value), values,
                 np.asarray(solution.col_dual, dtype=float))
 
     def status_name(self) -> str:
@@ -386,8 +387,8 @@ class _ActiveLp:
     def snapshot(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return the current basis as (column status, row ids, row status) int8 arrays."""
         basis = self.highs.getBasis()
-        columns = np.fromiter((int(v) for v in basis.col_status), dtype=np.int8)
-        rows = np.fromiter((int(v) for v in basis.row_status), dtype=np.int8)
+        columns = np.array([status.value for status in basis.col_status], dtype=np.int8)
+        rows = np.array([status.value for status in basis.row_status], dtype=np.int8)
         return columns, self.row_id.copy(), rows
 
     def pin(self, snapshot: Tuple[np.ndarray, np.ndarray, np.ndarray], count: int) -> None:
@@ -605,8 +606,12 @@ class BranchAndCut:
         return self._goal() - 1.0 + 1e-6
 
     def _time_left(self) -> float:
+        """Return the seconds left of the current slice (of the whole search outside one)."""
         end = self.deadline if self._slice_end is None else self._slice_end
         return end - time.monotonic()
+
+    def _deadline_left(self) -> float:
+        return self.deadline - time.monotonic()
 
     def _solve_node(self, worker: _Worker, lower: np.ndarray, upper: np.ndarray, basis=None,
                     half_limit: int = 0):
@@ -614,6 +619,8 @@ class BranchAndCut:
         Solve one node's LP with separation to a fixpoint.
 
         Returns ('infeasible' | 'pruned' | 'integral' | 'fractional' | 'timeout', bound, y, d).
+        Only the deadline interrupts a node, not the end of a slice: the tree's path does not
+        depend on where the slices fall (nor, then, on the machine's speed at the moment).
 
         """
         lp = worker.lp
@@ -627,15 +634,15 @@ class BranchAndCut:
         half_rounds = 0
         half_bounds: List[float] = []
         while True:
-            if self._time_left() <= 0.0:
+            if self._deadline_left() <= 0.0:
                 return 'timeout', -math.inf, None, None
             rounds += 1
-            solved = lp.solve(self._time_left())
+            solved = lp.solve(self._deadline_left())
             if solved is None:
                 status = lp.status_name()
                 if 'nfeasible' in status:
                     return 'infeasible', math.inf, None, None
-                if self._time_left() <= 0.0 or 'ime limit' in status:
+                if self._deadline_left() <= 0.0 or 'ime limit' in status:
                     return 'timeout', -math.inf, None, None
                 raise RuntimeError(f'HiGHS could not solve a node LP: {status}')
             bound, values, reduced = solved

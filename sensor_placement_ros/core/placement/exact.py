@@ -93,6 +93,8 @@ MAX_SLICE_S = 8.0
 FIRST_SWAP_BURST_S = 0.03
 FIRST_SWAP_BURST_STALL = 60
 FIRST_SWAP_BURST_GAP_STALL = 200
+FIRST_SWAP_BURST_MIN_MOVES = 300
+FIRST_SWAP_BURST_MAX_S = 0.1
 #: The greedy start breaks near ties by the root LP's y values.
 GREEDY_LP_PRIORITY = True
 #: From this many candidates up, a first burst that ends above the root bound is followed by
@@ -356,16 +358,12 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
     # The root LP's y values guide the greedy.
     root_values = tree.root_values
     # The greedy cover (and the warm start), a short burst of swap search, then the slices.
-    burst_end = min(deadline, time.monotonic() + FIRST_SWAP_BURST_S)
+    burst_started = time.monotonic()
+    burst_end = min(deadline, burst_started + FIRST_SWAP_BURST_S)
     search = _incumbent_search(oracle, tree.offer, warm, target, burst_end, details,
                                max_stall=FIRST_SWAP_BURST_STALL, priority=root_values)
-    # Two or more above the root bound, the cover is rarely optimal yet: the burst goes on.
-    if len(search.best) - target >= 2 and search.stall >= FIRST_SWAP_BURST_STALL:
-        resumed = time.monotonic()
-        search.run(target, burst_end, max_stall=FIRST_SWAP_BURST_GAP_STALL,
-                   on_found=lambda placement: tree.offer(placement, 'swap search'))
-        details['incumbent_time_s'] = round(
-            float(details['incumbent_time_s']) + time.monotonic() - resumed, 4)
+    _finish_burst(search, tree, target, burst_started, deadline)
+    details['incumbent_time_s'] = round(time.monotonic() - burst_started, 4)
     if oracle.num_candidates >= SECOND_START_MIN_CANDIDATES and len(search.best) > target:
         search = _second_start(oracle, tree.offer, search, target, deadline, details)
     solve_started = time.monotonic()
@@ -393,6 +391,37 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
     details.update(outcome.stats)
     details['timed_out'] = outcome.timed_out
     return outcome.placement, max(outcome.lower_bound, target), outcome.proven
+
+
+def _finish_burst(search: SwapSearch, tree: BranchAndCut, target: int, started: float,
+                  deadline: float) -> None:
+    """
+    Run the first swap-search burst to its end (see FIRST_SWAP_BURST_S and below).
+
+    Two or more above the root bound the cover is rarely optimal yet, so the burst stalls
+    only after FIRST_SWAP_BURST_GAP_STALL moves.  A burst that its clock ends before
+    FIRST_SWAP_BURST_MIN_MOVES moves goes on to that many (until FIRST_SWAP_BURST_MAX_S), so
+    a slow moment of the machine does not change what it finds.
+
+    """
+    def offer(placement: np.ndarray) -> None:
+        tree.offer(placement, 'swap search')
+
+    hard_end = min(deadline, started + FIRST_SWAP_BURST_MAX_S)
+    while len(search.best) > target:
+        stall = FIRST_SWAP_BURST_GAP_STALL if len(search.best) - target >= 2 \
+            else FIRST_SWAP_BURST_STALL
+        now = time.monotonic()
+        if search.stall >= stall or now >= hard_end:
+            return
+        if now < started + FIRST_SWAP_BURST_S:
+            search.run(target, min(deadline, started + FIRST_SWAP_BURST_S), max_stall=stall,
+                       on_found=offer)
+        elif search.iterations < FIRST_SWAP_BURST_MIN_MOVES:
+            search.run(target, hard_end, max_stall=stall, on_found=offer,
+                       max_moves=FIRST_SWAP_BURST_MIN_MOVES - search.iterations)
+        else:
+            return
 
 
 def _model_size(oracle: CutOracle) -> Dict[str, object]:

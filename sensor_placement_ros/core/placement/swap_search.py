@@ -35,6 +35,7 @@ is confirmed by the exact check of :class:`~.cuts.CutOracle`.
 """
 
 from collections import OrderedDict
+import math
 import time
 from typing import Optional, Tuple
 
@@ -176,19 +177,23 @@ class SwapSearch:
         return self.run(target_size, deadline, max_stall, on_found)
 
     def run(self, target_size: int, deadline: float, max_stall: int = 4000,
-            on_found=None, tabu_add: int = 3, tabu_remove: int = 1) -> np.ndarray:
+            on_found=None, tabu_add: int = 3, tabu_remove: int = 1,
+            max_moves: Optional[int] = None) -> np.ndarray:
         """
         Continue the search; return the smallest valid cover found so far.
 
         Stops at ``target_size`` sensors (a proven lower bound), at ``deadline`` (monotonic
-        seconds) or once ``max_stall`` moves in a row found no smaller cover.  Each move
+        seconds), once ``max_stall`` moves in a row found no smaller cover, or after
+        ``max_moves`` moves of this call.  Each move
         focuses on one uncovered target (at random): among the candidates that see it, it
         makes the swap that leaves the least uncovered weight.
 
         """
         coverable = self._coverable
+        last = math.inf if max_moves is None else self.iterations + max_moves
         while len(self._current) >= 2 and len(self.best) > target_size \
-                and self.stall < max_stall and time.monotonic() < deadline:
+                and self.stall < max_stall and self.iterations < last \
+                and time.monotonic() < deadline:
             self._iteration += 1
             self.iterations += 1
             self.stall += 1

@@ -415,13 +415,15 @@ def _finish_burst(search: SwapSearch, tree: BranchAndCut, target: int, started: 
         if search.stall >= stall or now >= hard_end:
             return
         if now < started + FIRST_SWAP_BURST_S:
-            search.run(target, min(deadline, started + FIRST_SWAP_BURST_S), max_stall=stall,
-                       on_found=offer)
+            end, moves = min(deadline, started + FIRST_SWAP_BURST_S), None
         elif search.iterations < FIRST_SWAP_BURST_MIN_MOVES:
-            search.run(target, hard_end, max_stall=stall, on_found=offer,
-                       max_moves=FIRST_SWAP_BURST_MIN_MOVES - search.iterations)
+            end, moves = hard_end, FIRST_SWAP_BURST_MIN_MOVES - search.iterations
         else:
             return
+        before = search.iterations
+        search.run(target, end, max_stall=stall, on_found=offer, max_moves=moves)
+        if search.iterations == before and time.monotonic() < end:
+            return      # nothing to move (a cover of fewer than two sensors)
 
 
 def _model_size(oracle: CutOracle) -> Dict[str, object]:

@@ -484,6 +484,10 @@ class _Worker:
         # this worker (only it touches its LP).
         self.released: List[Tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self.steals = 0
+        # Statistics of the nodes this worker solved (summed by BranchAndCut.stats).
+        self.separation_time_s = 0.0
+        self.check_time_s = 0.0
+        self.lazy_rounds = 0
 
 
 def default_threads(num_candidates: int) -> int:
@@ -533,8 +537,7 @@ class BranchAndCut:
         self.incumbent: Optional[np.ndarray] = None
         self.upper = math.inf
         self.nodes = 0
-        self.lazy_rounds = 0
-        self.separation_time_s = 0.0
+        # Time of the incumbent checks of offer(); the workers keep their own figures.
         self.check_time_s = 0.0
         self.max_open = 0
         self._last_report = time.monotonic()
@@ -659,7 +662,7 @@ class BranchAndCut:
                     added = lp.separate_pool(values)
                 if added == 0 and lp.half_pool:
                     added = lp.readd_half(values, HALF_CUT_MIN_VIOLATION)
-            self.separation_time_s += time.perf_counter() - started
+            worker.separation_time_s += time.perf_counter() - started
             if added:
                 continue
             fractional = np.minimum(values, 1.0 - values)
@@ -680,10 +683,10 @@ class BranchAndCut:
             for target in uncovered[:self.lazy_cuts_per_round]:
                 support = self.oracle.lazy_cut(int(target), placement)
                 new_cuts += lp.add_lazy(int(target), support)
-            self.check_time_s += time.perf_counter() - started
+            worker.check_time_s += time.perf_counter() - started
             if len(uncovered) == 0:
                 return 'integral', bound, values, reduced
-            self.lazy_rounds += 1
+            worker.lazy_rounds += 1
             if new_cuts == 0:
                 raise RuntimeError('an uncovered integral placement produced no new cut')
 
@@ -964,13 +967,16 @@ class BranchAndCut:
                 'lp_time_s': round(total('lp_time_s'), 4), 'rows_added': total('rows_added'),
                 'active_rows': self.lp.num_rows,
                 'lazy_cuts': max(len(lp.pool) for lp in lps),
-                'lazy_rounds': self.lazy_rounds, 'max_open_nodes': self.max_open,
+                'lazy_rounds': sum(worker.lazy_rounds for worker in self._workers),
+                'max_open_nodes': self.max_open,
                 'basis_restores': total('restores'),
                 'basis_restore_failures': total('restore_failures'),
                 'globally_fixed': int(self._fixed_zero.sum() + self._fixed_one.sum()),
-                'separation_time_s': round(self.separation_time_s, 4),
+                'separation_time_s': round(
+                    sum(worker.separation_time_s for worker in self._workers), 4),
                 'half_cuts': max(len(lp.half_pool) for lp in lps),
                 'half_cut_rounds': total('half_rounds'),
                 'half_cut_time_s': round(total('half_time_s'), 4),
                 'root_node_bound': self._root_node_bound,
-                'check_time_s': round(self.check_time_s, 4)}
+                'check_time_s': round(self.check_time_s + sum(
+                    worker.check_time_s for worker in self._workers), 4)}

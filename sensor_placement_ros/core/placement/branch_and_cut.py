@@ -113,7 +113,9 @@ _BASIC = 1
 _MAX_ROW_AGE = 1
 #: Threads of the tree search (None: the cores this process may use, at most
 #: MAX_TREE_THREADS) for instances of at least PARALLEL_MIN_CANDIDATES candidates; smaller
-#: trees are searched by one thread (their nodes take well under a millisecond).
+#: trees are searched by one thread (their nodes take well under a millisecond).  On 2
+#: cores, 2 threads against 1: grid 500x300 seed 2 7.6 -> 4.1 s, grid 1000x500 seed 1
+#: 34.9 -> 22.5 s; 3 threads were slower than 2 (4.7 / 25.7 s against 4.0 / 21.1 s).
 TREE_THREADS: Optional[int] = None
 MAX_TREE_THREADS = 2
 PARALLEL_MIN_CANDIDATES = 150

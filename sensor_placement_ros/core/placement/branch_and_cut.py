@@ -40,7 +40,7 @@ so the first choices are the most fractional (strong branching to initialise the
 pseudo-costs, at every node or only at the top, measured slower).  The objective is integral,
 so a node is pruned once its LP bound exceeds (incumbent − 1); reduced costs fix variables
 against the same cut-off (y_j = 0 when LP + d_j > incumbent − 1).  On a time limit the proven
-lower bound is the smallest bound among the open nodes.
+lower bound is the smallest bound among the open nodes (and those being solved).
 
 From ``PARALLEL_MIN_CANDIDATES`` candidates up, ``threads`` workers search the tree at once
 (:func:`default_threads`).  Each has its own LP (the others start as copies of the first's
@@ -156,6 +156,8 @@ class _ActiveLp:
         highs.changeColsCost(count, np.arange(count, dtype=np.int32), np.ones(count))
         self.highs = highs
         self.useful = useful
+        # HighsBasisStatus by int value, for restore().
+        self._statuses = [highspy.HighsBasisStatus(value) for value in range(5)]
         self.kind = np.zeros(0, dtype=np.int8)
         self.ref = np.zeros(0, dtype=np.int64)
         self.age = np.zeros(0, dtype=np.int64)
@@ -177,7 +179,6 @@ class _ActiveLp:
         self.in_window = np.zeros(len(oracle.entry_target), dtype=bool)
         self.pool: List[np.ndarray] = []
         self._pool_number: Dict[bytes, int] = {}
-        self.pool_target: List[int] = []
         self.in_pool = np.zeros(0, dtype=bool)
         self._pool_csr: Optional[Tuple[np.ndarray, np.ndarray]] = None
         self.lower = np.zeros(count)
@@ -270,7 +271,6 @@ class _ActiveLp:
             number = len(self.pool)
             self._pool_number[support.tobytes()] = number
             self.pool.append(support)
-            self.pool_target.append(int(target))
             self.in_pool = np.append(self.in_pool, False)
             self._pool_csr = None
         elif self.in_pool[number]:
@@ -292,11 +292,13 @@ class _ActiveLp:
         activity = np.add.reduceat(values[index], starts) if len(index) else \
             np.zeros(len(starts))
         violated = np.flatnonzero((activity < 1.0 - tolerance) & ~self.in_pool)
-        for cut in violated:
-            support = self.pool[cut]
-            self._add(np.array([self.KIND_LAZY], dtype=np.int8), np.array([cut]), np.ones(1),
-                      np.array([0, len(support)], dtype=np.int64), support)
-            self.in_pool[cut] = True
+        if len(violated):
+            supports = [self.pool[cut] for cut in violated]
+            lengths = np.array([len(support) for support in supports], dtype=np.int64)
+            self._add(np.full(len(violated), self.KIND_LAZY, dtype=np.int8), violated,
+                      np.ones(len(violated)), np.concatenate([[0], np.cumsum(lengths)]),
+                      np.concatenate(supports))
+            self.in_pool[violated] = True
         return len(violated)
 
     def _add_half(self, cuts: List[Tuple[np.ndarray, np.ndarray, int]]) -> None:
@@ -416,8 +418,7 @@ class _ActiveLp:
         if int((columns == _BASIC).sum() + (rows == _BASIC).sum()) != len(rows):
             self.restore_failures += 1
             return False
-        status = self._highspy.HighsBasisStatus
-        table = [status(v) for v in range(5)]
+        table = self._statuses
         basis = self._highspy.HighsBasis()
         basis.col_status = [table[v] for v in columns.tolist()]
         basis.row_status = [table[v] for v in rows.tolist()]
@@ -445,7 +446,6 @@ class _ActiveLp:
         twin._pins = np.zeros_like(self._pins)
         twin.pool = list(self.pool)
         twin._pool_number = dict(self._pool_number)
-        twin.pool_target = list(self.pool_target)
         twin.half_pool = list(self.half_pool)
         twin.half_keys = set(self.half_keys)
         return twin
@@ -456,7 +456,12 @@ class _ActiveLp:
 
 
 class _Node:
-    """An open node: 0/1 bounds of the candidates, the parent's LP bound and basis."""
+    """
+    An open node: 0/1 bounds of the candidates, a lower bound and the parent's basis.
+
+    The bound is the larger of the parent's LP bound and the parent's own node bound.
+
+    """
 
     __slots__ = ('bound', 'lower', 'upper', 'basis', 'depth', 'branch')
 
@@ -792,17 +797,17 @@ class BranchAndCut:
         if errors:
             raise errors[0]
 
-    def _take(self, worker: _Worker) -> Optional[Tuple[_Node, bool]]:
+    def _take(self, worker: _Worker) -> Optional[_Node]:
         """
-        Return the worker's next node and whether it came from another worker's stack.
+        Return the worker's next node: its own stack's top, else another's shallowest.
 
-        Its own stack's top comes first, else the shallowest node of the fullest stack;
-        None when every stack is empty.  Call with the lock held.  A taken node's basis
-        stays with its owner, who releases it.
+        The other stack is the fullest; None when every stack is empty.  Call with the lock
+        held.  A node taken from another worker loses its basis, which stays with its owner,
+        who releases it.
 
         """
         if worker.open:
-            return worker.open.pop(), False
+            return worker.open.pop()
         victim = max(self._workers, key=lambda other: len(other.open))
         if not victim.open:
             return None
@@ -811,7 +816,7 @@ class BranchAndCut:
             victim.released.append(node.basis)
             node.basis = None
         worker.steals += 1
-        return node, True
+        return node
 
     def _release_taken(self, worker: _Worker) -> None:
         """Unpin the bases of the nodes other workers took from this one (lock held)."""
@@ -823,17 +828,16 @@ class BranchAndCut:
         while True:
             with self._wake:
                 self._release_taken(worker)
-                taken = None
-                while taken is None:
+                node = None
+                while node is None:
                     if self._time_left() <= 0.0:
                         return
-                    taken = self._take(worker)
-                    if taken is None:
+                    node = self._take(worker)
+                    if node is None:
                         if all(other.current is None for other in self._workers):
                             self._wake.notify_all()
                             return
                         self._wake.wait(timeout=max(1e-3, min(0.05, self._time_left())))
-                node, _ = taken
                 if node.bound > self._cutoff() or node.lower[self._fixed_zero].any() \
                         or (node.upper[self._fixed_one] == 0).any():
                     self._release(worker, node)

@@ -399,7 +399,7 @@ def _finish_burst(search: SwapSearch, tree: BranchAndCut, target: int, started: 
     Run the first swap-search burst to its end (see FIRST_SWAP_BURST_S and below).
 
     Two or more above the root bound the cover is rarely optimal yet, so the burst stalls
-    only after FIRST_SWAP_BURST_GAP_STALL moves.  A burst that its clock ends before
+    only after FIRST_SWAP_BURST_GAP_STALL moves.  A burst whose clock ends before it has made
     FIRST_SWAP_BURST_MIN_MOVES moves goes on to that many (until FIRST_SWAP_BURST_MAX_S), so
     a slow moment of the machine does not change what it finds.
 

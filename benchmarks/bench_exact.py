@@ -22,7 +22,8 @@ points, the default) and ``grid`` (the paper's grids: degenerate, the hard case)
    each size up to 2,000 × 800, with its peak resident memory, each in a fresh process.
    Target: 2,000 × 800 in under 10 s and 2 GiB.
 2. Ladder: the default (``solve_exact`` with ``auto``: windows formulation, branch-and-cut)
-   on several seeds per size, each in a fresh process.  Targets: paper size (65 × 80) proven
+   on several seeds per size, each in a fresh process (paper-size instances three times in
+   it: the median run counts, the slowest is shown).  Targets: paper size (65 × 80) proven
    optimal in under 0.1 s, 500 × 300 in under 5 s, 1,000 × 500 in under 30 s, 2,000 × 800
    optimal or within 2 % in under 120 s.
 3. Formulations side by side on the same instances and solvers: the y-only windows model
@@ -59,11 +60,17 @@ from sensor_placement_ros.core.placement.result import STATUS_OPTIMAL  # noqa: E
 
 #: Sizes of the structure study.
 STRUCTURE_SIZES = ((65, 80), (250, 150), (500, 300), (1000, 500), (2000, 800))
-#: (targets, candidates, seeds, time limit [s], target time [s], target gap) of the ladder.
-FULL_LADDER = ((65, 80, range(10), 10.0, 0.1, 0.0), (250, 150, range(3), 60.0, None, 0.0),
-               (500, 300, range(3), 60.0, 5.0, 0.0), (1000, 500, range(2), 120.0, 30.0, 0.0),
-               (2000, 800, range(1), 120.0, 120.0, 0.02))
-QUICK_LADDER = ((65, 80, range(5), 10.0, 0.1, 0.0), (250, 150, range(1), 10.0, None, 0.0))
+#: (targets, candidates, seeds, time limit [s], target time [s], target gap, runs) of the
+#: ladder.  An instance solved ``runs`` times (in the same fresh process) counts with the
+#: median of its run times; the slowest run is reported next to it.  At paper size a single
+#: run takes 30-90 ms, and one such run on this VM varies by 1.2-1.5x with the machine's
+#: phase (same nodes, same LP iterations), so one run per instance measures the VM as much as
+#: the code.
+FULL_LADDER = ((65, 80, range(10), 10.0, 0.1, 0.0, 3), (250, 150, range(3), 60.0, None, 0.0, 1),
+               (500, 300, range(3), 60.0, 5.0, 0.0, 1),
+               (1000, 500, range(2), 120.0, 30.0, 0.0, 1),
+               (2000, 800, range(1), 120.0, 120.0, 0.02, 1))
+QUICK_LADDER = ((65, 80, range(5), 10.0, 0.1, 0.0, 3), (250, 150, range(1), 10.0, None, 0.0, 1))
 #: (sampling, targets, candidates, seeds, time limit [s], formulations) of the side-by-side
 #: comparison; beyond the paper's size only the y-only model (the paper's has millions of
 #: pair variables there).
@@ -107,21 +114,31 @@ def measure_structure(num_targets: int, num_candidates: int, seed: int = 0,
 
 def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s: float,
                   solver: str = 'auto', formulation: str = 'auto',
-                  mip_gap: float = 0.0, sampling: str = 'uniform') -> Dict[str, Any]:
+                  mip_gap: float = 0.0, sampling: str = 'uniform',
+                  runs: int = 1) -> Dict[str, Any]:
     """
-    Run one ``solve_exact`` (coverage built outside the timing) and summarise it.
+    Run ``solve_exact`` ``runs`` times (coverage built outside the timing) and summarise it.
 
     A tiny instance is solved first, untimed, as a long-running node would have done: the
-    first HiGHS and CP-SAT calls of a process pay one-off set-up costs.
+    first HiGHS and CP-SAT calls of a process pay one-off set-up costs.  ``solve_s`` is the
+    median run's time (the middle one of an odd count), ``slowest_s`` the largest; the other
+    fields are the median run's (``same_outcome``: every run gave the same status, size and
+    node count).
 
     """
     _warm_up(solver, formulation)
     instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
     coverage = build_coverage(instance)
-    started = time.perf_counter()
-    result = solve_exact(instance, coverage, solver=solver, formulation=formulation,
-                         time_limit_s=time_limit_s, mip_gap=mip_gap)
-    solve_s = time.perf_counter() - started
+    timed = []
+    for _ in range(max(1, runs)):
+        started = time.perf_counter()
+        run = solve_exact(instance, coverage, solver=solver, formulation=formulation,
+                          time_limit_s=time_limit_s, mip_gap=mip_gap)
+        timed.append((time.perf_counter() - started, run))
+    times = [seconds for seconds, _ in timed]
+    outcomes = {(run.status, run.num_sensors, run.details.get('nodes')) for _, run in timed}
+    # The run of median time (the middle one of an odd count) gives the other fields.
+    solve_s, result = sorted(timed, key=lambda pair: pair[0])[len(timed) // 2]
     details = result.details
     return {'sampling': sampling, 'num_targets': num_targets,
             'num_candidates': num_candidates, 'seed': seed, 'solver': result.solver,
@@ -130,6 +147,8 @@ def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s
             'lower_bound': result.lower_bound, 'gap': result.gap,
             'root_lp_bound': details.get('root_lp_bound'),
             'root_node_bound': details.get('root_node_bound'), 'solve_s': solve_s,
+            'runs': len(times), 'slowest_s': max(times),
+            'same_outcome': len(outcomes) == 1,
             'search_s': details.get('search_time_s'), 'time_limit_s': time_limit_s,
             'nodes': details.get('nodes'), 'rounds': details.get('rounds'),
             'variables': details.get('variables'), 'valid': bool(result.check.valid),
@@ -201,6 +220,8 @@ def _ladder_targets(sampling: str, rows: List[Dict[str, Any]], num_targets: int,
             'target': f'{"optimal" if target_gap == 0 else "gap ≤ 2 %"} in < {target_s:g} s',
             'met': f'{len(met)} of {len(good)}', 'all_met': len(met) == len(good),
             'max_solve_s': max(r['solve_s'] for r in good),
+            'slowest_run_s': max(r.get('slowest_s', r['solve_s']) for r in good),
+            'runs_over': sum(r.get('slowest_s', r['solve_s']) > target_s for r in good),
             'median_solve_s': statistics.median(r['solve_s'] for r in good),
             'max_gap': max(r['gap'] for r in good)}
 
@@ -217,12 +238,12 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
     ladder = []
     targets = []
     for sampling in samplings:
-        for num_targets, num_candidates, seeds, limit, target_s, target_gap in \
+        for num_targets, num_candidates, seeds, limit, target_s, target_gap, runs in \
                 (QUICK_LADDER if quick else FULL_LADDER):
             rows = []
             for seed in seeds:
                 row = _run(measure_solve, isolated, num_targets, num_candidates, seed, limit,
-                           'auto', 'auto', 0.0, sampling)
+                           'auto', 'auto', 0.0, sampling, runs)
                 rows.append(dict(row, sampling=sampling, seed=seed))
                 _say(f'ladder {sampling} {num_targets} x {num_candidates} seed {seed}: '
                      f'{row.get("status")} {row.get("sensors")} (bound '
@@ -344,17 +365,19 @@ def markdown(result: Dict[str, Any]) -> str:
                 f'{summary["structure_target"]}: {"met" if value["met"] else "MISSED"}); time '
                 f'grows as (T·C)^{value["time_slope"]:.2f}, peak memory as '
                 f'(T·C)^{value["memory_slope"]:.2f}.')
-    lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each run in a '
-              'fresh process ("root node": the bound of the first node of the tree, with the '
+    lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each instance in '
+              'a fresh process ("root node": the bound of the first node of the tree, with the '
               'reduced-cost fixing of the incumbent; "closed": that node left nothing open):',
               '',
+              'An instance run more than once (paper size: three runs in its process) shows the '
+              'median run in "solve" and its slowest run in "slowest".', '',
               '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
-              'root node | gap | solve | search | limit | nodes | peak RSS |',
-              '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
+              'root node | gap | solve | slowest | search | limit | nodes | peak RSS |',
+              '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for row in result['ladder']:
         if 'error' in row:
             lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | | | '
-                         '| | |')
+                         '| | | |')
             continue
         root, cut = row['root_lp_bound'], row.get('root_node_bound')
         lines.append(
@@ -362,15 +385,20 @@ def markdown(result: Dict[str, Any]) -> str:
             f'{row["seed"]} | {row["status"]} | {row["sensors"]} | {row["lower_bound"]} | '
             f'{"" if root is None else f"{root:.2f}"} | '
             f'{_cut_bound(cut)} | {100 * row["gap"]:.1f} % | '
-            f'{_seconds(row["solve_s"])} | {_seconds(row["search_s"])} | '
+            f'{_seconds(row["solve_s"])} | '
+            f'{_seconds(row["slowest_s"]) if row.get("runs", 1) > 1 else ""}'
+            f'{"" if row.get("same_outcome", True) else " (runs differ)"} | '
+            f'{_seconds(row["search_s"])} | '
             f'{row["time_limit_s"]:g} s | {row["nodes"]} | '
             f'{row["peak_rss_bytes"] / 2**20:.0f} MiB |')
-    lines += ['', '| sampling | size | target | met | median | max | max gap |',
-              '|---|---|---|---|---|---|---|']
+    lines += ['', '| sampling | size | target | met | median | max | max gap | slowest run | '
+              'instances with a run over |',
+              '|---|---|---|---|---|---|---|---|---|']
     for row in result['targets']:
         lines.append(f'| {row["sampling"]} | {row["size"]} | {row["target"]} | {row["met"]} | '
                      f'{_seconds(row["median_solve_s"])} | {_seconds(row["max_solve_s"])} | '
-                     f'{100 * row["max_gap"]:.1f} % |')
+                     f'{100 * row["max_gap"]:.1f} % | {_seconds(row["slowest_run_s"])} | '
+                     f'{row["runs_over"]} |')
     lines += ['', 'Formulations side by side (same instances; time limit per run as listed):',
               '', '| sampling | T × C | seed | case | status | sensors | lower bound | solve | '
               'variables |', '|---|---|---|---|---|---|---|---|---|']

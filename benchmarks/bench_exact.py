@@ -55,7 +55,7 @@ from benchmarks.instances import make_benchmark_instance, SAMPLINGS  # noqa: E40
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.placement.cuts import CutOracle  # noqa: E402
 from sensor_placement_ros.core.placement.exact import (  # noqa: E402
-    available_solvers, solve_exact)
+    available_solvers, solve_exact, warm_up_solver)
 from sensor_placement_ros.core.placement.result import STATUS_OPTIMAL  # noqa: E402
 
 #: Sizes of the structure study.
@@ -119,8 +119,10 @@ def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s
     """
     Run ``solve_exact`` ``runs`` times (coverage built outside the timing) and summarise it.
 
-    A tiny instance is solved first, untimed, as a long-running node would have done: the
-    first HiGHS and CP-SAT calls of a process pay one-off set-up costs.  ``solve_s`` is the
+    A tiny instance is solved first, untimed, and the named back end's MIP once
+    (``warm_up_solver``), as a long-running node would have done: the first HiGHS and CP-SAT
+    calls of a process pay one-off set-up costs (CP-SAT about 0.2 s).  The tiny instance
+    alone does not reach a MIP when the swap search meets its root bound.  ``solve_s`` is the
     median run's time (the middle one of an odd count), ``slowest_s`` the largest; the other
     fields are the median run's (``same_outcome``: every run gave the same status, size and
     node count).
@@ -164,6 +166,8 @@ def _warm_up(solver: str, formulation: str) -> None:
     _WARM.add((solver, formulation))
     tiny = make_benchmark_instance(12, 16, 0)
     solve_exact(tiny, solver=solver, formulation=formulation, time_limit_s=10.0)
+    if solver != 'auto':
+        warm_up_solver(solver)
 
 
 def _child(queue, function_name: str, args: Sequence[Any]) -> None:

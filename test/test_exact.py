@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 from sensor_placement_ros.core.coverage import build_coverage, check_placement
-from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError
+from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError, SolverError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import exact
 from sensor_placement_ros.core.placement.branch_and_cut import BranchAndCut
@@ -238,6 +238,21 @@ def test_warm_start_and_request_errors():
     if 'bc' in SOLVERS:
         with pytest.raises(InvalidRequestError, match='paper'):
             solve_exact(instance, solver='bc', formulation='paper')
+
+
+@pytest.mark.parametrize('solver', available_solvers())
+def test_warm_up_solves_its_model_with_every_installed_back_end(solver):
+    assert exact.warm_up_solver(solver) >= 0.0
+
+
+def test_warm_up_rejects_unknown_back_ends_and_wrong_answers(monkeypatch):
+    with pytest.raises(InvalidRequestError, match='unknown solver'):
+        exact.warm_up_solver('gurobi')
+    solver = next(name for name in available_solvers() if name != 'bc')
+    monkeypatch.setattr(exact, '_solve_y_mip',
+                        lambda *args: (np.array([1.0, 0.0, 1.0]), 2.0, True))
+    with pytest.raises(SolverError, match='warm-up model wrongly'):
+        exact.warm_up_solver(solver)
 
 
 def test_details_describe_the_model_and_the_search():

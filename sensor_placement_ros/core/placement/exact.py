@@ -66,7 +66,7 @@ from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLarge
 from ..instance import Instance
 
 __all__ = ['available_solvers', 'default_solver', 'solve_exact', 'lp_lower_bound',
-           'FORMULATIONS', 'SOLVERS', 'CPSAT_WORKERS', 'PAPER_MAX_VARIABLES']
+           'warm_up_solver', 'FORMULATIONS', 'SOLVERS', 'CPSAT_WORKERS', 'PAPER_MAX_VARIABLES']
 
 FORMULATIONS = ('auto', 'windows', 'lazy', 'paper')
 #: Solver back-ends, best first (measured in benchmarks/bench_exact.py).
@@ -211,6 +211,46 @@ def _resolve(coverage: Coverage, solver: str, formulation: str) -> Tuple[str, st
         raise InvalidRequestError('the branch-and-cut solver runs the y-only formulations '
                                   'only; use highs, cbc or cpsat for the paper formulation')
     return solver, formulation
+
+
+def warm_up_solver(solver: str) -> float:
+    """
+    Solve a two-variable model once with ``solver``'s MIP back end; return the seconds taken.
+
+    The first call of a back end in a process pays its one-time set-up (CP-SAT: about 0.2 s
+    on the project's 2-core machine, against 15-20 ms for the same paper-size model after
+    it); a benchmark that times one solve, or a process that will serve requests with a
+    non-default back end, calls this first so the set-up is not charged to a real solve.
+    ``bc`` warms HiGHS's LP, the others their MIP path (``cbc`` runs as a subprocess per
+    solve, so there is little to warm).
+
+    """
+    if solver not in SOLVERS:
+        raise InvalidRequestError(f'unknown solver {solver!r}; expected one of '
+                                  f'{", ".join(SOLVERS)}')
+    if solver not in available_solvers():
+        raise SolverError(f'solver {solver!r} is not installed')
+    started = time.monotonic()
+    # min y0 + y1 + y2 subject to y0 + y1 >= 1 and y1 + y2 >= 1: the optimum is y1 alone.
+    if solver == 'bc':
+        import highspy
+        highs = highspy.Highs()
+        highs.setOptionValue('output_flag', False)
+        highs.addVars(3, np.zeros(3), np.ones(3))
+        highs.changeColsCost(3, np.arange(3, dtype=np.int32), np.ones(3))
+        highs.addRows(2, np.ones(2), np.full(2, highspy.kHighsInf), 4,
+                      np.array([0, 2], dtype=np.int32), np.array([0, 1, 1, 2], dtype=np.int32),
+                      np.ones(4))
+        highs.run()
+        values = np.asarray(highs.getSolution().col_value, dtype=float)
+    else:
+        rows = _Rows()
+        rows.add(np.array([0, 1]), 1)
+        rows.add(np.array([1, 2]), 1)
+        values, _, _ = _solve_y_mip(solver, 3, rows, 10.0, None, None, 0.0)
+    if values is None or not np.allclose(values, [0.0, 1.0, 0.0], atol=1e-6):
+        raise SolverError(f'{solver} answered the warm-up model wrongly: {values}')
+    return time.monotonic() - started
 
 
 def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,

@@ -217,9 +217,9 @@ def warm_up_solver(solver: str) -> float:
     """
     Solve a three-variable model once with ``solver``'s back end; return the seconds taken.
 
-    The first call of a back end in a process pays its one-time set-up (CP-SAT: about 0.25 s
-    on the project's 2-core machine, 4 ms for this model on the next call, 15-20 ms for a
-    paper-size round); a benchmark that times one solve, or a process that will serve requests with a
+    The first call of a back end in a process pays its one-time set-up (CP-SAT: about
+    0.25 s on the project's 2-core machine, 4 ms for this model on the next call, 15-20 ms
+    for a paper-size round); a benchmark that times one solve, or a process that will serve requests with a
     non-default back end, calls this first so the set-up is not charged to a real solve.
     ``bc`` warms HiGHS's LP, the others their MIP path (``cbc`` runs as a subprocess per
     solve, so there is little to warm).

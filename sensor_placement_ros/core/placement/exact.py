@@ -219,10 +219,10 @@ def warm_up_solver(solver: str) -> float:
 
     The first call of a back end in a process pays its one-time set-up (CP-SAT: about
     0.25 s on the project's 2-core machine, 4 ms for this model on the next call, 15-20 ms
-    for a paper-size round); a benchmark that times one solve, or a process that will serve requests with a
-    non-default back end, calls this first so the set-up is not charged to a real solve.
-    ``bc`` warms HiGHS's LP, the others their MIP path (``cbc`` runs as a subprocess per
-    solve, so there is little to warm).
+    for a paper-size round).  A benchmark that times one solve, or a process that will serve
+    requests with a non-default back end, calls this first so that the set-up is not charged
+    to a real solve.  ``bc`` warms HiGHS's LP, the others their MIP path (``cbc`` runs as a
+    subprocess per solve, so there is little to warm).
 
     """
     if solver not in SOLVERS:

@@ -80,6 +80,7 @@ from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidReques
 from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.placement import ALGORITHMS
+from sensor_placement_ros.core.placement.exact import MAX_THREADS
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from visualization_msgs.msg import MarkerArray
 
@@ -164,7 +165,7 @@ _PARAMETERS = (
     ('time_limit', 30.0, 'Default solver time limit [s].', _float_range(0.01, 86400.0), False),
     ('solver_threads', 0, 'Threads of the exact tree search; 0 = auto: the cores the solver '
      'process may use, at most 2, from 150 candidates up (the solver process is niced, so '
-     'the node answers first).', _int_range(0, 64), False),
+     'the node answers first).', _int_range(0, MAX_THREADS), False),
     ('bearing_stddev', 0.01, '1-sigma bearing noise of deployed cameras [rad], used when a '
      'localize request gives none.', _float_range(1e-9, math.pi), False),
     ('max_targets', 20000, 'Requests with more targets are refused with RESULT_TOO_LARGE.',

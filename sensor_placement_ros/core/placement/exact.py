@@ -184,17 +184,26 @@ def lp_lower_bound(instance: Instance, coverage: Optional[Coverage] = None) -> f
     return float(bound)
 
 
+def _check_solver(solver: str, allow_auto: bool = True) -> List[str]:
+    """Refuse an unknown or uninstalled solver name; return the installed back ends."""
+    installed = available_solvers()
+    if solver == 'auto' and allow_auto:
+        return installed
+    if solver not in SOLVERS:
+        raise InvalidRequestError(f'unknown solver {solver!r}; expected '
+                                  f'{"auto or " if allow_auto else ""}one of '
+                                  f'{", ".join(SOLVERS)}')
+    if solver not in installed:
+        raise SolverError(f'solver {solver!r} is not installed; installed: '
+                          f'{", ".join(installed) or "none"}')
+    return installed
+
+
 def _resolve(coverage: Coverage, solver: str, formulation: str) -> Tuple[str, str]:
     if formulation not in FORMULATIONS:
         raise InvalidRequestError(f'unknown formulation {formulation!r}; expected one of '
                                   f'{", ".join(FORMULATIONS)}')
-    installed = available_solvers()
-    if solver != 'auto' and solver not in SOLVERS:
-        raise InvalidRequestError(f'unknown solver {solver!r}; expected auto or one of '
-                                  f'{", ".join(SOLVERS)}')
-    if solver != 'auto' and solver not in installed:
-        raise SolverError(f'solver {solver!r} is not installed; installed: '
-                          f'{", ".join(installed) or "none"}')
+    installed = _check_solver(solver)
     exact_windows = window_exact(coverage)
     if formulation == 'auto':
         formulation = 'windows' if exact_windows else 'lazy'
@@ -225,11 +234,7 @@ def warm_up_solver(solver: str) -> float:
     subprocess per solve, so there is little to warm).
 
     """
-    if solver not in SOLVERS:
-        raise InvalidRequestError(f'unknown solver {solver!r}; expected one of '
-                                  f'{", ".join(SOLVERS)}')
-    if solver not in available_solvers():
-        raise SolverError(f'solver {solver!r} is not installed')
+    _check_solver(solver, allow_auto=False)
     started = time.monotonic()
     # min y0 + y1 + y2 subject to y0 + y1 >= 1 and y1 + y2 >= 1: the optimum is y1 alone.
     if solver == 'bc':

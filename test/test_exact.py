@@ -22,6 +22,8 @@ shares no code with the cut oracle, the branch-and-cut or the MIP models.
 
 import functools
 import math
+import subprocess
+import sys
 import time
 
 from hypothesis import given, HealthCheck, settings
@@ -243,6 +245,52 @@ def test_warm_start_and_request_errors():
 @pytest.mark.parametrize('solver', available_solvers())
 def test_warm_up_solves_its_model_with_every_installed_back_end(solver):
     assert exact.warm_up_solver(solver) >= 0.0
+
+
+# Run in a fresh interpreter: HiGHS's thread scheduler is global to a process and made by
+# its first run, so which back end runs first there is what this checks.
+_FIRST_CALL_THEN_DEFAULT = """
+import sys
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.placement import exact
+instance = make_instance([[0, 0], [1, 0], [1, 1], [0, 1]],
+                         [[[0.45, 0.3], [0.55, 0.3], [0.55, 0.7], [0.45, 0.7]]],
+                         target_spacing_m=0.25, candidate_spacing_m=0.25,
+                         model='constrained', min_angle_rad=0.7854, max_distance_m=0.6)
+first = sys.argv[1]
+if first == 'paper':
+    exact.solve_exact(instance, solver='highs', formulation='paper')
+else:
+    exact.warm_up_solver(first)
+for solver in ['auto'] + exact.available_solvers():
+    result = exact.solve_exact(instance, solver=solver)
+    print(solver, result.status, result.num_sensors)
+"""
+
+
+@pytest.mark.parametrize('first', [name for name in ('bc', 'highs', 'cpsat', 'cbc')
+                                   if name in available_solvers()] + ['paper'])
+def test_any_back_end_may_run_first_in_a_process(first):
+    """
+    Whatever HiGHS (or other back end) ran first, every solver still solves afterwards.
+
+    HiGHS makes one thread scheduler per process at its first run; a later model that asks
+    for another thread count fails every run ('Not Set').  The branch-and-cut LPs used to
+    ask for one thread, so a process whose first HiGHS run was a MIP or warm_up_solver
+    could no longer solve with the default back end.
+
+    """
+    if first == 'paper' and 'highs' not in available_solvers():
+        pytest.skip('needs highspy')
+    done = subprocess.run([sys.executable, '-c', _FIRST_CALL_THEN_DEFAULT, first],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    # (HiGHS prints its banner on stdout too.)
+    lines = [line.split() for line in done.stdout.splitlines()
+             if line.split()[:1] and line.split()[0] in ['auto'] + list(SOLVERS)]
+    assert [line[0] for line in lines] == ['auto'] + available_solvers()
+    assert {line[1] for line in lines} == {STATUS_OPTIMAL}
+    assert len({line[2] for line in lines}) == 1
 
 
 def test_warm_up_rejects_unknown_back_ends_and_wrong_answers(monkeypatch):

@@ -151,7 +151,11 @@ class _ActiveLp:
         highs.setOptionValue('presolve', 'off')
         highs.setOptionValue('solver', 'simplex')
         highs.setOptionValue('simplex_dual_edge_weight_strategy', 2)
-        highs.setOptionValue('threads', 1)
+        # No 'threads' option: HiGHS makes one thread scheduler per process at its first run,
+        # and a model that asks for another count then fails every run (status 'Not Set'),
+        # so a count set here broke the tree after any other HiGHS run had come first.  The
+        # dual simplex of these LPs is serial whatever the scheduler holds (1 or 2 threads:
+        # the same paths and times at paper size and 250x150-1000x500).
         highs.addVars(count, np.zeros(count), useful.astype(float))
         highs.changeColsCost(count, np.arange(count, dtype=np.int32), np.ones(count))
         self.highs = highs

@@ -18,7 +18,9 @@ Run placement solves in a separate process, so the node keeps answering while on
 A solve is CPU-bound Python and solver code; in the node's own process it would hold the
 GIL and delay every ``/localize`` reply.  :class:`SolverWorker` keeps one long-lived child
 process (started with ``spawn``, so it shares no DDS state with the node) that imports the
-core once and then solves the instances it is sent over a pipe.  The parent waits at most
+core once, runs every installed exact back end and one tiny placement once (their one-time
+set-up, CP-SAT's 0.25 s among it, then falls on no request), and then solves the instances
+it is sent over a pipe.  The parent waits at most
 ``time_limit * 2 + grace`` seconds; a child that overruns, crashes or runs out of memory is
 killed and replaced, and the call raises :class:`SolverError` (an internal error), so the
 node survives everything a solver can do.  On Linux the child dies with its parent
@@ -184,6 +186,43 @@ def _die_with_parent() -> None:
         pass
 
 
+def _warm_up() -> Dict[str, Any]:
+    """
+    Run each installed exact back end once on a tiny model, and one tiny exact placement.
+
+    The first call of a back end in a process pays a one-time set-up (CP-SAT about 0.25 s),
+    and the first placement pays the first calls of the geometry and LP code (about 50 ms at
+    paper size); done here, before the child reports ready, neither falls on the first
+    request.  Returns the seconds each took, or the error it raised (the child serves
+    requests either way: a back end that fails here fails again, with its message, when a
+    request names it).
+
+    """
+    from sensor_placement_ros.core.instance import make_instance
+    from sensor_placement_ros.core.placement import solve
+    from sensor_placement_ros.core.placement.exact import available_solvers, warm_up_solver
+
+    report: Dict[str, Any] = {}
+
+    def timed(name: str, work: Callable[[], Any]) -> None:
+        started = time.monotonic()
+        try:
+            work()
+            report[name] = round(time.monotonic() - started, 4)
+        except Exception as error:  # noqa: B902 - reported, and the child goes on
+            report[name] = f'{type(error).__name__}: {error}'
+
+    for name in available_solvers():
+        timed(name, lambda name=name: warm_up_solver(name))
+    square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    timed('exact', lambda: solve(
+        make_instance(square, [[[0.45, 0.3], [0.55, 0.3], [0.55, 0.7], [0.45, 0.7]]],
+                      target_spacing_m=0.25, candidate_spacing_m=0.25, model='constrained',
+                      min_angle_rad=0.7854, max_distance_m=0.6),
+        algorithm='exact', time_limit_s=10.0))
+    return report
+
+
 def _worker_main(connection: Connection) -> None:
     """
     Child process loop: receive jobs, send results.
@@ -198,7 +237,7 @@ def _worker_main(connection: Connection) -> None:
     import shapely
     from sensor_placement_ros import conversions  # noqa: F401 - imported once, here
     from sensor_placement_ros.core.placement import solve
-    connection.send(('ready', None))
+    connection.send(('ready', _warm_up()))
     while True:
         try:
             job = connection.recv()
@@ -247,6 +286,9 @@ class SolverWorker:
         self._connection: Optional[Connection] = None
         self._ready = False
         self._lock = threading.Lock()
+        #: What the running child's start-up warm-up took per back end (seconds, or the
+        #: error it raised), from its ready message; None until the first job has read it.
+        self.warm_up_report: Optional[Dict[str, Any]] = None
 
     def start(self) -> None:
         """Start the child if it is not running (returns at once; it imports in the background)."""
@@ -304,6 +346,7 @@ class SolverWorker:
                 if message[0] != 'ready':
                     raise EOFError
                 self._ready = True
+                self.warm_up_report = message[1]
             self._connection.send(job)
             deadline = time.monotonic() + 2.0 * time_limit_s + self._grace_s
             while True:
@@ -333,6 +376,7 @@ class SolverWorker:
         process, connection = self._process, self._connection
         self._process = self._connection = None
         self._ready = False
+        self.warm_up_report = None
         if connection is not None:
             try:
                 connection.send(None)

@@ -33,6 +33,7 @@ from sensor_placement_ros.core.deployment import Deployment, load_deployment
 from sensor_placement_ros.core.errors import SolverError
 from sensor_placement_ros.core.instance import make_instance, SizeLimits
 from sensor_placement_ros.core.placement import solve
+from sensor_placement_ros.core.placement.exact import available_solvers
 from sensor_placement_ros.solver_worker import ComputeJob, RemoteError, SolverWorker
 import shapely
 from visualization_msgs.msg import MarkerArray
@@ -71,6 +72,15 @@ def test_a_result_comes_back_intact(worker):
     assert result.lower_bound == local.lower_bound >= 1
     assert result.check.max_uncertainty == local.check.max_uncertainty
     assert result.details['uncertainty_factor'] == local.details['uncertainty_factor']
+
+
+def test_the_child_warms_every_installed_back_end_before_it_is_ready(worker):
+    worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)
+    report = worker.warm_up_report
+    assert report is not None
+    assert sorted(report) == sorted(available_solvers() + ['exact'])
+    for name, seconds in report.items():
+        assert isinstance(seconds, float) and seconds >= 0.0, (name, seconds)
 
 
 def test_core_errors_keep_their_code(worker):

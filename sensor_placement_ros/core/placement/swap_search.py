@@ -157,6 +157,7 @@ class SwapSearch:
         self._added_at = np.full(self.num_candidates, -10**9)
         self._iteration = 0
         self.stall = 0
+        self._state = None
         if len(self._current) > 2:
             self._drop_one()
 
@@ -169,6 +170,7 @@ class SwapSearch:
         self._total = self._total - self._stack[index]
         del self._current[index]
         self._stack = np.delete(self._stack, index, axis=0)
+        self._state = None
 
     def improve(self, placed: np.ndarray, target_size: int, deadline: float,
                 max_stall: int = 4000, on_found=None) -> np.ndarray:
@@ -199,7 +201,9 @@ class SwapSearch:
             self.stall += 1
             iteration = self._iteration
             current, stack, total = self._current, self._stack, self._total
-            lost, covered = self._lost(total, current)
+            # The previous move left (lost, covered) of this placement; use them once.
+            state, self._state = self._state, None
+            lost, covered = state if state is not None else self._lost(total, current)
             open_targets = np.flatnonzero(~covered & coverable)
             if len(open_targets) == 0:
                 candidate = np.array(sorted(current), dtype=np.int64)
@@ -234,13 +238,14 @@ class SwapSearch:
                                   self._weight[targets].astype(np.float32)[:, None])
                 counts = np.bincount(rows, minlength=len(current))
                 present = np.flatnonzero(counts)
-                starts = np.concatenate([[0], np.cumsum(counts[present])[:-1]])
+                starts = np.cumsum(counts[present]) - counts[present]
                 cost[present] = np.add.reduceat(values, starts, axis=0)
             cost[~allowed, :] = np.inf
             cost += 1e-4 * self.rng.random(cost.shape, dtype=np.float32)
             index, column = np.unravel_index(int(np.argmin(cost)), cost.shape)
             self._swap(int(index), int(columns[column]), iteration)
-            self._weight[~self._covered(self._total, self._current) & coverable] += 1.0
+            self._state = self._lost(self._total, self._current)
+            self._weight[~self._state[1] & coverable] += 1.0
         return self.best
 
     def _swap(self, index: int, candidate: int, iteration: int) -> None:
@@ -251,8 +256,11 @@ class SwapSearch:
         self._placed[old] = False
         self._placed[candidate] = True
         new = self.partners(candidate)
-        self._total = self._total - self._stack[index] + new
+        # In place: the search owns this array (begin() and _drop_one() make new ones).
+        self._total -= self._stack[index]
+        self._total += new
         self._stack[index] = new
+        self._state = None
         self._current[index] = candidate
 
     def _lost(self, total: np.ndarray, current: list) -> Tuple[np.ndarray, np.ndarray]:

@@ -265,6 +265,8 @@ else:
 for solver in ['auto'] + exact.available_solvers():
     result = exact.solve_exact(instance, solver=solver)
     print(solver, result.status, result.num_sensors)
+from sensor_placement_ros.core.placement.branch_and_cut import lp_threads
+print('lp_threads', lp_threads())
 """
 
 
@@ -275,9 +277,9 @@ def test_any_back_end_may_run_first_in_a_process(first):
     Whatever HiGHS (or other back end) ran first, every solver still solves afterwards.
 
     HiGHS makes one thread scheduler per process at its first run; a later model that asks
-    for another thread count fails every run ('Not Set').  The branch-and-cut LPs used to
-    ask for one thread, so a process whose first HiGHS run was a MIP or warm_up_solver
-    could no longer solve with the default back end.
+    for another thread count fails every run ('Not Set').  The branch-and-cut LPs ask for
+    one thread; before they fell back to 0 ("the scheduler's count"), a process whose first
+    HiGHS run was a PuLP MIP or warm_up_solver could no longer solve with the default.
 
     """
     if first == 'paper' and 'highs' not in available_solvers():
@@ -291,6 +293,13 @@ def test_any_back_end_may_run_first_in_a_process(first):
     assert [line[0] for line in lines] == ['auto'] + available_solvers()
     assert {line[1] for line in lines} == {STATUS_OPTIMAL}
     assert len({line[2] for line in lines}) == 1
+    # The tree's LPs ask HiGHS for one thread unless another model made the scheduler first.
+    threads = [line.split()[1] for line in done.stdout.splitlines()
+               if line.startswith('lp_threads')]
+    if first in ('bc', 'cpsat', 'cbc'):
+        assert threads == ['1']
+    else:
+        assert threads in (['0'], ['1'])
 
 
 def test_warm_up_rejects_unknown_back_ends_and_wrong_answers(monkeypatch):

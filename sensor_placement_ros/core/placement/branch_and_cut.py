@@ -69,7 +69,7 @@ import numpy as np
 from .cuts import CutOracle
 from .half_cuts import separate_half_cuts
 
-__all__ = ['BranchAndCut', 'BranchAndCutOutcome', 'default_threads']
+__all__ = ['BranchAndCut', 'BranchAndCutOutcome', 'default_threads', 'lp_threads', 'run_lp']
 
 #: LP values closer than this to 0 or 1 count as integral.
 _INTEGRAL_TOLERANCE = 1e-6
@@ -124,6 +124,38 @@ PARALLEL_MIN_CANDIDATES = 150
 _MAX_SEPARATION_ROUNDS = 100
 
 
+# The 'threads' option of the LPs' HiGHS objects.  HiGHS makes one thread scheduler per process
+# at its first run, with that run's count, and fails every later run that asks for another
+# count (model status 'Not Set').  One thread: the dual simplex of these LPs is serial, so a
+# scheduler with workers would only hold idle threads in the solver process.  After another
+# HiGHS model made the scheduler first (a PuLP HiGHS MIP, a user's own model), 0 ("whatever
+# the scheduler has") is the count that runs.
+_lp_threads = [1]
+
+
+def lp_threads() -> int:
+    """Return the 'threads' option to give a new HiGHS LP (see :func:`run_lp`)."""
+    return _lp_threads[0]
+
+
+def run_lp(highs) -> None:
+    """
+    Run a HiGHS LP made with :func:`lp_threads`; return once it has run.
+
+    A run refused because the process's thread scheduler has another thread count is
+    repeated with the option 0 ("whatever the scheduler has"), which new LPs then take too.
+
+    """
+    import highspy
+    status = highs.run()
+    if status == highspy.HighsStatus.kError and \
+            highs.getModelStatus() == highspy.HighsModelStatus.kNotset and \
+            highs.getOptionValue('threads')[1] != 0:
+        _lp_threads[0] = 0
+        highs.setOptionValue('threads', 0)
+        highs.run()
+
+
 @dataclass
 class BranchAndCutOutcome:
     """What the search proved: the best placement (candidate indices) and a lower bound."""
@@ -151,11 +183,7 @@ class _ActiveLp:
         highs.setOptionValue('presolve', 'off')
         highs.setOptionValue('solver', 'simplex')
         highs.setOptionValue('simplex_dual_edge_weight_strategy', 2)
-        # No 'threads' option: HiGHS makes one thread scheduler per process at its first run,
-        # and a model that asks for another count then fails every run (status 'Not Set'),
-        # so a count set here broke the tree after any other HiGHS run had come first.  The
-        # dual simplex of these LPs is serial whatever the scheduler holds (1 or 2 threads:
-        # the same paths and times at paper size and 250x150-1000x500).
+        highs.setOptionValue('threads', lp_threads())
         highs.addVars(count, np.zeros(count), useful.astype(float))
         highs.changeColsCost(count, np.arange(count, dtype=np.int32), np.ones(count))
         self.highs = highs
@@ -206,7 +234,7 @@ class _ActiveLp:
         highs.setOptionValue('time_limit',
                              float(highs.getRunTime()) + max(1e-3, float(time_left_s)))
         started = time.perf_counter()
-        highs.run()
+        run_lp(highs)
         self.lp_time_s += time.perf_counter() - started
         self.solves += 1
         info = highs.getInfo()

@@ -57,7 +57,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .branch_and_cut import BranchAndCut
+from .branch_and_cut import BranchAndCut, lp_threads, run_lp
 from .cuts import CutOracle, window_exact
 from .result import PlacementResult, STATUS_FEASIBLE, STATUS_OPTIMAL
 from .swap_search import SwapSearch
@@ -241,12 +241,13 @@ def warm_up_solver(solver: str) -> float:
         import highspy
         highs = highspy.Highs()
         highs.setOptionValue('output_flag', False)
+        highs.setOptionValue('threads', lp_threads())
         highs.addVars(3, np.zeros(3), np.ones(3))
         highs.changeColsCost(3, np.arange(3, dtype=np.int32), np.ones(3))
         highs.addRows(2, np.ones(2), np.full(2, highspy.kHighsInf), 4,
                       np.array([0, 2], dtype=np.int32), np.array([0, 1, 1, 2], dtype=np.int32),
                       np.ones(4))
-        highs.run()
+        run_lp(highs)
         values = np.asarray(highs.getSolution().col_value, dtype=float)
     else:
         rows = _Rows()

@@ -19,8 +19,9 @@ A solve is CPU-bound Python and solver code; in the node's own process it would 
 GIL and delay every ``/localize`` reply.  :class:`SolverWorker` keeps one long-lived child
 process (started with ``spawn``, so it shares no DDS state with the node) that imports the
 core once, runs every installed exact back end and one tiny placement once (their one-time
-set-up, CP-SAT's 0.25 s among it, then falls on no request), and then solves the instances
-it is sent over a pipe.  The parent waits at most
+set-up, CP-SAT's 0.25 s among it, then falls on no request; a child that dies before it is
+ready is replaced by one that skips this), and then solves the instances it is sent over a
+pipe.  The parent waits at most
 ``time_limit * 2 + grace`` seconds; a child that overruns, crashes or runs out of memory is
 killed and replaced, and the call raises :class:`SolverError` (an internal error), so the
 node survives everything a solver can do.  On Linux the child dies with its parent
@@ -223,9 +224,9 @@ def _warm_up() -> Dict[str, Any]:
     return report
 
 
-def _worker_main(connection: Connection) -> None:
+def _worker_main(connection: Connection, warm_up: bool = True) -> None:
     """
-    Child process loop: receive jobs, send results.
+    Child process loop: receive jobs, send results (after :func:`_warm_up`, if ``warm_up``).
 
     A job is (instance, algorithm, solver, time limit) for a plain solve, or a
     :class:`ComputeJob`; before the result of a ComputeJob the child sends
@@ -237,7 +238,7 @@ def _worker_main(connection: Connection) -> None:
     import shapely
     from sensor_placement_ros import conversions  # noqa: F401 - imported once, here
     from sensor_placement_ros.core.placement import solve
-    connection.send(('ready', _warm_up()))
+    connection.send(('ready', _warm_up() if warm_up else {}))
     while True:
         try:
             job = connection.recv()
@@ -289,6 +290,9 @@ class SolverWorker:
         #: What the running child's start-up warm-up took per back end (seconds, or the
         #: error it raised), from its ready message; None until the first job has read it.
         self.warm_up_report: Optional[Dict[str, Any]] = None
+        # Cleared when a child dies before it is ready: a back end that crashes the process
+        # in the warm-up must not take every later child down too, only requests naming it.
+        self._warm_up = True
 
     def start(self) -> None:
         """Start the child if it is not running (returns at once; it imports in the background)."""
@@ -297,7 +301,8 @@ class SolverWorker:
                 return
             self._stop_locked()
             parent, child = self._context.Pipe(duplex=True)
-            process = self._context.Process(target=_worker_main, args=(child,),
+            process = self._context.Process(target=_worker_main,
+                                            args=(child, self._warm_up),
                                             name='placement_solver', daemon=True)
             process.start()
             child.close()
@@ -340,6 +345,7 @@ class SolverWorker:
     def _run(self, job: Any, time_limit_s: float, startup_timeout_s: float,
              progress: Optional[Callable[[Dict[str, Any]], None]] = None) -> Any:
         self.start()
+        before_ready = not self._ready
         try:
             if not self._ready:
                 message = self._receive(time.monotonic() + startup_timeout_s)
@@ -365,6 +371,8 @@ class SolverWorker:
                 f'(time limit {time_limit_s:g} s); it was stopped') from None
         except (EOFError, OSError, BrokenPipeError):
             code = self._process.exitcode if self._process is not None else None
+            if before_ready and not self._ready:
+                self._warm_up = False
             self.stop()
             raise SolverError(f'the solver process died (exit code {code}); '
                               f'it will be restarted for the next request') from None

@@ -190,6 +190,26 @@ def test_a_killed_child_is_reported_and_replaced(worker):
     assert worker.pid != pid and result.num_sensors >= 2
 
 
+def test_a_child_that_dies_before_it_is_ready_is_replaced_without_the_warm_up():
+    """A child lost in its start-up (imports, warm-up) must not take every later child down."""
+    big = big_instance()
+    solver = SolverWorker(grace_s=0.0)
+    try:
+        solver.start()
+        pid = solver.pid
+        # Its imports and warm-up take well over a second; 0.2 s in, it is not ready yet.
+        killer = threading.Timer(0.2, lambda: os.kill(pid, signal.SIGKILL))
+        killer.start()
+        with pytest.raises(SolverError, match='died'):
+            solver.solve(big, 'constant_factor', 'auto', 60.0)
+        killer.join()
+        result = solver.solve(small_instance(), 'constant_factor', 'auto', 30.0)
+        assert solver.pid != pid and result.num_sensors >= 2
+        assert solver.warm_up_report == {}
+    finally:
+        solver.stop()
+
+
 def test_an_overrunning_solve_is_stopped(worker):
     big = big_instance()
     assert big.num_targets > 200_000

@@ -345,7 +345,6 @@ class SolverWorker:
     def _run(self, job: Any, time_limit_s: float, startup_timeout_s: float,
              progress: Optional[Callable[[Dict[str, Any]], None]] = None) -> Any:
         self.start()
-        before_ready = not self._ready
         try:
             if not self._ready:
                 message = self._receive(time.monotonic() + startup_timeout_s)
@@ -371,7 +370,7 @@ class SolverWorker:
                 f'(time limit {time_limit_s:g} s); it was stopped') from None
         except (EOFError, OSError, BrokenPipeError):
             code = self._process.exitcode if self._process is not None else None
-            if before_ready and not self._ready:
+            if not self._ready:     # it died before it was ready: no warm-up next time
                 self._warm_up = False
             self.stop()
             raise SolverError(f'the solver process died (exit code {code}); '

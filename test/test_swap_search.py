@@ -221,3 +221,58 @@ def test_first_burst_makes_its_moves_when_its_clock_runs_out(monkeypatch):
     monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_MIN_MOVES', 80)
     exact._finish_burst(search, tree, 1, time.monotonic() - 61.0, time.monotonic() + 60.0)
     assert search.iterations == 50
+
+
+def test_run_returning_on_each_cover_continues_the_same_search():
+    """Stopping after each smaller cover and calling again makes the same moves and covers."""
+    found_once, found_in_steps = [], []
+    _, once = _paper_size_search()
+    once.run(1, time.monotonic() + 60.0, max_stall=10**9, max_moves=250,
+             on_found=lambda cover: found_once.append((once.iterations, cover.tolist())))
+    _, steps = _paper_size_search()
+    calls = 0
+    while steps.iterations < 250:
+        before = len(found_in_steps)
+        steps.run(1, time.monotonic() + 60.0, max_stall=10**9,
+                  max_moves=250 - steps.iterations, return_on_found=True,
+                  on_found=lambda cover: found_in_steps.append((steps.iterations,
+                                                                cover.tolist())))
+        calls += 1
+        # A call ends at its move limit or right after the one cover it found.
+        assert len(found_in_steps) - before <= 1
+        if steps.iterations < 250:
+            assert len(found_in_steps) == before + 1
+            assert found_in_steps[-1][0] == steps.iterations
+    assert len(found_once) >= 2
+    assert calls == len(found_once) + 1 or (calls == len(found_once)
+                                            and found_once[-1][0] == 250)
+    assert found_in_steps == found_once
+    assert steps.best.tolist() == once.best.tolist()
+
+
+def test_first_burst_stalls_by_the_gap_of_its_latest_cover(monkeypatch):
+    """
+    A smaller cover found in the burst resets its stall limit to the one for the new gap.
+
+    Grid seed 3 of the paper-size benchmark: the greedy gives 12 sensors, the root bound is
+    9; the burst (at gap 2 or more: FIRST_SWAP_BURST_GAP_STALL) finds 10 and then stops
+    after FIRST_SWAP_BURST_STALL moves without a smaller cover, not the gap limit.
+    """
+    from sensor_placement_ros.core.placement import exact
+    from sensor_placement_ros.core.placement.branch_and_cut import BranchAndCut
+    from benchmarks.instances import make_benchmark_instance
+    oracle = CutOracle(build_coverage(make_benchmark_instance(65, 80, 3, sampling='grid')))
+    tree = BranchAndCut(oracle, time.monotonic() + 60.0)
+    target = int(math.ceil(tree.root_bound() - 1e-6))
+    # The solver's start: the greedy guided by the root LP, no moves yet.
+    search = exact._incumbent_search(oracle, tree.offer, None, target, time.monotonic(), {},
+                                     priority=tree.root_values)
+    assert target == 9 and len(search.best) >= target + 2
+    # Only the stall limits end this burst.
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_S', 0.0)
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_MIN_MOVES', 10**6)
+    monkeypatch.setattr(exact, 'FIRST_SWAP_BURST_MAX_S', 60.0)
+    exact._finish_burst(search, tree, target, time.monotonic(), time.monotonic() + 60.0)
+    assert len(search.best) == target + 1
+    assert search.stall == exact.FIRST_SWAP_BURST_STALL
+    assert search.iterations > exact.FIRST_SWAP_BURST_GAP_STALL

@@ -445,9 +445,10 @@ def _finish_burst(search: SwapSearch, tree: BranchAndCut, target: int, started: 
     Run the first swap-search burst to its end (see FIRST_SWAP_BURST_S and below).
 
     Two or more above the root bound the cover is rarely optimal yet, so the burst stalls
-    only after FIRST_SWAP_BURST_GAP_STALL moves.  A burst whose clock ends before it has made
-    FIRST_SWAP_BURST_MIN_MOVES moves goes on to that many (until FIRST_SWAP_BURST_MAX_S), so
-    a slow moment of the machine does not change what it finds.
+    only after FIRST_SWAP_BURST_GAP_STALL moves; each smaller cover found sets the stall
+    limit anew (one above the bound: FIRST_SWAP_BURST_STALL).  A burst whose clock ends
+    before it has made FIRST_SWAP_BURST_MIN_MOVES moves goes on to that many (until
+    FIRST_SWAP_BURST_MAX_S), so a slow moment of the machine does not change what it finds.
 
     """
     def offer(placement: np.ndarray) -> None:
@@ -467,7 +468,8 @@ def _finish_burst(search: SwapSearch, tree: BranchAndCut, target: int, started: 
         else:
             return
         before = search.iterations
-        search.run(target, end, max_stall=stall, on_found=offer, max_moves=moves)
+        search.run(target, end, max_stall=stall, on_found=offer, max_moves=moves,
+                   return_on_found=True)
         if search.iterations == before and time.monotonic() < end:
             return      # nothing to move (a cover of fewer than two sensors)
 

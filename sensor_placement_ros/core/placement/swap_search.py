@@ -180,13 +180,15 @@ class SwapSearch:
 
     def run(self, target_size: int, deadline: float, max_stall: int = 4000,
             on_found=None, tabu_add: int = 3, tabu_remove: int = 1,
-            max_moves: Optional[int] = None) -> np.ndarray:
+            max_moves: Optional[int] = None, return_on_found: bool = False) -> np.ndarray:
         """
         Continue the search; return the smallest valid cover found so far.
 
         Stops at ``target_size`` sensors (a proven lower bound), at ``deadline`` (monotonic
         seconds), once ``max_stall`` moves in a row found no smaller cover, or after
-        ``max_moves`` moves of this call.  Each move
+        ``max_moves`` moves of this call, or (``return_on_found``) once it has found a smaller
+        cover, so that the caller can set new limits; the next call continues the same
+        search.  Each move
         focuses on one uncovered target (at random): among the candidates that see it, it
         makes the swap that leaves the least uncovered weight.
 
@@ -215,6 +217,8 @@ class SwapSearch:
                     if len(candidate) <= target_size:
                         break
                     self._drop_one()
+                    if return_on_found:
+                        break
                     continue
                 open_targets = np.flatnonzero(coverable)
             # lost[i, t]: t is uncovered once sensor i is removed (or is uncovered now).

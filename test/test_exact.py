@@ -328,6 +328,31 @@ def test_details_describe_the_model_and_the_search():
         instance.num_candidates
 
 
+@pytest.mark.parametrize('solver, seed', [('cpsat', 3), ('highs', 2)])
+def test_rounds_back_ends_take_the_whole_windows_model_after_one_round(solver, seed):
+    """
+    Paper-size grid seeds 2 and 3 need many rounds of added rows (8 and 13-15 before).
+
+    After the first round leaves targets uncovered, cpsat and highs get every maximal window
+    row: the second round is the last and proves the optimum the tree proves.
+    """
+    if solver not in available_solvers():
+        pytest.skip(f'{solver} is not installed')
+    from benchmarks.instances import make_benchmark_instance
+    instance = make_benchmark_instance(65, 80, seed, sampling='grid')
+    coverage = build_coverage(instance)
+    oracle = CutOracle(coverage)
+    assert oracle.full_model_nonzeros() <= exact.ROUNDS_FULL_MODEL_NONZEROS
+    result = solve_exact(instance, coverage, solver=solver, time_limit_s=120.0)
+    assert result.status == STATUS_OPTIMAL
+    assert result.details['rounds'] == 2
+    # The rows of the model: every maximal window and every cover row (deduplicated).
+    assert result.details['rows'] >= len(np.unique(
+        [oracle.window_rows(np.array([entry]))[1].tobytes()
+         for entry in np.flatnonzero(oracle.maximal)]))
+    assert result.num_sensors == solve_exact(instance, coverage).num_sensors
+
+
 def test_tree_restores_every_stored_basis_and_proves_the_optimum():
     """
     Backtracking to an open node installs its parent's basis; rows that basis needs stay.

@@ -115,6 +115,13 @@ SWAP_SLICE_MIN_GAP = 2
 CBC_TRANSFER_S_PER_NONZERO = 2.0e-4
 #: Lazy rows added per round of the MIP back-ends (most uncovered targets first).
 ROUND_CUTS = 50
+#: After a first round whose optimum leaves targets uncovered, these back ends get the whole
+#: windows model (when it has at most ROUNDS_FULL_MODEL_NONZEROS nonzeros), so that the
+#: second round is the last.  Paper size, grid seeds 2 and 3 (8 and 13-15 rounds before):
+#: cpsat 0.81 -> 0.49 s and 3.7 -> 0.80 s, highs 2.2 -> 0.91 s and 11.5 -> 3.4 s; cbc was
+#: slower on the whole model (1.8 -> 3.6 s on seed 2), so it keeps adding rows by rounds.
+ROUNDS_FULL_MODEL_NONZEROS = 50_000
+ROUNDS_FULL_MODEL_SOLVERS = ('highs', 'cpsat')
 
 Progress = Optional[Callable[[str], None]]
 
@@ -576,6 +583,7 @@ def _solve_rounds(coverage: Coverage, solver: str, deadline: float, progress: Pr
     rounds = 0
     proven = False
     timed_out = False
+    full = False
     solve_time = 0.0
     while True:
         if best[0] is not None and lower_bound >= _gap_target(len(best[0]), mip_gap):
@@ -613,6 +621,12 @@ def _solve_rounds(coverage: Coverage, solver: str, deadline: float, progress: Pr
             break
         if _violated_rows(oracle, placement, uncovered, formulation, rows) == 0:
             raise SolverError(f'{solver}: an invalid placement produced no new row')
+        if formulation == 'windows' and not full and solver in ROUNDS_FULL_MODEL_SOLVERS \
+                and oracle.full_model_nonzeros() <= ROUNDS_FULL_MODEL_NONZEROS:
+            # One round was not enough: give the MIP the whole (exact) windows model.
+            full = True
+            rows.add_csr(*oracle.window_rows(np.flatnonzero(oracle.maximal)), 1)
+            rows.add_csr(*oracle.cover_rows(np.flatnonzero(oracle.counts > 0)), 2)
     details.update({'rounds': rounds, 'rows': len(rows.supports), 'nonzeros': rows.nonzeros,
                     'search_time_s': round(solve_time, 4), 'timed_out': timed_out})
     if best[0] is not None and lower_bound >= len(best[0]):

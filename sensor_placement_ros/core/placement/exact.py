@@ -90,8 +90,10 @@ MAX_SLICE_S = 8.0
 #: The swap search's first burst, before the first branch-and-cut slice, lasts at most this
 #: long [s]; it ends earlier after FIRST_SWAP_BURST_STALL moves without a smaller cover, or
 #: after FIRST_SWAP_BURST_GAP_STALL if its cover is still two or more above the root bound.
+#: 40 moves: the paper-size rooms whose optimum the burst finds find it within 25 moves of
+#: the previous smaller cover (grid seeds 5 and 8; at 20, grid seed 5 took 24 nodes, not 1).
 FIRST_SWAP_BURST_S = 0.03
-FIRST_SWAP_BURST_STALL = 60
+FIRST_SWAP_BURST_STALL = 40
 FIRST_SWAP_BURST_GAP_STALL = 200
 FIRST_SWAP_BURST_MIN_MOVES = 300
 FIRST_SWAP_BURST_MAX_S = 0.1

@@ -73,9 +73,10 @@ FULL_LADDER = ((65, 80, range(10), 10.0, 0.1, 0.0, 3), (250, 150, range(3), 60.0
 QUICK_LADDER = ((65, 80, range(5), 10.0, 0.1, 0.0, 3), (250, 150, range(1), 10.0, None, 0.0, 1))
 #: (sampling, targets, candidates, seeds, time limit [s], formulations) of the side-by-side
 #: comparison; beyond the paper's size only the y-only model (the paper's has millions of
-#: pair variables there).
+#: pair variables there).  Grid seeds 2 and 3 are the paper-size rooms that take the tree
+#: most nodes and the rounds back ends most rounds.
 FULL_COMPARISON = (('uniform', 65, 80, range(3), 30.0, ('windows', 'paper')),
-                   ('grid', 65, 80, range(2), 30.0, ('windows', 'paper')),
+                   ('grid', 65, 80, range(4), 30.0, ('windows', 'paper')),
                    ('uniform', 500, 300, range(1), 60.0, ('windows',)))
 QUICK_COMPARISON = (('uniform', 65, 80, range(1), 10.0, ('windows', 'paper')),)
 STRUCTURE_TARGET_S = 10.0

@@ -276,3 +276,19 @@ def test_first_burst_stalls_by_the_gap_of_its_latest_cover(monkeypatch):
     assert len(search.best) == target + 1
     assert search.stall == exact.FIRST_SWAP_BURST_STALL
     assert search.iterations > exact.FIRST_SWAP_BURST_GAP_STALL
+
+
+@pytest.mark.parametrize('seed', [2, 3])
+def test_dense_and_sparse_costs_make_the_same_moves(monkeypatch, seed):
+    """The two evaluations of a move's costs give the same moves, covers and weights."""
+    from sensor_placement_ros.core.placement import swap_search
+    runs = []
+    for limit in (10**9, 0):
+        monkeypatch.setattr(swap_search, 'DENSE_COST_MAX_ELEMENTS', limit)
+        _, search = _paper_size_search(seed)
+        found = []
+        search.run(1, time.monotonic() + 60.0, max_stall=10**9, max_moves=300,
+                   on_found=lambda cover: found.append(cover.tolist()))
+        runs.append((found, search.best.tolist(), search._weight.tolist(), search.iterations))
+    assert runs[0][3] == 300 and len(runs[0][0]) >= 1
+    assert runs[0] == runs[1]

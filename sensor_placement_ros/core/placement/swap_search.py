@@ -47,6 +47,10 @@ __all__ = ['SwapSearch', 'GREEDY_PRIORITY_WEIGHT']
 
 #: Weight of the priority (e.g. the root LP's y) in the greedy's gain; a completed pair is 1000.
 GREEDY_PRIORITY_WEIGHT = 100.0
+#: Up to this many (sensor, target) numbers (k · T) a move's costs are evaluated densely: at
+#: paper size (k ≈ 10, T = 65) 157 against 174 µs a move; at 500 × 300 and beyond the sparse
+#: evaluation is 1.4-3.4x faster.
+DENSE_COST_MAX_ELEMENTS = 2000
 
 
 class SwapSearch:
@@ -202,10 +206,10 @@ class SwapSearch:
             self.iterations += 1
             self.stall += 1
             iteration = self._iteration
-            current, stack, total = self._current, self._stack, self._total
+            current = self._current
             # The previous move left (lost, covered) of this placement; use them once.
             state, self._state = self._state, None
-            lost, covered = state if state is not None else self._lost(total, current)
+            lost, covered = state if state is not None else self._lost(self._total, current)
             open_targets = np.flatnonzero(~covered & coverable)
             if len(open_targets) == 0:
                 candidate = np.array(sorted(current), dtype=np.int64)
@@ -233,24 +237,43 @@ class SwapSearch:
                 self._removed_at[:] = -10**9
                 self._added_at[:] = -10**9
                 continue
-            rows, targets = np.nonzero(lost)
-            cost = np.zeros((len(current), len(columns)), dtype=np.float32)
-            if len(rows):
-                # Adding c rescues (i, t) if c has a partner at t among the sensors but i.
-                partners_left = total[targets][:, columns] - stack[rows, targets][:, columns]
-                values = np.where(partners_left > 0, np.float32(0.0),
-                                  self._weight[targets].astype(np.float32)[:, None])
-                counts = np.bincount(rows, minlength=len(current))
-                present = np.flatnonzero(counts)
-                starts = np.cumsum(counts[present]) - counts[present]
-                cost[present] = np.add.reduceat(values, starts, axis=0)
+            cost = self._cost(lost, columns)
             cost[~allowed, :] = np.inf
             cost += 1e-4 * self.rng.random(cost.shape, dtype=np.float32)
-            index, column = np.unravel_index(int(np.argmin(cost)), cost.shape)
+            index, column = divmod(int(cost.argmin()), cost.shape[1])
             self._swap(int(index), int(columns[column]), iteration)
             self._state = self._lost(self._total, self._current)
             self._weight[~self._state[1] & coverable] += 1.0
         return self.best
+
+    def _cost(self, lost: np.ndarray, columns: np.ndarray) -> np.ndarray:
+        """
+        Return the (k, len(columns)) float32 cost of swapping sensor i for candidate c.
+
+        cost[i, c] is the weight of the targets lost without sensor i that adding c does not
+        rescue; c rescues t if it has a partner at t among the sensors but i.  The dense
+        evaluation (all k × T × len(columns) numbers in few numpy calls; small placements) and
+        the sparse one (only the lost (i, t)) give the same array: the weights are whole
+        numbers, so their float32 sums are exact in any order while they stay below 2**24.
+
+        """
+        total, stack = self._total, self._stack
+        if lost.size <= DENSE_COST_MAX_ELEMENTS:
+            partners_left = total[None, :, columns] - stack[:, :, columns]
+            lost_weight = lost * self._weight.astype(np.float32)
+            return np.matmul(lost_weight[:, None, :],
+                             (partners_left <= 0).astype(np.float32))[:, 0, :]
+        rows, targets = np.nonzero(lost)
+        cost = np.zeros((len(stack), len(columns)), dtype=np.float32)
+        if len(rows):
+            partners_left = total[targets][:, columns] - stack[rows, targets][:, columns]
+            values = np.where(partners_left > 0, np.float32(0.0),
+                              self._weight[targets].astype(np.float32)[:, None])
+            counts = np.bincount(rows, minlength=len(stack))
+            present = np.flatnonzero(counts)
+            starts = np.cumsum(counts[present]) - counts[present]
+            cost[present] = np.add.reduceat(values, starts, axis=0)
+        return cost
 
     def _swap(self, index: int, candidate: int, iteration: int) -> None:
         """Replace the sensor at ``index`` of the current placement by ``candidate``."""

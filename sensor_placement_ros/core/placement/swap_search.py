@@ -48,8 +48,8 @@ __all__ = ['SwapSearch', 'GREEDY_PRIORITY_WEIGHT']
 #: Weight of the priority (e.g. the root LP's y) in the greedy's gain; a completed pair is 1000.
 GREEDY_PRIORITY_WEIGHT = 100.0
 #: Up to this many (sensor, target) numbers (k · T) a move's costs are evaluated densely: at
-#: paper size (k ≈ 10, T = 65) 157 against 174 µs a move; at 500 × 300 and beyond the sparse
-#: evaluation is 1.4-3.4x faster.
+#: paper size (k ≈ 10, T = 65) 118 against 149 µs a move over the 20 benchmark rooms (argmin
+#: by method included); at 500 × 300 and beyond the sparse evaluation is 1.4-3.4x faster.
 DENSE_COST_MAX_ELEMENTS = 2000
 
 

@@ -539,6 +539,28 @@ def test_cut_oracle_windows_are_invalid_sets_and_lazy_cuts_maximal():
         assert valid[np.ix_(~inside, inside)].any(axis=1).all()
 
 
+@pytest.mark.parametrize('model', sorted(MODELS))
+def test_cut_oracle_uncovered_agrees_with_the_checker(model):
+    """uncovered() tests only the pairs that see a target; the checker all pairs, on its own."""
+    from sensor_placement_ros.core.coverage import evaluate_placement
+    rng = np.random.default_rng(5)
+    checked = 0
+    for seed in range(40):
+        instance = random_instance(seed, MODELS[model], 12, 9)
+        if instance is None:
+            continue
+        oracle = CutOracle(build_coverage(instance))
+        for size in (0, 1, 2, 4, 9):
+            placed = rng.choice(instance.num_candidates, size=size, replace=False)
+            expected = np.flatnonzero(~evaluate_placement(
+                instance, instance.candidates[np.sort(placed)]).covered)
+            assert oracle.uncovered(placed).tolist() == expected.tolist()
+            # Chunks of three (target, pair) triples give the same answer.
+            assert oracle.uncovered(placed, chunk_elements=3).tolist() == expected.tolist()
+            checked += len(expected) < instance.num_targets
+    assert checked > 20
+
+
 @st.composite
 def tiny_instances(draw):
     model = draw(st.sampled_from(sorted(MODELS)))

@@ -23,7 +23,7 @@ import pytest
 from sensor_placement_ros.core.errors import (
     InvalidRequestError, InvalidWorkspaceError, TooLargeError)
 from sensor_placement_ros.core.workspace import (
-    estimate_grid_size, grid_points, polygon_from_coordinates, Workspace)
+    estimate_grid_size, grid_points, polygon_from_coordinates, unique_rows, Workspace)
 import shapely
 from shapely.geometry import Polygon
 
@@ -224,6 +224,31 @@ def test_contains_is_closed():
     mask = workspace.contains(np.array([
         [0.0, 0.0], [0.5, 0.0], [0.4, 0.5], [0.5, 0.5], [1.0001, 0.5], [0.1, 0.1]]))
     assert mask.tolist() == [True, True, True, False, False, True]
+
+
+def test_contains_agrees_with_covers_on_vertices_edges_and_inside():
+    workspace = Workspace.from_coordinates(
+        [[0, 0], [2, 0], [2, 1], [1, 1.5], [0, 1]],
+        [_square(0.4, 0.4, 0.6, 0.6), _square(1.5, -0.5, 2.5, 0.5)])
+    edges = workspace.edges()
+    rng = np.random.default_rng(3)
+    points = np.vstack([edges[:, 0], 0.5 * (edges[:, 0] + edges[:, 1]),
+                        edges[:, 0] + rng.random((len(edges), 1)) * (edges[:, 1] - edges[:, 0]),
+                        rng.uniform(-0.5, 2.5, size=(2000, 2)), [[np.nan, 0.5]]])
+    expected = shapely.covers(workspace.free_space, shapely.points(points))
+    assert np.array_equal(workspace.contains(points), expected)
+    assert expected[:2 * len(edges)].all() and not expected[-1]
+    assert not edges.flags.writeable
+
+
+half_steps = st.integers(-3, 3).map(lambda v: v / 2.0)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(half_steps, half_steps), max_size=30))
+def test_property_unique_rows_is_numpys_unique(rows):
+    points = np.array(rows, dtype=float).reshape(-1, 2)
+    assert np.array_equal(unique_rows(points), np.unique(points, axis=0))
 
 
 @st.composite

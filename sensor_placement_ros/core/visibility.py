@@ -67,7 +67,8 @@ def segments_in_free_space(workspace: Workspace, starts: np.ndarray, ends: np.nd
     direction = ends - starts
     seg_min = np.minimum(starts, ends)
     seg_max = np.maximum(starts, ends)
-    for (ax, ay), (bx, by) in workspace.edges():
+    # Python floats: arithmetic with numpy scalars costs more per operation.
+    for (ax, ay), (bx, by) in workspace.edges().tolist():
         # Bounding-box rejection first: most pairs are far from most edges.
         near = ((seg_max[:, 0] >= min(ax, bx) - 1e-12 * scale)
                 & (seg_min[:, 0] <= max(ax, bx) + 1e-12 * scale)

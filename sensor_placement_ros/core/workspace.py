@@ -26,6 +26,7 @@ polygon and the problem (shapely's own validity explanation for self-intersectio
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Sequence, Tuple
 
 import numpy as np
@@ -99,6 +100,21 @@ def estimate_grid_size(area_m2: float, spacing_m: float) -> int:
     return int(np.ceil(min(cells, 1e300))) + 1
 
 
+def unique_rows(points: np.ndarray) -> np.ndarray:
+    """
+    Return the distinct rows of an (N, 2) array, sorted by x, then y.
+
+    The same as ``np.unique(points, axis=0)``, whose sort of a structured view of the rows
+    costs ~0.6 ms for a thousand points; two-key lexsort takes a tenth of that.
+
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    ordered = points[np.lexsort((points[:, 1], points[:, 0]))]
+    keep = np.ones(len(ordered), dtype=bool)
+    keep[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    return ordered[keep]
+
+
 def grid_points(region: Polygon, spacing_m: float, max_points: int = 10_000_000) -> np.ndarray:
     """
     Return the points of a square grid of ``spacing_m`` [m] that lie in ``region`` (closed).
@@ -128,8 +144,18 @@ def grid_points(region: Polygon, spacing_m: float, max_points: int = 10_000_000)
     ys = min_y + offset_y + spacing_m * np.arange(count_y)
     grid_x, grid_y = np.meshgrid(xs, ys)
     points = np.column_stack([grid_x.ravel(), grid_y.ravel()])
-    inside = shapely.covers(region, shapely.points(points))
-    return points[inside]
+    return points[_covers_points(region, points)]
+
+
+def _covers_points(region: Polygon | MultiPolygon, points: np.ndarray) -> np.ndarray:
+    """
+    Return a bool mask: which (N, 2) points lie in the closed ``region``.
+
+    For a point, intersecting a polygon is lying in its closure, i.e. ``covers``; the ``_xy``
+    form tests the coordinates without building a shapely Point each (about 4x faster).
+
+    """
+    return shapely.intersects_xy(region, points[:, 0], points[:, 1])
 
 
 @dataclass(frozen=True)
@@ -179,7 +205,7 @@ class Workspace:
         """Return (min_x, min_y, max_x, max_y) of the boundary [m]."""
         return tuple(float(v) for v in self.boundary.bounds)
 
-    @property
+    @cached_property
     def is_convex(self) -> bool:
         """Return True when the free space is one convex polygon (no obstacles inside)."""
         free = self.free_space
@@ -188,8 +214,7 @@ class Workspace:
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         """Return a bool mask: which (N, 2) points lie in the closed free space."""
-        points = np.asarray(points, dtype=float).reshape(-1, 2)
-        return shapely.covers(self.free_space, shapely.points(points))
+        return _covers_points(self.free_space, np.asarray(points, dtype=float).reshape(-1, 2))
 
     def boundary_vertices(self) -> np.ndarray:
         """Return the outer boundary's vertices that lie in free space, (N, 2) [m]."""
@@ -197,12 +222,18 @@ class Workspace:
         return vertices[self.contains(vertices)]
 
     def edges(self) -> np.ndarray:
-        """Return every edge of the free space's rings as an (E, 2, 2) array [m]."""
+        """Return every edge of the free space's rings as a read-only (E, 2, 2) array [m]."""
+        return self._edges
+
+    @cached_property
+    def _edges(self) -> np.ndarray:
         rings = []
         for polygon in getattr(self.free_space, 'geoms', [self.free_space]):
             rings.append(np.asarray(polygon.exterior.coords))
             rings.extend(np.asarray(interior.coords) for interior in polygon.interiors)
-        return np.concatenate([np.stack([ring[:-1], ring[1:]], axis=1) for ring in rings])
+        edges = np.concatenate([np.stack([ring[:-1], ring[1:]], axis=1) for ring in rings])
+        edges.flags.writeable = False
+        return edges
 
     def sample_grid(self, spacing_m: float, include_boundary_vertices: bool = False,
                     max_points: int = 10_000_000) -> np.ndarray:
@@ -215,7 +246,7 @@ class Workspace:
         """
         points = grid_points(self.free_space, spacing_m, max_points=max_points)
         if include_boundary_vertices:
-            points = np.unique(np.vstack([points, self.boundary_vertices()]), axis=0)
+            points = unique_rows(np.vstack([points, self.boundary_vertices()]))
         return points
 
 

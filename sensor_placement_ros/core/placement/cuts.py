@@ -318,13 +318,13 @@ class CutOracle:
         first, second = placed[first], placed[second]
         covered = np.zeros(self.num_targets, dtype=bool)
         visible = self.coverage.visible
-        both = visible[:, first] & visible[:, second]
-        rows = np.flatnonzero(both.any(axis=1))
-        step = max(1, chunk_elements // len(first))
-        for start in range(0, len(rows), step):
-            chunk = rows[start:start + step]
-            valid = self.coverage.pair_valid(chunk[:, None], first[None, :], second[None, :])
-            covered[chunk] = valid.any(axis=1)
+        # Only the (target, pair) triples whose two sensors both see the target.
+        target, pair = np.nonzero(visible[:, first] & visible[:, second])
+        for start in range(0, len(target), chunk_elements):
+            part = slice(start, start + chunk_elements)
+            valid = self.coverage.pair_valid(target[part], first[pair[part]],
+                                             second[pair[part]])
+            covered[target[part][valid]] = True
         return np.flatnonzero(~covered)
 
     def _target_pairs(self, target: int) -> Tuple[np.ndarray, np.ndarray]:

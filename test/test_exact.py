@@ -346,10 +346,10 @@ def test_rounds_back_ends_take_the_whole_windows_model_after_one_round(solver, s
     result = solve_exact(instance, coverage, solver=solver, time_limit_s=120.0)
     assert result.status == STATUS_OPTIMAL
     assert result.details['rounds'] == 2
-    # The rows of the model: every maximal window and every cover row (deduplicated).
-    assert result.details['rows'] >= len(np.unique(
-        [oracle.window_rows(np.array([entry]))[1].tobytes()
-         for entry in np.flatnonzero(oracle.maximal)]))
+    # The rows of the model include every maximal window's row (deduplicated).
+    starts, support = oracle.window_rows(np.flatnonzero(oracle.maximal))
+    windows = {support[low:high].tobytes() for low, high in zip(starts[:-1], starts[1:])}
+    assert result.details['rows'] >= len(windows)
     assert result.num_sensors == solve_exact(instance, coverage).num_sensors
 
 

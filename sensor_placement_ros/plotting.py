@@ -427,6 +427,20 @@ def _save(fig, path) -> Path:
     return path
 
 
+def _plot_raster(draw, instance: Instance, sensors: np.ndarray, path, title: Optional[str],
+                 robot_path: Optional[np.ndarray], fixes: Optional[np.ndarray],
+                 sensor_ids: Optional[Sequence[str]], show_targets: bool, resolution: int,
+                 evaluation_instance: Optional[Instance]) -> Path:
+    """Rasterize the placement, draw it on one axes with ``draw`` and write the PNG."""
+    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
+    names = _sensor_ids(sensors, sensor_ids)
+    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance)
+    fig = Figure(figsize=_figure_size(instance, sensors), layout='constrained')
+    ax = fig.subplots()
+    draw(fig, ax, instance, sensors, names, raster, title, show_targets, robot_path, fixes)
+    return _save(fig, path)
+
+
 def plot_placement(instance: Instance, sensors: np.ndarray, path, title: Optional[str] = None,
                    robot_path: Optional[np.ndarray] = None, fixes: Optional[np.ndarray] = None,
                    sensor_ids: Optional[Sequence[str]] = None, show_targets: bool = True,
@@ -439,14 +453,8 @@ def plot_placement(instance: Instance, sensors: np.ndarray, path, title: Optiona
     [m] as crosses.  Returns the path written.
 
     """
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
-    names = _sensor_ids(sensors, sensor_ids)
-    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance)
-    fig = Figure(figsize=_figure_size(instance, sensors), layout='constrained')
-    ax = fig.subplots()
-    _draw_heat(fig, ax, instance, sensors, names, raster, title, show_targets, robot_path,
-               fixes)
-    return _save(fig, path)
+    return _plot_raster(_draw_heat, instance, sensors, path, title, robot_path, fixes, sensor_ids,
+                        show_targets, resolution, evaluation_instance)
 
 
 def plot_assignment_regions(instance: Instance, sensors: np.ndarray, path,
@@ -464,14 +472,8 @@ def plot_assignment_regions(instance: Instance, sensors: np.ndarray, path,
     with its pair's id numbers (``03·07`` = cam_03 and cam_07).  Returns the path written.
 
     """
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
-    names = _sensor_ids(sensors, sensor_ids)
-    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance)
-    fig = Figure(figsize=_figure_size(instance, sensors), layout='constrained')
-    ax = fig.subplots()
-    _draw_regions(fig, ax, instance, sensors, names, raster, title, show_targets, robot_path,
-                  fixes)
-    return _save(fig, path)
+    return _plot_raster(_draw_regions, instance, sensors, path, title, robot_path, fixes,
+                        sensor_ids, show_targets, resolution, evaluation_instance)
 
 
 def plot_overview(instance: Instance, sensors: np.ndarray, path, title: Optional[str] = None,

@@ -34,6 +34,7 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple
 
 from geometry_msgs.msg import Point, Point32, Polygon
+from node_client import localize_request
 import numpy as np
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import instance_dict_to_request, result_code
@@ -187,16 +188,6 @@ def _good_compute(rng: np.random.Generator, deploy_probability: float) -> Case:
                 replaces=deploy)
 
 
-def _localize(ids: Sequence[str], bearings: Sequence[float], stddevs: Sequence[float] = (),
-              frame_id: str = '') -> Any:
-    request = Localize.Request()
-    request.header.frame_id = frame_id
-    request.sensor_ids = list(ids)
-    request.bearings = [float(b) for b in bearings]
-    request.bearing_stddevs = [float(s) for s in stddevs]
-    return request
-
-
 def _localize_case(rng: np.random.Generator, positions: Dict[str, Tuple[float, float]],
                    bounds: Tuple[float, float, float, float]) -> Case:
     ids = list(positions)
@@ -205,40 +196,41 @@ def _localize_case(rng: np.random.Generator, positions: Dict[str, Tuple[float, f
     kind = int(rng.integers(0, 14))
     invalid = {L.RESULT_INVALID_REQUEST}
     if kind == 0:
-        label, expected, request = 'empty', invalid, _localize([], [])
+        label, expected, request = 'empty', invalid, localize_request([], [])
     elif kind == 1:
-        label, expected, request = 'one bearing', invalid, _localize(pair[:1], bearings[:1])
+        label, expected, request = 'one bearing', invalid, localize_request(pair[:1], bearings[:1])
     elif kind == 2:
         label, expected = 'mismatched bearings', invalid
-        request = _localize(pair, bearings[:1] if rng.random() < 0.5 else [0.1, 0.2, 0.3])
+        request = localize_request(pair, bearings[:1] if rng.random() < 0.5 else [0.1, 0.2, 0.3])
     elif kind == 3:
         label, expected = 'mismatched stddevs', invalid
-        request = _localize(pair, bearings, [0.01] * int(rng.choice([1, 3, 50])))
+        request = localize_request(pair, bearings, [0.01] * int(rng.choice([1, 3, 50])))
     elif kind == 4:
         label, expected = 'non-finite bearing', invalid
         bearings[int(rng.integers(0, 2))] = float(rng.choice([math.nan, math.inf, -math.inf]))
-        request = _localize(pair, bearings)
+        request = localize_request(pair, bearings)
     elif kind == 5:
         label, expected = 'bad stddev', invalid
-        request = _localize(pair, bearings, [0.01, float(rng.choice(
+        request = localize_request(pair, bearings, [0.01, float(rng.choice(
             [0.0, -0.01, math.nan, math.inf]))])
     elif kind == 6:
         label, expected = 'unknown sensor id', {L.RESULT_UNKNOWN_SENSOR}
         unknown = str(rng.choice(['cam_99', '', 'CAM_00', 'z' * 10000, 'cam_00 ']))
         if not unknown:
             label, expected = 'empty sensor id', invalid
-        request = _localize([pair[0], unknown], bearings)
+        request = localize_request([pair[0], unknown], bearings)
     elif kind == 7:
         label, expected = 'duplicate sensor id', invalid
-        request = _localize([pair[0], pair[0]], bearings)
+        request = localize_request([pair[0], pair[0]], bearings)
     elif kind == 8:
         label, expected = 'other frame', invalid
-        request = _localize(pair, bearings, frame_id=str(rng.choice(['odom', 'Map', 'm' * 500])))
+        request = localize_request(pair, bearings,
+                                   frame_id=str(rng.choice(['odom', 'Map', 'm' * 500])))
     elif kind == 9:
         label, expected = 'thousands of duplicated ids', invalid
         count = int(rng.integers(100, 5000))
-        request = _localize([pair[k % 2] for k in range(count)],
-                            rng.uniform(-math.pi, math.pi, count))
+        request = localize_request([pair[k % 2] for k in range(count)],
+                                   rng.uniform(-math.pi, math.pi, count))
     elif kind in (10, 11):
         # Noisy bearings from a point in (or near) the room: the core decides.
         point = (rng.uniform(bounds[0] - 1, bounds[2] + 1),
@@ -248,14 +240,14 @@ def _localize_case(rng: np.random.Generator, positions: Dict[str, Tuple[float, f
         clean = [math.atan2(point[1] - positions[i][1], point[0] - positions[i][0])
                  for i in used]
         noisy = np.array(clean) + rng.normal(0.0, 0.01, len(used))
-        label, expected, request = 'bearings from a point', set(), _localize(used, noisy)
+        label, expected, request = 'bearings from a point', set(), localize_request(used, noisy)
         return Case('localize', label, request, expected, None, timeout_s=5.0, oracle=True)
     elif kind == 12:
-        label, expected, request = 'random bearings', set(), _localize(pair, bearings)
+        label, expected, request = 'random bearings', set(), localize_request(pair, bearings)
         return Case('localize', label, request, expected, None, timeout_s=5.0, oracle=True)
     else:
         label, expected = 'huge bearings', set()
-        request = _localize(pair, rng.choice([1e300, -1e300, 1e9], size=2))
+        request = localize_request(pair, rng.choice([1e300, -1e300, 1e9], size=2))
         return Case('localize', label, request, expected, None, timeout_s=5.0, oracle=True)
     return Case('localize', label, request, expected, False, timeout_s=5.0)
 

@@ -32,6 +32,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_helpers import DOMAIN_ID, REPO_ROOT, ros_process, RosProcess
+from sensor_placement_interfaces.srv import Localize
 
 #: The parameter file the package ships.
 CONFIG = os.path.join(REPO_ROOT, 'config', 'placement_node.yaml')
@@ -154,3 +155,14 @@ def sensor_positions(sensor_array: Any) -> Dict[str, tuple]:
 def ids_of(sensor_array: Any) -> Sequence[str]:
     """Return the ids of a SensorArray in order."""
     return [s.id for s in sensor_array.sensors]
+
+
+def localize_request(ids: Sequence[str], bearings: Sequence[float],
+                     stddevs: Sequence[float] = (), frame_id: str = '') -> Any:
+    """Return a Localize request: bearings [rad] (and their std devs [rad]) of the ids."""
+    request = Localize.Request()
+    request.header.frame_id = frame_id
+    request.sensor_ids = list(ids)
+    request.bearings = [float(b) for b in bearings]
+    request.bearing_stddevs = [float(s) for s in stddevs]
+    return request

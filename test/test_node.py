@@ -26,8 +26,8 @@ import os
 import time
 
 from geometry_msgs.msg import Point
-from node_client import (ids_of, NodeClient, PILLAR, placement_node, ROOM, sensor_positions,
-                         SMALL_INSTANCE, timed)
+from node_client import (ids_of, localize_request, NodeClient, PILLAR, placement_node, ROOM,
+                         sensor_positions, SMALL_INSTANCE, timed)
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
@@ -57,16 +57,6 @@ def compute_request(data=None, algorithm='greedy', deploy=True, time_limit=20.0,
                                        time_limit_s=time_limit, deploy=deploy)
     for name, value in fields.items():
         setattr(request, name, value)
-    return request
-
-
-def localize_request(ids, bearings, stddevs=(), frame_id=''):
-    """Return a Localize request."""
-    request = Localize.Request()
-    request.header.frame_id = frame_id
-    request.sensor_ids = list(ids)
-    request.bearings = [float(b) for b in bearings]
-    request.bearing_stddevs = [float(s) for s in stddevs]
     return request
 
 

@@ -643,13 +643,27 @@ def _solve_y_mip(solver: str, count: int, rows: _Rows, time_limit_s: float,
         return _solve_y_cpsat(count, rows, time_limit_s, start, progress, mip_gap)
     import pulp
     problem = pulp.LpProblem('placement_y', pulp.LpMinimize)
-    y = [pulp.LpVariable(f'y{j}', cat='Binary') for j in range(count)]
+    y = [_binary_variable(problem, f'y{j}') for j in range(count)]
     problem += pulp.lpSum(y)
     for support, rhs in zip(rows.supports, rows.rhs):
         problem += pulp.LpAffineExpression([(y[j], 1.0) for j in support]) >= rhs
     values, bound, optimal = _run_pulp(problem, y, solver, time_limit_s, start, progress,
                                        mip_gap, nonzeros=rows.nonzeros)
     return values, bound, optimal
+
+
+def _binary_variable(problem, name: str):
+    """
+    Return a new binary PuLP variable of ``problem``.
+
+    PuLP 3.3 deprecates building an LpVariable directly (4.0 keeps only
+    ``problem.add_variable``); older PuLP, such as Ubuntu 24.04's python3-pulp for a Jazzy
+    install, has only LpVariable.
+
+    """
+    import pulp
+    add = getattr(problem, 'add_variable', None)
+    return add(name, cat='Binary') if add is not None else pulp.LpVariable(name, cat='Binary')
 
 
 class _HighsWithStart:
@@ -865,14 +879,14 @@ def _solve_paper(coverage: Coverage, solver: str, deadline: float, progress: Pro
 def _paper_pulp(count: int, structure):
     import pulp
     problem = pulp.LpProblem('placement_paper', pulp.LpMinimize)
-    y = [pulp.LpVariable(f'y{j}', cat='Binary') for j in range(count)]
+    y = [_binary_variable(problem, f'y{j}') for j in range(count)]
     problem += pulp.lpSum(y)
     for target, candidates, first, second in structure:
-        z = {int(c): pulp.LpVariable(f'z{target}_{c}', cat='Binary') for c in candidates}
+        z = {int(c): _binary_variable(problem, f'z{target}_{c}') for c in candidates}
         out_of = {int(c): [] for c in candidates}
         into = {int(c): [] for c in candidates}
         for i, j in zip(first.tolist(), second.tolist()):
-            x = pulp.LpVariable(f'x{target}_{i}_{j}', cat='Binary')
+            x = _binary_variable(problem, f'x{target}_{i}_{j}')
             problem += y[j] - x >= 0                                  # Eq. 4
             out_of[i].append(x)
             into[j].append(x)

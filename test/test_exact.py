@@ -539,6 +539,18 @@ def test_cut_oracle_windows_are_invalid_sets_and_lazy_cuts_maximal():
         assert valid[np.ix_(~inside, inside)].any(axis=1).all()
 
 
+def test_binary_variables_with_and_without_add_variable():
+    """PuLP >= 3.3 makes them through the problem; older PuLP (Ubuntu's) has LpVariable only."""
+    import pulp
+    problem = pulp.LpProblem('p', pulp.LpMinimize)
+    for owner in (problem, object()):
+        variable = exact._binary_variable(owner, 'y7')
+        assert isinstance(variable, pulp.LpVariable)
+        # PuLP keeps a binary as an integer in [0, 1].
+        assert (variable.name, variable.cat, variable.lowBound, variable.upBound) == \
+            ('y7', pulp.LpInteger, 0, 1)
+
+
 @pytest.mark.parametrize('model', sorted(MODELS))
 def test_cut_oracle_uncovered_agrees_with_the_checker(model):
     """uncovered() tests only the pairs that see a target; the checker all pairs, on its own."""

@@ -540,7 +540,7 @@ def test_cut_oracle_windows_are_invalid_sets_and_lazy_cuts_maximal():
 
 
 def test_binary_variables_with_and_without_add_variable():
-    """PuLP >= 3.3 makes them through the problem; older PuLP (Ubuntu's) has LpVariable only."""
+    """With PuLP >= 3.3 the problem makes them; older PuLP (Ubuntu's) has LpVariable only."""
     import pulp
     problem = pulp.LpProblem('p', pulp.LpMinimize)
     for owner in (problem, object()):

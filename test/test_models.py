@@ -95,6 +95,16 @@ def test_degenerate_pairs_are_inf_never_nan(a, b, w, angle):
     assert not valid and np.isinf(value)
 
 
+def test_nearly_collinear_pairs_overflow_to_inf_quietly():
+    """|sin∠| so small that U overflows: inf (an unusable pair), without a floating-point error."""
+    a, b, w = np.array([1.0, 0.0]), np.array([1.0, 1e-320]), np.zeros(2)
+    with np.errstate(over='raise', divide='raise', invalid='raise'):
+        for model in (gdop_uncertainty, range_uncertainty, GDOP, RANGE, CONSTRAINED):
+            assert np.isposinf(model(a, b, w))
+        valid, value = pair_is_valid(a, b, w, GDOP, max_uncertainty=10.0)
+    assert not valid and np.isposinf(value)
+
+
 def test_broadcasting_shapes_and_values():
     rng = np.random.default_rng(3)
     sensors_a = rng.uniform(-5, 5, (3, 1, 2))

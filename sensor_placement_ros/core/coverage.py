@@ -213,7 +213,7 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
         # sin∠ = |cross| / (d_a d_b); the window [α, π − α] is sin∠ ≥ sin α.
         valid &= cross >= sin_min * product
         if builtin:
-            with np.errstate(divide='ignore', invalid='ignore'):
+            with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
                 value = product * product / cross if instance.model.function is \
                     gdop_uncertainty else product / cross
         else:

@@ -71,7 +71,7 @@ def gdop_uncertainty(sensor_a: np.ndarray, sensor_b: np.ndarray,
     to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
     cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
     squared = (to_a[..., 0] ** 2 + to_a[..., 1] ** 2) * (to_b[..., 0] ** 2 + to_b[..., 1] ** 2)
-    with np.errstate(divide='ignore', invalid='ignore'):
+    with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
         value = squared / cross
     return np.where(cross > 0.0, value, np.inf)
 
@@ -83,7 +83,7 @@ def range_uncertainty(sensor_a: np.ndarray, sensor_b: np.ndarray,
     to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
     cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
     product = np.hypot(to_a[..., 0], to_a[..., 1]) * np.hypot(to_b[..., 0], to_b[..., 1])
-    with np.errstate(divide='ignore', invalid='ignore'):
+    with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
         value = product / cross
     return np.where(cross > 0.0, value, np.inf)
 

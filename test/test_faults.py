@@ -83,13 +83,25 @@ def networks(tmp_path_factory):
             new, (directory / 'new.json').read_bytes())
 
 
-def children_of(pid):
-    """Return the pids of the direct children of ``pid`` (Linux /proc)."""
-    children = []
-    for task in os.listdir(f'/proc/{pid}/task'):
-        with open(f'/proc/{pid}/task/{task}/children', encoding='ascii') as stream:
-            children += [int(c) for c in stream.read().split()]
-    return children
+def children_of(pid, attempts=20):
+    """
+    Return the pids of the direct children of ``pid`` (Linux /proc).
+
+    Each thread lists the children it forked; a thread that ends between the listing of the
+    threads and the read of its file takes the file with it (its children pass to another
+    thread), so such a scan is repeated.
+
+    """
+    for _ in range(attempts):
+        children = []
+        try:
+            for task in os.listdir(f'/proc/{pid}/task'):
+                with open(f'/proc/{pid}/task/{task}/children', encoding='ascii') as stream:
+                    children += [int(c) for c in stream.read().split()]
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+        return children
+    raise RuntimeError(f'could not list the children of process {pid} in {attempts} scans')
 
 
 def alive(pid):

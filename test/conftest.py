@@ -34,11 +34,16 @@ os.environ.setdefault('MPLCONFIGDIR', os.path.join(_SESSION_DIR, 'matplotlib'))
 
 
 def pytest_configure(config) -> None:
-    """Register this project's markers."""
+    """Register this project's markers and hide one known upstream notice."""
     config.addinivalue_line(
         'markers', 'ros_graph: starts ROS processes that talk over DDS (isolated domain)')
     config.addinivalue_line(
         'markers', 'colcon: builds the packages with colcon in a temporary workspace (slow)')
+    # PuLP 3.3 says at every CBC solve that its bundled CBC goes in 4.0 (requirements.txt pins
+    # 3.3.2; the replacement needs the separate cbcbox wheel).  ~200 copies of it per run hid
+    # the warnings that are this package's own.
+    config.addinivalue_line(
+        'filterwarnings', 'ignore:PULP_CBC_CMD is deprecated:DeprecationWarning')
 
 
 def pytest_unconfigure(config) -> None:

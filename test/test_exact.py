@@ -25,6 +25,7 @@ import math
 import subprocess
 import sys
 import time
+import warnings
 
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
@@ -543,8 +544,15 @@ def test_binary_variables_with_and_without_add_variable():
     """With PuLP >= 3.3 the problem makes them; older PuLP (Ubuntu's) has LpVariable only."""
     import pulp
     problem = pulp.LpProblem('p', pulp.LpMinimize)
-    for owner in (problem, object()):
-        variable = exact._binary_variable(owner, 'y7')
+    with warnings.catch_warnings():
+        # Through the problem: no deprecation notice (the pinned PuLP has add_variable).
+        warnings.simplefilter('error', DeprecationWarning)
+        through_problem = exact._binary_variable(problem, 'y7')
+    with warnings.catch_warnings():
+        # The fallback builds an LpVariable directly, which PuLP 3.3 calls deprecated.
+        warnings.simplefilter('ignore', DeprecationWarning)
+        fallback = exact._binary_variable(object(), 'y7')
+    for variable in (through_problem, fallback):
         assert isinstance(variable, pulp.LpVariable)
         # PuLP keeps a binary as an integer in [0, 1].
         assert (variable.name, variable.cat, variable.lowBound, variable.upBound) == \

@@ -63,6 +63,7 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException)
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -85,7 +86,7 @@ from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, Solve
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['PlacementNode', 'LATCHED_QOS', 'create_executor', 'default_deployment_file',
-           'main']
+           'main', 'spin_until_shutdown']
 
 #: QoS of both topics: late subscribers get the current network (like /tf_static).
 LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
@@ -670,6 +671,26 @@ class PlacementNode(Node):
         super().destroy_node()
 
 
+def spin_until_shutdown(executor: Executor) -> None:
+    """
+    Spin ``executor`` until Ctrl-C or the shutdown of its context, and return then.
+
+    On SIGINT rclpy shuts the context down and raises KeyboardInterrupt in the main thread;
+    when that exception lands in a destructor (``Exception ignored in Future.__del__``), it
+    is lost and the executor's next wait set fails on the shut-down context with an
+    RCLError instead.  That error counts as the shutdown it is; with the context still
+    valid it is a real failure and is raised.
+
+    """
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except _rclpy.RCLError:
+        if executor.context.ok():
+            raise
+
+
 def main(args: Optional[List[str]] = None) -> None:
     """Run placement_node on :func:`create_executor` until Ctrl-C or shutdown."""
     rclpy.init(args=args)
@@ -683,9 +704,9 @@ def main(args: Optional[List[str]] = None) -> None:
         # collector, which runs in whichever callback allocates at that moment, no longer
         # scans them: about 12 ms (a /localize reply held up that long) -> 1-2 ms.
         gc.freeze()
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin_until_shutdown(executor)
+    except KeyboardInterrupt:
+        pass    # Ctrl-C during the start-up
     finally:
         if node is not None:
             node.destroy_node()

@@ -26,9 +26,10 @@ import os
 import sys
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_placement_interfaces.srv import GetAssignment
+from sensor_placement_ros.node import spin_until_shutdown
 
 
 class EchoServer(Node):
@@ -54,10 +55,10 @@ def main(args=None) -> None:
     rclpy.init(args=args)
     node = EchoServer(sys.argv[1] if len(sys.argv) > 1 else 'echo_assignment')
     print(f'READY {os.getpid()}', flush=True)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin_until_shutdown(executor)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -33,6 +33,7 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
+import rclpy
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import (instance_dict_to_request, message_to_yaml,
@@ -691,3 +692,42 @@ def test_an_unwritable_deployment_file_fails_the_deploy_and_keeps_the_old_networ
         finally:
             helper.close()
         assert process.interrupt() == 0
+
+
+class _StandInExecutor:
+    """An executor whose spin() ends as rclpy's does in the SIGINT race (see below)."""
+
+    def __init__(self, context, shut_down_first: bool) -> None:
+        self.context = context
+        self.shut_down_first = shut_down_first
+
+    def spin(self) -> None:
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+        if self.shut_down_first:
+            rclpy.shutdown(context=self.context)
+        raise rclpy_implementation.RCLError(
+            'failed to initialize wait set: the given context is not valid')
+
+
+def test_spin_until_shutdown_takes_a_wait_set_on_a_shut_down_context_for_the_shutdown():
+    """
+    Ctrl-C can shut the context down while the executor builds its next wait set.
+
+    The KeyboardInterrupt then lands in a destructor and is lost, and the wait set fails on
+    the shut-down context: that RCLError (CI saw it end the echo server with status 1) is the
+    shutdown and must end the spin quietly; the same error on a valid context is raised.
+    """
+    from rclpy.context import Context
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    from sensor_placement_ros.node import spin_until_shutdown
+    context = Context()
+    rclpy.init(context=context)
+    spin_until_shutdown(_StandInExecutor(context, shut_down_first=True))
+    assert not context.ok()
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        with pytest.raises(rclpy_implementation.RCLError):
+            spin_until_shutdown(_StandInExecutor(context, shut_down_first=False))
+    finally:
+        rclpy.shutdown(context=context)

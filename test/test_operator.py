@@ -158,3 +158,25 @@ def test_result_names():
     assert result_name(Localize, Localize.Response.RESULT_UNKNOWN_SENSOR) == \
         'RESULT_UNKNOWN_SENSOR'
     assert result_name(Localize, 200) == 'RESULT_200'
+
+
+def test_a_wait_that_ctrl_c_cut_short_exits_0_and_a_real_rcl_error_is_raised(monkeypatch):
+    """Ctrl-C can shut the context down mid-wait and lose its KeyboardInterrupt (see node)."""
+    import rclpy
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    from sensor_placement_ros import operator as operator_module
+
+    def interrupted(operator, args, timeout_s):
+        rclpy.shutdown(context=operator.context)     # what rclpy's SIGINT handler does
+        raise rclpy_implementation.RCLError('failed to initialize wait set: the given context '
+                                            'is not valid')
+
+    def failing(operator, args, timeout_s):
+        raise rclpy_implementation.RCLError('failed to create a subscription')
+
+    monkeypatch.setattr(operator_module, '_echo', interrupted)
+    assert operator_module.main(['--namespace', 'nobody', 'echo']) == \
+        operator_module.EXIT_OK
+    monkeypatch.setattr(operator_module, '_echo', failing)
+    with pytest.raises(rclpy_implementation.RCLError):
+        operator_module.main(['--namespace', 'nobody', 'echo'])

@@ -29,7 +29,8 @@ from typing import Any, Dict, Iterator, List, Sequence
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_helpers import DOMAIN_ID, REPO_ROOT, ros_process, RosProcess
 from sensor_placement_interfaces.srv import Localize
@@ -74,10 +75,30 @@ class NodeClient:
         # costs far less CPU than a MultiThreadedExecutor on the shared 2-core machine.
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._closing = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
         self._clients: Dict[Any, Any] = {}
         self._lock = threading.Lock()
+
+    def _spin(self) -> None:
+        """Spin until close(), through subscriptions that another thread destroys."""
+        while self.context.ok() and not self._closing.is_set():
+            try:
+                self.executor.spin_once(timeout_sec=0.1)
+            except rclpy_implementation.InvalidHandle:
+                # first_message() destroys its subscription from the test's thread; a wait
+                # set being built at that moment meets the destroyed handle (rclpy raises
+                # "cannot use Destroyable because destruction was requested" and, in
+                # Executor.spin, ends the thread: every later call timed out).  The next
+                # round no longer holds it.
+                continue
+            except (ExternalShutdownException, ShutdownException):
+                return
+            except rclpy_implementation.RCLError:
+                if self._closing.is_set() or not self.context.ok():
+                    return
+                raise
 
     def client(self, service_type: Any, name: str) -> Any:
         """Return a (cached) client of ``name``."""
@@ -134,6 +155,7 @@ class NodeClient:
 
     def close(self) -> None:
         """Stop spinning and shut the context down."""
+        self._closing.set()
         self.executor.shutdown(timeout_sec=5.0)
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)

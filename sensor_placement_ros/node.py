@@ -62,8 +62,7 @@ import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException)
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -82,11 +81,12 @@ from sensor_placement_ros.core.instance import instance_to_dict, load_instance, 
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.placement import ALGORITHMS
 from sensor_placement_ros.core.placement.exact import MAX_THREADS
+from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from visualization_msgs.msg import MarkerArray
 
 __all__ = ['PlacementNode', 'LATCHED_QOS', 'create_executor', 'default_deployment_file',
-           'main', 'spin_until_shutdown']
+           'main']
 
 #: QoS of both topics: late subscribers get the current network (like /tf_static).
 LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
@@ -669,26 +669,6 @@ class PlacementNode(Node):
         self._closing = True
         self._worker.stop()
         super().destroy_node()
-
-
-def spin_until_shutdown(executor: Executor) -> None:
-    """
-    Spin ``executor`` until Ctrl-C or the shutdown of its context, and return then.
-
-    On SIGINT rclpy shuts the context down and raises KeyboardInterrupt in the main thread;
-    when that exception lands in a destructor (``Exception ignored in Future.__del__``), it
-    is lost and the executor's next wait set fails on the shut-down context with an
-    RCLError instead.  That error counts as the shutdown it is; with the context still
-    valid it is a real failure and is raised.
-
-    """
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except _rclpy.RCLError:
-        if executor.context.ok():
-            raise
 
 
 def main(args: Optional[List[str]] = None) -> None:

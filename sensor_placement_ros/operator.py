@@ -263,12 +263,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         code = EXIT_OK
     except RuntimeError as error:
-        # Ctrl-C shuts the context down; if that happens while a wait set is being built, the
-        # KeyboardInterrupt can be lost and the wait fails with rclpy's RCLError instead (see
-        # node.spin_until_shutdown).  On a context still valid the error is a real one.
-        from rclpy.impl.implementation_singleton import rclpy_implementation
-        if not isinstance(error, rclpy_implementation.RCLError) or operator is None \
-                or operator.context.ok():
+        # A Ctrl-C whose KeyboardInterrupt was lost (see the shutdown module).
+        from .shutdown import is_shutdown_error
+        if operator is None or not is_shutdown_error(error, operator.context):
             raise
         code = EXIT_OK
     finally:

@@ -34,6 +34,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_helpers import DOMAIN_ID, REPO_ROOT, ros_process, RosProcess
 from sensor_placement_interfaces.srv import Localize
+from sensor_placement_ros.shutdown import is_shutdown_error
 
 #: The parameter file the package ships.
 CONFIG = os.path.join(REPO_ROOT, 'config', 'placement_node.yaml')
@@ -95,8 +96,8 @@ class NodeClient:
                 continue
             except (ExternalShutdownException, ShutdownException):
                 return
-            except rclpy_implementation.RCLError:
-                if self._closing.is_set() or not self.context.ok():
+            except rclpy_implementation.RCLError as error:
+                if self._closing.is_set() or is_shutdown_error(error, self.context):
                     return
                 raise
 

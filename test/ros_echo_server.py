@@ -29,7 +29,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_placement_interfaces.srv import GetAssignment
-from sensor_placement_ros.node import spin_until_shutdown
+from sensor_placement_ros.shutdown import spin_until_shutdown
 
 
 class EchoServer(Node):

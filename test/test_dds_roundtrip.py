@@ -63,7 +63,7 @@ def test_service_call_crosses_processes(client_node):
         request.position = Point(x=0.0, y=0.0, z=1.0)
         assert call_service(client_node, client, request).uncertainty == pytest.approx(100.0)
 
-        # The server shuts down cleanly on Ctrl-C (the demo_nodes_py idiom).
+        # The server shuts down cleanly on Ctrl-C (spin_until_shutdown, as placement_node).
         assert server.interrupt(timeout_s=15.0) == 0, server.output
 
 

@@ -719,7 +719,7 @@ def test_spin_until_shutdown_takes_a_wait_set_on_a_shut_down_context_for_the_shu
     """
     from rclpy.context import Context
     from rclpy.impl.implementation_singleton import rclpy_implementation
-    from sensor_placement_ros.node import spin_until_shutdown
+    from sensor_placement_ros.shutdown import spin_until_shutdown
     context = Context()
     rclpy.init(context=context)
     spin_until_shutdown(_StandInExecutor(context, shut_down_first=True))

@@ -471,6 +471,7 @@ def run(args: argparse.Namespace, out=sys.stdout) -> int:
     from .core.instance import instance_from_dict
     from .operator import result_name
     from .plotting import plot_placement
+    from .shutdown import is_shutdown_error
     from sensor_placement_interfaces.srv import ComputePlacement
     steps = args.steps if args.steps is not None else (8 if args.quick else 40)
     if steps < 2:
@@ -519,6 +520,10 @@ def run(args: argparse.Namespace, out=sys.stdout) -> int:
                   f'noisy bearings (sigma = the bearing_stddev of each camera), /localize',
                   file=out, flush=True)
             rows = _drive(graph, network, path, np.random.default_rng(args.seed), 30.0)
+        except Exception as error:
+            if graph is not None and is_shutdown_error(error, graph.context):
+                raise KeyboardInterrupt from error   # Ctrl-C whose interrupt rclpy lost
+            raise
         finally:
             if graph is not None:
                 graph.close()

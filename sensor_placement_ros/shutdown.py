@@ -18,9 +18,9 @@ Ctrl-C or failure: what an RCLError from an rclpy wait means.
 On SIGINT rclpy shuts its contexts down and raises KeyboardInterrupt in the main thread.
 When that exception lands in a destructor (``Exception ignored in Future.__del__``) it is
 lost, and the executor's next wait set fails on the shut-down context with an RCLError
-("the given context is not valid") instead.  placement_node, placement_operator and the
-tests' client take that error for the shutdown it is; on a context still valid it is a real
-failure and is raised.
+("the given context is not valid") instead.  placement_node, placement_operator, the demo
+and the tests' client take that error for the shutdown it is; on a context still valid it is
+a real failure and is raised.
 """
 
 from rclpy.context import Context

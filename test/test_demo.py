@@ -170,3 +170,48 @@ def test_demo_rejects_a_missing_workspace(tmp_path):
     assert process.returncode != 0
     assert process.stderr.strip().startswith('demo: error: cannot read workspace')
     assert len(process.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.ros_graph
+def test_ctrl_c_that_rclpy_lost_is_reported_as_an_interrupt_and_a_real_rcl_error_as_an_error(
+        tmp_path, monkeypatch, capsys):
+    """
+    Ctrl-C can shut the demo's context down mid-wait and lose its KeyboardInterrupt.
+
+    The wait then fails with an RCLError on the shut-down context (see shutdown.py): the demo
+    says 'interrupted' and exits 130, as for a Ctrl-C it saw, and stops the node it started.
+    The same RCLError on a valid context is an error (exit 1).
+    """
+    import rclpy
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    for name in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_HOME', 'ROS_LOG_DIR',
+                 'PYTHONUNBUFFERED', 'MPLCONFIGDIR'):
+        monkeypatch.setenv(name, os.environ.get(name, ''))   # restored after the test
+    for name in ('ROS_LOCALHOST_ONLY', 'ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER'):
+        monkeypatch.delenv(name, raising=False)
+    started = []
+    start_node = demo._start_node
+
+    def recording_start(work_dir, log_path):
+        started.append(start_node(work_dir, log_path))
+        return started[-1]
+
+    def interrupted(graph, node_process, timeout_s):
+        rclpy.shutdown(context=graph.context)     # what rclpy's SIGINT handler does
+        raise rclpy_implementation.RCLError('failed to initialize wait set: the given context '
+                                            'is not valid')
+
+    def failing(graph, node_process, timeout_s):
+        raise rclpy_implementation.RCLError('failed to create a client')
+
+    monkeypatch.setattr(demo, '_start_node', recording_start)
+    arguments = ['--quick', '--output', str(tmp_path / 'out'), '--domain-id',
+                 str(ros_helpers.DOMAIN_ID)]
+    monkeypatch.setattr(demo._Graph, 'wait_for_services', interrupted)
+    assert demo.main(arguments) == 130
+    assert capsys.readouterr().err == 'demo: interrupted; the node was stopped\n'
+    monkeypatch.setattr(demo._Graph, 'wait_for_services', failing)
+    assert demo.main(arguments) == 1
+    assert capsys.readouterr().err == 'demo: error: failed to create a client\n'
+    assert len(started) == 2 and all(process.poll() is not None for process in started)
+    assert all(_processes_in_group(process.pid) == [] for process in started)

@@ -7,8 +7,9 @@
 # `ros2 param set /placement_node <name> <value>` except workspace_file and deployment_file
 # (read at start-up); out-of-range values are refused with a reason.  Zero / empty fields of
 # a ComputePlacement request take these values (see the README, "ROS API").
-# With a namespace (one node per floor), use the key `/floor1/placement_node:` or `/**:`.
-placement_node:
+# The key `/**` applies these values whatever the node's namespace (one node per floor);
+# a key `placement_node:` would match only the node in the root namespace.
+/**:
   ros__parameters:
     # Frame of computed placements when a request leaves header.frame_id empty. Default: map
     frame_id: map

@@ -51,9 +51,9 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 
 @contextlib.contextmanager
 def placement_node(deployment_file: str, *parameters: str, namespace: str = '',
-                   timeout_s: float = 60.0) -> Iterator[RosProcess]:
-    """Run placement_node with ``-p name:=value`` ``parameters`` until the block exits."""
-    args = ['-m', 'sensor_placement_ros.node', '--ros-args', '--params-file', CONFIG,
+                   timeout_s: float = 60.0, params_file: str = CONFIG) -> Iterator[RosProcess]:
+    """Run placement_node with ``params_file`` and ``-p name:=value`` ``parameters``."""
+    args = ['-m', 'sensor_placement_ros.node', '--ros-args', '--params-file', params_file,
             '-p', f'deployment_file:={deployment_file}']
     for parameter in parameters:
         args += ['-p', parameter]

@@ -162,10 +162,11 @@ def test_console_scripts_are_where_ros2_run_looks(colcon_install):
         assert os.path.isfile(path) and os.access(path, os.X_OK), path
 
 
-def test_config_files_are_installed(colcon_install):
+@pytest.mark.parametrize('directory', ['config', 'launch'])
+def test_config_and_launch_files_are_installed(colcon_install, directory):
     install, _, _ = colcon_install
-    source = sorted(name for name in os.listdir(os.path.join(REPO_ROOT, 'config'))
+    source = sorted(name for name in os.listdir(os.path.join(REPO_ROOT, directory))
                     if not name.startswith('.'))
-    installed_dir = os.path.join(install, 'share', 'sensor_placement_ros', 'config')
+    installed_dir = os.path.join(install, 'share', 'sensor_placement_ros', directory)
     installed = sorted(os.listdir(installed_dir)) if os.path.isdir(installed_dir) else []
-    assert installed == source
+    assert source and installed == source

@@ -29,7 +29,7 @@ import sys
 import pytest
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CHECKED_DIRS = ('sensor_placement_ros', 'test', 'benchmarks', 'scripts')
+CHECKED_DIRS = ('sensor_placement_ros', 'test', 'benchmarks', 'scripts', 'launch')
 LICENSE_LINES = [
     '# Copyright 2026 The sensor_placement_ros authors',
     '#',

@@ -26,8 +26,8 @@ import os
 import time
 
 from geometry_msgs.msg import Point
-from node_client import (ids_of, localize_request, NodeClient, PILLAR, placement_node, ROOM,
-                         sensor_positions, SMALL_INSTANCE, timed)
+from node_client import (CONFIG, ids_of, localize_request, NodeClient, PILLAR, placement_node,
+                         ROOM, sensor_positions, SMALL_INSTANCE, timed)
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
@@ -437,6 +437,42 @@ def test_valid_parameter_change_applies(client, deployed):
         assert response.values[0].double_value == 0.05
     finally:
         assert _set_parameter(client, 'bearing_stddev', SIGMA).successful
+
+
+def test_the_shipped_parameter_file_holds_the_node_defaults():
+    """config/placement_node.yaml says it lists the defaults: every value is the node's."""
+    from sensor_placement_ros.node import _PARAMETERS
+    with open(CONFIG, encoding='utf-8') as stream:
+        shipped = yaml.safe_load(stream)
+    assert list(shipped) == ['/**']
+    values = shipped['/**']['ros__parameters']
+    defaults = {name: default for name, default, *_ in _PARAMETERS}
+    assert set(values) == set(defaults) - {'deployment_file'}   # its default is per namespace
+    for name, value in values.items():
+        assert value == defaults[name] and type(value) is type(defaults[name]), name
+
+
+@pytest.mark.ros_graph
+def test_the_shipped_parameter_file_applies_under_a_namespace(tmp_path):
+    """A copy of the shipped file with two values changed configures a namespaced node."""
+    with open(CONFIG, encoding='utf-8') as stream:
+        text = stream.read()
+    for old, new in (('bearing_stddev: 0.01', 'bearing_stddev: 0.02'),
+                     ('time_limit: 30.0', 'time_limit: 12.5')):
+        assert text.count(old) == 1
+        text = text.replace(old, new)
+    edited = tmp_path / 'floor.yaml'
+    edited.write_text(text, encoding='utf-8')
+    with placement_node(str(tmp_path / 'deployment.json'), namespace='/paramsfloor',
+                        params_file=str(edited)):
+        helper = NodeClient('paramsfloor_client', namespace='paramsfloor')
+        try:
+            response = helper.call(GetParameters, '/paramsfloor/placement_node/get_parameters',
+                                   GetParameters.Request(names=['bearing_stddev',
+                                                                'time_limit']))
+        finally:
+            helper.close()
+    assert [value.double_value for value in response.values] == [0.02, 12.5]
 
 
 def _long_instance():

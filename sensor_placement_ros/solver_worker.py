@@ -81,7 +81,9 @@ class ComputeJob:
     ``instance_file`` (an instance file's path, read with ``defaults.limits``) or
     ``instance`` gives the problem.  ``messages``: also build the serialized SensorArray, the
     MarkerArray (with ``markers``; stamped with the system clock when built) and the
-    deployment file's content, for a deployment.
+    deployment file's content, for a deployment.  ``stamp_s``: the deployment's stamp (the
+    node's clock when it started the job, for a node on simulated time, which this process
+    cannot read); None: the system clock when the deployment is built.
 
     """
 
@@ -97,6 +99,7 @@ class ComputeJob:
     messages: bool = False
     markers: bool = True
     threads: Optional[int] = None       # of the exact tree search; None = by instance size
+    stamp_s: Optional[float] = None     # the deployment's stamp [s]; None = system clock
 
 
 @dataclass
@@ -153,7 +156,7 @@ def run_compute_job(job: ComputeJob,
         instance, result.sensors, result.max_uncertainty,
         bearing_stddev_rad=job.bearing_stddev_rad, frame_id=job.frame_id,
         algorithm=result.algorithm, status=result.status, lower_bound=result.lower_bound,
-        open_plane=result.candidate_indices is None,
+        stamp_s=job.stamp_s, open_plane=result.candidate_indices is None,
         uncertainty_factor=max(1.0, float(result.details.get('uncertainty_factor', 1.0))))
     outcome = ComputeOutcome(result=result, deployment=deployment,
                              num_targets=instance.num_targets,

@@ -552,9 +552,11 @@ def test_the_solver_process_builds_what_the_node_deploys(tmp_path):
         assert process.interrupt() == 0
 
 
-def test_with_simulated_time_the_node_stamps_the_markers_itself(tmp_path):
+def test_with_simulated_time_the_network_and_markers_carry_the_node_clock(tmp_path):
     # The child cannot read the simulated clock: the node builds the markers at the swap,
-    # stamped with its clock (0 without a /clock publisher); the rest comes from the child.
+    # stamped with its clock (0 without a /clock publisher), and gives the child its clock
+    # for the deployment's stamp (response, latched network, file); the rest comes from the
+    # child.
     path = str(tmp_path / 'deployment.json')
     with placement_node(path, 'use_sim_time:=true', namespace='/simtime') as process:
         helper = NodeClient('simtime_client', namespace='simtime')
@@ -568,6 +570,8 @@ def test_with_simulated_time_the_node_stamps_the_markers_itself(tmp_path):
             assert texts == ids_of(response.placement)
             latched = helper.first_message(SensorArray, 'deployed_sensors')
             assert message_to_yaml(latched) == message_to_yaml(response.placement)
+            assert (latched.header.stamp.sec, latched.header.stamp.nanosec) == (0, 0)
+            assert load_deployment(path).stamp_s == 0.0
         finally:
             helper.close()
         assert process.interrupt() == 0

@@ -17,7 +17,7 @@ Start placement_node with the package's parameter file (or yours), optionally na
 
     ros2 launch sensor_placement_ros placement_node.launch.py
     ros2 launch sensor_placement_ros placement_node.launch.py namespace:=floor1 \
-        params_file:=/path/to/my_floor.yaml log_level:=debug
+        params_file:=/path/to/my_floor.yaml use_sim_time:=true log_level:=debug
 
 The shipped ``config/placement_node.yaml`` keys its values with ``/**``, so they apply under
 any namespace; a file of your own should do the same (or name ``/<namespace>/placement_node``).
@@ -33,7 +33,7 @@ PACKAGE = 'sensor_placement_ros'
 
 
 def generate_launch_description() -> LaunchDescription:
-    """Return the launch description: three arguments and the node."""
+    """Return the launch description: four arguments and the node."""
     default_params = PathJoinSubstitution(
         [FindPackageShare(PACKAGE), 'config', 'placement_node.yaml'])
     return LaunchDescription([
@@ -44,12 +44,16 @@ def generate_launch_description() -> LaunchDescription:
             'params_file', default_value=default_params,
             description='Parameter file of placement_node (YAML, keyed /** or by node name)'),
         DeclareLaunchArgument(
+            'use_sim_time', default_value='false',
+            description='Use the /clock topic (simulation, bag replay) instead of the wall clock'),
+        DeclareLaunchArgument(
             'log_level', default_value='info',
             description='Logging level: debug, info, warn, error or fatal'),
         Node(
             package=PACKAGE, executable='placement_node', name='placement_node',
             namespace=LaunchConfiguration('namespace'),
-            parameters=[LaunchConfiguration('params_file')],
+            parameters=[LaunchConfiguration('params_file'),
+                        {'use_sim_time': LaunchConfiguration('use_sim_time')}],
             ros_arguments=['--log-level', LaunchConfiguration('log_level')],
             output='screen', emulate_tty=True),
     ])

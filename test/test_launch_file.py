@@ -87,8 +87,17 @@ def test_the_launch_file_starts_the_package_console_script_with_its_parameter_fi
     declared = {_string(call.args[0], constants): _keywords(call)
                 for call in _calls(tree, 'DeclareLaunchArgument')}
     used = {_string(call.args[0], constants) for call in _calls(tree, 'LaunchConfiguration')}
-    assert used == set(declared) == {'namespace', 'params_file', 'log_level'}
+    assert used == set(declared) == {'namespace', 'params_file', 'use_sim_time', 'log_level'}
     assert all(_string(options['description'], constants) for options in declared.values())
+
+    # use_sim_time reaches the node as a parameter (after the file, so the argument wins).
+    (files, overrides) = options['parameters'].elts
+    assert _string(files.args[0], constants) == 'params_file'
+    (key,) = overrides.keys
+    (value,) = overrides.values
+    assert _string(key, constants) == 'use_sim_time'
+    assert _string(value.args[0], constants) == 'use_sim_time'
+    assert _string(declared['use_sim_time']['default_value'], constants) == 'false'
 
 
 def test_the_launch_file_is_installed_and_its_dependencies_declared():

@@ -605,7 +605,10 @@ class PlacementNode(Node):
             self.get_logger().info(f'compute_placement: {response.message}')
             return response
         except Exception as error:  # noqa: B902 - a callback must never raise
-            if self._closing:       # the node shuts down under the solve; nobody waits
+            if self._closing:       # the node shuts down under the solve; nobody waits,
+                response.success = False    # but the answer still says what happened
+                response.result = ComputePlacement.Response.RESULT_INTERNAL_ERROR
+                response.message = 'placement_node is shutting down; the computation stopped'
                 return response
             return self._fail(ComputePlacement, response, error, 'compute_placement')
 

@@ -34,6 +34,7 @@ from rcl_interfaces.msg import Parameter as ParameterMessage
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
+from ros_helpers import DOMAIN_ID
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import (instance_dict_to_request, message_to_yaml,
@@ -771,3 +772,32 @@ def test_spin_until_shutdown_takes_a_wait_set_on_a_shut_down_context_for_the_shu
             spin_until_shutdown(_StandInExecutor(context, shut_down_first=False))
     finally:
         rclpy.shutdown(context=context)
+
+
+def test_a_computation_cut_short_by_the_node_shutting_down_answers_with_a_reason(tmp_path):
+    """
+    destroy_node() stops the solver process under a running compute_placement.
+
+    Nobody may be left to read the answer, but it must not claim RESULT_OPTIMAL (0) with an
+    empty message: it says internal error and why.
+    """
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+    from sensor_placement_ros.node import PlacementNode
+    context = Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    node = PlacementNode(context=context, parameter_overrides=[
+        Parameter('deployment_file', value=str(tmp_path / 'deployment.json'))])
+    try:
+        def stopped_under_the_solve(*args, **kwargs):
+            node._closing = True            # what destroy_node() sets before the stop
+            raise RuntimeError('the solver process was stopped')
+
+        node._run_job = stopped_under_the_solve
+        response = node._compute(compute_request(), ComputePlacement.Response())
+        assert not response.success
+        assert response.result == ComputePlacement.Response.RESULT_INTERNAL_ERROR
+        assert response.message == 'placement_node is shutting down; the computation stopped'
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)

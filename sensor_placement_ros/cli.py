@@ -254,8 +254,9 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
     Read a placement file; return (positions (K, 2) [m], ids, the file's other keys).
 
     Accepts the JSON of ``solve --output``, a list of ``[x, y]``, a list of ``{x, y}`` or
-    ``{id, x, y}`` / ``{id, position: {x, y}}``, or a mapping with such a ``sensors`` list.
-    Missing ids are generated (``cam_00``, ...).
+    ``{id, x, y}`` / ``{id, position: {x, y}}``, or a mapping with such a ``sensors`` list,
+    such as a SensorArray as ``ros2 topic echo`` prints it (with its ``---`` line: a YAML
+    stream of one message).  Missing ids are generated (``cam_00``, ...).
 
     """
     path = Path(path)
@@ -265,10 +266,15 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
         raise InvalidRequestError(f'cannot read placement file {path}: {error.strerror}') \
             from None
     try:
-        data = json.loads(text) if path.suffix == '.json' else yaml.safe_load(text)
+        documents = [json.loads(text)] if path.suffix == '.json' else \
+            [document for document in yaml.safe_load_all(text) if document is not None]
     except (ValueError, yaml.YAMLError) as error:
         detail = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise InvalidRequestError(f'{path} is not valid JSON/YAML: {detail}') from None
+    if len(documents) > 1:
+        raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents (messages); '
+                                  f'keep one (ros2 topic echo --once prints one)')
+    data = documents[0] if documents else None
     extra: Dict[str, Any] = {}
     if isinstance(data, Mapping):
         if 'sensors' not in data:

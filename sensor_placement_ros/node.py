@@ -689,7 +689,8 @@ def main(args: Optional[List[str]] = None) -> None:
         # The start-up's objects (modules, message types, the loaded network: about 40,000)
         # go to the permanent generation, so that a full collection of the garbage
         # collector, which runs in whichever callback allocates at that moment, no longer
-        # scans them: about 12 ms (a /localize reply held up that long) -> 1-2 ms.
+        # scans them: 7-12 ms (a /localize reply held up that long) -> about 0.1 ms (with
+        # the default floor deployed, 44,000 objects: 7.5 ms -> under 0.01 ms, 2026-12-19).
         gc.freeze()
         spin_until_shutdown(executor)
     except KeyboardInterrupt:

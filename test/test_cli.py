@@ -29,6 +29,7 @@ import sys
 import numpy as np
 import pytest
 from sensor_placement_ros import cli
+from sensor_placement_ros.conversions import message_to_yaml
 from sensor_placement_ros.core.coverage import check_placement
 from sensor_placement_ros.core.instance import load_instance
 from sensor_placement_ros.core.naming import sensor_id
@@ -318,9 +319,12 @@ def test_evaluate_reads_lists_mappings_and_echo_output(tmp_path, capsys):
             {'id': sensor_id(k), 'position': {'x': x, 'y': y, 'z': 0.0}, 'heading': 0.0}
             for k, (x, y) in enumerate(corners)]},
     }
-    for name, content in files.items():
-        code, out, err = _run(capsys, 'evaluate', square, _write(tmp_path / name, content),
-                              '--json', '--quiet')
+    # What `ros2 topic echo` and `placement_operator echo` print: the message, then '---'.
+    echoed = tmp_path / 'echoed.yaml'
+    echoed.write_text(message_to_yaml(_sensor_array(corners)) + '---\n', encoding='utf-8')
+    for name, content in [*files.items(), ('echoed.yaml', None)]:
+        placement = echoed if content is None else _write(tmp_path / name, content)
+        code, out, err = _run(capsys, 'evaluate', square, placement, '--json', '--quiet')
         verdict = json.loads(out)
         assert code == (cli.EXIT_OK if expected.valid else cli.EXIT_NOT_COVERED), err
         assert verdict['num_sensors'] == 4
@@ -328,6 +332,27 @@ def test_evaluate_reads_lists_mappings_and_echo_output(tmp_path, capsys):
         ids = [s['id'] for s in verdict['sensors']]
         assert ids == ([f'north_{k}' for k in range(4)] if name == 'ids.yaml'
                        else [sensor_id(k) for k in range(4)])
+
+
+def _sensor_array(corners):
+    from geometry_msgs.msg import Point
+    from sensor_placement_interfaces.msg import Sensor, SensorArray
+    message = SensorArray(model='gdop', max_uncertainty=200.0)
+    message.header.frame_id = 'map'
+    message.sensors = [Sensor(id=sensor_id(k), position=Point(x=x, y=y), heading=math.nan,
+                              field_of_view=2.0 * math.pi, bearing_stddev=0.01)
+                       for k, (x, y) in enumerate(corners)]
+    return message
+
+
+def test_evaluate_refuses_an_echo_of_two_messages(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    one = message_to_yaml(_sensor_array([[0.0, 0.0], [10.0, 0.0]])) + '---\n'
+    placement = tmp_path / 'two.yaml'
+    placement.write_text(one + one, encoding='utf-8')
+    code, _, err = _run(capsys, 'evaluate', square, placement)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'holds 2 YAML documents (messages); keep one')
 
 
 @pytest.mark.parametrize('content, fragment', [

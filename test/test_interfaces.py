@@ -70,10 +70,15 @@ EXPECTED_FIELDS = {
         ('sensor_ids', 'sequence<string>'), ('uncertainty', 'double')],
 }
 
+MODEL_CONSTANTS = {'MODEL_GDOP': 'gdop', 'MODEL_RANGE': 'range',
+                   'MODEL_CONSTRAINED': 'constrained'}
+
 EXPECTED_CONSTANTS = {
-    Sensor: {},
-    SensorArray: {},
-    ComputePlacement.Request: {},
+    Sensor: {'MAX_RANGE_UNLIMITED': 0.0},
+    SensorArray: MODEL_CONSTANTS,
+    ComputePlacement.Request: {
+        **MODEL_CONSTANTS, 'ALGORITHM_AUTO': 'auto', 'ALGORITHM_EXACT': 'exact',
+        'ALGORITHM_GREEDY': 'greedy', 'ALGORITHM_CONSTANT_FACTOR': 'constant_factor'},
     ComputePlacement.Response: {
         'RESULT_OPTIMAL': 0, 'RESULT_FEASIBLE': 1, 'RESULT_INFEASIBLE': 2,
         'RESULT_INVALID_REQUEST': 3, 'RESULT_TOO_LARGE': 4, 'RESULT_INTERNAL_ERROR': 5,
@@ -228,3 +233,16 @@ def test_every_field_and_constant_is_documented(path):
                 undocumented.append(f'{number}: {line}')
         previous = line.strip()
     assert not undocumented, f'{path}: ' + '; '.join(undocumented)
+
+
+def test_name_constants_are_the_names_the_core_accepts():
+    """MODEL_* and ALGORITHM_* list exactly the core's models and algorithms."""
+    from sensor_placement_ros.core.models import MODELS
+    from sensor_placement_ros.core.placement import ALGORITHMS
+    for message_type in (SensorArray, ComputePlacement.Request):
+        models = {value for name, value in _constants(message_type).items()
+                  if name.startswith('MODEL_')}
+        assert models == set(MODELS)
+    algorithms = {value for name, value in _constants(ComputePlacement.Request).items()
+                  if name.startswith('ALGORITHM_')}
+    assert algorithms == set(ALGORITHMS)

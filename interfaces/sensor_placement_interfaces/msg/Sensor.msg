@@ -6,7 +6,7 @@
 # Stable identifier, unique within a SensorArray, e.g. "cam_07".
 string id
 
-# Sensor (optical centre) position [m]; z is carried through but planning is 2D.
+# Sensor (optical centre) position [m]; planning is 2D: z is always 0.
 geometry_msgs/Point position
 
 # Direction of the optical axis from the frame's x axis [rad]; NaN = omnidirectional.
@@ -15,8 +15,9 @@ float64 heading
 # Full horizontal field of view, centred on heading [rad]; 2*pi = omnidirectional.
 float64 field_of_view
 
-# Maximum sensing range [m]; 0 = unlimited.
+# Maximum sensing range [m]; MAX_RANGE_UNLIMITED (0) = unlimited.
 float64 max_range
+float64 MAX_RANGE_UNLIMITED=0.0  # max_range of a sensor without a range limit
 
 # Standard deviation (1-sigma) of one bearing measurement [rad].
 float64 bearing_stddev

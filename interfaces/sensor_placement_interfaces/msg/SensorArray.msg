@@ -6,9 +6,12 @@ std_msgs/Header header
 # The sensors, in a stable order (by id).
 Sensor[] sensors
 
-# Uncertainty model the placement was planned for: "gdop", "range" or "constrained".
+# Uncertainty model the placement was planned for: one of the MODEL_* values.
 string model
+string MODEL_GDOP="gdop"                # d1*d2/|sin(angle)| [m^2] (paper Eq. 1)
+string MODEL_RANGE="range"              # 1/|sin(angle)| [-] (paper Eq. 2)
+string MODEL_CONSTRAINED="constrained"  # both see, within D*, angle window [m^2] (Sec. IV)
 
 # Worst-case uncertainty U(S, W) achieved over the sampled workspace targets,
-# in the unit of the model [gdop: m^2; range: dimensionless].
+# in the unit of the model [gdop, constrained: m^2; range: dimensionless].
 float64 max_uncertainty

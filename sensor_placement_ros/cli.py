@@ -133,8 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
                               help='placement algorithm (default: auto = exact ILP within '
                               'the time limit, warm-started by the fast greedy mode)')
     solve_parser.add_argument('--solver', default='auto',
-                              help='ILP back-end for exact/auto: auto, highs, cbc, cpsat, '
-                              '... as installed (default: auto)')
+                              help='ILP back-end for exact/auto: auto, bc (the '
+                              'branch-and-cut auto picks), highs, cbc, cpsat, as installed '
+                              '(default: auto)')
     solve_parser.add_argument('--time-limit', type=_seconds, default=60.0, metavar='S',
                               help='time limit for the whole solve [s] (default: 60)')
     solve_parser.add_argument('--threads', type=_threads, default=None, metavar='N',

@@ -260,10 +260,20 @@ class PlacementNode(Node):
     # ------------------------------------------------------------------ parameters
 
     def _declare_all(self) -> None:
+        # What a range cannot say, for `ros2 param describe` (_check_value enforces it).
+        constraints = {
+            'model': f'one of: {", ".join(MODELS)}; gdop and range need max_uncertainty > 0',
+            'max_uncertainty': '> 0 for the gdop and range models',
+            'min_angle': 'below pi/2 (the range excludes its upper end)',
+            'algorithm': f'one of: {", ".join(ALGORITHMS)}',
+            'solver': f'auto or an installed back-end: {", ".join(_available_solvers())}',
+            'localize_mode': f'one of: {", ".join(LOCALIZE_MODES)}',
+        }
         for name, default, description, value_range, read_only in _PARAMETERS:
             if name == 'deployment_file':
                 default = default_deployment_file(self.get_namespace(), self.get_name())
-            descriptor = ParameterDescriptor(description=description, read_only=read_only)
+            descriptor = ParameterDescriptor(description=description, read_only=read_only,
+                                             additional_constraints=constraints.get(name, ''))
             if value_range and isinstance(value_range[0], FloatingPointRange):
                 descriptor.floating_point_range = value_range
             elif value_range:

@@ -45,7 +45,9 @@ of process management.
 from dataclasses import dataclass
 import multiprocessing
 from multiprocessing.connection import Connection
+import os
 import signal
+import sys
 import threading
 import time
 from typing import Any, Callable, Dict, Optional
@@ -227,6 +229,24 @@ def _warm_up() -> Dict[str, Any]:
     return report
 
 
+def _silence_native_stdout() -> None:
+    """
+    Point this process's file descriptor 1 at /dev/null.
+
+    The child reports through its connection only; what the solver libraries print from C
+    code (the HiGHS banner at the first model, CBC's log) would otherwise reach the node's
+    terminal past its logger.  Tracebacks and warnings go to stderr, which is kept.
+
+    """
+    try:
+        sys.stdout.flush()
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        os.close(null)
+    except OSError:     # no usable descriptor 1: nothing reaches a terminal anyway
+        pass
+
+
 def _worker_main(connection: Connection, warm_up: bool = True) -> None:
     """
     Child process loop: receive jobs, send results (after :func:`_warm_up`, if ``warm_up``).
@@ -238,6 +258,7 @@ def _worker_main(connection: Connection, warm_up: bool = True) -> None:
     """
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's business
+    _silence_native_stdout()
     import shapely
     from sensor_placement_ros import conversions  # noqa: F401 - imported once, here
     from sensor_placement_ros.core.placement import solve

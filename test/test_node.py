@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
 from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters
+from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
 import rclpy
 from ros_helpers import DOMAIN_ID
 from sensor_placement_interfaces.msg import SensorArray
@@ -440,6 +440,28 @@ def test_valid_parameter_change_applies(client, deployed):
         assert _set_parameter(client, 'bearing_stddev', SIGMA).successful
 
 
+def test_parameter_descriptors_say_what_ros2_param_describe_shows(client):
+    """Descriptions for all; ranges and the allowed names of the enum-like parameters."""
+    names = ['model', 'min_angle', 'algorithm', 'localize_mode', 'solver', 'time_limit',
+             'deployment_file']
+    response = client.call(DescribeParameters, '/placement_node/describe_parameters',
+                           DescribeParameters.Request(names=names))
+    described = {d.name: d for d in response.descriptors}
+    assert list(described) == names
+    assert all(d.description for d in described.values())
+    assert described['model'].additional_constraints.startswith(
+        'one of: gdop, range, constrained')
+    assert described['algorithm'].additional_constraints == \
+        'one of: auto, exact, greedy, constant_factor'
+    assert described['localize_mode'].additional_constraints == 'one of: all, best_pair'
+    assert 'bc' in described['solver'].additional_constraints
+    (angle_range,) = described['min_angle'].floating_point_range
+    assert (angle_range.from_value, angle_range.to_value) == (0.0, math.pi / 2.0)
+    assert 'below pi/2' in described['min_angle'].additional_constraints
+    assert described['time_limit'].floating_point_range[0].to_value == 86400.0
+    assert described['deployment_file'].read_only
+
+
 def test_the_shipped_parameter_file_holds_the_node_defaults():
     """config/placement_node.yaml says it lists the defaults: every value is the node's."""
     from sensor_placement_ros.node import _PARAMETERS
@@ -576,6 +598,9 @@ def test_with_simulated_time_the_network_and_markers_carry_the_node_clock(tmp_pa
         finally:
             helper.close()
         assert process.interrupt() == 0
+    # The solver process built HiGHS models (warm-up, exact solve); their C-level banner
+    # does not reach the node's terminal past its logger.
+    assert 'Running HiGHS' not in process.output
 
 
 def test_localize_answers_during_a_long_solve_and_a_second_compute_is_busy(tmp_path):

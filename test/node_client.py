@@ -49,6 +49,18 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def lose_ctrl_c(context: Context) -> None:
+    """
+    Do what Ctrl-C does to ``context`` when rclpy's KeyboardInterrupt gets lost.
+
+    SIGINT shuts the context down; the interrupt lands in a destructor and is lost, and the
+    executor's next wait set fails with this RCLError (see sensor_placement_ros.shutdown).
+    """
+    rclpy.shutdown(context=context)     # what rclpy's SIGINT handler does
+    raise rclpy_implementation.RCLError('failed to initialize wait set: the given context is '
+                                        'not valid')
+
+
 @contextlib.contextmanager
 def placement_node(deployment_file: str, *parameters: str, namespace: str = '',
                    timeout_s: float = 60.0, params_file: str = CONFIG) -> Iterator[RosProcess]:

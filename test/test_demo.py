@@ -182,7 +182,7 @@ def test_ctrl_c_that_rclpy_lost_is_reported_as_an_interrupt_and_a_real_rcl_error
     says 'interrupted' and exits 130, as for a Ctrl-C it saw, and stops the node it started.
     The same RCLError on a valid context is an error (exit 1).
     """
-    import rclpy
+    from node_client import lose_ctrl_c
     from rclpy.impl.implementation_singleton import rclpy_implementation
     for name in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_HOME', 'ROS_LOG_DIR',
                  'PYTHONUNBUFFERED', 'MPLCONFIGDIR'):
@@ -197,9 +197,7 @@ def test_ctrl_c_that_rclpy_lost_is_reported_as_an_interrupt_and_a_real_rcl_error
         return started[-1]
 
     def interrupted(graph, node_process, timeout_s):
-        rclpy.shutdown(context=graph.context)     # what rclpy's SIGINT handler does
-        raise rclpy_implementation.RCLError('failed to initialize wait set: the given context '
-                                            'is not valid')
+        lose_ctrl_c(graph.context)
 
     def failing(graph, node_process, timeout_s):
         raise rclpy_implementation.RCLError('failed to create a client')

@@ -26,8 +26,8 @@ import os
 import time
 
 from geometry_msgs.msg import Point
-from node_client import (CONFIG, ids_of, localize_request, NodeClient, PILLAR, placement_node,
-                         ROOM, sensor_positions, SMALL_INSTANCE, timed)
+from node_client import (CONFIG, ids_of, localize_request, lose_ctrl_c, NodeClient, PILLAR,
+                         placement_node, ROOM, sensor_positions, SMALL_INSTANCE, timed)
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
@@ -770,7 +770,7 @@ class _StandInExecutor:
     def spin(self) -> None:
         from rclpy.impl.implementation_singleton import rclpy_implementation
         if self.shut_down_first:
-            rclpy.shutdown(context=self.context)
+            lose_ctrl_c(self.context)
         raise rclpy_implementation.RCLError(
             'failed to initialize wait set: the given context is not valid')
 

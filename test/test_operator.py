@@ -22,7 +22,7 @@ other test's node answers.  Output is parsed as YAML, exactly what a user would 
 import math
 import subprocess
 
-from node_client import placement_node, SMALL_INSTANCE
+from node_client import lose_ctrl_c, placement_node, SMALL_INSTANCE
 import pytest
 from ros_helpers import isolated_env, REPO_ROOT, ROS_PYTHON
 from sensor_placement_interfaces.srv import Localize
@@ -162,14 +162,11 @@ def test_result_names():
 
 def test_a_wait_that_ctrl_c_cut_short_exits_0_and_a_real_rcl_error_is_raised(monkeypatch):
     """Ctrl-C can shut the context down mid-wait and lose its KeyboardInterrupt (see node)."""
-    import rclpy
     from rclpy.impl.implementation_singleton import rclpy_implementation
     from sensor_placement_ros import operator as operator_module
 
     def interrupted(operator, args, timeout_s):
-        rclpy.shutdown(context=operator.context)     # what rclpy's SIGINT handler does
-        raise rclpy_implementation.RCLError('failed to initialize wait set: the given context '
-                                            'is not valid')
+        lose_ctrl_c(operator.context)
 
     def failing(operator, args, timeout_s):
         raise rclpy_implementation.RCLError('failed to create a subscription')

@@ -59,10 +59,12 @@ import numpy as np
 import yaml
 
 from .core.coverage import check_placement, PlacementCheck, verification_points
-from .core.errors import InvalidRequestError, SensorPlacementError
-from .core.instance import Instance, load_instance
+from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
+from .core.errors import InvalidRequestError, SensorPlacementError, TooLargeError
+from .core.instance import Instance, load_instance, read_documents
 from .core.naming import sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
+from .core.values import real_number
 
 __all__ = ['main', 'build_parser', 'result_to_dict', 'check_to_dict', 'read_placement',
            'exit_code', 'EXIT_OK', 'EXIT_INTERNAL', 'EXIT_INVALID', 'EXIT_INFEASIBLE',
@@ -241,10 +243,8 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float]:
         values = entry[:2]
     else:
         raise InvalidRequestError(f'sensor {index}: expected [x, y] or {{x, y}}, got {entry!r}')
-    try:
-        x, y = (float(v) for v in values)
-    except (TypeError, ValueError):
-        raise InvalidRequestError(f'sensor {index}: coordinates must be numbers') from None
+    message = f'sensor {index}: coordinates must be numbers'
+    x, y = (real_number(v, InvalidRequestError, message) for v in values)
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidRequestError(f'sensor {index}: coordinates must be finite')
     return (None if name is None else str(name)), x, y
@@ -266,9 +266,13 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
     except OSError as error:
         raise InvalidRequestError(f'cannot read placement file {path}: {error.strerror}') \
             from None
+    except UnicodeDecodeError as error:
+        raise InvalidRequestError(f'cannot read placement file {path}: not UTF-8 text '
+                                  f'({error.reason} at byte {error.start})') from None
     try:
-        documents = [json.loads(text)] if path.suffix == '.json' else \
-            [document for document in yaml.safe_load_all(text) if document is not None]
+        documents = [json.loads(text)] if path.suffix == '.json' else read_documents(text)
+    except InvalidRequestError as error:
+        raise InvalidRequestError(f'{path}: {error}') from None
     except (ValueError, yaml.YAMLError) as error:
         detail = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise InvalidRequestError(f'{path} is not valid JSON/YAML: {detail}') from None
@@ -284,6 +288,9 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
         data = data['sensors']
     if not isinstance(data, list) or not data:
         raise InvalidRequestError(f'{path}: expected a non-empty list of sensor positions')
+    if len(data) > MAX_PLACEMENT_SENSORS:
+        raise TooLargeError(f'{path}: {len(data)} sensors are more than the '
+                            f'{MAX_PLACEMENT_SENSORS} a placement may have')
     rows = [_position(entry, index) for index, entry in enumerate(data)]
     ids = [name if name is not None else sensor_id(k) for k, (name, _, _) in enumerate(rows)]
     if len(set(ids)) != len(ids):
@@ -394,6 +401,31 @@ def _progress(quiet: bool) -> Optional[Callable[[str], None]]:
     return report
 
 
+class _Deferred:
+    """
+    A progress line held back until the solver reports, or until :meth:`flush`.
+
+    A request the solver refuses at once (infeasible targets, an algorithm that does not fit
+    the instance) then gets its one error line on stderr and nothing before it.
+    """
+
+    def __init__(self, progress: Optional[Callable[[str], None]], line: str) -> None:
+        self.progress = progress
+        self.line: Optional[str] = line
+
+    def flush(self) -> None:
+        """Print the held line, if it is still held."""
+        if self.progress is not None and self.line is not None:
+            self.progress(self.line)
+        self.line = None
+
+    def report(self, message: str) -> None:
+        """Print the held line, then ``message``."""
+        self.flush()
+        if self.progress is not None:
+            self.progress(message)
+
+
 @contextlib.contextmanager
 def _native_stdout_to_stderr(quiet: bool) -> Iterator[None]:
     """
@@ -451,13 +483,17 @@ def _run_solve(args: argparse.Namespace) -> int:
         if args.solver not in available_solvers():
             raise InvalidRequestError(f'solver {args.solver!r} is not available; installed: '
                                       f'{", ".join(available_solvers())}')
-    if progress is not None:
-        progress(f'{args.instance}: {instance.num_targets} targets, {instance.num_candidates} '
-                 f'candidates; solving with {args.algorithm} (time limit {args.time_limit:g} s)')
+    for path in (args.output, args.plot):
+        if path and Path(path).is_dir():
+            raise InvalidRequestError(f'cannot write {path}: it is a directory')
+    header = _Deferred(progress, f'{args.instance}: {instance.num_targets} targets, '
+                       f'{instance.num_candidates} candidates; solving with {args.algorithm} '
+                       f'(time limit {args.time_limit:g} s)')
     with _native_stdout_to_stderr(quiet=args.quiet):
         result = solve(instance, algorithm=args.algorithm, solver=args.solver,
-                       threads=args.threads,
-                       time_limit_s=args.time_limit, progress=progress)
+                       threads=args.threads, time_limit_s=args.time_limit,
+                       progress=header.report if progress is not None else None)
+    header.flush()
     data = result_to_dict(instance, result)
     if args.output:
         _write_json(args.output, data)
@@ -478,6 +514,10 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     sensors, ids, extra = read_placement(args.placement)
     open_plane = extra.get('algorithm') == 'constant_factor'
     model_instance = instance
+    if open_plane and instance.model.name != 'gdop':
+        raise InvalidRequestError(
+            f'{args.placement} is a constant_factor placement, which is defined for the gdop '
+            f'model only; {args.instance} uses {instance.model.name}')
     if open_plane:
         guaranteed = extra.get('guaranteed_uncertainty')
         if not isinstance(guaranteed, (int, float)) or not guaranteed > 0.0:

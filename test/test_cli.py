@@ -421,3 +421,56 @@ def test_constant_factor_refuses_what_it_does_not_model(tmp_path, capsys):
         code, _, err = _run(capsys, 'solve', path, '--algorithm', 'constant_factor', '--quiet')
         assert code == cli.EXIT_INVALID
         _assert_one_error_line(err, fragment)
+
+
+def test_errors_at_the_start_of_a_solve_are_one_line_even_with_progress(tmp_path, capsys):
+    """Without --quiet the header line waits for the solver, so a refusal stays one line."""
+    square = _write(tmp_path / 'square.yaml', _square())
+    code, _, err = _run(capsys, 'solve', square, '--algorithm', 'constant_factor',
+                        '--time-limit', '5')
+    assert code == cli.EXIT_OK, err           # gdop without obstacles: allowed
+    assert 'solving with constant_factor' in err
+    constrained = _write(tmp_path / 'constrained.yaml',
+                         _square(model='constrained', max_uncertainty=0.0, min_angle=0.5))
+    code, _, err = _run(capsys, 'solve', constrained, '--algorithm', 'constant_factor')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'defined for the gdop model only')
+    hidden = _write(tmp_path / 'hidden.yaml', _square(max_distance=0.001))
+    code, _, err = _run(capsys, 'solve', hidden, '--time-limit', '5')
+    assert code == cli.EXIT_INFEASIBLE
+    _assert_one_error_line(err, 'have no valid pair of candidates')
+    code, _, err = _run(capsys, 'solve', square, '--output', tmp_path)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'it is a directory')
+
+
+def test_placement_files_that_are_not_text_or_too_large_are_refused(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    latin = tmp_path / 'latin.yaml'
+    latin.write_bytes('- [1.0, 1.0]\n- [9.0, 1.0]  # caméra\n'.encode('latin-1'))
+    code, _, err = _run(capsys, 'evaluate', square, latin)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'not UTF-8 text')
+    many = _write(tmp_path / 'many.json', [[1.0 + 1e-4 * k, 1.0] for k in range(10_001)])
+    code, _, err = _run(capsys, 'evaluate', square, many)
+    assert code == cli.EXIT_TOO_LARGE
+    _assert_one_error_line(err, '10001 sensors are more than the 10000')
+    repeated = tmp_path / 'repeated.yaml'
+    repeated.write_text('sensors: [[1, 1], [9, 1]]\nsensors: [[1, 1]]\n', encoding='utf-8')
+    code, _, err = _run(capsys, 'evaluate', square, repeated)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, "the key 'sensors' appears twice")
+    huge = _write(tmp_path / 'huge.json', [[10**400, 1.0], [9.0, 1.0]])
+    code, _, err = _run(capsys, 'evaluate', square, huge)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'sensor 0: coordinates must be numbers')
+
+
+def test_a_constant_factor_placement_is_judged_in_the_gdop_model_only(tmp_path, capsys):
+    constrained = _write(tmp_path / 'constrained.yaml',
+                         _square(model='constrained', max_uncertainty=0.0, min_angle=0.5))
+    placement = _write(tmp_path / 'placement.json',
+                       {'algorithm': 'constant_factor', 'sensors': [[1, 1], [9, 1], [5, 9]]})
+    code, _, err = _run(capsys, 'evaluate', constrained, placement)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'constant_factor placement', 'constrained.yaml uses constrained')

@@ -290,3 +290,33 @@ def test_min_angle_achieved():
     check = check_placement(_hand([BLOCK_B]), SENSORS)
     assert check.min_angle_achieved_rad == pytest.approx(math.pi / 4)   # A,C at 135°
     assert check.max_uncertainty == pytest.approx(4.0)
+
+
+@pytest.mark.parametrize('sensors, pattern', [
+    (np.zeros((2, 3)), r'sensors: expected shape \(K, 2\), got \(2, 3\)'),   # was reshaped
+    (np.zeros((2, 4)), r'sensors: expected shape \(K, 2\), got \(2, 4\)'),   # into 4 sensors
+    (np.zeros((3, 3)), r'sensors: expected shape \(K, 2\)'),
+    ([[0.0, 0.0], [math.nan, 1.0]], r'sensors: coordinates must be finite'),
+    ([['a', 'b']], r'sensors: expected \[x, y\] rows'),
+    (None, r'sensors: expected shape \(K, 2\), got \(\)'),
+])
+def test_check_placement_refuses_what_is_not_a_list_of_positions(sensors, pattern):
+    from sensor_placement_ros.core.errors import InvalidRequestError
+    with pytest.raises(InvalidRequestError, match=pattern):
+        check_placement(_hand(), sensors)
+
+
+def test_coverage_arguments_out_of_range_are_refused():
+    from sensor_placement_ros.core.errors import InvalidRequestError
+    instance = _hand()
+    with pytest.raises(InvalidRequestError, match='verification factor must be an integer'):
+        check_placement(instance, SENSORS, verification_factor=0)
+    with pytest.raises(InvalidRequestError, match='verification factor must be an integer'):
+        verification_points(instance, factor=-1)
+    with pytest.raises(InvalidRequestError, match='max_sensors_per_point must be an integer'):
+        evaluate_placement(instance, SENSORS, max_sensors_per_point=1)
+    with pytest.raises(InvalidRequestError, match=r'point: expected \[x, y\], got shape'):
+        assign(instance, SENSORS, np.zeros(3))
+    # The documented forms still work: (2,) and (1, 2) points, an empty placement.
+    assert assign(instance, SENSORS, [0.0, 0.0]) == assign(instance, SENSORS, [[0.0, 0.0]])
+    assert not check_placement(instance, np.zeros((0, 2))).valid

@@ -295,6 +295,64 @@ def test_instance_from_dict_rejections(data, pattern):
         instance_from_dict(data)
 
 
+_GRIDS = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 0.5,
+          'max_uncertainty': 2.0}
+
+
+@pytest.mark.parametrize('changes, pattern', [
+    # YAML's yes/on/true are booleans; float() would read them as 1.
+    ({'min_angle': True}, r'min_angle must be a number, got True'),
+    ({'target_spacing': True}, r'target_spacing must be a number, got True'),
+    ({'max_distance': True}, r'max_distance must be a number, got True'),
+    ({'max_uncertainty': True}, r'max_uncertainty must be a number, got True'),
+    # Integers float() cannot hold: a message, not an OverflowError (cut to 40 characters).
+    ({'min_angle': 10**400}, r'min_angle must be a number, got 10{36}\.\.\.$'),
+    ({'target_spacing': 10**400}, r'target_spacing must be a number'),
+    ({'boundary': [[0, 0], [10**400, 0], [1, 1]]}, r'boundary: vertices are not numbers'),
+    ({'targets': [[10**400, 0.5]]}, r'targets: expected a list of \[x, y\] points'),
+    # Complex numbers would lose their imaginary part.
+    ({'targets': [[0.5 + 1j, 0.5]]}, r'targets: expected a list of \[x, y\] points'),
+    ({'boundary': [[0, 0], [1j, 0], [1, 1]]}, r'boundary: vertices are not numbers'),
+    # Falsy values are values, not "missing".
+    ({'obstacles': 0}, r'obstacles: expected a list of polygons'),
+    ({'obstacles': ''}, r'obstacles: expected a list of polygons'),
+    ({'min_angle': ''}, r'min_angle must be a number'),
+    # Spacings are checked even where explicit points make them unused.
+    ({'targets': [[0.5, 0.5]], 'target_spacing': -5},
+     r'target_spacing must be a non-negative number'),
+    ({'candidates': [[0.1, 0.1], [0.9, 0.9]], 'candidate_spacing': 'abc'},
+     r'candidate_spacing must be a number'),
+    # A repeated candidate is named (it used to fail later as "add candidates near them").
+    ({'candidates': [[0.1, 0.1], [0.9, 0.1], [0.9, 0.9], [0.9, 0.1]]},
+     r'candidates 1 and 3 are the same point \(0\.9, 0\.1\)'),
+])
+def test_values_that_would_be_read_wrong_are_refused(changes, pattern):
+    with pytest.raises(InvalidRequestError, match=pattern):
+        instance_from_dict({**_GRIDS, **changes})
+
+
+@pytest.mark.parametrize('key', [1, None, 2.5])
+def test_instance_keys_must_be_names(key):
+    with pytest.raises(InvalidRequestError, match='instance keys must be names'):
+        instance_from_dict({**_GRIDS, key: 2})
+
+
+@pytest.mark.parametrize('name, text, pattern', [
+    ('repeated.yaml', 'boundary: [[0, 0], [1, 0], [1, 1], [0, 1]]\nmin_angle: 0.1\n'
+     'max_uncertainty: 2\ntarget_spacing: 0.5\ncandidate_spacing: 0.5\nmin_angle: 0.7\n',
+     r"repeated\.yaml: line 6: the key 'min_angle' appears twice in one mapping"),
+    ('repeated.json', '{"boundary": [[0, 0], [1, 0], [1, 1], [0, 1]], "max_uncertainty": 2, '
+     '"max_uncertainty": 3}', r"repeated\.json: the key 'max_uncertainty' appears twice"),
+    ('two.yaml', 'boundary: [[0, 0], [1, 0], [1, 1]]\n---\nboundary: [[0, 0], [2, 0], [2, 2]]\n',
+     r'two\.yaml holds 2 YAML documents'),
+])
+def test_instance_files_that_say_two_things_are_refused(tmp_path, name, text, pattern):
+    path = tmp_path / name
+    path.write_text(text, encoding='utf-8')
+    with pytest.raises(InvalidRequestError, match=pattern):
+        load_instance(path)
+
+
 @pytest.mark.parametrize('text', ['[1, 2, 3]', '42', '', 'just a string'])
 @pytest.mark.parametrize('suffix', ['.json', '.yaml'])
 def test_non_mapping_files_rejected(tmp_path, text, suffix):

@@ -526,3 +526,19 @@ def test_pose_covariance_layout():
 def test_pose_covariance_rejects_bad_input(bad):
     with pytest.raises(InvalidRequestError):
         covariance_to_pose_covariance(bad)
+
+
+def test_the_seed_pair_search_in_slices_finds_the_same_pair(monkeypatch):
+    """Slices of one pair each (bounded memory for any N) give the whole search's answer."""
+    from sensor_placement_ros.core import triangulation
+    rng = np.random.default_rng(3)
+    sensors = rng.uniform(-10.0, 10.0, (12, 2))
+    robot = np.array([0.5, -0.25])
+    bearings = np.arctan2(robot[1] - sensors[:, 1], robot[0] - sensors[:, 0])
+    bearings += rng.normal(0.0, 0.01, len(sensors))
+    whole = triangulation.triangulate(sensors, bearings, 0.01)
+    monkeypatch.setattr(triangulation, 'SEED_PAIRS_PER_SLICE', 1)
+    sliced = triangulation.triangulate(sensors, bearings, 0.01)
+    assert sliced.seed_pair == whole.seed_pair
+    assert np.array_equal(sliced.position, whole.position)
+    assert np.array_equal(sliced.covariance, whole.covariance)

@@ -28,12 +28,14 @@ verification grid several times finer than the planning grid.
 
 from dataclasses import dataclass, field
 import math
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 
+from .errors import InvalidRequestError
 from .instance import Instance
 from .models import effective_min_angle, gdop_uncertainty, pair_is_valid, range_uncertainty
+from .values import float_array
 from .visibility import visibility_matrix
 
 __all__ = ['Coverage', 'build_coverage', 'Evaluation', 'evaluate_placement', 'assign',
@@ -156,6 +158,18 @@ class Evaluation:
         return float(self.uncertainty.max()) if len(self.uncertainty) else 0.0
 
 
+def _xy_rows(value: Any, what: str) -> np.ndarray:
+    """Return ``value`` as finite (K, 2) positions [m] (empty: (0, 2)), or raise."""
+    rows = float_array(value, InvalidRequestError, f'{what}: expected [x, y] rows ({{reason}})')
+    if rows.size == 0:
+        return np.zeros((0, 2))
+    if rows.ndim != 2 or rows.shape[1] != 2:
+        raise InvalidRequestError(f'{what}: expected shape (K, 2), got {rows.shape}')
+    if not np.all(np.isfinite(rows)):
+        raise InvalidRequestError(f'{what}: coordinates must be finite (found NaN or inf)')
+    return rows
+
+
 def evaluate_placement(instance: Instance, sensors: np.ndarray,
                        points: Optional[np.ndarray] = None,
                        chunk_elements: int = 4_000_000,
@@ -170,9 +184,12 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     and the coverage verdict is conservative (a point reported covered is covered).
 
     """
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
-    points = instance.targets if points is None else np.asarray(points, dtype=float)
-    points = points.reshape(-1, 2)
+    sensors = _xy_rows(sensors, 'sensors')
+    points = instance.targets if points is None else _xy_rows(points, 'points')
+    if isinstance(max_sensors_per_point, bool) or not isinstance(max_sensors_per_point, int) \
+            or max_sensors_per_point < 2:
+        raise InvalidRequestError(f'max_sensors_per_point must be an integer >= 2, got '
+                                  f'{max_sensors_per_point!r}')
     count = len(points)
     best_value = np.full(count, np.inf)
     best_pair = np.full((count, 2), -1, dtype=np.int64)
@@ -237,7 +254,10 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
 def assign(instance: Instance, sensors: np.ndarray,
            point: np.ndarray) -> tuple[Optional[tuple[int, int]], float]:
     """Return the best valid pair (i, j) at ``point`` and its U, or (None, inf)."""
-    evaluation = evaluate_placement(instance, sensors, np.asarray(point, float).reshape(1, 2))
+    where = float_array(point, InvalidRequestError, 'point: expected [x, y] ({reason})')
+    if where.shape != (2,) and where.shape != (1, 2):
+        raise InvalidRequestError(f'point: expected [x, y], got shape {where.shape}')
+    evaluation = evaluate_placement(instance, sensors, where.reshape(1, 2))
     i, j = evaluation.best_pair[0]
     if i < 0:
         return None, math.inf
@@ -252,6 +272,9 @@ def verification_points(instance: Instance, factor: int = 4,
     With explicit targets the planning spacing is estimated as sqrt(area / |W|).
 
     """
+    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+        raise InvalidRequestError(f'the verification factor must be an integer >= 1, got '
+                                  f'{factor!r}')
     spacing = instance.target_spacing_m
     if spacing is None:
         spacing = math.sqrt(instance.workspace.area_m2 / max(1, instance.num_targets))
@@ -314,7 +337,7 @@ def check_placement(instance: Instance, sensors: np.ndarray, verification_factor
     ``fine_points`` overrides the verification grid (default: :func:`verification_points`).
 
     """
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
+    sensors = _xy_rows(sensors, 'sensors')
     on_targets = evaluate_placement(instance, sensors)
     uncovered = np.flatnonzero(~on_targets.covered)
     if fine_points is None:

@@ -49,6 +49,7 @@ import yaml
 
 from .errors import InvalidRequestError, TooLargeError
 from .models import get_model, UncertaintyModel
+from .values import float_array, real_number, shown
 from .workspace import estimate_grid_size, Workspace
 
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'instance_to_dict',
@@ -111,10 +112,8 @@ class Instance:
 
 
 def _points(points: Any, what: str) -> np.ndarray:
-    try:
-        array = np.asarray(points, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidRequestError(f'{what}: expected a list of [x, y] points') from None
+    array = float_array(points, InvalidRequestError,
+                        f'{what}: expected a list of [x, y] points ({{reason}})')
     if array.size == 0:
         return np.zeros((0, 2))
     if array.ndim != 2 or array.shape[1] != 2:
@@ -131,12 +130,10 @@ def check_finite_points(points: np.ndarray, what: str) -> None:
 def _threshold(value: Optional[float], what: str, zero_means_none: bool) -> float:
     if value is None:
         return math.inf
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise InvalidRequestError(f'{what} must be a number, got {value!r}') from None
+    number = real_number(value, InvalidRequestError,
+                         f'{what} must be a number, got {shown(value)}')
     if math.isnan(number) or number < 0.0:
-        raise InvalidRequestError(f'{what} must be a non-negative number, got {value!r}')
+        raise InvalidRequestError(f'{what} must be a non-negative number, got {shown(value)}')
     if number == 0.0 and zero_means_none:
         return math.inf
     return number
@@ -170,14 +167,12 @@ def make_instance(boundary: Sequence[Sequence[float]],
     if uncertainty_model.uses_threshold and not math.isfinite(u_star):
         raise InvalidRequestError(
             f'model {uncertainty_model.name!r} needs a positive finite max_uncertainty (U*)')
-    try:
-        alpha = float(min_angle_rad)
-    except (TypeError, ValueError):
-        raise InvalidRequestError(f'min_angle must be a number, got {min_angle_rad!r}') from None
+    alpha = real_number(min_angle_rad, InvalidRequestError,
+                        f'min_angle must be a number, got {shown(min_angle_rad)}')
     if not (0.0 <= alpha < 0.5 * math.pi):
         raise InvalidRequestError(
             f'min_angle must be in [0, pi/2) rad so that [min_angle, pi - min_angle] is a '
-            f'non-empty window, got {min_angle_rad!r}')
+            f'non-empty window, got {shown(min_angle_rad)}')
     d_star = _threshold(max_distance_m, 'max_distance', zero_means_none=True)
     if uncertainty_model.name == 'constrained' and alpha == 0.0 and not math.isfinite(d_star) \
             and not math.isfinite(u_star):
@@ -190,7 +185,7 @@ def make_instance(boundary: Sequence[Sequence[float]],
         if not math.isfinite(number) or number <= 0.0:
             raise InvalidRequestError(
                 f'{what}_spacing must be a positive number of metres when no {what}s are '
-                f'given, got {spacing!r}')
+                f'given, got {shown(spacing)}')
         estimate = estimate_grid_size(workspace.area_m2, number)
         if estimate > 4 * limit + 100:
             raise TooLargeError(
@@ -200,6 +195,11 @@ def make_instance(boundary: Sequence[Sequence[float]],
                                        max_points=16 * limit + 1000)
         return points
 
+    for spacing, what in ((target_spacing_m, 'target'), (candidate_spacing_m, 'candidate')):
+        if spacing is not None and not 0.0 < _threshold(spacing, f'{what}_spacing',
+                                                        zero_means_none=False) < math.inf:
+            raise InvalidRequestError(
+                f'{what}_spacing must be a positive number of metres, got {shown(spacing)}')
     explicit_targets = targets is not None and np.size(_points(targets, 'targets')) > 0
     explicit_candidates = candidates is not None and \
         np.size(_points(candidates, 'candidates')) > 0
@@ -236,6 +236,17 @@ def make_instance(boundary: Sequence[Sequence[float]],
                     explicit_candidates=explicit_candidates)
 
 
+def _refuse_repeated(points: np.ndarray, what: str) -> None:
+    """Raise InvalidRequestError naming the first two equal points of ``points``."""
+    order = np.lexsort((points[:, 1], points[:, 0]))
+    same = np.flatnonzero(np.all(points[order[1:]] == points[order[:-1]], axis=1))
+    if len(same):
+        first, second = sorted((int(order[same[0]]), int(order[same[0] + 1])))
+        x, y = points[first]
+        raise InvalidRequestError(f'{what} {first} and {second} are the same point '
+                                  f'({x:g}, {y:g}); list each location once')
+
+
 def check_size(num_targets: int, num_candidates: int, limits: SizeLimits) -> None:
     """Raise TooLargeError with the computed size and the limit when an instance is too big."""
     if num_targets > limits.max_targets:
@@ -259,22 +270,64 @@ def instance_from_dict(data: Mapping[str, Any],
     """Build an instance from the documented file format (see the module docstring)."""
     if not isinstance(data, Mapping):
         raise InvalidRequestError('an instance must be a mapping of the documented keys')
+    not_names = [key for key in data if not isinstance(key, str)]
+    if not_names:
+        raise InvalidRequestError(f'instance keys must be names, got {not_names[0]!r}')
     unknown = sorted(set(data) - _KEYS)
     if unknown:
         raise InvalidRequestError(f'unknown instance keys: {", ".join(unknown)}')
     if 'boundary' not in data:
         raise InvalidRequestError('an instance needs a boundary: [[x, y], ...]')
-    return make_instance(
-        boundary=data['boundary'], obstacles=data.get('obstacles') or (),
+    instance = make_instance(
+        boundary=data['boundary'], obstacles=_given(data, 'obstacles', ()),
         targets=data.get('targets'), candidates=data.get('candidates'),
         target_spacing_m=data.get('target_spacing'),
         candidate_spacing_m=data.get('candidate_spacing'),
         model=data.get('model', 'gdop'), max_uncertainty=data.get('max_uncertainty'),
-        min_angle_rad=data.get('min_angle', 0.0) or 0.0,
+        min_angle_rad=_given(data, 'min_angle', 0.0),
         max_distance_m=data.get('max_distance'),
         include_boundary_vertices=_flag(data.get('include_boundary_vertices', True),
                                         'include_boundary_vertices'),
         name=data.get('name', ''), limits=limits)
+    if instance.explicit_candidates:
+        _refuse_repeated(instance.candidates, 'candidates')
+    return instance
+
+
+def _given(data: Mapping[str, Any], key: str, default: Any) -> Any:
+    """Return ``data[key]``, or ``default`` when it is missing or null (not when it is 0)."""
+    value = data.get(key)
+    return default if value is None else value
+
+
+def read_documents(text: str) -> list:
+    """
+    Return the documents of a YAML (or JSON) text, empty ones dropped.
+
+    A mapping that repeats a key is refused (InvalidRequestError, with its line): PyYAML
+    would keep the last value silently.
+    """
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        pass
+
+    def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> Any:
+        seen = set()
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            try:
+                repeated = key in seen
+                seen.add(key)
+            except TypeError:       # an unhashable key: construct_mapping reports it
+                continue
+            if repeated:
+                raise InvalidRequestError(f'line {key_node.start_mark.line + 1}: the key '
+                                          f'{key!r} appears twice in one mapping')
+        return loader.construct_mapping(node, deep=deep)
+
+    UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
+    return [document for document in yaml.load_all(text, Loader=UniqueKeyLoader)
+            if document is not None]
 
 
 def _flag(value: Any, what: str) -> bool:
@@ -323,10 +376,28 @@ def load_instance(path: str | Path, limits: SizeLimits = DEFAULT_LIMITS) -> Inst
         raise InvalidRequestError(f'cannot read instance file {path}: not UTF-8 text '
                                   f'({error.reason} at byte {error.start})') from None
     try:
-        data = json.loads(text) if path.suffix == '.json' else yaml.safe_load(text)
+        if path.suffix == '.json':
+            documents = [json.loads(text, object_pairs_hook=_unique_pairs)]
+        else:
+            documents = read_documents(text)
+    except InvalidRequestError as error:
+        raise InvalidRequestError(f'{path}: {error}') from None
     except (ValueError, yaml.YAMLError) as error:
         raise InvalidRequestError(f'{path} is not valid JSON/YAML: {error}') from None
-    return instance_from_dict(data, limits=limits)
+    if len(documents) > 1:
+        raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents; an instance '
+                                  f'file holds one mapping')
+    return instance_from_dict(documents[0] if documents else None, limits=limits)
+
+
+def _unique_pairs(pairs: list) -> Dict[str, Any]:
+    """Return the dict of an object for json (object_pairs_hook); a repeated key is refused."""
+    result: Dict[str, Any] = {}
+    for key, value in pairs:
+        if key in result:
+            raise InvalidRequestError(f'the key {key!r} appears twice in one object')
+        result[key] = value
+    return result
 
 
 def save_instance(instance: Instance, path: str | Path, with_points: bool = False) -> None:

@@ -465,6 +465,10 @@ def _check_in_front(res: np.ndarray, what: str) -> None:
             f'(bearing residuals {np.round(res[behind], 3).tolist()} rad)')
 
 
+#: Pairs evaluated at once when :func:`triangulate` looks for its seed pair.
+SEED_PAIRS_PER_SLICE = 100_000
+
+
 def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: ArrayLike,
                 min_angle_rad: float = DEFAULT_MIN_ANGLE_RAD,
                 min_range_m: float = DEFAULT_MIN_RANGE_M,
@@ -515,22 +519,27 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     if (sig <= 0.0).any():
         raise InvalidRequestError('stddevs must be > 0 rad')
 
-    # Seed: the best-conditioned valid pair.
+    # Seed: the best-conditioned valid pair, over the pairs in slices of SEED_PAIRS_PER_SLICE
+    # (N bearings have N (N - 1) / 2 pairs: memory stays bounded for any N).
     ii, jj = np.triu_indices(n, k=1)
-    pos, cov, status, _ = _pair_solve(sensors[ii], theta[ii], sensors[jj], theta[jj],
-                                      sig[ii], sig[jj], min_angle, min_range)
-    ok = status == PAIR_OK
-    if not ok.any():
-        counts = {name: int(np.count_nonzero(status == code)) for name, code in
-                  (('parallel', PAIR_PARALLEL), ('behind a camera', PAIR_BEHIND))}
+    best_det, seed, p = np.inf, None, None
+    parallel = behind = 0
+    for low in range(0, len(ii), SEED_PAIRS_PER_SLICE):
+        a, b = ii[low:low + SEED_PAIRS_PER_SLICE], jj[low:low + SEED_PAIRS_PER_SLICE]
+        pos, cov, status, _ = _pair_solve(sensors[a], theta[a], sensors[b], theta[b],
+                                          sig[a], sig[b], min_angle, min_range)
+        parallel += int(np.count_nonzero(status == PAIR_PARALLEL))
+        behind += int(np.count_nonzero(status == PAIR_BEHIND))
+        with np.errstate(invalid='ignore', over='ignore'):     # invalid pairs: masked
+            det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
+        det = np.where(status == PAIR_OK, det, np.inf)
+        best = int(np.argmin(det))
+        if det[best] < best_det:
+            best_det, seed, p = det[best], (int(a[best]), int(b[best])), pos[best].copy()
+    if seed is None:
         raise TriangulationError(
-            f'no pair of the {n} rays intersects validly ({counts["parallel"]} pair(s) '
-            f'(anti-)parallel, {counts["behind a camera"]} behind a camera)')
-    det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
-    det = np.where(ok, det, np.inf)
-    best = int(np.argmin(det))
-    seed = (int(ii[best]), int(jj[best]))
-    p = pos[best].copy()
+            f'no pair of the {n} rays intersects validly ({parallel} pair(s) '
+            f'(anti-)parallel, {behind} behind a camera)')
 
     weights = 1.0 / (sig * sig)
     scale = float(np.max(np.abs(sensors)))

@@ -34,6 +34,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from .errors import InvalidRequestError, InvalidWorkspaceError, TooLargeError
+from .values import float_array
 
 __all__ = ['Workspace', 'polygon_from_coordinates', 'grid_points', 'estimate_grid_size',
            'open_plane_workspace']
@@ -44,10 +45,8 @@ _MIN_RELATIVE_AREA = 1e-9
 
 def _as_vertex_array(coordinates: Sequence[Sequence[float]], what: str) -> np.ndarray:
     """Return an (N, 2) float array of distinct vertices, or raise InvalidWorkspaceError."""
-    try:
-        vertices = np.asarray(coordinates, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise InvalidWorkspaceError(f'{what}: vertices are not numbers ({error})') from None
+    vertices = float_array(coordinates, InvalidWorkspaceError,
+                           f'{what}: vertices are not numbers ({{reason}})')
     if vertices.ndim != 2 or vertices.shape[1] != 2:
         raise InvalidWorkspaceError(
             f'{what}: expected a list of [x, y] vertices, got shape {vertices.shape}')

@@ -1,0 +1,63 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+User values to numbers, refusing what numpy and float() would turn silently wrong.
+
+``float(True)`` is 1.0 (so ``min_angle: yes`` in YAML became 1 rad), ``float(10**400)``
+raises OverflowError, and ``np.asarray([1 + 2j], dtype=float)`` drops the imaginary part
+with only a warning: each of these is a typed error here, with the caller's message.
+Numeric strings ("1.5") stay accepted, as ``float`` reads them.
+"""
+
+import warnings
+
+import numpy as np
+
+__all__ = ['NOT_A_NUMBER', 'float_array', 'real_number', 'shown']
+
+#: What float() and np.asarray(dtype=float) raise for a value that is not a real number.
+NOT_A_NUMBER = (TypeError, ValueError, OverflowError)
+
+_COMPLEX_WARNING = getattr(getattr(np, 'exceptions', np), 'ComplexWarning')
+
+
+def real_number(value, error: type, message: str) -> float:
+    """Return ``float(value)``; raise ``error(message)`` for booleans and non-numbers."""
+    if isinstance(value, (bool, np.bool_)):
+        raise error(message)
+    try:
+        return float(value)
+    except NOT_A_NUMBER:
+        raise error(message) from None
+
+
+def float_array(value, error: type, message: str) -> np.ndarray:
+    """
+    Return ``np.asarray(value, dtype=float)``; raise ``error`` when that fails or loses data.
+
+    ``message`` may hold ``{reason}``, filled with what numpy said.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter('error', _COMPLEX_WARNING)
+        try:
+            return np.asarray(value, dtype=float)
+        except (*NOT_A_NUMBER, _COMPLEX_WARNING) as reason:
+            raise error(message.format(reason=reason)) from None
+
+
+def shown(value, limit: int = 40) -> str:
+    """Return ``repr(value)`` cut to ``limit`` characters, for an error message."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + '...'

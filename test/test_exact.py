@@ -238,6 +238,17 @@ def test_warm_start_and_request_errors():
     for threads in (0, 65, 1.5, True, '2'):
         with pytest.raises(InvalidRequestError, match='threads'):
             solve_exact(instance, threads=threads)
+    # numpy's numbers are numbers; a boolean is not a time limit.
+    assert solve_exact(instance, time_limit_s=np.float32(30.0)).num_sensors == optimum
+    assert solve_exact(instance, time_limit_s=np.int64(30)).num_sensors == optimum
+    with pytest.raises(InvalidRequestError, match='time_limit_s'):
+        solve_exact(instance, time_limit_s=True)
+    from sensor_placement_ros.core.placement import solve
+    assert solve(instance, 'exact', time_limit_s=np.int64(30)).num_sensors == optimum
+    with pytest.raises(InvalidRequestError, match='solve needs an Instance, got NoneType'):
+        solve(None)
+    with pytest.raises(InvalidRequestError, match='progress must be a callable'):
+        solve(instance, progress=5)
     if 'bc' in SOLVERS:
         with pytest.raises(InvalidRequestError, match='paper'):
             solve_exact(instance, solver='bc', formulation='paper')

@@ -21,16 +21,22 @@ with only a warning: each of these is a typed error here, with the caller's mess
 Numeric strings ("1.5") stay accepted, as ``float`` reads them.
 """
 
+import numbers
 import warnings
 
 import numpy as np
 
-__all__ = ['NOT_A_NUMBER', 'float_array', 'real_number', 'shown']
+__all__ = ['NOT_A_NUMBER', 'float_array', 'is_real', 'real_number', 'shown']
 
 #: What float() and np.asarray(dtype=float) raise for a value that is not a real number.
 NOT_A_NUMBER = (TypeError, ValueError, OverflowError)
 
 _COMPLEX_WARNING = getattr(getattr(np, 'exceptions', np), 'ComplexWarning')
+
+
+def is_real(value) -> bool:
+    """Return True for a real number (numpy's too), False for booleans and everything else."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def real_number(value, error: type, message: str) -> float:

@@ -41,6 +41,7 @@ from .result import PlacementResult, relative_gap, STATUS_FEASIBLE, STATUS_OPTIM
 from ..coverage import build_coverage, check_placement, verification_points
 from ..errors import InvalidRequestError, SolverError
 from ..instance import Instance, make_instance, SizeLimits
+from ..values import is_real
 from ..workspace import open_plane_workspace
 
 __all__ = ['ALGORITHMS', 'solve', 'PlacementResult', 'STATUS_OPTIMAL', 'STATUS_FEASIBLE',
@@ -63,10 +64,14 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).
 
     """
+    if not isinstance(instance, Instance):
+        raise InvalidRequestError(f'solve needs an Instance, got {type(instance).__name__}')
+    if progress is not None and not callable(progress):
+        raise InvalidRequestError(f'progress must be a callable or None, got {progress!r}')
     if algorithm not in ALGORITHMS:
         raise InvalidRequestError(
             f'unknown algorithm {algorithm!r}; expected one of {", ".join(ALGORITHMS)}')
-    if not (isinstance(time_limit_s, (int, float)) and math.isfinite(time_limit_s)
+    if not (is_real(time_limit_s) and math.isfinite(time_limit_s)
             and time_limit_s > 0.0):
         raise InvalidRequestError(f'time_limit must be a positive number of seconds, '
                                   f'got {time_limit_s!r}')

@@ -64,6 +64,7 @@ from .swap_search import SwapSearch
 from ..coverage import build_coverage, check_placement, Coverage
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
+from ..values import is_real
 
 __all__ = ['available_solvers', 'default_solver', 'solve_exact', 'lp_lower_bound',
            'warm_up_solver', 'FORMULATIONS', 'SOLVERS', 'CPSAT_WORKERS', 'PAPER_MAX_VARIABLES']
@@ -284,7 +285,7 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
 
     """
     started = time.monotonic()
-    if not (isinstance(time_limit_s, (int, float)) and math.isfinite(time_limit_s)
+    if not (is_real(time_limit_s) and math.isfinite(time_limit_s)
             and time_limit_s > 0.0):
         raise InvalidRequestError(f'time_limit_s must be a positive number, got {time_limit_s!r}')
     if not (isinstance(mip_gap, (int, float)) and 0.0 <= mip_gap < 1.0):

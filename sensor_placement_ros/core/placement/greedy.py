@@ -63,6 +63,7 @@ from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError
 from ..instance import Instance
 from ..models import pair_geometry, pair_is_valid
+from ..values import is_real
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
            'remove_redundant', 'packing_lower_bound', 'VARIANTS', 'STATUS_HALF_WINDOW']
@@ -655,7 +656,7 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
     if variant not in VARIANTS:
         raise InvalidRequestError(
             f'unknown greedy variant {variant!r}; expected one of {", ".join(VARIANTS)}')
-    if time_limit_s is not None and not (isinstance(time_limit_s, (int, float))
+    if time_limit_s is not None and not (is_real(time_limit_s)
                                          and math.isfinite(time_limit_s) and time_limit_s >= 0):
         raise InvalidRequestError(f'time_limit_s must be a non-negative number of seconds, '
                                   f'got {time_limit_s!r}')

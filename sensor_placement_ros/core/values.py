@@ -22,7 +22,6 @@ Numeric strings ("1.5") stay accepted, as ``float`` reads them.
 """
 
 import numbers
-import warnings
 
 import numpy as np
 
@@ -30,8 +29,6 @@ __all__ = ['NOT_A_NUMBER', 'float_array', 'is_real', 'real_number', 'shown']
 
 #: What float() and np.asarray(dtype=float) raise for a value that is not a real number.
 NOT_A_NUMBER = (TypeError, ValueError, OverflowError)
-
-_COMPLEX_WARNING = getattr(getattr(np, 'exceptions', np), 'ComplexWarning')
 
 
 def is_real(value) -> bool:
@@ -51,16 +48,18 @@ def real_number(value, error: type, message: str) -> float:
 
 def float_array(value, error: type, message: str) -> np.ndarray:
     """
-    Return ``np.asarray(value, dtype=float)``; raise ``error`` when that fails or loses data.
+    Return ``value`` as a float array; raise ``error`` when that fails or would lose data.
 
-    ``message`` may hold ``{reason}``, filled with what numpy said.
+    ``message`` may hold ``{reason}``, filled with what numpy said.  (No warnings filter is
+    involved, so this is safe in any thread.)
     """
-    with warnings.catch_warnings():
-        warnings.simplefilter('error', _COMPLEX_WARNING)
-        try:
-            return np.asarray(value, dtype=float)
-        except (*NOT_A_NUMBER, _COMPLEX_WARNING) as reason:
-            raise error(message.format(reason=reason)) from None
+    try:
+        array = np.asarray(value)
+        if np.iscomplexobj(array):
+            raise TypeError('complex numbers are not coordinates')
+        return array.astype(float, copy=False)
+    except NOT_A_NUMBER as reason:
+        raise error(message.format(reason=reason)) from None
 
 
 def shown(value, limit: int = 40) -> str:

@@ -186,7 +186,8 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     """
     sensors = _xy_rows(sensors, 'sensors')
     points = instance.targets if points is None else _xy_rows(points, 'points')
-    if isinstance(max_sensors_per_point, bool) or not isinstance(max_sensors_per_point, int) \
+    if isinstance(max_sensors_per_point, bool) \
+            or not isinstance(max_sensors_per_point, (int, np.integer)) \
             or max_sensors_per_point < 2:
         raise InvalidRequestError(f'max_sensors_per_point must be an integer >= 2, got '
                                   f'{max_sensors_per_point!r}')

@@ -80,7 +80,7 @@ from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidReques
 from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.placement import ALGORITHMS
-from sensor_placement_ros.core.placement.exact import MAX_THREADS
+from sensor_placement_ros.core.placement.exact import MAX_THREADS, SOLVERS
 from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from visualization_msgs.msg import MarkerArray
@@ -266,7 +266,9 @@ class PlacementNode(Node):
             'max_uncertainty': '> 0 for the gdop and range models',
             'min_angle': 'below pi/2 (the range excludes its upper end)',
             'algorithm': f'one of: {", ".join(ALGORITHMS)}',
-            'solver': f'auto or an installed back-end: {", ".join(_available_solvers())}',
+            # (the known names: probing what is installed would load PuLP and HiGHS into
+            # this process, which never solves)
+            'solver': f'auto or an installed one of: {", ".join(SOLVERS)}',
             'localize_mode': f'one of: {", ".join(LOCALIZE_MODES)}',
         }
         for name, default, description, value_range, read_only in _PARAMETERS:

@@ -239,11 +239,12 @@ def _silence_native_stdout() -> None:
 
     """
     try:
-        sys.stdout.flush()
+        if sys.stdout is not None:
+            sys.stdout.flush()
         null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(null, 1)
         os.close(null)
-    except OSError:     # no usable descriptor 1: nothing reaches a terminal anyway
+    except (OSError, ValueError):   # no usable descriptor 1 or a closed sys.stdout
         pass
 
 

@@ -393,10 +393,18 @@ def test_yaml_reader_accepts_json_text(tmp_path):
 junk = st.one_of(
     st.none(), st.booleans(), st.integers(-3, 3), st.floats(allow_nan=True),
     st.text(max_size=4), st.just(SQUARE), st.just([HOLE]), st.just('gdop'),
-    st.lists(st.lists(st.floats(-2, 2), max_size=3), max_size=4))
-keys = st.sampled_from(['name', 'boundary', 'obstacles', 'targets', 'candidates',
-                        'target_spacing', 'candidate_spacing', 'include_boundary_vertices',
-                        'model', 'max_uncertainty', 'min_angle', 'max_distance', 'other'])
+    st.lists(st.lists(st.floats(-2, 2), max_size=3), max_size=4),
+    # What YAML/JSON and Python callers can also hand over: integers no float holds, complex
+    # numbers, mappings, and those inside point lists.
+    st.just(10**400), st.complex_numbers(max_magnitude=2.0), st.just({'x': 1.0}),
+    st.lists(st.lists(st.one_of(st.floats(-2, 2), st.just(10**400),
+                                st.complex_numbers(max_magnitude=2.0)),
+                      min_size=2, max_size=2), min_size=3, max_size=4))
+keys = st.one_of(
+    st.sampled_from(['name', 'boundary', 'obstacles', 'targets', 'candidates',
+                     'target_spacing', 'candidate_spacing', 'include_boundary_vertices',
+                     'model', 'max_uncertainty', 'min_angle', 'max_distance', 'other']),
+    st.sampled_from([1, None, 2.5]))     # YAML allows keys that are not strings
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -411,3 +419,17 @@ def test_property_junk_dicts_give_typed_errors(data):
     assert instance.num_targets >= 1 and instance.num_candidates >= 2
     assert np.all(np.isfinite(instance.targets)) and np.all(np.isfinite(instance.candidates))
     assert instance.workspace.contains(instance.targets).all()
+
+
+_NUMBERS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_angle',
+            'max_distance')
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.sampled_from(_NUMBERS), st.booleans())
+def test_property_a_boolean_is_never_read_as_a_number(key, flag):
+    """No numeric field reads a boolean (YAML's yes/no/on/off) as 1 or 0."""
+    data = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 0.5,
+            'model': 'gdop', 'max_uncertainty': 2.0, key: flag}
+    with pytest.raises(InvalidRequestError, match=f'{key} must be a number, got {flag}'):
+        instance_from_dict(data)

@@ -26,11 +26,14 @@ from pathlib import Path
 import subprocess
 import sys
 
+from hypothesis import given, HealthCheck, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from sensor_placement_ros import cli
 from sensor_placement_ros.conversions import message_to_yaml
 from sensor_placement_ros.core.coverage import check_placement
+from sensor_placement_ros.core.errors import SensorPlacementError
 from sensor_placement_ros.core.instance import load_instance
 from sensor_placement_ros.core.naming import sensor_id
 import yaml
@@ -474,3 +477,32 @@ def test_a_constant_factor_placement_is_judged_in_the_gdop_model_only(tmp_path, 
     code, _, err = _run(capsys, 'evaluate', constrained, placement)
     assert code == cli.EXIT_INVALID
     _assert_one_error_line(err, 'constant_factor placement', 'constrained.yaml uses constrained')
+
+
+_LEAF = st.one_of(st.none(), st.booleans(), st.integers(), st.just(10**400),
+                  st.floats(allow_nan=True), st.text(max_size=4))
+_ENTRY = st.one_of(
+    _LEAF, st.lists(_LEAF, max_size=4),
+    st.fixed_dictionaries({'x': _LEAF, 'y': _LEAF}, optional={'id': _LEAF}),
+    st.fixed_dictionaries({'position': st.fixed_dictionaries({'x': _LEAF, 'y': _LEAF})},
+                          optional={'id': _LEAF}))
+_PLACEMENT_JUNK = st.one_of(
+    _LEAF, st.lists(_ENTRY, max_size=5),
+    st.fixed_dictionaries({'sensors': st.one_of(_LEAF, st.lists(_ENTRY, max_size=5))},
+                          optional={'algorithm': _LEAF}))
+
+
+@settings(max_examples=300, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(_PLACEMENT_JUNK, st.sampled_from(['.yaml', '.json']))
+def test_property_placement_files_give_positions_or_a_typed_error(tmp_path, data, suffix):
+    """Whatever a placement file holds, read_placement returns positions or refuses it."""
+    path = tmp_path / f'placement{suffix}'
+    path.write_text(json.dumps(data) if suffix == '.json' else yaml.safe_dump(data),
+                    encoding='utf-8')
+    try:
+        positions, ids, _ = cli.read_placement(path)
+    except SensorPlacementError:
+        return
+    assert positions.shape == (len(ids), 2) and len(ids) >= 1
+    assert np.all(np.isfinite(positions)) and len(set(ids)) == len(ids)

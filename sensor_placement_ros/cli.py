@@ -56,12 +56,11 @@ import time
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-import yaml
 
 from .core.coverage import check_placement, PlacementCheck, verification_points
 from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
 from .core.errors import InvalidRequestError, SensorPlacementError, TooLargeError
-from .core.instance import Instance, load_instance, read_documents
+from .core.instance import Instance, load_instance, read_document
 from .core.naming import sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
 from .core.values import real_number
@@ -261,25 +260,8 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
 
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding='utf-8')
-    except OSError as error:
-        raise InvalidRequestError(f'cannot read placement file {path}: {error.strerror}') \
-            from None
-    except UnicodeDecodeError as error:
-        raise InvalidRequestError(f'cannot read placement file {path}: not UTF-8 text '
-                                  f'({error.reason} at byte {error.start})') from None
-    try:
-        documents = [json.loads(text)] if path.suffix == '.json' else read_documents(text)
-    except InvalidRequestError as error:
-        raise InvalidRequestError(f'{path}: {error}') from None
-    except (ValueError, yaml.YAMLError) as error:
-        detail = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise InvalidRequestError(f'{path} is not valid JSON/YAML: {detail}') from None
-    if len(documents) > 1:
-        raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents (messages); '
-                                  f'keep one (ros2 topic echo --once prints one)')
-    data = documents[0] if documents else None
+    data = read_document(path, 'placement file',
+                         ' (messages); keep one (ros2 topic echo --once prints one)')
     extra: Dict[str, Any] = {}
     if isinstance(data, Mapping):
         if 'sensors' not in data:

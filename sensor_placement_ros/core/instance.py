@@ -53,8 +53,8 @@ from .values import float_array, real_number, shown
 from .workspace import estimate_grid_size, Workspace
 
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'instance_to_dict',
-           'load_instance', 'save_instance', 'check_finite_points', 'DEFAULT_LIMITS',
-           'SizeLimits']
+           'load_instance', 'read_document', 'save_instance', 'check_finite_points',
+           'DEFAULT_LIMITS', 'SizeLimits']
 
 
 @dataclass(frozen=True)
@@ -300,7 +300,7 @@ def _given(data: Mapping[str, Any], key: str, default: Any) -> Any:
     return default if value is None else value
 
 
-def read_documents(text: str) -> list:
+def _yaml_documents(text: str) -> list:
     """
     Return the documents of a YAML (or JSON) text, empty ones dropped.
 
@@ -367,27 +367,39 @@ def instance_to_dict(instance: Instance, with_points: bool = False) -> Dict[str,
 
 def load_instance(path: str | Path, limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
     """Read a JSON or YAML instance file (by extension; YAML also reads JSON)."""
+    data = read_document(path, 'instance file', '; an instance file holds one mapping')
+    return instance_from_dict(data, limits=limits)
+
+
+def read_document(path: str | Path, what: str, several: str) -> Any:
+    """
+    Return the one document of a JSON or YAML file (by extension), None when it is empty.
+
+    Every failure is an InvalidRequestError naming ``what`` (such as 'instance file') or the
+    path: unreadable, not UTF-8, not JSON/YAML, a key repeated in one mapping, or more than
+    one YAML document (the message then ends with ``several``).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding='utf-8')
     except OSError as error:
-        raise InvalidRequestError(f'cannot read instance file {path}: {error.strerror}') from None
+        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
     except UnicodeDecodeError as error:
-        raise InvalidRequestError(f'cannot read instance file {path}: not UTF-8 text '
+        raise InvalidRequestError(f'cannot read {what} {path}: not UTF-8 text '
                                   f'({error.reason} at byte {error.start})') from None
     try:
         if path.suffix == '.json':
             documents = [json.loads(text, object_pairs_hook=_unique_pairs)]
         else:
-            documents = read_documents(text)
+            documents = _yaml_documents(text)
     except InvalidRequestError as error:
         raise InvalidRequestError(f'{path}: {error}') from None
     except (ValueError, yaml.YAMLError) as error:
-        raise InvalidRequestError(f'{path} is not valid JSON/YAML: {error}') from None
+        detail = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise InvalidRequestError(f'{path} is not valid JSON/YAML: {detail}') from None
     if len(documents) > 1:
-        raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents; an instance '
-                                  f'file holds one mapping')
-    return instance_from_dict(documents[0] if documents else None, limits=limits)
+        raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents{several}')
+    return documents[0] if documents else None
 
 
 def _unique_pairs(pairs: list) -> Dict[str, Any]:

@@ -50,6 +50,10 @@
     # With more than 2 bearings: all (weighted least squares over all of them) | best_pair
     # (the fix of the best pair among the measuring sensors). Default: all
     localize_mode: all
+    # Period of the node's statuses (network, planner, queries) on /diagnostics [s]; they
+    # are also published at once when the network or the planner changes; 0.0 = none.
+    # Default: 1.0
+    diagnostics_period: 1.0
     # How far a fix may lie outside the free space or behind a wall before localize refuses
     # it [standard deviations of the fix, major axis]. Default: 3.0
     workspace_tolerance: 3.0

@@ -18,7 +18,9 @@ The ROS 2 node ``placement_node``: plans, deploys and serves a camera network.
 Services (relative names, so a namespace per floor works): ``compute_placement``,
 ``localize``, ``get_assignment``.  Topics: ``deployed_sensors`` (SensorArray) and
 ``placement_markers`` (MarkerArray), RELIABLE + TRANSIENT_LOCAL + depth 1, republished whole
-on every change and at start-up when a network is loaded.
+on every change and at start-up when a network is loaded; the node's health on
+``/diagnostics`` (:mod:`sensor_placement_ros.diagnostics`), every ``diagnostics_period`` and at
+once when the network or the planner changes.
 
 Concurrency: the node runs on one thread, rclpy's ``SingleThreadedExecutor``
 (:func:`create_executor`).  ``localize`` and ``get_assignment`` are plain callbacks that
@@ -56,6 +58,7 @@ import time
 import traceback
 from typing import Any, Callable, Dict, List, Optional
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
@@ -81,6 +84,8 @@ from sensor_placement_ros.core.instance import instance_to_dict, load_instance, 
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.placement import ALGORITHMS
 from sensor_placement_ros.core.placement.exact import MAX_THREADS, SOLVERS
+from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth, result_name
+from sensor_placement_ros.diagnostics import TOPIC as DIAGNOSTICS_TOPIC
 from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from visualization_msgs.msg import MarkerArray
@@ -180,6 +185,9 @@ _PARAMETERS = (
     ('localize_mode', 'all', 'With more than 2 bearings: all = weighted least squares over '
      'all of them, best_pair = the fix of assign(w, S) among the measuring sensors.', None,
      False),
+    ('diagnostics_period', 1.0, 'Period of the statuses of the node on /diagnostics [s]; they are '
+     'also published at once when the network or the planner changes; 0 = none.',
+     _float_range(0.0, 3600.0), False),
     ('workspace_tolerance', 3.0, 'A fix may lie this many standard deviations (major axis) '
      'outside the free space or behind a wall before localize refuses it [sigma].',
      _float_range(0.0, 100.0), False),
@@ -201,7 +209,6 @@ class PlacementNode(Node):
         super().__init__('placement_node', **kwargs)
         self._compute_lock = threading.Lock()
         self._state_lock = threading.Lock()
-        self._compute_started = 0.0
         self._log_lock = threading.Lock()
         self._refusals: Dict[str, tuple] = {}
         self._deployment: Optional[Deployment] = None
@@ -209,6 +216,10 @@ class PlacementNode(Node):
         self._worker = SolverWorker()
         self._niced_pid: Optional[int] = None
         self._closing = False         # set by destroy_node: a solve cut short is not an error
+        self._health = NodeHealth()
+        self._diagnostics = DiagnosticsBuilder(self.get_fully_qualified_name())
+        self._diagnostics_lock = threading.Lock()
+        self._diagnostics_timer = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self._declare_all()
         self._values['use_sim_time'] = bool(self.get_parameter('use_sim_time').value)
@@ -218,6 +229,8 @@ class PlacementNode(Node):
                                                         LATCHED_QOS)
         self._markers_publisher = self.create_publisher(MarkerArray, 'placement_markers',
                                                         LATCHED_QOS)
+        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC,
+                                                            10)
         # compute_placement must be reentrant: while one computation awaits its worker
         # thread, the next request is taken at once (and refused with RESULT_BUSY); in a
         # mutually exclusive group it would wait, and so would everything else in the group.
@@ -231,6 +244,8 @@ class PlacementNode(Node):
                             qos_profile=SERVICE_QOS, callback_group=self._query_group)
         self._start_worker()
         self._startup()
+        self._set_diagnostics_timer()
+        self._publish_diagnostics()
 
     def _start_worker(self) -> None:
         """
@@ -334,6 +349,35 @@ class PlacementNode(Node):
     def _store_parameters(self, parameters: List[Parameter]) -> None:
         for parameter in parameters:
             self._values[parameter.name] = parameter.value
+            if parameter.name == 'diagnostics_period' and self._diagnostics_timer is not None:
+                self._set_diagnostics_timer()
+
+    # ------------------------------------------------------------------ diagnostics
+
+    def _set_diagnostics_timer(self) -> None:
+        """(Re)start the /diagnostics timer with the diagnostics_period parameter."""
+        if self._diagnostics_timer is not None:
+            self.destroy_timer(self._diagnostics_timer)
+            self._diagnostics_timer = False
+        period = float(self._values['diagnostics_period'])
+        if period > 0.0:
+            self._diagnostics_timer = self.create_timer(period, self._publish_diagnostics)
+        else:
+            self._diagnostics_timer = False     # off, but set: a later change restarts it
+
+    def _publish_diagnostics(self) -> None:
+        """Publish the node's statuses on /diagnostics (see :mod:`.diagnostics`); never raise."""
+        if self._closing or not self._values.get('diagnostics_period'):
+            return
+        try:
+            with self._diagnostics_lock:
+                array = self._diagnostics.build(
+                    self._deployment, self._health, self._values['deployment_file'],
+                    self._worker.pid, self.get_clock().now().to_msg())
+                self._diagnostics_publisher.publish(array)
+        except Exception as error:  # noqa: B902 - diagnostics must never stop the node
+            self.get_logger().error(f'/diagnostics not published: {error!r}',
+                                    throttle_duration_sec=60.0)
 
     def _defaults(self) -> PlacementDefaults:
         values = self._values
@@ -374,13 +418,20 @@ class PlacementNode(Node):
         path = self._values['deployment_file']
         with self._state_lock:
             if persist and path:
-                if prepared is not None and prepared.file_bytes is None:
-                    raise DeploymentFileError(prepared.file_error)
-                warning = deployment.save(os.path.expanduser(path),
-                                          prepared.file_bytes if prepared is not None else None)
+                try:
+                    if prepared is not None and prepared.file_bytes is None:
+                        raise DeploymentFileError(prepared.file_error)
+                    warning = deployment.save(
+                        os.path.expanduser(path),
+                        prepared.file_bytes if prepared is not None else None)
+                except DeploymentFileError as error:
+                    self._health.deploy_error = str(error)
+                    raise
                 if warning:
                     self.get_logger().warning(warning)
             self._deployment = deployment
+            self._health.deploy_error = ''
+            self._health.load_error = ''
             self._sensors_publisher.publish(sensors)
             self._markers_publisher.publish(markers)
 
@@ -405,6 +456,7 @@ class PlacementNode(Node):
             try:
                 loaded = load_deployment(path)
             except SensorPlacementError as error:
+                self._health.load_error = f'deployment file unusable: {error}'
                 self.get_logger().error(
                     f'deployment file unusable: {error}; starting with no deployed network')
             if loaded is not None and loaded.load_warning:
@@ -423,7 +475,7 @@ class PlacementNode(Node):
         elif workspace_file:
             # Computed in a worker thread, so the node serves (RESULT_BUSY, queries) meanwhile.
             self._compute_lock.acquire()
-            self._compute_started = time.monotonic()
+            self._health.started(f'workspace_file {workspace_file}')
             try:
                 threading.Thread(target=self._compute_workspace_file, args=(workspace_file,),
                                  name='placement_startup', daemon=True).start()
@@ -456,7 +508,18 @@ class PlacementNode(Node):
                 f'deployed {deployment.num_sensors} sensors for {workspace_file} '
                 f'({result.status}, {result.algorithm}, lower bound {result.lower_bound}, '
                 f'{result.solve_time_s:.2f} s)')
+            self._health.finished(f'RESULT_{result.status.upper()}',
+                                  f'deployed {deployment.num_sensors} sensors for '
+                                  f'{workspace_file}', internal_error=False)
         except Exception as error:  # noqa: B902 - a worker thread must not raise
+            code = result_code(ComputePlacement, error)
+            self._health.finished(result_name(code), f'workspace_file {workspace_file}: '
+                                  f'{error_message(error)}',
+                                  internal_error=not isinstance(error, SensorPlacementError)
+                                  or code == ComputePlacement.Response.RESULT_INTERNAL_ERROR)
+            if not self._deployment and not self._health.load_error:
+                self._health.load_error = f'workspace_file {workspace_file} failed: ' \
+                                          f'{error_message(error)}'
             if self._closing:
                 pass
             elif isinstance(error, SensorPlacementError):
@@ -467,6 +530,7 @@ class PlacementNode(Node):
                     f'{traceback.format_exc()}')
         finally:
             self._compute_lock.release()
+            self._publish_diagnostics()
 
     def _run_job(self, progress: Callable[[Dict[str, Any]], None],
                  **fields: Any) -> ComputeOutcome:
@@ -498,6 +562,11 @@ class PlacementNode(Node):
         response.success = False
         response.result = result_code(service_type, error)
         response.message = error_message(error)
+        counts = self._health.localize if what == 'localize' else \
+            self._health.get_assignment if what == 'get_assignment' else None
+        if counts is not None:
+            counts.refused += 1
+            counts.last_refusal = response.message
         if isinstance(error, SensorPlacementError) and \
                 response.result != service_type.Response.RESULT_INTERNAL_ERROR:
             self._log_refusal(what, response.message)
@@ -541,16 +610,25 @@ class PlacementNode(Node):
             response.result = ComputePlacement.Response.RESULT_BUSY
             response.message = (
                 f'another placement is being computed (for '
-                f'{time.monotonic() - self._compute_started:.1f} s); retry later')
+                f'{time.monotonic() - (self._health.computing_since or time.monotonic()):.1f}'
+                f' s); retry later')
+            self._health.busy_refusals += 1
             self.get_logger().warning(f'compute_placement refused: {response.message}')
             return response
-        self._compute_started = time.monotonic()
+        self._health.started('compute_placement')
+        self._publish_diagnostics()
         try:
-            return await self._in_thread(self._compute, request, response)
+            response = await self._in_thread(self._compute, request, response)
         except Exception as error:  # noqa: B902 - a callback must never raise
-            return self._fail(ComputePlacement, response, error, 'compute_placement')
+            response = self._fail(ComputePlacement, response, error, 'compute_placement')
         finally:
+            self._health.finished(
+                result_name(response.result), response.message,
+                internal_error=response.result ==
+                ComputePlacement.Response.RESULT_INTERNAL_ERROR)
             self._compute_lock.release()
+        self._publish_diagnostics()
+        return response
 
     async def _in_thread(self, function: Callable[..., Any], *args: Any) -> Any:
         """
@@ -641,6 +719,7 @@ class PlacementNode(Node):
 
     def _on_localize(self, request: Localize.Request,
                      response: Localize.Response) -> Localize.Response:
+        self._health.localize.calls += 1
         try:
             deployment = self._deployment
             if deployment is None:
@@ -667,6 +746,7 @@ class PlacementNode(Node):
 
     def _on_get_assignment(self, request: GetAssignment.Request,
                            response: GetAssignment.Response) -> GetAssignment.Response:
+        self._health.get_assignment.calls += 1
         try:
             deployment = self._current()
             frame_id = request.header.frame_id

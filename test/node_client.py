@@ -25,8 +25,9 @@ import contextlib
 import os
 import threading
 import time
-from typing import Any, Dict, Iterator, List, Sequence
+from typing import Any, Callable, Dict, Iterator, List, Sequence
 
+from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
@@ -158,6 +159,33 @@ class NodeClient:
         finally:
             self.node.destroy_subscription(subscription)
 
+    def diagnostic_status(self, name: str, timeout_s: float = 15.0,
+                          accept: Callable[[Any], bool] = lambda status: True) -> Any:
+        """
+        Return the first status called ``name`` on /diagnostics that ``accept`` takes.
+
+        Other nodes of the session's domain publish there too, so statuses are picked by
+        name (``placement_node: network``, ...).
+        """
+        found: List[Any] = []
+        arrived = threading.Event()
+
+        def on_message(message: Any) -> None:
+            for status in message.status:
+                if status.name == name and not arrived.is_set() and accept(status):
+                    found.append(status)
+                    arrived.set()
+
+        subscription = self.node.create_subscription(DiagnosticArray, '/diagnostics',
+                                                     on_message, 10)
+        try:
+            if not arrived.wait(timeout_s):
+                raise AssertionError(f'no status {name!r} accepted on /diagnostics within '
+                                     f'{timeout_s} s')
+            return found[0]
+        finally:
+            self.node.destroy_subscription(subscription)
+
     def no_message(self, message_type: Any, topic: str, wait_s: float = 2.0) -> bool:
         """Return True when a late subscriber gets nothing on ``topic`` within ``wait_s``."""
         try:
@@ -180,6 +208,11 @@ def timed(function, *args: Any, **kwargs: Any):
     started = time.perf_counter()
     result = function(*args, **kwargs)
     return result, time.perf_counter() - started
+
+
+def status_values(status: Any) -> Dict[str, str]:
+    """Return {key: value} of a DiagnosticStatus."""
+    return {pair.key: pair.value for pair in status.values}
 
 
 def sensor_positions(sensor_array: Any) -> Dict[str, tuple]:

@@ -25,9 +25,11 @@ import math
 import os
 import time
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Point
 from node_client import (CONFIG, ids_of, localize_request, lose_ctrl_c, NodeClient, PILLAR,
-                         placement_node, ROOM, sensor_positions, SMALL_INSTANCE, timed)
+                         placement_node, ROOM, sensor_positions, SMALL_INSTANCE, status_values,
+                         timed)
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
@@ -123,6 +125,22 @@ def test_no_network_before_the_first_deployment(client):
     assert client.no_message(SensorArray, 'deployed_sensors', wait_s=1.0)
 
 
+def test_diagnostics_before_the_first_deployment_warn_that_no_network_is_deployed(client):
+    network = client.diagnostic_status('placement_node: network')
+    assert network.level == DiagnosticStatus.WARN
+    assert 'no network deployed' in network.message and 'RESULT_NO_DEPLOYMENT' in network.message
+    assert status_values(network)['sensors'] == '0'
+    planner = client.diagnostic_status('placement_node: planner')
+    assert planner.level == DiagnosticStatus.OK and planner.message == 'idle'
+    assert status_values(planner)['solver_process'].startswith('running, pid ')
+    # The refused calls of the test above are counted.
+    queries = client.diagnostic_status('placement_node: queries')
+    values = status_values(queries)
+    assert int(values['localize_refused']) >= 1 and int(values['get_assignment_refused']) >= 1
+    assert 'compute_placement' in values['localize_last_refusal']
+    assert network.hardware_id == planner.hardware_id != ''
+
+
 def test_compute_deploys_and_a_late_subscriber_gets_the_network(client, deployed,
                                                                 deployment_path):
     assert deployed.result in (ComputePlacement.Response.RESULT_OPTIMAL,
@@ -157,6 +175,32 @@ def test_compute_deploys_and_a_late_subscriber_gets_the_network(client, deployed
     document = json.loads(open(deployment_path, encoding='utf-8').read())
     assert [s['id'] for s in document['deployment']['sensors']] == ids_of(placement)
     assert os.path.exists(deployment_path + '.bak')
+
+
+def test_diagnostics_report_the_deployed_network_and_the_calls(client, deployed):
+    count = len(deployed.placement.sensors)
+    network = client.diagnostic_status(
+        'placement_node: network', accept=lambda status: status.level == DiagnosticStatus.OK)
+    values = status_values(network)
+    assert network.message.startswith(f'{count} sensors deployed (gdop, max U ')
+    assert values['sensors'] == str(count) and values['frame_id'] == 'map'
+    assert float(values['max_uncertainty']) == pytest.approx(deployed.max_uncertainty,
+                                                             rel=1e-5)
+    assert int(values['lower_bound']) == deployed.lower_bound
+    assert values['source'] == 'compute_placement'
+    planner = client.diagnostic_status('placement_node: planner')
+    assert planner.level == DiagnosticStatus.OK and planner.message.startswith('idle; last: ')
+    assert status_values(planner)['last_result'] in ('RESULT_OPTIMAL', 'RESULT_FEASIBLE')
+    # 20 good get_assignment calls: the queries status counts them and stays OK.
+    before = int(status_values(client.diagnostic_status('placement_node: queries'))[
+        'get_assignment_calls'])
+    for _ in range(20):
+        assert client.call(GetAssignment, 'get_assignment', assignment_request(2.5, 7.5)).success
+    queries = client.diagnostic_status(
+        'placement_node: queries',
+        accept=lambda status: int(status_values(status)['get_assignment_calls']) >= before + 20)
+    assert queries.level == DiagnosticStatus.OK
+    assert int(status_values(queries)['get_assignment_calls']) == before + 20
 
 
 def test_localize_noiseless_bearings(client, deployed):
@@ -755,6 +799,14 @@ def test_an_unwritable_deployment_file_fails_the_deploy_and_keeps_the_old_networ
             answer = helper.call(GetAssignment, 'get_assignment', assignment_request(2.5, 7.5))
             assert answer.result == GetAssignment.Response.RESULT_NO_DEPLOYMENT
             assert helper.no_message(SensorArray, 'deployed_sensors', wait_s=1.0)
+            # /diagnostics says so (an ERROR: persistence is broken), under the namespace.
+            network = helper.diagnostic_status('unwritable/placement_node: network')
+            assert network.level == DiagnosticStatus.ERROR
+            assert 'the last deploy failed' in network.message
+            assert 'cannot write deployment file' in network.message
+            planner = helper.diagnostic_status('unwritable/placement_node: planner')
+            assert status_values(planner)['last_result'] == 'RESULT_DEPLOY_FAILED'
+            assert planner.level == DiagnosticStatus.OK     # not the planner's fault
         finally:
             helper.close()
         assert process.interrupt() == 0

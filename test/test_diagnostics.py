@@ -1,0 +1,175 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The statuses placement_node publishes on /diagnostics, built from hand-made node states.
+
+(test_node.py checks them from a running node over DDS.)
+"""
+
+import dataclasses
+import time
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+import pytest
+from sensor_placement_interfaces.srv import ComputePlacement
+from sensor_placement_ros.core.deployment import Deployment
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.diagnostics import (DiagnosticsBuilder, MAX_TEXT_CHARS, NodeHealth,
+                                              result_name)
+
+ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+CAMERAS = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
+
+
+def values_of(status):
+    """Return {key: value} of a DiagnosticStatus."""
+    return {pair.key: pair.value for pair in status.values}
+
+
+@pytest.fixture
+def deployment():
+    """Four cameras in an empty room, stamped 100 s after the epoch."""
+    instance = make_instance(ROOM, [], target_spacing_m=2.0, candidate_spacing_m=2.0,
+                             model='gdop', max_uncertainty=200.0)
+    return Deployment.from_placement(instance, CAMERAS, max_uncertainty=12.5,
+                                     bearing_stddev_rad=0.01, frame_id='map', stamp_s=100.0,
+                                     algorithm='exact', status='optimal', lower_bound=4)
+
+
+@pytest.fixture
+def builder():
+    """Return a builder for /floor1/placement_node on host 'robot-pc'."""
+    return DiagnosticsBuilder('/floor1/placement_node', hardware_id='robot-pc')
+
+
+def test_statuses_are_named_after_the_node_and_its_tasks(builder, deployment):
+    array = builder.build(deployment, NodeHealth(), '/tmp/d.json', 1234)
+    assert [status.name for status in array.status] == [
+        'floor1/placement_node: network', 'floor1/placement_node: planner',
+        'floor1/placement_node: queries']
+    assert {status.hardware_id for status in array.status} == {'robot-pc'}
+    assert DiagnosticsBuilder('/placement_node').prefix == 'placement_node'
+
+
+def test_a_deployed_network_is_ok_with_its_figures(builder, deployment):
+    status = builder.network(deployment, NodeHealth(), '/tmp/d.json')
+    assert status.level == DiagnosticStatus.OK
+    assert status.message == '4 sensors deployed (gdop, max U 12.5, optimal)'
+    values = values_of(status)
+    assert values['sensors'] == '4' and values['max_uncertainty'] == '12.5'
+    assert values['lower_bound'] == '4' and values['status'] == 'optimal'
+    assert values['computed_at'] == '1970-01-01T00:01:40+00:00'
+    assert values['source'] == 'compute_placement'
+    assert values['deployment_file'] == '/tmp/d.json'
+
+
+def test_no_network_warns_and_says_what_the_robots_get(builder):
+    status = builder.network(None, NodeHealth(), '')
+    assert status.level == DiagnosticStatus.WARN
+    assert 'RESULT_NO_DEPLOYMENT' in status.message
+    assert values_of(status) == {'sensors': '0', 'deployment_file': '(none)'}
+    health = NodeHealth()
+    health.started('workspace_file /etc/floor.yaml')
+    status = builder.network(None, health, '')
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message == 'no network deployed yet: computing the workspace_file ' \
+                             '/etc/floor.yaml'
+
+
+def test_an_unusable_file_or_a_failed_deploy_is_an_error(builder, deployment):
+    health = NodeHealth(load_error='deployment file unusable: checksum mismatch')
+    status = builder.network(None, health, '/tmp/d.json')
+    assert status.level == DiagnosticStatus.ERROR
+    assert status.message == 'no network deployed: deployment file unusable: checksum mismatch'
+    health = NodeHealth(deploy_error='cannot write deployment file /x: read-only')
+    status = builder.network(deployment, health, '/x')
+    assert status.level == DiagnosticStatus.ERROR
+    assert status.message.startswith('the last deploy failed: cannot write deployment file '
+                                     '/x: read-only; the previous network stays deployed: '
+                                     '4 sensors deployed')
+
+
+def test_a_network_loaded_from_the_backup_copy_warns(builder, deployment):
+    loaded = dataclasses.replace(deployment, load_warning='damaged; loaded d.json.bak')
+    status = builder.network(loaded, NodeHealth(), '/tmp/d.json')
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.endswith('; damaged; loaded d.json.bak')
+
+
+def test_the_planner_reports_idle_computing_and_internal_errors(builder):
+    health = NodeHealth()
+    status = builder.planner(health, None)
+    assert (status.level, status.message) == (DiagnosticStatus.OK, 'idle')
+    assert values_of(status)['solver_process'].startswith('not running')
+    health.started('compute_placement')
+    health.computing_since -= 2.0
+    status = builder.planner(health, 77)
+    assert status.level == DiagnosticStatus.OK
+    assert status.message.startswith('computing (compute_placement) for 2.')
+    assert values_of(status)['solver_process'] == 'running, pid 77'
+    health.finished('RESULT_INTERNAL_ERROR', 'solver process died', internal_error=True)
+    status = builder.planner(health, 77)
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message == 'the last computation failed: solver process died'
+    assert 2.0 <= float(values_of(status)['last_duration_s']) < 60.0
+    # A bad request is the caller's: OK again, with its result.
+    health.started('compute_placement')
+    health.finished('RESULT_INVALID_REQUEST', 'boundary: too few vertices',
+                    internal_error=False)
+    status = builder.planner(health, 77)
+    assert status.level == DiagnosticStatus.OK
+    assert status.message.startswith('idle; last: RESULT_INVALID_REQUEST in 0.')
+    values = values_of(status)
+    assert values['computations'] == '2' and values['last_message'] == \
+        'boundary: too few vertices'
+
+
+def test_queries_count_the_calls_since_the_last_status(builder):
+    health = NodeHealth()
+    health.localize.calls, health.get_assignment.calls = 10, 4
+    time.sleep(0.05)
+    status = builder.queries(health)
+    assert status.level == DiagnosticStatus.OK
+    assert '0 of 14 refused' in status.message
+    # Of the next 4 calls 3 are refused: more than half, a warning with the last reason.
+    health.localize.calls += 4
+    health.localize.refused += 3
+    health.localize.last_refusal = "sensor_ids: unknown sensor 'cam_99'"
+    status = builder.queries(health)
+    assert status.level == DiagnosticStatus.WARN
+    assert '3 of 4 refused' in status.message
+    assert status.message.endswith("last refusal: sensor_ids: unknown sensor 'cam_99'")
+    values = values_of(status)
+    assert values['localize_calls'] == '14' and values['localize_refused'] == '3'
+    assert values['get_assignment_last_refusal'] == '-'
+    # Half refused is not more than half; no calls at all is OK too.
+    health.get_assignment.calls += 2
+    health.get_assignment.refused += 1
+    assert builder.queries(health).level == DiagnosticStatus.OK
+    assert builder.queries(health).level == DiagnosticStatus.OK
+
+
+def test_long_texts_are_cut(builder):
+    health = NodeHealth(load_error='x' * 5000)
+    status = builder.network(None, health, 'y' * 5000)
+    assert len(status.message) == MAX_TEXT_CHARS and status.message.endswith('...')
+    assert max(len(pair.value) for pair in status.values) == MAX_TEXT_CHARS
+
+
+def test_result_names_are_the_interface_constants():
+    assert result_name(ComputePlacement.Response.RESULT_BUSY) == 'RESULT_BUSY'
+    assert result_name(ComputePlacement.Response.RESULT_DEPLOY_FAILED) == 'RESULT_DEPLOY_FAILED'
+    assert result_name(250) == '250'

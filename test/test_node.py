@@ -126,6 +126,10 @@ def test_no_network_before_the_first_deployment(client):
 
 
 def test_diagnostics_before_the_first_deployment_warn_that_no_network_is_deployed(client):
+    assert not client.call(Localize, 'localize',
+                           localize_request(['cam_00', 'cam_01'], [0.0, 1.0])).success
+    assert not client.call(GetAssignment, 'get_assignment',
+                           assignment_request(1.0, 1.0)).success
     network = client.diagnostic_status('placement_node: network')
     assert network.level == DiagnosticStatus.WARN
     assert 'no network deployed' in network.message and 'RESULT_NO_DEPLOYMENT' in network.message
@@ -133,8 +137,10 @@ def test_diagnostics_before_the_first_deployment_warn_that_no_network_is_deploye
     planner = client.diagnostic_status('placement_node: planner')
     assert planner.level == DiagnosticStatus.OK and planner.message == 'idle'
     assert status_values(planner)['solver_process'].startswith('running, pid ')
-    # The refused calls of the test above are counted.
-    queries = client.diagnostic_status('placement_node: queries')
+    # The refused calls are counted.
+    queries = client.diagnostic_status(
+        'placement_node: queries',
+        accept=lambda status: int(status_values(status)['get_assignment_refused']) >= 1)
     values = status_values(queries)
     assert int(values['localize_refused']) >= 1 and int(values['get_assignment_refused']) >= 1
     assert 'compute_placement' in values['localize_last_refusal']
@@ -482,6 +488,26 @@ def test_valid_parameter_change_applies(client, deployed):
         assert response.values[0].double_value == 0.05
     finally:
         assert _set_parameter(client, 'bearing_stddev', SIGMA).successful
+
+
+def test_diagnostics_period_changes_at_run_time_and_zero_stops_them(client):
+    assert _set_parameter(client, 'diagnostics_period', 0.0).successful
+    try:
+        time.sleep(0.3)      # a status already on its way
+        with pytest.raises(AssertionError, match='no status'):
+            client.diagnostic_status('placement_node: planner', timeout_s=2.5)
+        assert _set_parameter(client, 'diagnostics_period', 0.2).successful
+        seen = []
+
+        def sixth(status):
+            seen.append(status)
+            return len(seen) >= 6
+
+        # Six statuses within 2 s: the new period, not the old 1 s.
+        client.diagnostic_status('placement_node: planner', timeout_s=2.0, accept=sixth)
+    finally:
+        assert _set_parameter(client, 'diagnostics_period', 1.0).successful
+    assert not _set_parameter(client, 'diagnostics_period', -1.0).successful
 
 
 def test_parameter_descriptors_say_what_ros2_param_describe_shows(client):

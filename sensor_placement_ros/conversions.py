@@ -47,7 +47,8 @@ import yaml
 __all__ = ['PlacementDefaults', 'request_to_instance', 'request_data',
            'instance_from_request_data', 'request_options',
            'instance_dict_to_request', 'deployment_to_sensor_array', 'fill_placement_response',
-           'fill_localize_response', 'result_code', 'error_message', 'stamp_to_time',
+           'fill_localize_response', 'result_code', 'result_name', 'error_message',
+           'stamp_to_time',
            'time_to_seconds', 'deployment_to_markers', 'MAX_MESSAGE_CHARS',
            'message_to_ordered_dict',
            'message_to_yaml']
@@ -316,6 +317,14 @@ _RESULTS: Dict[Any, Dict[str, int]] = {
         'no_deployment': GetAssignment.Response.RESULT_NO_DEPLOYMENT,
     },
 }
+
+
+def result_name(service_type: Any, code: int) -> str:
+    """Return the name of a service's RESULT_* constant (``RESULT_<code>`` if unknown)."""
+    for name in dir(service_type.Response):
+        if name.startswith('RESULT_') and getattr(service_type.Response, name) == code:
+            return name
+    return f'RESULT_{code}'
 
 
 def result_code(service_type: Any, error: BaseException) -> int:

@@ -46,6 +46,7 @@ from typing import Any, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from sensor_placement_interfaces.srv import ComputePlacement
+from sensor_placement_ros.conversions import result_name as _result_name
 
 __all__ = ['DiagnosticsBuilder', 'NodeHealth', 'QueryCounts', 'TOPIC', 'OK', 'WARN', 'ERROR',
            'MAX_TEXT_CHARS', 'result_name']
@@ -57,13 +58,10 @@ OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
 
-_COMPUTE_RESULTS = {getattr(ComputePlacement.Response, name): name
-                    for name in dir(ComputePlacement.Response) if name.startswith('RESULT_')}
-
 
 def result_name(code: int) -> str:
-    """Return the ComputePlacement RESULT_* name of ``code`` (its number if unknown)."""
-    return _COMPUTE_RESULTS.get(int(code), str(int(code)))
+    """Return the ComputePlacement RESULT_* name of ``code`` (``RESULT_<code>`` if unknown)."""
+    return _result_name(ComputePlacement, int(code))
 
 
 @dataclass

@@ -23,11 +23,14 @@
     placement_operator assign 4.0 2.5
     placement_operator echo [--once] [--timeout 10.0]
     placement_operator --namespace floor1 echo --once
+    placement_operator status [--node-name placement_node]
 
 Responses and messages are printed as YAML the way ``ros2 topic echo`` prints them (field
 names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
 the service answered with a failure (one line on stderr: the RESULT_* name and the message),
-3 when the service or the topic did not answer in time, 2 for a usage error.
+3 when the service or the topic did not answer in time, 2 for a usage error.  ``status``
+prints the node's next statuses on ``/diagnostics`` (network, planner, queries) and exits 0
+when all are OK, 1 when one is WARN or ERROR (one stderr line each), 3 when none arrive.
 """
 
 import argparse
@@ -37,7 +40,7 @@ from typing import Any, List, Optional, Sequence
 
 import yaml
 
-__all__ = ['main', 'build_parser', 'result_name']
+__all__ = ['main', 'build_parser']
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -47,14 +50,6 @@ EXIT_TIMEOUT = 3
 
 class _Timeout(Exception):
     """A service or topic did not answer in time."""
-
-
-def result_name(service_type: Any, code: int) -> str:
-    """Return the name of a service's RESULT_* constant (``RESULT_<code>`` if unknown)."""
-    for name in dir(service_type.Response):
-        if name.startswith('RESULT_') and getattr(service_type.Response, name) == code:
-            return name
-    return f'RESULT_{code}'
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,7 +91,15 @@ def build_parser() -> argparse.ArgumentParser:
     echo.add_argument('--once', action='store_true', help='print one message and exit')
     echo.add_argument('--topic', default='deployed_sensors',
                       help='deployed_sensors (default) or placement_markers')
+    status = commands.add_parser('status', help='print the statuses of the node on '
+                                                '/diagnostics (exit 1 when one is not OK)')
+    status.add_argument('--node-name', default='placement_node',
+                        help='name of the node (default: placement_node)')
     return parser
+
+
+#: DiagnosticStatus levels by their byte value.
+_LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 
 
 class _Operator:
@@ -143,6 +146,7 @@ def _print_response(response: Any) -> None:
 
 
 def _report(service_type: Any, what: str, response: Any) -> int:
+    from sensor_placement_ros.conversions import result_name
     _print_response(response)
     if response.success:
         return EXIT_OK
@@ -235,6 +239,43 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
     return EXIT_OK
 
 
+def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:
+    """Print the node's next diagnostic statuses; exit 1 when one is not OK."""
+    import time
+    from diagnostic_msgs.msg import DiagnosticArray
+    prefix = '/'.join(part for part in (*args.namespace.split('/'), args.node_name) if part)
+    found: List[Any] = []
+
+    def on_message(message: Any) -> None:
+        mine = [status for status in message.status if status.name.startswith(prefix + ': ')]
+        if mine and not found:
+            found.extend(mine)
+
+    operator.node.create_subscription(DiagnosticArray, '/diagnostics', on_message, 10)
+    deadline = time.monotonic() + timeout_s
+    while not found:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0.0:
+            raise _Timeout(f'no status of {prefix} on /diagnostics within {timeout_s:g} s '
+                           f'(is placement_node running, with diagnostics_period > 0?)')
+        operator.executor.spin_once(timeout_sec=min(remaining, 0.2))
+    code = EXIT_OK
+    for status in found:
+        level = _LEVELS.get(status.level[0] if isinstance(status.level, bytes)
+                            else int(status.level), str(status.level))
+        document = {'name': status.name, 'level': level, 'message': status.message,
+                    'hardware_id': status.hardware_id,
+                    'values': {pair.key: pair.value for pair in status.values}}
+        sys.stdout.write(yaml.safe_dump(document, sort_keys=False, allow_unicode=True,
+                                        width=100))
+        sys.stdout.write('---\n')
+        if level != 'OK':
+            print(f'status: {status.name}: {level}: {status.message}', file=sys.stderr)
+            code = EXIT_FAILED
+    sys.stdout.flush()
+    return code
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
     from rclpy.utilities import remove_ros_args
@@ -255,6 +296,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             code = _localize(operator, args, timeout_s)
         elif args.command == 'assign':
             code = _assign(operator, args, timeout_s)
+        elif args.command == 'status':
+            code = _status(operator, args, timeout_s)
         else:
             code = _echo(operator, args, args.timeout)
     except _Timeout as error:

@@ -25,7 +25,7 @@ from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, error_message,
                                               instance_dict_to_request, message_to_yaml,
                                               PlacementDefaults, request_options,
-                                              request_to_instance, result_code,
+                                              request_to_instance, result_code, result_name,
                                               stamp_to_time, time_to_seconds)
 from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.errors import (DeploymentFileError, InfeasibleError,
@@ -217,3 +217,9 @@ def test_message_to_yaml_is_what_ros2_topic_echo_prints():
 def test_long_messages_are_cut():
     text = error_message(InvalidRequestError('m' * 1_000_000))
     assert len(text) <= 2000 and text.endswith('(1000000 chars)')
+
+
+def test_result_names():
+    assert result_name(Localize, Localize.Response.RESULT_UNKNOWN_SENSOR) == \
+        'RESULT_UNKNOWN_SENSOR'
+    assert result_name(Localize, 200) == 'RESULT_200'

@@ -172,4 +172,4 @@ def test_long_texts_are_cut(builder):
 def test_result_names_are_the_interface_constants():
     assert result_name(ComputePlacement.Response.RESULT_BUSY) == 'RESULT_BUSY'
     assert result_name(ComputePlacement.Response.RESULT_DEPLOY_FAILED) == 'RESULT_DEPLOY_FAILED'
-    assert result_name(250) == '250'
+    assert result_name(250) == 'RESULT_250'

@@ -26,7 +26,6 @@ from node_client import lose_ctrl_c, placement_node, SMALL_INSTANCE
 import pytest
 from ros_helpers import isolated_env, REPO_ROOT, ROS_PYTHON
 from sensor_placement_interfaces.srv import Localize
-from sensor_placement_ros.operator import result_name
 import yaml
 
 pytestmark = pytest.mark.ros_graph
@@ -76,6 +75,33 @@ def test_echo_times_out_before_a_network_exists(node):
     run = operator('--timeout', '2', 'echo', '--once')
     assert run.returncode == 3
     assert run.stderr.count('\n') == 1 and 'no message on /ops/deployed_sensors' in run.stderr
+
+
+def test_status_before_a_network_exists_exits_1_with_the_warning(node):
+    run = operator('status')
+    assert run.returncode == 1, run.stderr
+    statuses = {document['name']: document for document in documents(run.stdout)}
+    assert list(statuses) == ['ops/placement_node: network', 'ops/placement_node: planner',
+                              'ops/placement_node: queries']
+    network = statuses['ops/placement_node: network']
+    assert network['level'] == 'WARN' and network['values']['sensors'] == '0'
+    assert statuses['ops/placement_node: planner']['level'] == 'OK'
+    assert run.stderr == f'status: ops/placement_node: network: WARN: {network["message"]}\n'
+
+
+def test_status_of_a_node_that_is_not_there_times_out(node):
+    run = operator('--timeout', '2', 'status', '--node-name', 'other_node')
+    assert run.returncode == 3
+    assert run.stderr.count('\n') == 1 and 'no status of ops/other_node' in run.stderr
+
+
+def test_status_after_the_deployment_is_ok(computed):
+    run = operator('status')
+    assert run.returncode == 0, run.stderr
+    network = documents(run.stdout)[0]
+    assert network['level'] == 'OK'
+    assert network['values']['sensors'] == str(len(computed['placement']['sensors']))
+    assert run.stderr == ''
 
 
 def test_compute_prints_the_response_as_yaml(computed):
@@ -152,12 +178,6 @@ def test_no_node_in_that_namespace_times_out(node):
     assert run.returncode == 3
     assert run.stderr.count('\n') == 1
     assert '/nowhere/get_assignment is not available' in run.stderr
-
-
-def test_result_names():
-    assert result_name(Localize, Localize.Response.RESULT_UNKNOWN_SENSOR) == \
-        'RESULT_UNKNOWN_SENSOR'
-    assert result_name(Localize, 200) == 'RESULT_200'
 
 
 def test_a_wait_that_ctrl_c_cut_short_exits_0_and_a_real_rcl_error_is_raised(monkeypatch):

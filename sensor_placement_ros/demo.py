@@ -469,7 +469,7 @@ def run(args: argparse.Namespace, out=sys.stdout) -> int:
     """Run the demo with parsed arguments; return the exit code."""
     from .conversions import instance_dict_to_request, message_to_yaml
     from .core.instance import instance_from_dict
-    from .operator import result_name
+    from .conversions import result_name
     from .plotting import plot_placement
     from .shutdown import is_shutdown_error
     from sensor_placement_interfaces.srv import ComputePlacement

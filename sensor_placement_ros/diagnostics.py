@@ -45,11 +45,9 @@ import time
 from typing import Any, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from sensor_placement_interfaces.srv import ComputePlacement
-from sensor_placement_ros.conversions import result_name as _result_name
 
 __all__ = ['DiagnosticsBuilder', 'NodeHealth', 'QueryCounts', 'TOPIC', 'OK', 'WARN', 'ERROR',
-           'MAX_TEXT_CHARS', 'result_name']
+           'MAX_TEXT_CHARS']
 
 #: The topic diagnostic_updater publishes on (absolute, whatever the node's namespace).
 TOPIC = '/diagnostics'
@@ -57,11 +55,6 @@ TOPIC = '/diagnostics'
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
-
-
-def result_name(code: int) -> str:
-    """Return the ComputePlacement RESULT_* name of ``code`` (``RESULT_<code>`` if unknown)."""
-    return _result_name(ComputePlacement, int(code))
 
 
 @dataclass

@@ -76,7 +76,7 @@ from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, error_message,
                                               fill_localize_response, fill_placement_response,
                                               PlacementDefaults, request_data,
-                                              request_options, result_code)
+                                              request_options, result_code, result_name)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
 from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidRequestError,
                                               NoDeploymentError, SensorPlacementError)
@@ -84,7 +84,7 @@ from sensor_placement_ros.core.instance import instance_to_dict, load_instance, 
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.placement import ALGORITHMS
 from sensor_placement_ros.core.placement.exact import MAX_THREADS, SOLVERS
-from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth, result_name
+from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth
 from sensor_placement_ros.diagnostics import TOPIC as DIAGNOSTICS_TOPIC
 from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
@@ -513,10 +513,11 @@ class PlacementNode(Node):
                                   f'{workspace_file}', internal_error=False)
         except Exception as error:  # noqa: B902 - a worker thread must not raise
             code = result_code(ComputePlacement, error)
-            self._health.finished(result_name(code), f'workspace_file {workspace_file}: '
-                                  f'{error_message(error)}',
-                                  internal_error=not isinstance(error, SensorPlacementError)
-                                  or code == ComputePlacement.Response.RESULT_INTERNAL_ERROR)
+            self._health.finished(
+                result_name(ComputePlacement, code),
+                f'workspace_file {workspace_file}: {error_message(error)}',
+                internal_error=not isinstance(error, SensorPlacementError)
+                or code == ComputePlacement.Response.RESULT_INTERNAL_ERROR)
             if not self._deployment and not self._health.load_error:
                 self._health.load_error = f'workspace_file {workspace_file} failed: ' \
                                           f'{error_message(error)}'
@@ -623,7 +624,7 @@ class PlacementNode(Node):
             response = self._fail(ComputePlacement, response, error, 'compute_placement')
         finally:
             self._health.finished(
-                result_name(response.result), response.message,
+                result_name(ComputePlacement, response.result), response.message,
                 internal_error=response.result ==
                 ComputePlacement.Response.RESULT_INTERNAL_ERROR)
             self._compute_lock.release()

@@ -24,11 +24,9 @@ import time
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
-from sensor_placement_interfaces.srv import ComputePlacement
 from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.instance import make_instance
-from sensor_placement_ros.diagnostics import (DiagnosticsBuilder, MAX_TEXT_CHARS, NodeHealth,
-                                              result_name)
+from sensor_placement_ros.diagnostics import DiagnosticsBuilder, MAX_TEXT_CHARS, NodeHealth
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 CAMERAS = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
@@ -167,9 +165,3 @@ def test_long_texts_are_cut(builder):
     status = builder.network(None, health, 'y' * 5000)
     assert len(status.message) == MAX_TEXT_CHARS and status.message.endswith('...')
     assert max(len(pair.value) for pair in status.values) == MAX_TEXT_CHARS
-
-
-def test_result_names_are_the_interface_constants():
-    assert result_name(ComputePlacement.Response.RESULT_BUSY) == 'RESULT_BUSY'
-    assert result_name(ComputePlacement.Response.RESULT_DEPLOY_FAILED) == 'RESULT_DEPLOY_FAILED'
-    assert result_name(250) == 'RESULT_250'

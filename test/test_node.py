@@ -808,6 +808,35 @@ def test_workspace_file_is_computed_at_start_up_and_not_again_after_a_restart(tm
         assert second.interrupt() == 0
 
 
+def test_a_bad_workspace_file_is_an_error_on_diagnostics_and_the_node_serves_on(tmp_path):
+    workspace = tmp_path / 'crossed.yaml'
+    workspace.write_text(yaml.safe_dump(dict(SMALL_INSTANCE, boundary=[
+        [0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]])))
+    path = str(tmp_path / 'deployment.json')
+    with placement_node(path, f'workspace_file:={workspace}', namespace='/crossed') as process:
+        helper = NodeClient('crossed_client', namespace='crossed')
+        try:
+            network = helper.diagnostic_status(
+                'crossed/placement_node: network',
+                accept=lambda status: status.level == DiagnosticStatus.ERROR)
+            assert network.message.startswith(f'no network deployed: workspace_file '
+                                              f'{workspace} failed: ')
+            assert 'Self-intersection' in network.message
+            planner = helper.diagnostic_status('crossed/placement_node: planner')
+            assert planner.level == DiagnosticStatus.OK     # the file's fault, not the solver's
+            assert status_values(planner)['last_result'] == 'RESULT_INVALID_REQUEST'
+            # The node serves on: a good request deploys and clears the error.
+            assert helper.call(ComputePlacement, 'compute_placement', compute_request(),
+                               timeout_s=120.0).success
+            network = helper.diagnostic_status(
+                'crossed/placement_node: network',
+                accept=lambda status: status.level == DiagnosticStatus.OK)
+            assert 'sensors deployed' in network.message
+        finally:
+            helper.close()
+        assert process.interrupt() == 0
+
+
 def test_an_unwritable_deployment_file_fails_the_deploy_and_keeps_the_old_network(tmp_path):
     blocker = tmp_path / 'not_a_directory'
     blocker.write_text('a file where the deployment directory should be\n')

@@ -762,9 +762,15 @@ def test_sigkill_and_restart_serve_the_same_network_at_once(tmp_path):
         helper = NodeClient('restart_client', namespace='restart')
         try:
             latched = helper.first_message(SensorArray, 'deployed_sensors')
+            network = helper.diagnostic_status('restart/placement_node: network')
         finally:
             helper.close()
         assert sensor_positions(latched) == positions
+        # /diagnostics warns: served, but from the .bak copy.
+        assert network.level == DiagnosticStatus.WARN
+        assert network.message.startswith(f'{len(positions)} sensors deployed')
+        assert 'last good copy' in network.message
+        assert status_values(network)['source'] == path + '.bak'
         third.interrupt()
     # Both copies unusable: a clear error line, no network, still serving.
     with open(path + '.bak', 'w', encoding='utf-8') as stream:
@@ -776,9 +782,12 @@ def test_sigkill_and_restart_serve_the_same_network_at_once(tmp_path):
         try:
             response = helper.call(Localize, 'localize',
                                    localize_request(['cam_00', 'cam_01'], [0.0, 1.0]))
+            network = helper.diagnostic_status('restart/placement_node: network')
         finally:
             helper.close()
         assert response.result == Localize.Response.RESULT_NO_DEPLOYMENT
+        assert network.level == DiagnosticStatus.ERROR
+        assert network.message.startswith('no network deployed: deployment file unusable: ')
         fourth.interrupt()
 
 

@@ -293,12 +293,13 @@ def test_min_angle_achieved():
 
 
 @pytest.mark.parametrize('sensors, pattern', [
-    (np.zeros((2, 3)), r'sensors: expected shape \(K, 2\), got \(2, 3\)'),   # was reshaped
-    (np.zeros((2, 4)), r'sensors: expected shape \(K, 2\), got \(2, 4\)'),   # into 4 sensors
-    (np.zeros((3, 3)), r'sensors: expected shape \(K, 2\)'),
+    # (2, 3) and (2, 4) arrays were once reshaped into 3 and 4 other sensors.
+    (np.zeros((2, 3)), r'sensors: expected .* shape \(K, 2\), got shape \(2, 3\)'),
+    (np.zeros((2, 4)), r'sensors: expected .* shape \(K, 2\), got shape \(2, 4\)'),
+    (np.zeros((3, 3)), r'sensors: expected .* shape \(K, 2\)'),
     ([[0.0, 0.0], [math.nan, 1.0]], r'sensors: coordinates must be finite'),
-    ([['a', 'b']], r'sensors: expected \[x, y\] rows'),
-    (None, r'sensors: expected shape \(K, 2\), got \(\)'),
+    ([['a', 'b']], r'sensors: expected a list of \[x, y\] points \('),
+    (None, r'sensors: expected .* shape \(K, 2\), got shape \(\)'),
 ])
 def test_check_placement_refuses_what_is_not_a_list_of_positions(sensors, pattern):
     from sensor_placement_ros.core.errors import InvalidRequestError

@@ -35,7 +35,7 @@ import numpy as np
 from .errors import InvalidRequestError
 from .instance import Instance
 from .models import effective_min_angle, gdop_uncertainty, pair_is_valid, range_uncertainty
-from .values import float_array
+from .values import float_array, xy_rows
 from .visibility import visibility_matrix
 
 __all__ = ['Coverage', 'build_coverage', 'Evaluation', 'evaluate_placement', 'assign',
@@ -160,14 +160,7 @@ class Evaluation:
 
 def _xy_rows(value: Any, what: str) -> np.ndarray:
     """Return ``value`` as finite (K, 2) positions [m] (empty: (0, 2)), or raise."""
-    rows = float_array(value, InvalidRequestError, f'{what}: expected [x, y] rows ({{reason}})')
-    if rows.size == 0:
-        return np.zeros((0, 2))
-    if rows.ndim != 2 or rows.shape[1] != 2:
-        raise InvalidRequestError(f'{what}: expected shape (K, 2), got {rows.shape}')
-    if not np.all(np.isfinite(rows)):
-        raise InvalidRequestError(f'{what}: coordinates must be finite (found NaN or inf)')
-    return rows
+    return xy_rows(value, InvalidRequestError, what)
 
 
 def evaluate_placement(instance: Instance, sensors: np.ndarray,

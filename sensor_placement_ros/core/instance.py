@@ -49,11 +49,11 @@ import yaml
 
 from .errors import InvalidRequestError, TooLargeError
 from .models import get_model, UncertaintyModel
-from .values import float_array, real_number, shown
+from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
 
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'instance_to_dict',
-           'load_instance', 'read_document', 'save_instance', 'check_finite_points',
+           'load_instance', 'read_document', 'save_instance',
            'DEFAULT_LIMITS', 'SizeLimits']
 
 
@@ -112,19 +112,7 @@ class Instance:
 
 
 def _points(points: Any, what: str) -> np.ndarray:
-    array = float_array(points, InvalidRequestError,
-                        f'{what}: expected a list of [x, y] points ({{reason}})')
-    if array.size == 0:
-        return np.zeros((0, 2))
-    if array.ndim != 2 or array.shape[1] != 2:
-        raise InvalidRequestError(f'{what}: expected [x, y] points, got shape {array.shape}')
-    return array
-
-
-def check_finite_points(points: np.ndarray, what: str) -> None:
-    """Raise InvalidRequestError when any coordinate is NaN or infinite."""
-    if not np.all(np.isfinite(points)):
-        raise InvalidRequestError(f'{what}: coordinates must be finite (found NaN or inf)')
+    return xy_rows(points, InvalidRequestError, what)
 
 
 def _threshold(value: Optional[float], what: str, zero_means_none: bool) -> float:
@@ -205,12 +193,10 @@ def make_instance(boundary: Sequence[Sequence[float]],
         np.size(_points(candidates, 'candidates')) > 0
     if explicit_targets:
         target_points = _points(targets, 'targets')
-        check_finite_points(target_points, 'targets')
     else:
         target_points = generated(target_spacing_m, 'target', limits.max_targets)
     if explicit_candidates:
         candidate_points = _points(candidates, 'candidates')
-        check_finite_points(candidate_points, 'candidates')
     else:
         candidate_points = generated(candidate_spacing_m, 'candidate', limits.max_candidates)
     for points, what in ((target_points, 'targets'), (candidate_points, 'candidates')):

@@ -25,7 +25,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ['NOT_A_NUMBER', 'float_array', 'is_real', 'real_number', 'shown']
+__all__ = ['NOT_A_NUMBER', 'float_array', 'is_real', 'real_number', 'shown', 'xy_rows']
 
 #: What float() and np.asarray(dtype=float) raise for a value that is not a real number.
 NOT_A_NUMBER = (TypeError, ValueError, OverflowError)
@@ -60,6 +60,24 @@ def float_array(value, error: type, message: str) -> np.ndarray:
         return array.astype(float, copy=False)
     except NOT_A_NUMBER as reason:
         raise error(message.format(reason=reason)) from None
+
+
+def xy_rows(value, error: type, what: str) -> np.ndarray:
+    """
+    Return ``value`` as finite (K, 2) [x, y] rows (nothing: (0, 2)); raise ``error`` otherwise.
+
+    The one reading of point lists from users (targets, candidates, sensors, points); the
+    messages start with ``what``.  A (2, 3) array is refused, never reshaped into other points.
+    """
+    rows = float_array(value, error, f'{what}: expected a list of [x, y] points ({{reason}})')
+    if rows.size == 0:
+        return np.zeros((0, 2))
+    if rows.ndim != 2 or rows.shape[1] != 2:
+        raise error(f'{what}: expected a list of [x, y] points, shape (K, 2), got shape '
+                    f'{rows.shape}')
+    if not np.all(np.isfinite(rows)):
+        raise error(f'{what}: coordinates must be finite (found NaN or inf)')
+    return rows
 
 
 def shown(value, limit: int = 40) -> str:

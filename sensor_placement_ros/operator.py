@@ -23,12 +23,16 @@
     placement_operator assign 4.0 2.5
     placement_operator echo [--once] [--timeout 10.0]
     placement_operator --namespace floor1 echo --once
-    placement_operator status [--node-name placement_node]
+    placement_operator status
+    placement_operator status --ros-args -r __ns:=/floor1
 
 Responses and messages are printed as YAML the way ``ros2 topic echo`` prints them (field
 names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
 the service answered with a failure (one line on stderr: the RESULT_* name and the message),
-3 when the service or the topic did not answer in time, 2 for a usage error.  ``status``
+3 when the service or the topic did not answer in time, 2 for a usage error.  ROS arguments
+after ``--ros-args`` apply (``-r __ns:=/floor1`` as ``--namespace floor1``, remaps, ...).
+``compute`` waits three times the solver time limit plus 60 s for the answer: ``--time-limit``,
+else the node's ``time_limit`` parameter (30 s when it cannot be read).  ``status``
 prints the node's next statuses on ``/diagnostics`` (network, planner, queries) and exits 0
 when all are OK, 1 when one is WARN or ERROR (one stderr line each), 3 when none arrive.
 """
@@ -60,6 +64,10 @@ def build_parser() -> argparse.ArgumentParser:
                     'print its deployed network, without ros2cli.')
     parser.add_argument('--namespace', default='',
                         help='namespace of the placement_node (e.g. floor1); default: none')
+    parser.add_argument('--node-name', default='placement_node',
+                        help='name of the placement_node (default: placement_node); its '
+                             'time_limit sets how long compute waits, status reads its '
+                             'statuses')
     parser.add_argument('--timeout', type=float, default=None,
                         help='seconds to wait for the service or the first message '
                              '(default: 10; compute also waits for its time limit)')
@@ -91,10 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
     echo.add_argument('--once', action='store_true', help='print one message and exit')
     echo.add_argument('--topic', default='deployed_sensors',
                       help='deployed_sensors (default) or placement_markers')
-    status = commands.add_parser('status', help='print the statuses of the node on '
-                                                '/diagnostics (exit 1 when one is not OK)')
-    status.add_argument('--node-name', default='placement_node',
-                        help='name of the node (default: placement_node)')
+    commands.add_parser('status', help='print the statuses of the node on /diagnostics (exit 1 '
+                                       'when one is not OK)')
     return parser
 
 
@@ -105,13 +111,15 @@ _LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 class _Operator:
     """A private rclpy context with one node, for one command."""
 
-    def __init__(self, namespace: str) -> None:
+    def __init__(self, namespace: str, command_line: Sequence[str] = ('placement_operator',)
+                 ) -> None:
+        """``command_line``: all of it; rcl takes its ``--ros-args ...`` (remaps, __ns, ...)."""
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
         self._rclpy = rclpy
         self.context = Context()
-        rclpy.init(args=[], context=self.context)
+        rclpy.init(args=list(command_line), context=self.context)
         self.node = rclpy.create_node('placement_operator', namespace=namespace or None,
                                       context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -121,6 +129,18 @@ class _Operator:
         self.executor.shutdown()
         self.node.destroy_node()
         self._rclpy.try_shutdown(context=self.context)
+
+    def node_time_limit(self, node_name: str, timeout_s: float) -> float:
+        """Return the node's time_limit parameter [s] (ASSUMED_TIME_LIMIT_S if unreadable)."""
+        from rcl_interfaces.srv import GetParameters
+        try:
+            response = self.call(GetParameters, f'{node_name}/get_parameters',
+                                 GetParameters.Request(names=['time_limit']),
+                                 min(timeout_s, 5.0), min(timeout_s, 5.0))
+            value = float(response.values[0].double_value)
+        except (_Timeout, IndexError):
+            return ASSUMED_TIME_LIMIT_S
+        return value if math.isfinite(value) and value > 0.0 else ASSUMED_TIME_LIMIT_S
 
     def call(self, service_type: Any, name: str, request: Any, timeout_s: float,
              answer_timeout_s: float) -> Any:
@@ -136,6 +156,10 @@ class _Operator:
             raise _Timeout(f'service {full_name} gave no answer within '
                            f'{answer_timeout_s:g} s')
         return future.result()
+
+
+#: The solver time limit [s] compute assumes when the node's time_limit cannot be read.
+ASSUMED_TIME_LIMIT_S = 30.0
 
 
 def _print_response(response: Any) -> None:
@@ -175,7 +199,8 @@ def _compute(operator: _Operator, args: argparse.Namespace, timeout_s: float) ->
     except SensorPlacementError as error:
         print(f'{args.instance_file}: {error}', file=sys.stderr)
         return EXIT_FAILED
-    time_limit = args.time_limit if args.time_limit > 0.0 else 30.0
+    time_limit = args.time_limit if args.time_limit > 0.0 else \
+        operator.node_time_limit(args.node_name, timeout_s)
     answer_timeout = 3.0 * time_limit + 60.0
     response = operator.call(ComputePlacement, 'compute_placement', request, timeout_s,
                              answer_timeout)
@@ -243,7 +268,8 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
     """Print the node's next diagnostic statuses; exit 1 when one is not OK."""
     import time
     from diagnostic_msgs.msg import DiagnosticArray
-    prefix = '/'.join(part for part in (*args.namespace.split('/'), args.node_name) if part)
+    prefix = '/'.join(part for part in (*operator.node.get_namespace().split('/'),
+                                        args.node_name) if part)
     found: List[Any] = []
 
     def on_message(message: Any) -> None:
@@ -279,8 +305,8 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
     from rclpy.utilities import remove_ros_args
-    arguments = remove_ros_args(list(sys.argv if argv is None else ['placement_operator',
-                                                                    *argv]))[1:]
+    command_line = list(sys.argv if argv is None else ['placement_operator', *argv])
+    arguments = remove_ros_args(command_line)[1:]
     args = build_parser().parse_args(arguments)
     if args.command == 'localize' and len(args.ids) != len(args.bearings):
         print(f'localize: {len(args.ids)} ids but {len(args.bearings)} bearings',
@@ -289,7 +315,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     timeout_s = 10.0 if args.timeout is None else args.timeout
     operator = None
     try:
-        operator = _Operator(args.namespace)
+        operator = _Operator(args.namespace, command_line)
         if args.command == 'compute':
             code = _compute(operator, args, timeout_s)
         elif args.command == 'localize':

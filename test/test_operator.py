@@ -78,7 +78,10 @@ def test_echo_times_out_before_a_network_exists(node):
 
 
 def test_status_before_a_network_exists_exits_1_with_the_warning(node):
-    run = operator('status')
+    run = subprocess.run(
+        [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', 'status', '--ros-args', '-r',
+         f'__ns:=/{NAMESPACE}'],
+        env=isolated_env(), cwd=REPO_ROOT, capture_output=True, text=True, timeout=60.0)
     assert run.returncode == 1, run.stderr
     statuses = {document['name']: document for document in documents(run.stdout)}
     assert list(statuses) == ['ops/placement_node: network', 'ops/placement_node: planner',
@@ -90,7 +93,7 @@ def test_status_before_a_network_exists_exits_1_with_the_warning(node):
 
 
 def test_status_of_a_node_that_is_not_there_times_out(node):
-    run = operator('--timeout', '2', 'status', '--node-name', 'other_node')
+    run = operator('--timeout', '2', '--node-name', 'other_node', 'status')
     assert run.returncode == 3
     assert run.stderr.count('\n') == 1 and 'no status of ops/other_node' in run.stderr
 
@@ -102,6 +105,38 @@ def test_status_after_the_deployment_is_ok(computed):
     assert network['level'] == 'OK'
     assert network['values']['sensors'] == str(len(computed['placement']['sensors']))
     assert run.stderr == ''
+
+
+def test_ros_arguments_apply_a_namespace_remap(computed):
+    run = subprocess.run(
+        [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--timeout', '5', 'assign', '2.5',
+         '7.5', '--ros-args', '-r', f'__ns:=/{NAMESPACE}'],
+        env=isolated_env(), cwd=REPO_ROOT, capture_output=True, text=True, timeout=60.0)
+    assert run.returncode == 0, run.stderr
+    (response,) = documents(run.stdout)
+    assert response['success'] is True and len(response['sensor_ids']) == 2
+
+
+def test_compute_waits_for_the_node_time_limit(node):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    from sensor_placement_ros.operator import _Operator, ASSUMED_TIME_LIMIT_S
+    helper = _Operator(NAMESPACE)
+    try:
+        def set_time_limit(value):
+            parameter = Parameter(name='time_limit', value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=value))
+            helper.call(SetParameters, 'placement_node/set_parameters',
+                        SetParameters.Request(parameters=[parameter]), 10.0, 10.0)
+
+        set_time_limit(12.5)
+        try:
+            assert helper.node_time_limit('placement_node', 10.0) == 12.5
+        finally:
+            set_time_limit(30.0)
+        assert helper.node_time_limit('no_such_node', 1.0) == ASSUMED_TIME_LIMIT_S
+    finally:
+        helper.close()
 
 
 def test_compute_prints_the_response_as_yaml(computed):

@@ -375,10 +375,14 @@ def _ring_points(coordinates: Sequence[Sequence[float]], z: float) -> List[Point
     return points + points[:1]
 
 
-def deployment_to_markers(deployment: Optional[Deployment], stamp: Time,
+def deployment_to_markers(deployment: Optional[Deployment],
                           max_points: int = 2500) -> MarkerArray:
     """
     Return the RViz picture of a deployment; the first marker deletes all previous ones.
+
+    Every marker is stamped 0 ("the latest transform"): they are static in the network's
+    frame, and a viewer that joins the latched topic later, with another fixed frame (odom),
+    could not transform them at the time of the deployment.
 
     Namespaces: ``boundary`` (LINE_STRIP), ``obstacles`` (LINE_LIST), ``sensors``
     (SPHERE_LIST), ``sensor_ids`` (TEXT_VIEW_FACING, one per sensor) and ``uncertainty``
@@ -394,7 +398,6 @@ def deployment_to_markers(deployment: Optional[Deployment], stamp: Time,
     def marker(namespace: str, kind: int, identifier: int = 0) -> Marker:
         item = Marker()
         item.header.frame_id = frame
-        item.header.stamp = stamp
         item.ns = namespace
         item.id = identifier
         item.type = kind

@@ -414,7 +414,7 @@ class PlacementNode(Node):
         if sensors is None:
             sensors = deployment_to_sensor_array(deployment)
         if markers is None:
-            markers = deployment_to_markers(deployment, self.get_clock().now().to_msg())
+            markers = deployment_to_markers(deployment)
         path = self._values['deployment_file']
         with self._state_lock:
             if persist and path:
@@ -543,15 +543,14 @@ class PlacementNode(Node):
 
         """
         self._start_worker()          # (again after a crash, so it is niced again)
-        # The child stamps the deployment and the markers with the system clock, the node's
-        # clock unless it uses simulated time, which the child cannot read: then the
-        # deployment (its file, the response, deployed_sensors) takes the node's clock at
-        # the start of the job, and the markers are built here, at deploy time.
+        # The child stamps the deployment with the system clock, the node's clock unless it
+        # uses simulated time, which the child cannot read: then the deployment (its file,
+        # the response, deployed_sensors) takes the node's clock at the start of the job.
+        # (The markers are stamped 0, the latest transform, either way.)
         sim_time = self._values['use_sim_time']
         job = ComputeJob(defaults=self._defaults(), solver=self._values['solver'],
                          threads=self._values['solver_threads'] or None,
                          bearing_stddev_rad=self._values['bearing_stddev'],
-                         markers=not sim_time,
                          stamp_s=self.get_clock().now().nanoseconds * 1e-9 if sim_time
                          else None, **fields)
         return self._worker.compute(job, progress)

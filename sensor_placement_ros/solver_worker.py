@@ -168,10 +168,8 @@ def run_compute_job(job: ComputeJob,
         outcome.sensors_message = serialize_message(
             conversions.deployment_to_sensor_array(deployment))
         if job.markers:
-            stamp = conversions.stamp_to_time(0.0)
-            stamp.sec, stamp.nanosec = divmod(time.time_ns(), 1_000_000_000)
             outcome.markers_message = serialize_message(
-                conversions.deployment_to_markers(deployment, stamp))
+                conversions.deployment_to_markers(deployment))
         else:
             deployment.uncertainty_map()        # cached in the deployment it sends
         try:

@@ -171,7 +171,7 @@ def test_sensor_array():
 
 
 def test_markers():
-    markers = deployment_to_markers(deployment(), stamp_to_time(1.0), max_points=400).markers
+    markers = deployment_to_markers(deployment(), max_points=400).markers
     assert markers[0].action == Marker.DELETEALL
     by_ns = {}
     for marker in markers[1:]:
@@ -191,7 +191,9 @@ def test_markers():
     # Uncovered points are magenta, covered ones run green -> red with U.
     colors = {(c.r, c.g, c.b) for c in cloud.colors}
     assert all(b == 0.0 or (r, g, b) == (1.0, 0.0, 1.0) for r, g, b in colors)
-    assert deployment_to_markers(None, stamp_to_time(0.0)).markers[0].action == \
+    # Stamped 0, the latest transform: a late viewer in another fixed frame still draws them.
+    assert {(m.header.stamp.sec, m.header.stamp.nanosec) for m in markers} == {(0, 0)}
+    assert deployment_to_markers(None).markers[0].action == \
         Marker.DELETEALL
 
 

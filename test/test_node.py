@@ -613,12 +613,12 @@ def test_the_solver_process_builds_what_the_node_deploys(tmp_path):
                                    timeout_s=120.0)
             after = time.time()
             assert response.success, response.message
-            # Stamped in the child with the system clock, the node's clock here.
+            # Built in the child, stamped 0 (the latest transform).
             stamps = _marker_stamps(helper.first_message(MarkerArray, 'placement_markers'))
-            assert len(stamps) == 1
-            sec, nanosec = stamps.pop()
-            assert before <= sec + 1e-9 * nanosec <= after
+            assert stamps == {(0, 0)}
             latched = helper.first_message(SensorArray, 'deployed_sensors')
+            # The network is stamped in the child with the system clock, the node's here.
+            assert before <= time_to_seconds(latched.header.stamp) <= after
             assert message_to_yaml(latched) == message_to_yaml(response.placement)
             saved = load_deployment(path)
             assert [(s.sensor_id, s.x_m, s.y_m) for s in saved.sensors] == \
@@ -646,10 +646,9 @@ def test_the_solver_process_builds_what_the_node_deploys(tmp_path):
 
 
 def test_with_simulated_time_the_network_and_markers_carry_the_node_clock(tmp_path):
-    # The child cannot read the simulated clock: the node builds the markers at the swap,
-    # stamped with its clock (0 without a /clock publisher), and gives the child its clock
-    # for the deployment's stamp (response, latched network, file); the rest comes from the
-    # child.
+    # The child cannot read the simulated clock: the node gives it its clock (0 without a
+    # /clock publisher) for the deployment's stamp (response, latched network, file); the
+    # rest comes from the child (the markers are stamped 0 in any case).
     path = str(tmp_path / 'deployment.json')
     with placement_node(path, 'use_sim_time:=true', namespace='/simtime') as process:
         helper = NodeClient('simtime_client', namespace='simtime')

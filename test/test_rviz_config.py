@@ -21,7 +21,6 @@ from the node and the conversions themselves, so a renamed topic or namespace fa
 
 from pathlib import Path
 
-from builtin_interfaces.msg import Time
 import numpy as np
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from sensor_placement_ros.conversions import deployment_to_markers
@@ -67,7 +66,7 @@ def test_the_listed_namespaces_are_the_ones_the_markers_use():
     deployment = Deployment.from_placement(
         instance, np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]]),
         max_uncertainty=100.0, bearing_stddev_rad=0.01)
-    markers = deployment_to_markers(deployment, Time(sec=1, nanosec=0)).markers
+    markers = deployment_to_markers(deployment).markers
     used = {marker.ns for marker in markers if marker.ns}
     assert {marker.header.frame_id for marker in markers[1:]} == {'map'}
     _, displays = _displays()

@@ -140,10 +140,9 @@ def test_a_compute_job_returns_the_deployment_its_messages_and_file(worker, tmp_
     sensors = deserialize_message(outcome.sensors_message, SensorArray)
     assert message_to_yaml(sensors) == as_sent(deployment_to_sensor_array(expected))
     markers = deserialize_message(outcome.markers_message, MarkerArray)
-    stamp = markers.markers[1].header.stamp
-    assert before <= stamp.sec + 1e-9 * stamp.nanosec <= after
+    assert {(m.header.stamp.sec, m.header.stamp.nanosec) for m in markers.markers} == {(0, 0)}
     assert len(markers.markers) == 3 + 1 + deployment.num_sensors + 1
-    assert message_to_yaml(markers) == as_sent(deployment_to_markers(expected, stamp))
+    assert message_to_yaml(markers) == as_sent(deployment_to_markers(expected))
     path = tmp_path / 'deployment.json'
     path.write_bytes(outcome.file_bytes)
     assert outcome.file_error == ''

@@ -31,7 +31,9 @@ without its leading slash, so the nodes of two floors stay apart), the host name
   stays OK).
 - ``queries``: ``localize`` and ``get_assignment`` since the last status.  OK with the call
   rates; WARN when more than half of the calls of the last period were refused (a robot sends
-  unknown ids, or no network is deployed), with the last refusal's message.
+  unknown ids or another frame, or no network is deployed), with the last refusal's message.
+  Answers that say the network cannot serve a position (not covered, outside the free space,
+  degenerate geometry) are counted apart and stay OK: robots drive there.
 
 The node records what happens in a :class:`NodeHealth` (plain attribute updates from its
 callbacks) and :class:`DiagnosticsBuilder` turns that into the message.
@@ -62,8 +64,12 @@ class QueryCounts:
     """Calls of one query service since the node started, and the last refusal's message."""
 
     calls: int = 0
+    #: requests the caller must fix (bad input, unknown ids, wrong frame, no network, internal)
     refused: int = 0
     last_refusal: str = ''
+    #: well-formed requests the network cannot serve there (not covered, outside the free
+    #: space, degenerate geometry): robots driving where the cameras do not reach
+    unserved: int = 0
 
 
 @dataclass
@@ -141,7 +147,7 @@ class DiagnosticsBuilder:
         """``fully_qualified_name``: the node's (``/floor1/placement_node``)."""
         self.prefix = fully_qualified_name.lstrip('/')
         self.hardware_id = hardware_id if hardware_id is not None else socket.gethostname()
-        self._last_counts = (0, 0, 0, 0)
+        self._last_counts = (0, 0, 0, 0, 0)
         self._last_time = time.monotonic()
 
     def build(self, deployment: Any, health: NodeHealth, deployment_file: str,
@@ -225,12 +231,14 @@ class DiagnosticsBuilder:
         now = time.monotonic()
         period = max(1e-3, now - self._last_time)
         counts = (health.localize.calls, health.localize.refused,
-                  health.get_assignment.calls, health.get_assignment.refused)
+                  health.get_assignment.calls, health.get_assignment.refused,
+                  health.localize.unserved + health.get_assignment.unserved)
         delta = [new - old for new, old in zip(counts, self._last_counts)]
         self._last_counts, self._last_time = counts, now
         calls, refused = delta[0] + delta[2], delta[1] + delta[3]
         message = (f'{delta[0] / period:.1f} localize/s, {delta[2] / period:.1f} '
-                   f'get_assignment/s, {refused} of {calls} refused in the last {period:.1f} s')
+                   f'get_assignment/s, {refused} of {calls} refused, {delta[4]} not servable '
+                   f'there, in the last {period:.1f} s')
         level = OK
         if calls and 2 * refused > calls:
             last = health.localize.last_refusal if delta[1] >= delta[3] \
@@ -241,5 +249,6 @@ class DiagnosticsBuilder:
                                  ('get_assignment', health.get_assignment)):
             values += [_value(f'{service}_calls', counted.calls),
                        _value(f'{service}_refused', counted.refused),
+                       _value(f'{service}_not_servable', counted.unserved),
                        _value(f'{service}_last_refusal', counted.last_refusal or '-')]
         return _status(self._name('queries'), self.hardware_id, level, message, values)

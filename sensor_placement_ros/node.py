@@ -200,6 +200,15 @@ _PARAMETERS = (
 )
 _NAMES = frozenset(entry[0] for entry in _PARAMETERS)
 
+#: Query answers that say the network cannot serve that position (robots drive there), not
+#: that the request was wrong; /diagnostics counts them apart from refusals.
+_NOT_SERVABLE = {
+    Localize: frozenset((Localize.Response.RESULT_OUTSIDE_WORKSPACE,
+                         Localize.Response.RESULT_DEGENERATE_GEOMETRY)),
+    GetAssignment: frozenset((GetAssignment.Response.RESULT_NOT_COVERED,
+                              GetAssignment.Response.RESULT_OUTSIDE_WORKSPACE)),
+}
+
 
 class PlacementNode(Node):
     """Plan, deploy and serve a camera network (see the module docstring)."""
@@ -564,7 +573,9 @@ class PlacementNode(Node):
         response.message = error_message(error)
         counts = self._health.localize if what == 'localize' else \
             self._health.get_assignment if what == 'get_assignment' else None
-        if counts is not None:
+        if counts is not None and response.result in _NOT_SERVABLE[service_type]:
+            counts.unserved += 1
+        elif counts is not None:
             counts.refused += 1
             counts.last_refusal = response.message
         if isinstance(error, SensorPlacementError) and \

@@ -181,6 +181,21 @@ def test_localize_noisy_bearings_match_the_core():
     np.testing.assert_allclose(paired.fix.position, pair_reference.position)
 
 
+def test_all_mode_reports_the_u_of_the_best_valid_pair_not_of_an_invalid_one():
+    # At (2, 2) with the window [60 deg, 120 deg]: cam_00 and cam_01 meet at 126.9 deg
+    # (cos = -0.6, U = 10 / 0.8 = 12.5), cam_00 and cam_03 likewise; only cam_01 and cam_03
+    # (106.3 deg: cross 48, |a| |b| = 50) are valid, U = 50 / 0.96.
+    deployment = make_deployment(model='constrained', max_uncertainty=None,
+                                 min_angle_rad=math.pi / 3.0)
+    ids = ['cam_00', 'cam_01', 'cam_03']
+    result = deployment.localize(ids, bearings_to([2.0, 2.0], [0, 1, 3]))
+    np.testing.assert_allclose(result.fix.position, [2.0, 2.0], atol=1e-9)
+    assert result.pair_ids == ['cam_01', 'cam_03']
+    assert result.uncertainty == pytest.approx(50.0 / 0.96)
+    assert deployment.pair_uncertainty(np.array([0, 1]), result.fix.position) == \
+        pytest.approx(12.5)       # what was reported before
+
+
 def test_localize_rejects_bad_requests():
     deployment = make_deployment()
     good = bearings_to([2.0, 6.5], [0, 3])

@@ -153,6 +153,14 @@ def test_queries_count_the_calls_since_the_last_status(builder):
     values = values_of(status)
     assert values['localize_calls'] == '14' and values['localize_refused'] == '3'
     assert values['get_assignment_last_refusal'] == '-'
+    # Calls the network cannot serve there (robots outside the covered area) are no
+    # refusals: 8 of 10 of them stay OK, counted apart.
+    health.get_assignment.calls += 10
+    health.get_assignment.unserved += 8
+    status = builder.queries(health)
+    assert status.level == DiagnosticStatus.OK
+    assert '0 of 10 refused, 8 not servable there' in status.message
+    assert values_of(status)['get_assignment_not_servable'] == '8'
     # Half refused is not more than half; no calls at all is OK too.
     health.get_assignment.calls += 2
     health.get_assignment.refused += 1

@@ -207,6 +207,18 @@ def test_diagnostics_report_the_deployed_network_and_the_calls(client, deployed)
         accept=lambda status: int(status_values(status)['get_assignment_calls']) >= before + 20)
     assert queries.level == DiagnosticStatus.OK
     assert int(status_values(queries)['get_assignment_calls']) == before + 20
+    # Positions outside the room are not servable, not refused: still OK.
+    unserved = int(status_values(queries)['get_assignment_not_servable'])
+    refused = int(status_values(queries)['get_assignment_refused'])
+    for _ in range(5):
+        answer = client.call(GetAssignment, 'get_assignment', assignment_request(20.0, 20.0))
+        assert answer.result == GetAssignment.Response.RESULT_OUTSIDE_WORKSPACE
+    queries = client.diagnostic_status(
+        'placement_node: queries',
+        accept=lambda status: int(status_values(status)['get_assignment_not_servable'])
+        >= unserved + 5)
+    assert queries.level == DiagnosticStatus.OK
+    assert int(status_values(queries)['get_assignment_refused']) == refused
 
 
 def test_localize_noiseless_bearings(client, deployed):

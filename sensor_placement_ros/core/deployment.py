@@ -586,8 +586,11 @@ class Deployment:
                                 mode=mode, pair_fix=pair_fix, pair_ids=pair_ids,
                                 all_fix=all_fix)
         self._check_fix(all_fix, indices, tolerance_sigma)
+        # U of the pair assign(w, S) would pick among the used sensors (a valid pair that sees
+        # the estimate), not the smallest model value over all pairs, invalid ones included.
+        rated = indices[list(pair)] if pair is not None else indices
         return Localization(fix=all_fix, used_ids=ids,
-                            uncertainty=self.pair_uncertainty(indices, all_fix.position),
+                            uncertainty=self.pair_uncertainty(rated, all_fix.position),
                             mode='all', pair_fix=pair_fix, pair_ids=pair_ids, all_fix=all_fix)
 
     def _localize_two(self, ids: List[str], bearings_rad: Sequence[float],

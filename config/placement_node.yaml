@@ -5,7 +5,9 @@
 #
 # Units: SI, angles in radians.  Every value can be changed at run time with
 # `ros2 param set /placement_node <name> <value>` except workspace_file and deployment_file
-# (read at start-up); out-of-range values are refused with a reason.  Zero / empty fields of
+# (read at start-up); out-of-range values are refused with a reason.  Whole numbers are fine
+# for the doubles (5 = 5.0); a value refused at start-up leaves the default in use and is
+# reported as an ERROR (log and /diagnostics).  Zero / empty fields of
 # a ComputePlacement request take these values (see the README, "ROS API").
 # The key `/**` applies these values whatever the node's namespace (one node per floor);
 # a key `placement_node:` would match only the node in the root namespace.

@@ -19,7 +19,7 @@ As ROS's ``diagnostic_updater`` does it: the absolute topic ``/diagnostics`` (so
 ``rqt_robot_monitor`` and ``diagnostic_aggregator`` find every node's statuses there), one
 ``DiagnosticStatus`` per task, named ``<node>: <task>`` (the node's fully qualified name
 without its leading slash, so the nodes of two floors stay apart), the host name as
-``hardware_id``, published once per period and at once when something changes.  Three tasks:
+``hardware_id``, published once per period and at once when something changes.  Four tasks:
 
 - ``network``: the deployed network.  OK with its size, model and achieved U; WARN when none
   is deployed (``localize`` and ``get_assignment`` refuse with ``RESULT_NO_DEPLOYMENT``) or
@@ -34,6 +34,9 @@ without its leading slash, so the nodes of two floors stay apart), the host name
   unknown ids or another frame, or no network is deployed), with the last refusal's message.
   Answers that say the network cannot serve a position (not covered, outside the free space,
   degenerate geometry) are counted apart and stay OK: robots drive there.
+- ``parameters``: ERROR while a configured value (parameter file, ``-p``) was refused at
+  start-up and its default is in use (the node comes up, but not as configured), naming each
+  one; OK otherwise.
 
 The node records what happens in a :class:`NodeHealth` (plain attribute updates from its
 callbacks) and :class:`DiagnosticsBuilder` turns that into the message.
@@ -93,6 +96,8 @@ class NodeHealth:
     deploy_error: str = ''
     #: why no network could be loaded at start-up ('' when none was to load or it loaded).
     load_error: str = ''
+    #: configured parameter values the node refused at start-up (their defaults are in use).
+    parameter_errors: List[str] = field(default_factory=list)
 
     def started(self, what: str) -> None:
         """Record that a computation (``what``) started."""
@@ -158,7 +163,8 @@ class DiagnosticsBuilder:
             array.header.stamp = stamp
         array.status = [self.network(deployment, health, deployment_file),
                         self.planner(health, solver_pid),
-                        self.queries(health)]
+                        self.queries(health),
+                        self.parameters(health)]
         return array
 
     def _name(self, task: str) -> str:
@@ -225,6 +231,18 @@ class DiagnosticsBuilder:
                   _value('solver_process', f'running, pid {solver_pid}' if solver_pid
                          else 'not running (starts with the next computation)')]
         return _status(self._name('planner'), self.hardware_id, level, message, values)
+
+    def parameters(self, health: NodeHealth) -> DiagnosticStatus:
+        """Return the ``parameters`` status: ERROR while a configured value was refused."""
+        errors = health.parameter_errors
+        if not errors:
+            return _status(self._name('parameters'), self.hardware_id, OK,
+                           'every configured value is in use', [])
+        message = (f'{len(errors)} configured value{"s" if len(errors) > 1 else ""} refused '
+                   f'at start-up, the defaults are in use: ' + '; '.join(errors))
+        return _status(self._name('parameters'), self.hardware_id, ERROR, message,
+                       [_value(error.split(':', 1)[0], error.split(':', 1)[1].strip())
+                        for error in errors])
 
     def queries(self, health: NodeHealth) -> DiagnosticStatus:
         """Return the ``queries`` status over the calls since the last one built."""

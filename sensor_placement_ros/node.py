@@ -295,6 +295,7 @@ class PlacementNode(Node):
             'solver': f'auto or an installed one of: {", ".join(SOLVERS)}',
             'localize_mode': f'one of: {", ".join(LOCALIZE_MODES)}',
         }
+        self._coerce_whole_number_overrides()
         for name, default, description, value_range, read_only in _PARAMETERS:
             if name == 'deployment_file':
                 default = default_deployment_file(self.get_namespace(), self.get_name())
@@ -307,12 +308,37 @@ class PlacementNode(Node):
             try:
                 value = self.declare_parameter(name, default, descriptor).value
             except (InvalidParameterValueException, InvalidParameterTypeException) as error:
+                reason = ' '.join(str(error).split())
+                self._health.parameter_errors.append(
+                    f'{name}: the configured value is refused ({reason}); the default '
+                    f'{default!r} is in use')
                 self.get_logger().error(
-                    f'parameter {name}: the configured value is refused ({error}); using '
+                    f'parameter {name}: the configured value is refused ({reason}); using '
                     f'the default {default!r}')
                 value = self.declare_parameter(name, default, descriptor,
                                                ignore_override=True).value
             self._values[name] = value
+
+    def _coerce_whole_number_overrides(self) -> None:
+        """
+        Read ``max_distance: 5`` as 5.0 (and ``max_targets: 2.0e4`` as 20000).
+
+        YAML and ``-p name:=5`` give an integer, and a double parameter refuses an integer
+        (the node would fall back to the default).  Only start-up overrides are coerced;
+        ``ros2 param set`` keeps ROS's own type check and its answer.
+        """
+        overrides = getattr(self, '_parameter_overrides', None)
+        if not isinstance(overrides, dict):
+            return
+        for name, default, *_ in _PARAMETERS:
+            given = overrides.get(name)
+            value = getattr(given, 'value', None)
+            if isinstance(default, float) and isinstance(value, int) \
+                    and not isinstance(value, bool):
+                overrides[name] = Parameter(name, value=float(value))
+            elif isinstance(default, int) and not isinstance(default, bool) \
+                    and isinstance(value, float) and value.is_integer():
+                overrides[name] = Parameter(name, value=int(value))
 
     def _check_value(self, name: str, value: Any, pending: Dict[str, Any]) -> Optional[str]:
         """Return why ``value`` is not acceptable for ``name``, None when it is."""

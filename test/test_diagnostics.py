@@ -57,7 +57,7 @@ def test_statuses_are_named_after_the_node_and_its_tasks(builder, deployment):
     array = builder.build(deployment, NodeHealth(), '/tmp/d.json', 1234)
     assert [status.name for status in array.status] == [
         'floor1/placement_node: network', 'floor1/placement_node: planner',
-        'floor1/placement_node: queries']
+        'floor1/placement_node: queries', 'floor1/placement_node: parameters']
     assert {status.hardware_id for status in array.status} == {'robot-pc'}
     assert DiagnosticsBuilder('/placement_node').prefix == 'placement_node'
 
@@ -166,6 +166,19 @@ def test_queries_count_the_calls_since_the_last_status(builder):
     health.get_assignment.refused += 1
     assert builder.queries(health).level == DiagnosticStatus.OK
     assert builder.queries(health).level == DiagnosticStatus.OK
+
+
+def test_refused_configured_values_are_an_error_naming_each(builder):
+    status = builder.parameters(NodeHealth())
+    assert (status.level, status.message) == (DiagnosticStatus.OK,
+                                              'every configured value is in use')
+    reason = "the configured value is refused (sideways); the default 'all' is in use"
+    health = NodeHealth(parameter_errors=[f'localize_mode: {reason}'])
+    status = builder.parameters(health)
+    assert status.level == DiagnosticStatus.ERROR
+    assert status.message.startswith('1 configured value refused at start-up, the defaults '
+                                     'are in use: localize_mode: ')
+    assert values_of(status) == {'localize_mode': reason}
 
 
 def test_long_texts_are_cut(builder):

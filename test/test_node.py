@@ -558,6 +558,39 @@ def test_the_shipped_parameter_file_holds_the_node_defaults():
 
 
 @pytest.mark.ros_graph
+def test_whole_numbers_configure_doubles_and_a_refused_value_is_an_error_on_diagnostics(
+        tmp_path):
+    # YAML reads 5 and 0 as integers; a double parameter refuses an integer, so the node had
+    # silently kept its defaults (max_distance 8.0, min_angle 30 deg).
+    document = yaml.safe_load(open(CONFIG, encoding='utf-8'))
+    document['/**']['ros__parameters'].update(max_distance=5, min_angle=0, time_limit=12,
+                                              max_targets=15000.0, localize_mode='sideways')
+    params_file = tmp_path / 'params.yaml'
+    params_file.write_text(yaml.safe_dump(document))
+    path = str(tmp_path / 'deployment.json')
+    with placement_node(path, namespace='/typed',
+                        params_file=str(params_file)) as process:
+        helper = NodeClient('typed_client', namespace='typed')
+        try:
+            response = helper.call(
+                GetParameters, 'placement_node/get_parameters',
+                GetParameters.Request(names=['max_distance', 'min_angle', 'time_limit',
+                                             'max_targets', 'localize_mode']))
+            values = response.values
+            assert (values[0].double_value, values[1].double_value,
+                    values[2].double_value) == (5.0, 0.0, 12.0)
+            assert values[3].integer_value == 15000
+            assert values[4].string_value == 'all'          # refused: the default
+            status = helper.diagnostic_status('typed/placement_node: parameters')
+        finally:
+            helper.close()
+        assert status.level == DiagnosticStatus.ERROR
+        assert status.message.startswith('1 configured value refused at start-up')
+        assert list(status_values(status)) == ['localize_mode']
+        assert 'sideways' in status.message
+        assert process.interrupt() == 0
+
+
 def test_the_shipped_parameter_file_applies_under_a_namespace(tmp_path):
     """A copy of the shipped file with two values changed configures a namespaced node."""
     with open(CONFIG, encoding='utf-8') as stream:

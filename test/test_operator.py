@@ -85,7 +85,7 @@ def test_status_before_a_network_exists_exits_1_with_the_warning(node):
     assert run.returncode == 1, run.stderr
     statuses = {document['name']: document for document in documents(run.stdout)}
     assert list(statuses) == ['ops/placement_node: network', 'ops/placement_node: planner',
-                              'ops/placement_node: queries']
+                              'ops/placement_node: queries', 'ops/placement_node: parameters']
     network = statuses['ops/placement_node: network']
     assert network['level'] == 'WARN' and network['values']['sensors'] == '0'
     assert statuses['ops/placement_node: planner']['level'] == 'OK'

@@ -75,8 +75,9 @@ from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Loc
 from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, error_message,
                                               fill_localize_response, fill_placement_response,
-                                              PlacementDefaults, request_data,
-                                              request_options, result_code, result_name)
+                                              frame_id_problem, PlacementDefaults,
+                                              request_data, request_options, result_code,
+                                              result_name)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
 from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidRequestError,
                                               NoDeploymentError, SensorPlacementError)
@@ -364,8 +365,8 @@ class PlacementNode(Node):
                     f'{", ".join(_available_solvers()) or "(none)"}')
         elif name == 'localize_mode' and value not in LOCALIZE_MODES:
             return f'localize_mode must be one of {", ".join(LOCALIZE_MODES)}, got {value!r}'
-        elif name == 'frame_id' and not str(value).strip():
-            return 'frame_id must not be empty'
+        elif name == 'frame_id' and frame_id_problem(str(value)):
+            return f'frame_id {frame_id_problem(str(value))}'
         elif name in ('target_spacing', 'candidate_spacing', 'time_limit',
                       'bearing_stddev') and not value > 0.0:
             return f'{name} must be > 0, got {value!r}'
@@ -703,6 +704,8 @@ class PlacementNode(Node):
             data = request_data(request, defaults)
             algorithm, time_limit = request_options(request, defaults)
             frame_id = request.header.frame_id.strip() or self._values['frame_id']
+            if frame_id_problem(frame_id):
+                raise InvalidRequestError(f'header.frame_id {frame_id_problem(frame_id)}')
             deploy = bool(request.deploy)
 
             def report(sizes: Dict[str, Any]) -> None:
@@ -752,7 +755,9 @@ class PlacementNode(Node):
             shown = repr(frame_id) if len(frame_id) <= 40 else repr(frame_id[:37] + '...')
             raise InvalidRequestError(
                 f'header.frame_id {shown} is not the frame of the deployed network '
-                f'{deployment.frame_id!r} (leave it empty or transform first)')
+                f'{deployment.frame_id!r} (leave it empty or transform first'
+                + ('; tf2 frame ids have no leading "/")' if frame_id.lstrip('/') ==
+                   deployment.frame_id else ')'))
 
     def _on_localize(self, request: Localize.Request,
                      response: Localize.Response) -> Localize.Response:

@@ -359,6 +359,8 @@ BAD_COMPUTE = [
      'RESULT_TOO_LARGE', '2000'),
     ('infeasible threshold', dict(SMALL_INSTANCE, max_uncertainty=0.01), {},
      'RESULT_INFEASIBLE', ''),
+    ('frame with a leading slash', SMALL_INSTANCE, {'header.frame_id': '/map'},
+     'RESULT_INVALID_REQUEST', "use 'map'"),
 ]
 
 
@@ -369,7 +371,10 @@ def test_bad_compute_requests_get_their_result_and_change_nothing(client, deploy
                                                                   text):
     request = compute_request(data)
     for name, value in fields.items():
-        setattr(request, name, value)
+        if name == 'header.frame_id':
+            request.header.frame_id = value
+        else:
+            setattr(request, name, value)
     response = client.call(ComputePlacement, 'compute_placement', request, timeout_s=60.0)
     assert not response.success
     assert response.result == getattr(ComputePlacement.Response, expected), response.message
@@ -405,6 +410,8 @@ BAD_LOCALIZE = [
      'twice'),
     ('other frame', ['cam_00', 'cam_01'], [0.1, 0.2], [], 'odom', 'RESULT_INVALID_REQUEST',
      'odom'),
+    ('frame with a leading slash', ['cam_00', 'cam_01'], [0.1, 0.2], [], '/map',
+     'RESULT_INVALID_REQUEST', 'no leading "/"'),
 ]
 
 
@@ -484,6 +491,8 @@ def _set_parameter(client, name, value):
     ('solver_threads', 65, ''),
     ('localize_mode', 'median', 'localize_mode'),
     ('frame_id', '', 'frame_id'),
+    ('frame_id', '/map', 'tf2 frame ids have none'),
+    ('frame_id', 'my map', 'white space'),
     ('deployment_file', '/tmp/elsewhere.json', 'read-only'),
 ])
 def test_out_of_range_parameters_are_refused_with_a_reason(client, name, value, text):

@@ -227,6 +227,7 @@ def deployment_to_sensor_array(deployment: Deployment) -> SensorArray:
         for s in deployment.sensors]
     message.model = deployment.model
     message.max_uncertainty = float(deployment.max_uncertainty)
+    message.network_id = deployment.network_id
     return message
 
 
@@ -290,6 +291,7 @@ def fill_localize_response(response: Localize.Response, localization: Localizati
     response.result = Localize.Response.RESULT_SUCCESS
     response.used_sensor_ids = localization.used_ids
     response.uncertainty = float(localization.uncertainty)
+    response.network_id = deployment.network_id
     response.message = (f'fix from {len(localization.used_ids)} bearings '
                         f'({localization.mode}); 1-sigma major axis '
                         f'{math.sqrt(max(0.0, top)):.3g} m')
@@ -310,12 +312,14 @@ _RESULTS: Dict[Any, Dict[str, int]] = {
         'degenerate_geometry': Localize.Response.RESULT_DEGENERATE_GEOMETRY,
         'outside_workspace': Localize.Response.RESULT_OUTSIDE_WORKSPACE,
         'no_deployment': Localize.Response.RESULT_NO_DEPLOYMENT,
+        'network_changed': Localize.Response.RESULT_NETWORK_CHANGED,
     },
     GetAssignment: {
         'invalid_request': GetAssignment.Response.RESULT_INVALID_REQUEST,
         'not_covered': GetAssignment.Response.RESULT_NOT_COVERED,
         'outside_workspace': GetAssignment.Response.RESULT_OUTSIDE_WORKSPACE,
         'no_deployment': GetAssignment.Response.RESULT_NO_DEPLOYMENT,
+        'network_changed': GetAssignment.Response.RESULT_NETWORK_CHANGED,
     },
 }
 

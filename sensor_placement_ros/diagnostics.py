@@ -199,6 +199,7 @@ class DiagnosticsBuilder:
         elif deployment.load_warning:
             level, summary = WARN, f'{summary}; {deployment.load_warning}'
         values = [_value('sensors', deployment.num_sensors),
+                  _value('network_id', deployment.network_id),
                   _value('frame_id', deployment.frame_id),
                   _value('model', deployment.model),
                   _value('max_uncertainty', float(deployment.max_uncertainty)),

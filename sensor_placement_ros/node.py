@@ -80,7 +80,8 @@ from sensor_placement_ros.conversions import (deployment_to_markers,
                                               result_name)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
 from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidRequestError,
-                                              NoDeploymentError, SensorPlacementError)
+                                              NetworkChangedError, NoDeploymentError,
+                                              SensorPlacementError)
 from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.placement import ALGORITHMS
@@ -750,6 +751,16 @@ class PlacementNode(Node):
         return deployment
 
     @staticmethod
+    def _check_network(network_id: str, deployment: Deployment) -> None:
+        if network_id != deployment.network_id:
+            shown = repr(network_id) if len(network_id) <= 40 else \
+                repr(network_id[:37] + '...')
+            raise NetworkChangedError(
+                f'network_id {shown} is not the deployed network {deployment.network_id!r}: '
+                f'it was replaced and its sensor ids name other cameras now; read '
+                f'deployed_sensors again (or leave network_id empty)')
+
+    @staticmethod
     def _check_frame(frame_id: str, deployment: Deployment) -> None:
         if frame_id and frame_id != deployment.frame_id:
             shown = repr(frame_id) if len(frame_id) <= 40 else repr(frame_id[:37] + '...')
@@ -769,6 +780,8 @@ class PlacementNode(Node):
             header = request.header
             if header.frame_id:
                 self._check_frame(header.frame_id, deployment)
+            if request.network_id:
+                self._check_network(request.network_id, deployment)
             values = self._values
             localization = deployment.localize(
                 request.sensor_ids, request.bearings, request.bearing_stddevs,
@@ -794,12 +807,15 @@ class PlacementNode(Node):
             frame_id = request.header.frame_id
             if frame_id:
                 self._check_frame(frame_id, deployment)
+            if request.network_id:
+                self._check_network(request.network_id, deployment)
             position = request.position
             ids, value = deployment.assign((position.x, position.y))
             response.success = True
             response.result = GetAssignment.Response.RESULT_SUCCESS
             response.sensor_ids = ids
             response.uncertainty = float(value)
+            response.network_id = deployment.network_id
             response.message = f'best pair {ids[0]}, {ids[1]}: U = {value:.4g}'
             return response
         except Exception as error:  # noqa: B902 - a callback must never raise

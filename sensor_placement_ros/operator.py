@@ -91,10 +91,14 @@ def build_parser() -> argparse.ArgumentParser:
                           help='1-sigma noise of each bearing [rad] (default: per sensor)')
     localize.add_argument('--frame-id', default='', help='frame of the bearings (default: '
                                                          'the network frame)')
+    localize.add_argument('--network-id', default='',
+                          help='network_id the ids come from (default: any network)')
     assign = commands.add_parser('assign', help='which sensor pair serves a position best')
     assign.add_argument('x', type=float, help='x [m]')
     assign.add_argument('y', type=float, help='y [m]')
     assign.add_argument('--frame-id', default='', help='frame of the position')
+    assign.add_argument('--network-id', default='',
+                        help='network_id the caller knows (default: any network)')
     echo = commands.add_parser('echo', help='print the deployed network (deployed_sensors)')
     echo.add_argument('--once', action='store_true', help='print one message and exit')
     echo.add_argument('--topic', default='deployed_sensors',
@@ -214,6 +218,7 @@ def _localize(operator: _Operator, args: argparse.Namespace, timeout_s: float) -
     request.sensor_ids = list(args.ids)
     request.bearings = [float(b) for b in args.bearings]
     request.bearing_stddevs = [float(s) for s in args.stddevs]
+    request.network_id = args.network_id
     response = operator.call(Localize, 'localize', request, timeout_s, timeout_s)
     return _report(Localize, 'localize', response)
 
@@ -224,6 +229,7 @@ def _assign(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
     request.header.frame_id = args.frame_id
     request.position.x = float(args.x)
     request.position.y = float(args.y)
+    request.network_id = args.network_id
     response = operator.call(GetAssignment, 'get_assignment', request, timeout_s, timeout_s)
     return _report(GetAssignment, 'get_assignment', response)
 

@@ -206,11 +206,12 @@ def test_message_to_yaml_is_what_ros2_topic_echo_prints():
     assert lines[6:14] == ['- id: cam_00', '  position:', '    x: 1.0', '    y: 1.0',
                            '    z: 0.0', '  heading: .nan',
                            '  field_of_view: 6.283185307179586', '  max_range: 0.0']
-    assert lines[-2:] == ['model: gdop', 'max_uncertainty: 12.5']
+    assert lines[-3:] == ['model: gdop', 'max_uncertainty: 12.5',
+                          f'network_id: {deployment().network_id}']
     parsed = yaml.safe_load(text)
     assert [s['id'] for s in parsed['sensors']] == ['cam_00', 'cam_01', 'cam_02', 'cam_03']
-    assert message_to_yaml(SensorArray()).splitlines()[-3:] == [
-        'sensors: []', "model: ''", 'max_uncertainty: 0.0']
+    assert message_to_yaml(SensorArray()).splitlines()[-4:] == [
+        'sensors: []', "model: ''", 'max_uncertainty: 0.0', "network_id: ''"]
     response = Localize.Response()
     covariance = yaml.safe_load(message_to_yaml(response))['pose']['pose']['covariance']
     assert covariance == [0.0] * 36

@@ -75,6 +75,28 @@ def test_from_placement_fields():
     assert limited.sensors[0].max_range_m == 7.0
 
 
+def test_network_id_names_the_sensors_and_frame_not_the_stamp_or_the_plan():
+    deployment = make_deployment()
+    assert len(deployment.network_id) == 16 and int(deployment.network_id, 16) >= 0
+    instance = make_instance(ROOM, [PILLAR], target_spacing_m=2.0, candidate_spacing_m=2.0,
+                             model='gdop', max_uncertainty=300.0)
+    # The same cameras deployed again later (or by another algorithm): the same network.
+    again = Deployment.from_placement(instance, CAMERAS,
+                                      max_uncertainty=99.0, bearing_stddev_rad=0.01,
+                                      frame_id='map', stamp_s=5000.0, algorithm='exact')
+    assert again.network_id == deployment.network_id
+    # Reloaded from its file: the same.
+    assert Deployment.from_dict(deployment.to_dict()).network_id == deployment.network_id
+    # One camera 1 cm away, another frame, or other noise: another network.
+    moved = CAMERAS.copy()
+    moved[2, 0] += 0.01
+    others = [Deployment.from_placement(instance, moved, 12.5, 0.01),
+              Deployment.from_placement(instance, CAMERAS, 12.5, 0.01,
+                                        frame_id='floor2'),
+              Deployment.from_placement(instance, CAMERAS, 12.5, 0.02)]
+    assert len({d.network_id for d in others} | {deployment.network_id}) == 4
+
+
 def test_lookup_unknown_and_duplicate_ids():
     deployment = make_deployment()
     assert deployment.lookup(['cam_03', 'cam_00']).tolist() == [3, 0]

@@ -42,7 +42,7 @@ EXPECTED_FIELDS = {
     SensorArray: [
         ('header', 'std_msgs/Header'),
         ('sensors', 'sequence<sensor_placement_interfaces/Sensor>'),
-        ('model', 'string'), ('max_uncertainty', 'double')],
+        ('model', 'string'), ('max_uncertainty', 'double'), ('network_id', 'string')],
     ComputePlacement.Request: [
         ('header', 'std_msgs/Header'), ('boundary', 'geometry_msgs/Polygon'),
         ('obstacles', 'sequence<geometry_msgs/Polygon>'),
@@ -58,16 +58,20 @@ EXPECTED_FIELDS = {
         ('num_targets', 'uint32'), ('num_candidates', 'uint32'), ('solve_time', 'double')],
     Localize.Request: [
         ('header', 'std_msgs/Header'), ('sensor_ids', 'sequence<string>'),
-        ('bearings', 'sequence<double>'), ('bearing_stddevs', 'sequence<double>')],
+        ('bearings', 'sequence<double>'), ('bearing_stddevs', 'sequence<double>'),
+        ('network_id', 'string')],
     Localize.Response: [
         ('success', 'boolean'), ('result', 'uint8'), ('message', 'string'),
         ('pose', 'geometry_msgs/PoseWithCovarianceStamped'),
-        ('used_sensor_ids', 'sequence<string>'), ('uncertainty', 'double')],
+        ('used_sensor_ids', 'sequence<string>'), ('uncertainty', 'double'),
+        ('network_id', 'string')],
     GetAssignment.Request: [
-        ('header', 'std_msgs/Header'), ('position', 'geometry_msgs/Point')],
+        ('header', 'std_msgs/Header'), ('position', 'geometry_msgs/Point'),
+        ('network_id', 'string')],
     GetAssignment.Response: [
         ('success', 'boolean'), ('result', 'uint8'), ('message', 'string'),
-        ('sensor_ids', 'sequence<string>'), ('uncertainty', 'double')],
+        ('sensor_ids', 'sequence<string>'), ('uncertainty', 'double'),
+        ('network_id', 'string')],
 }
 
 MODEL_CONSTANTS = {'MODEL_GDOP': 'gdop', 'MODEL_RANGE': 'range',
@@ -87,11 +91,12 @@ EXPECTED_CONSTANTS = {
     Localize.Response: {
         'RESULT_SUCCESS': 0, 'RESULT_INVALID_REQUEST': 1, 'RESULT_UNKNOWN_SENSOR': 2,
         'RESULT_DEGENERATE_GEOMETRY': 3, 'RESULT_OUTSIDE_WORKSPACE': 4,
-        'RESULT_NO_DEPLOYMENT': 5, 'RESULT_INTERNAL_ERROR': 6},
+        'RESULT_NO_DEPLOYMENT': 5, 'RESULT_INTERNAL_ERROR': 6, 'RESULT_NETWORK_CHANGED': 7},
     GetAssignment.Request: {},
     GetAssignment.Response: {
         'RESULT_SUCCESS': 0, 'RESULT_INVALID_REQUEST': 1, 'RESULT_NOT_COVERED': 2,
-        'RESULT_OUTSIDE_WORKSPACE': 3, 'RESULT_NO_DEPLOYMENT': 4, 'RESULT_INTERNAL_ERROR': 5},
+        'RESULT_OUTSIDE_WORKSPACE': 3, 'RESULT_NO_DEPLOYMENT': 4, 'RESULT_INTERNAL_ERROR': 5,
+        'RESULT_NETWORK_CHANGED': 6},
 }
 
 ALL_TYPES = list(EXPECTED_FIELDS)

@@ -221,6 +221,32 @@ def test_diagnostics_report_the_deployed_network_and_the_calls(client, deployed)
     assert int(status_values(queries)['get_assignment_refused']) == refused
 
 
+def test_network_id_guards_cached_sensor_ids(client, deployed):
+    network_id = deployed.placement.network_id
+    assert len(network_id) == 16
+    assert client.first_message(SensorArray, 'deployed_sensors').network_id == network_id
+    positions = sensor_positions(deployed.placement)
+    point = (2.5, 7.5)
+    request = assignment_request(*point)
+    request.network_id = network_id
+    pair = client.call(GetAssignment, 'get_assignment', request)
+    assert pair.success and pair.network_id == network_id, pair.message
+    ids = list(pair.sensor_ids)
+    good = localize_request(ids, bearings_from(positions, ids, point))
+    good.network_id = network_id
+    answer = client.call(Localize, 'localize', good)
+    assert answer.success and answer.network_id == network_id, answer.message
+    # A robot that cached the ids of another network: refused, never a wrong fix.
+    stale = localize_request(ids, bearings_from(positions, ids, point))
+    stale.network_id = '0123456789abcdef'
+    answer = client.call(Localize, 'localize', stale)
+    assert answer.result == Localize.Response.RESULT_NETWORK_CHANGED
+    assert f"deployed network '{network_id}'" in answer.message
+    request.network_id = '0123456789abcdef'
+    pair = client.call(GetAssignment, 'get_assignment', request)
+    assert pair.result == GetAssignment.Response.RESULT_NETWORK_CHANGED
+
+
 def test_localize_noiseless_bearings(client, deployed):
     positions = sensor_positions(deployed.placement)
     point = (2.5, 7.5)

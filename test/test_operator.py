@@ -193,6 +193,16 @@ def test_a_refused_request_exits_1_with_one_line(computed):
     assert response['result'] == Localize.Response.RESULT_UNKNOWN_SENSOR
 
 
+def test_a_stale_network_id_is_refused_and_the_current_one_accepted(computed):
+    network_id = computed['placement']['network_id']
+    run = operator('assign', '2.5', '7.5', '--network-id', network_id)
+    assert run.returncode == 0, run.stderr
+    assert documents(run.stdout)[0]['network_id'] == network_id
+    run = operator('assign', '2.5', '7.5', '--network-id', 'ffffffffffffffff')
+    assert run.returncode == 1
+    assert run.stderr.startswith('get_assignment failed: RESULT_NETWORK_CHANGED: ')
+
+
 def test_bad_input_files_and_usage(node, tmp_path):
     run = operator('compute', str(tmp_path / 'missing.yaml'))
     assert run.returncode == 1 and run.stderr.count('\n') == 1

@@ -242,6 +242,10 @@ class Deployment:
         #: Free-space edges for the scalar sight-line test (small workspaces only).
         self._edges = _FreeSpaceEdges.of(self.workspace)
         self._min_angle = effective_min_angle(model, u_star, alpha)
+        #: Identifies what robots rely on (sensor ids, poses, noise, frame): 16 hex digits of
+        #: their SHA-256, the same for the same network whenever it is deployed or loaded.
+        self.network_id = hashlib.sha256(_canonical(
+            {'sensors': self.to_dict()['sensors'], 'frame_id': self.frame_id})).hexdigest()[:16]
 
     def __getstate__(self) -> Dict[str, Any]:
         """Return the state to pickle (the solver process sends deployments): all but the lock."""

@@ -37,6 +37,7 @@ __all__ = [
     'OutsideWorkspaceError',
     'NotCoveredError',
     'NoDeploymentError',
+    'NetworkChangedError',
     'DeploymentFileError',
 ]
 
@@ -119,6 +120,12 @@ class NoDeploymentError(SensorPlacementError):
     """No sensor network is deployed yet."""
 
     code = 'no_deployment'
+
+
+class NetworkChangedError(SensorPlacementError):
+    """A query names a network_id that is not the deployed network's (it was redeployed)."""
+
+    code = 'network_changed'
 
 
 class DeploymentFileError(SensorPlacementError):

@@ -15,3 +15,10 @@ string MODEL_CONSTRAINED="constrained"  # both see, within D*, angle window [m^2
 # Worst-case uncertainty U(S, W) achieved over the sampled workspace targets,
 # in the unit of the model [gdop, constrained: m^2; range: dimensionless].
 float64 max_uncertainty
+
+# Identifies this network (16 hex digits of the SHA-256 of its sensors and frame): the same
+# whenever the same network is deployed or reloaded, another one when any sensor id, position
+# or noise changes. Ids such as cam_00 are renumbered by every new placement, so a robot that
+# caches them gives this in its localize/get_assignment requests and gets
+# RESULT_NETWORK_CHANGED, instead of a wrong fix, once the network was replaced.
+string network_id

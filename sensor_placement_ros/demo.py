@@ -420,6 +420,7 @@ def _drive(graph: _Graph, network: Any, path: np.ndarray, rng: np.random.Generat
         rows.append(row)
         request = GetAssignment.Request()
         request.header.frame_id = network.header.frame_id
+        request.network_id = network.network_id     # refused, not misread, after a redeploy
         request.position.x, request.position.y = float(x), float(y)
         assignment = graph.call(graph.assign, request, timeout_s)
         if not assignment.success:
@@ -435,6 +436,7 @@ def _drive(graph: _Graph, network: Any, path: np.ndarray, rng: np.random.Generat
             bearings.append(math.atan2(math.sin(noisy), math.cos(noisy)))
         request = Localize.Request()
         request.header.frame_id = network.header.frame_id
+        request.network_id = network.network_id
         request.sensor_ids = ids
         request.bearings = bearings
         fix = graph.call(graph.localize, request, timeout_s)

@@ -128,7 +128,8 @@ def test_demo_end_to_end_quick(tmp_path):
     echo = out.split('as `ros2 topic echo /deployed_sensors` shows it:\n', 1)[1]
     echo = echo.split('\n---\n', 1)[0]
     network = yaml.safe_load(echo)
-    assert list(network) == ['header', 'sensors', 'model', 'max_uncertainty']
+    assert list(network) == ['header', 'sensors', 'model', 'max_uncertainty', 'network_id']
+    assert len(network['network_id']) == 16
     assert network['header']['frame_id'] == 'map'
     assert network['model'] == 'constrained'
     assert [s['id'] for s in network['sensors']] == [f'cam_{k:02d}' for k in range(num_sensors)]

@@ -47,8 +47,7 @@ import yaml
 __all__ = ['PlacementDefaults', 'request_to_instance', 'request_data',
            'instance_from_request_data', 'request_options',
            'instance_dict_to_request', 'deployment_to_sensor_array', 'fill_placement_response',
-           'fill_localize_response', 'result_code', 'result_name', 'frame_id_problem',
-           'error_message',
+           'fill_localize_response', 'result_code', 'result_name', 'error_message',
            'stamp_to_time',
            'time_to_seconds', 'deployment_to_markers', 'MAX_MESSAGE_CHARS',
            'message_to_ordered_dict',
@@ -322,18 +321,6 @@ _RESULTS: Dict[Any, Dict[str, int]] = {
         'network_changed': GetAssignment.Response.RESULT_NETWORK_CHANGED,
     },
 }
-
-
-def frame_id_problem(frame_id: str) -> Optional[str]:
-    """Return why ``frame_id`` is not a tf2 frame id (empty, a leading '/', spaces), or None."""
-    shown = repr(frame_id) if len(frame_id) <= 40 else repr(frame_id[:37] + '...')
-    if not frame_id:
-        return 'is empty'
-    if frame_id.startswith('/'):
-        return f'{shown} starts with "/"; tf2 frame ids have none (use {frame_id.lstrip("/")!r})'
-    if any(character.isspace() for character in frame_id):
-        return f'{shown} holds white space'
-    return None
 
 
 def result_name(service_type: Any, code: int) -> str:

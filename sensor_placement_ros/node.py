@@ -75,15 +75,15 @@ from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Loc
 from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, error_message,
                                               fill_localize_response, fill_placement_response,
-                                              frame_id_problem, PlacementDefaults,
-                                              request_data, request_options, result_code,
-                                              result_name)
+                                              PlacementDefaults, request_data,
+                                              request_options, result_code, result_name)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
 from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidRequestError,
                                               NetworkChangedError, NoDeploymentError,
                                               SensorPlacementError)
 from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
+from sensor_placement_ros.core.naming import frame_id_problem
 from sensor_placement_ros.core.placement import ALGORITHMS
 from sensor_placement_ros.core.placement.exact import MAX_THREADS, SOLVERS
 from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth

@@ -97,6 +97,24 @@ def test_network_id_names_the_sensors_and_frame_not_the_stamp_or_the_plan():
     assert len({d.network_id for d in others} | {deployment.network_id}) == 4
 
 
+def test_surveyed_ids_are_kept_and_checked():
+    instance = make_deployment().instance
+    names = ['north_east', 'door', 'cam_07', 'x' * 64]
+    surveyed = Deployment.from_placement(instance, CAMERAS, 12.5, 0.01, ids=names)
+    assert surveyed.ids == names
+    assert surveyed.lookup(['door', 'cam_07']).tolist() == [1, 2]
+    assert Deployment.from_dict(surveyed.to_dict()).ids == names
+    # Another naming of the same cameras is another network (robots address them by id).
+    assert surveyed.network_id != make_deployment().network_id
+    for bad, reason in [(['a', 'b', 'c'], '3 ids for 4 sensors'),
+                        (['a', 'b', 'c', ''], 'not a non-empty string'),
+                        (['a', 'b', 'c', 'with space'], 'white space'),
+                        (['a', 'b', 'c', 'x' * 65], 'longer than 64'),
+                        (['a', 'b', 'c', 'a'], 'must be unique')]:
+        with pytest.raises(InvalidRequestError, match=reason):
+            Deployment.from_placement(instance, CAMERAS, 12.5, 0.01, ids=bad)
+
+
 def test_lookup_unknown_and_duplicate_ids():
     deployment = make_deployment()
     assert deployment.lookup(['cam_03', 'cam_00']).tolist() == [3, 0]

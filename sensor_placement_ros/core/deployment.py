@@ -75,7 +75,7 @@ from .errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
 from .instance import Instance, instance_to_dict
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty)
-from .naming import sensor_ids
+from .naming import sensor_id_problem, sensor_ids
 from .triangulation import Fix, triangulate, triangulate_pair
 from .visibility import segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
@@ -269,7 +269,8 @@ class Deployment:
                        stamp_s: Optional[float] = None, algorithm: str = '',
                        status: str = '', lower_bound: int = 0,
                        open_plane: bool = False,
-                       uncertainty_factor: float = 1.0) -> 'Deployment':
+                       uncertainty_factor: float = 1.0,
+                       ids: Optional[Sequence[str]] = None) -> 'Deployment':
         """
         Deploy ``sensors`` (K, 2) [m] computed for ``instance``.
 
@@ -277,7 +278,8 @@ class Deployment:
         the boundary (the constant-factor algorithm); pairs are then evaluated in an
         obstacle-free plane, while robot positions are still checked against the workspace.
         ``uncertainty_factor`` scales U* for the validity of pairs: an approximation that
-        guarantees U(S, W) <= 6 U* is served with pairs valid up to 6 U*.
+        guarantees U(S, W) <= 6 U* is served with pairs valid up to 6 U*.  ``ids`` names the
+        sensors (a surveyed network keeps its own; default ``cam_00``, ...).
 
         """
         positions = np.asarray(sensors, dtype=float).reshape(-1, 2)
@@ -285,10 +287,16 @@ class Deployment:
         if not (math.isfinite(stddev) and stddev > 0.0):
             raise InvalidRequestError(f'bearing_stddev must be > 0 rad, got {stddev!r}')
         max_range = _finite_or_zero(instance.max_distance_m)
+        names = sensor_ids(len(positions)) if ids is None else list(ids)
+        if len(names) != len(positions):
+            raise InvalidRequestError(f'{len(names)} ids for {len(positions)} sensors')
+        for name in names:
+            if sensor_id_problem(name):
+                raise InvalidRequestError(f'sensor id {sensor_id_problem(name)}')
         deployed = tuple(
             DeployedSensor(sensor_id=sensor_id, x_m=float(x), y_m=float(y),
                            bearing_stddev_rad=stddev, max_range_m=max_range)
-            for sensor_id, (x, y) in zip(sensor_ids(len(positions)), positions))
+            for sensor_id, (x, y) in zip(names, positions))
         return cls(sensors=deployed, instance_data=instance_to_dict(instance),
                    model=instance.model.name, max_uncertainty=float(max_uncertainty),
                    frame_id=str(frame_id),

@@ -13,16 +13,23 @@
 # limitations under the License.
 
 """
-Stable sensor ids: the one naming rule shared by the deployment, the node and the CLI.
+Names: sensor ids and frame ids, the rules shared by the deployment, the node and the CLI.
 
 Sensor ``k`` of a placement (in the order the placement lists them) is called
 ``cam_00``, ``cam_01``, ..., ``cam_99``, ``cam_100``, ...: two digits at least, so that
-ids sort the same way as numbers for every network of up to 100 cameras.
+ids sort the same way as numbers for every network of up to 100 cameras.  A surveyed network
+(``sensor-placement deploy``) may keep its own ids: non-empty, at most
+``MAX_SENSOR_ID_CHARS`` characters, no white space.  Frame ids follow tf2: no leading ``/``,
+no white space.
 """
 
-from typing import List
+from typing import List, Optional
 
-__all__ = ['SENSOR_ID_PREFIX', 'sensor_id', 'sensor_ids']
+__all__ = ['SENSOR_ID_PREFIX', 'MAX_SENSOR_ID_CHARS', 'sensor_id', 'sensor_ids',
+           'sensor_id_problem', 'frame_id_problem']
+
+#: Longest sensor id a deployment accepts [characters].
+MAX_SENSOR_ID_CHARS = 64
 
 #: Prefix of every generated sensor id.
 SENSOR_ID_PREFIX = 'cam_'
@@ -38,3 +45,30 @@ def sensor_id(index: int) -> str:
 def sensor_ids(count: int) -> List[str]:
     """Return the ids of a network of ``count`` sensors, in placement order."""
     return [sensor_id(index) for index in range(int(count))]
+
+
+def _shown(text: str) -> str:
+    return repr(text) if len(text) <= 40 else repr(text[:37] + '...')
+
+
+def sensor_id_problem(name: object) -> Optional[str]:
+    """Return why ``name`` is not a usable sensor id (see the module notes), or None."""
+    if not isinstance(name, str) or not name:
+        return f'{_shown(str(name))} is not a non-empty string'
+    if len(name) > MAX_SENSOR_ID_CHARS:
+        return f'{_shown(name)} is longer than {MAX_SENSOR_ID_CHARS} characters'
+    if any(character.isspace() for character in name):
+        return f'{_shown(name)} holds white space'
+    return None
+
+
+def frame_id_problem(frame_id: str) -> Optional[str]:
+    """Return why ``frame_id`` is not a tf2 frame id (empty, a leading '/', spaces), or None."""
+    if not frame_id:
+        return 'is empty'
+    if frame_id.startswith('/'):
+        return (f'{_shown(frame_id)} starts with "/"; tf2 frame ids have none (use '
+                f'{frame_id.lstrip("/")!r})')
+    if any(character.isspace() for character in frame_id):
+        return f'{_shown(frame_id)} holds white space'
+    return None

@@ -21,6 +21,8 @@ Usage::
                            [--solver NAME] [--time-limit S] [--threads N] [--json]
                            [--output PLACEMENT.json] [--plot OUT.png] [--quiet]
     sensor-placement evaluate INSTANCE PLACEMENT [--json] [--plot OUT.png] [--quiet]
+    sensor-placement deploy INSTANCE PLACEMENT --output DEPLOYMENT.json [--frame-id map]
+                            [--bearing-stddev 0.01] [--allow-uncovered] [--json] [--quiet]
 
 ``INSTANCE`` is a JSON/YAML instance file (format: :mod:`sensor_placement_ros.core.instance`).
 ``solve`` runs :func:`sensor_placement_ros.core.placement.solve` and prints a summary (or, with
@@ -28,6 +30,14 @@ Usage::
 ``evaluate`` reads back.  ``PLACEMENT`` may also be a JSON/YAML list of ``[x, y]`` positions
 [m], a list of ``{x, y}`` / ``{id, x, y}`` mappings, or a mapping with such a ``sensors`` list
 (a ``SensorArray`` printed by the operator's ``echo`` works too).
+
+``deploy`` turns a surveyed network (cameras already mounted, their positions measured, each
+with its own id such as ``door_left``) into the deployment file that ``placement_node`` loads
+at start-up with its ``deployment_file`` parameter, so robots can localize against it without
+a ``compute_placement``.  It checks the placement as ``evaluate`` does and refuses one that
+leaves targets uncovered (exit 5) unless ``--allow-uncovered``, and a ``constant_factor``
+placement (planned in the open plane, exit 2).  Ids from the file are kept (``cam_NN`` where a
+row has none); ``--bearing-stddev`` is the 1-sigma bearing noise of every camera [rad].
 
 Progress messages go to stderr unless ``--quiet``.  Every failure prints one line on stderr
 and exits non-zero:
@@ -40,7 +50,7 @@ code  meaning
 2     invalid input: bad arguments, unreadable or malformed file, bad polygon, bad value
 3     infeasible: some targets cannot be covered by any pair of candidates
 4     too large: the instance exceeds a size limit
-5     ``evaluate``: the placement leaves targets uncovered
+5     ``evaluate``: the placement leaves targets uncovered; ``deploy``: refused for that
 130   interrupted (Ctrl-C)
 ====  ===================================================================================
 """
@@ -58,10 +68,12 @@ from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Seque
 import numpy as np
 
 from .core.coverage import check_placement, PlacementCheck, verification_points
+from .core.deployment import Deployment
 from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
-from .core.errors import InvalidRequestError, SensorPlacementError, TooLargeError
+from .core.errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
+                          SensorPlacementError, TooLargeError)
 from .core.instance import Instance, load_instance, read_document
-from .core.naming import sensor_id
+from .core.naming import frame_id_problem, sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
 from .core.values import real_number
 
@@ -80,7 +92,7 @@ EXIT_NOT_COVERED = 5
 EXIT_INTERRUPTED = 130
 
 _EXIT_BY_CODE = {'invalid_request': EXIT_INVALID, 'infeasible': EXIT_INFEASIBLE,
-                 'too_large': EXIT_TOO_LARGE}
+                 'too_large': EXIT_TOO_LARGE, 'not_covered': EXIT_NOT_COVERED}
 
 
 def exit_code(error: SensorPlacementError) -> int:
@@ -96,15 +108,33 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_INVALID, f'{self.prog}: error: {message} (see --help)\n')
 
 
-def _seconds(text: str) -> float:
-    """Parse a positive, finite number of seconds (argparse type)."""
+def _positive(text: str, units: str, what: str, unit: str) -> float:
+    """Parse a positive, finite number of ``units``; the errors name ``what`` and ``unit``."""
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not a number of seconds') from None
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number of {units}') from None
     if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f'{text!r}: the time limit must be > 0 s')
+        raise argparse.ArgumentTypeError(f'{text!r}: the {what} must be > 0 {unit}')
     return value
+
+
+def _seconds(text: str) -> float:
+    """Parse a positive, finite number of seconds (argparse type)."""
+    return _positive(text, 'seconds', 'time limit', 's')
+
+
+def _radians(text: str) -> float:
+    """Parse a positive, finite bearing standard deviation in radians (argparse type)."""
+    return _positive(text, 'radians', 'bearing standard deviation', 'rad')
+
+
+def _frame_id(text: str) -> str:
+    """Parse a tf2 frame id: no leading '/', no white space (argparse type)."""
+    problem = frame_id_problem(text)
+    if problem:
+        raise argparse.ArgumentTypeError(f'frame id {problem}')
+    return text
 
 
 def _threads(text: str) -> int:
@@ -145,24 +175,49 @@ def build_parser() -> argparse.ArgumentParser:
     solve_parser.add_argument('--output', metavar='PLACEMENT.json',
                               help='write the placement (JSON, readable by evaluate)')
     _add_common(solve_parser)
-    evaluate_parser = commands.add_parser(
-        'evaluate', help='check a given placement against an instance',
-        description='Check a placement: list the targets without a valid pair, report the '
-        'worst-case uncertainty on the targets and on a finer verification grid.')
-    evaluate_parser.add_argument('instance', metavar='INSTANCE',
-                                 help='instance file (JSON or YAML)')
-    evaluate_parser.add_argument('placement', metavar='PLACEMENT',
-                                 help='placement file: the JSON of solve --output, or a '
-                                 'JSON/YAML list of [x, y] positions [m]')
+    evaluate_parser = _placement_command(
+        commands, 'evaluate', 'check a given placement against an instance',
+        'Check a placement: list the targets without a valid pair, report the worst-case '
+        'uncertainty on the targets and on a finer verification grid.',
+        'placement file: the JSON of solve --output, or a JSON/YAML list of [x, y] positions '
+        '[m]')
     _add_common(evaluate_parser)
+    deploy_parser = _placement_command(
+        commands, 'deploy', 'write the deployment file of a surveyed network',
+        'Check a surveyed placement (cameras mounted, positions measured, their own ids kept) '
+        'like evaluate and write it as the deployment file placement_node loads at start-up '
+        '(-p deployment_file:=DEPLOYMENT.json).',
+        'placement file: a JSON/YAML list of {id, x, y} (or [x, y]) positions [m], or the '
+        'JSON of solve --output')
+    deploy_parser.add_argument('--output', required=True, metavar='DEPLOYMENT.json',
+                               help='the deployment file to write (atomically, with a .bak '
+                               'copy)')
+    deploy_parser.add_argument('--frame-id', type=_frame_id, default='map', metavar='FRAME',
+                               help='tf2 frame of the positions (default: map)')
+    deploy_parser.add_argument('--bearing-stddev', type=_radians, default=0.01,
+                               metavar='RAD', help='1-sigma bearing noise of every camera '
+                               '[rad] (default: 0.01)')
+    deploy_parser.add_argument('--allow-uncovered', action='store_true',
+                               help='deploy even when targets have no valid pair (warns)')
+    _add_common(deploy_parser, plot=False)
     return parser
 
 
-def _add_common(parser: argparse.ArgumentParser) -> None:
+def _placement_command(commands: Any, name: str, summary: str, description: str,
+                       placement_help: str) -> argparse.ArgumentParser:
+    """Add a subcommand that takes INSTANCE and PLACEMENT; return its parser."""
+    parser = commands.add_parser(name, help=summary, description=description)
+    parser.add_argument('instance', metavar='INSTANCE', help='instance file (JSON or YAML)')
+    parser.add_argument('placement', metavar='PLACEMENT', help=placement_help)
+    return parser
+
+
+def _add_common(parser: argparse.ArgumentParser, plot: bool = True) -> None:
     parser.add_argument('--json', action='store_true',
                         help='print one machine-readable JSON object instead of the summary')
-    parser.add_argument('--plot', metavar='OUT.png',
-                        help='write a PNG: uncertainty heat map and best-pair regions')
+    if plot:
+        parser.add_argument('--plot', metavar='OUT.png',
+                            help='write a PNG: uncertainty heat map and best-pair regions')
     parser.add_argument('--quiet', action='store_true', help='no progress messages on stderr')
 
 
@@ -456,6 +511,13 @@ def _plot(path: str, instance: Instance, sensors: np.ndarray, ids: Sequence[str]
         raise InvalidRequestError(f'cannot write {path}: {error.strerror or error}') from None
 
 
+def _refuse_directories(*paths: Optional[str]) -> None:
+    """Raise InvalidRequestError for an output path that is a directory."""
+    for path in paths:
+        if path and Path(path).is_dir():
+            raise InvalidRequestError(f'cannot write {path}: it is a directory')
+
+
 def _run_solve(args: argparse.Namespace) -> int:
     progress = _progress(args.quiet)
     instance = load_instance(args.instance)
@@ -465,9 +527,7 @@ def _run_solve(args: argparse.Namespace) -> int:
         if args.solver not in available_solvers():
             raise InvalidRequestError(f'solver {args.solver!r} is not available; installed: '
                                       f'{", ".join(available_solvers())}')
-    for path in (args.output, args.plot):
-        if path and Path(path).is_dir():
-            raise InvalidRequestError(f'cannot write {path}: it is a directory')
+    _refuse_directories(args.output, args.plot)
     header = _Deferred(progress, f'{args.instance}: {instance.num_targets} targets, '
                        f'{instance.num_candidates} candidates; solving with {args.algorithm} '
                        f'(time limit {args.time_limit:g} s)')
@@ -490,12 +550,27 @@ def _run_solve(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _run_evaluate(args: argparse.Namespace) -> int:
-    progress = _progress(args.quiet)
+def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[[str], None]],
+                          open_plane_allowed: bool = True
+                          ) -> Tuple[Instance, np.ndarray, List[str], Optional[Instance],
+                                     Dict[str, Any]]:
+    """
+    Read ``args.instance`` and ``args.placement`` and check the placement (evaluate, deploy).
+
+    Return (instance, positions (K, 2) [m], ids, the open-plane model of a constant_factor
+    placement or None, the verdict as JSON-ready data).  ``open_plane_allowed`` False refuses
+    a constant_factor placement (InvalidRequestError).
+
+    """
     instance = load_instance(args.instance)
     sensors, ids, extra = read_placement(args.placement)
     open_plane = extra.get('algorithm') == 'constant_factor'
     model_instance = instance
+    if open_plane and not open_plane_allowed:
+        raise InvalidRequestError(
+            f'{args.placement} is a constant_factor placement, planned in the open plane '
+            f'(cameras anywhere, walls do not occlude); {args.command} takes a surveyed '
+            f'network, checked in the workspace of {args.instance}')
     if open_plane and instance.model.name != 'gdop':
         raise InvalidRequestError(
             f'{args.placement} is a constant_factor placement, which is defined for the gdop '
@@ -520,27 +595,103 @@ def _run_evaluate(args: argparse.Namespace) -> int:
             'num_sensors': int(len(sensors)),
             'sensors_outside_free_space': [ids[k] for k in outside]}
     data.update(check_to_dict(check, instance))
+    return instance, sensors, ids, (model_instance if open_plane else None), data
+
+
+def _evaluation_lines(placement: str, instance: Instance, data: Mapping[str, Any]) -> List[str]:
+    """Return the summary lines of a checked placement (evaluate, deploy)."""
+    verdict = ('VALID: every target has a valid pair' if data['valid'] else
+               f'NOT VALID: {data["num_uncovered_targets"]} of {instance.num_targets} '
+               f'targets have no valid pair')
+    lines = _instance_lines(instance) + [f'Placement    {placement}: {data["num_sensors"]} '
+                                         f'sensors', f'Verdict      {verdict}']
+    return lines + _check_lines(data, instance) + _uncovered_lines(data)
+
+
+def _run_evaluate(args: argparse.Namespace) -> int:
+    progress = _progress(args.quiet)
+    instance, sensors, ids, open_plane, data = _check_placement_file(args, progress)
     if args.plot:
-        _plot(args.plot, instance, sensors, ids, model_instance if open_plane else None,
-              progress)
+        _plot(args.plot, instance, sensors, ids, open_plane, progress)
     if args.json:
         print(json.dumps(data, indent=2))
     else:
-        verdict = ('VALID: every target has a valid pair' if data['valid'] else
-                   f'NOT VALID: {data["num_uncovered_targets"]} of {instance.num_targets} '
-                   f'targets have no valid pair')
-        lines = _instance_lines(instance) + [f'Placement    {args.placement}: '
-                                             f'{len(sensors)} sensors', f'Verdict      {verdict}']
-        lines += _check_lines(data, instance) + _uncovered_lines(data)
-        print('\n'.join(lines))
+        print('\n'.join(_evaluation_lines(args.placement, instance, data)))
     return EXIT_OK if data['valid'] else EXIT_NOT_COVERED
+
+
+class _Held:
+    """
+    Progress lines held back until :meth:`flush` (a refused deploy prints its error alone).
+
+    Calling it holds a line; :meth:`flush` prints the held lines, then ``extra``.
+    """
+
+    def __init__(self, progress: Optional[Callable[[str], None]]) -> None:
+        self.progress = progress
+        self.lines: List[str] = []
+
+    def __call__(self, message: str) -> None:
+        """Hold ``message``."""
+        self.lines.append(message)
+
+    def flush(self, *extra: str) -> None:
+        """Print the held lines and then ``extra`` (nothing when quiet)."""
+        if self.progress is not None:
+            for line in [*self.lines, *extra]:
+                self.progress(line)
+        self.lines = []
+
+
+def _run_deploy(args: argparse.Namespace) -> int:
+    held = _Held(_progress(args.quiet))
+    _refuse_directories(args.output)
+    instance, sensors, ids, _, data = _check_placement_file(args, held,
+                                                            open_plane_allowed=False)
+    uncovered = data['num_uncovered_targets']
+    if uncovered and not args.allow_uncovered:
+        raise NotCoveredError(
+            f'{uncovered} of {instance.num_targets} targets are uncovered (no valid pair of '
+            f'sensors); {args.output} not written; --allow-uncovered deploys anyway')
+    achieved = data['max_uncertainty']
+    deployment = Deployment.from_placement(
+        instance, sensors,
+        max_uncertainty=achieved if achieved is not None else instance.max_uncertainty,
+        bearing_stddev_rad=args.bearing_stddev, frame_id=args.frame_id, stamp_s=time.time(),
+        algorithm='surveyed', status='surveyed', ids=ids)
+    try:
+        warning = deployment.save(args.output)
+    except (OSError, DeploymentFileError) as error:
+        raise InvalidRequestError(str(error)) from None
+    if uncovered:
+        held(f'warning: {uncovered} of {instance.num_targets} targets are uncovered; '
+             f'deployed anyway (--allow-uncovered)')
+    if warning:
+        held(f'warning: {warning}')
+    held.flush(f'deployment written to {args.output} (network_id {deployment.network_id})')
+    data.update({'network_id': deployment.network_id, 'output': str(args.output),
+                 'frame_id': deployment.frame_id, 'bearing_stddev': float(args.bearing_stddev)})
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        lines = _evaluation_lines(args.placement, instance, data)
+        lines += [f'Network      network_id {deployment.network_id}, frame {deployment.frame_id}, '
+                  f'bearing stddev {args.bearing_stddev:g} rad']
+        lines += _sensor_table(data['sensors'])
+        lines.append(f'Written      {args.output} (start the node with -p '
+                     f'deployment_file:={Path(args.output).resolve()})')
+        print('\n'.join(lines))
+    return EXIT_OK
+
+
+_COMMANDS = {'solve': _run_solve, 'evaluate': _run_evaluate, 'deploy': _run_deploy}
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run ``sensor-placement``; return the exit code (see the module table)."""
     args = build_parser().parse_args(argv)
     try:
-        return _run_solve(args) if args.command == 'solve' else _run_evaluate(args)
+        return _COMMANDS[args.command](args)
     except SensorPlacementError as error:
         message = ' '.join(str(error).split()) or type(error).__name__
         print(f'{PROGRAM}: error: {message}', file=sys.stderr)

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Tests of the ``sensor-placement`` command: exit codes, the JSON schema, the PNG, evaluate.
+Tests of the ``sensor-placement`` command: exit codes, the JSON schema, the PNG, evaluate, deploy.
 
 Most calls run :func:`sensor_placement_ros.cli.main` in-process; a few run the real
 ``python -m sensor_placement_ros.cli`` to see the process's exit code and its stderr.
@@ -33,6 +33,7 @@ import pytest
 from sensor_placement_ros import cli
 from sensor_placement_ros.conversions import message_to_yaml
 from sensor_placement_ros.core.coverage import check_placement
+from sensor_placement_ros.core.deployment import load_deployment
 from sensor_placement_ros.core.errors import SensorPlacementError
 from sensor_placement_ros.core.instance import load_instance
 from sensor_placement_ros.core.naming import sensor_id
@@ -506,3 +507,125 @@ def test_property_placement_files_give_positions_or_a_typed_error(tmp_path, data
         return
     assert positions.shape == (len(ids), 2) and len(ids) >= 1
     assert np.all(np.isfinite(positions)) and len(set(ids)) == len(ids)
+
+
+SURVEY = [{'id': 'door_left', 'x': 0.0, 'y': 0.0}, {'id': 'door_right', 'x': 10.0, 'y': 0.0},
+          {'id': 'window_right', 'x': 10.0, 'y': 10.0},
+          {'id': 'window_left', 'x': 0.0, 'y': 10.0}]
+
+
+def test_deploy_keeps_the_surveyed_ids_and_the_node_can_load_the_file(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    survey = _write(tmp_path / 'survey.yaml', {'sensors': SURVEY})
+    output = tmp_path / 'site' / 'deployment.json'
+    code, out, err = _run(capsys, 'deploy', square, survey, '--output', output,
+                          '--frame-id', 'floor1', '--bearing-stddev', '0.02')
+    assert code == cli.EXIT_OK, err
+    deployment = load_deployment(output)
+    assert deployment.ids == [row['id'] for row in SURVEY]
+    assert deployment.positions.tolist() == [[row['x'], row['y']] for row in SURVEY]
+    assert deployment.frame_id == 'floor1' and deployment.stddevs.tolist() == [0.02] * 4
+    assert deployment.algorithm == deployment.status == 'surveyed'
+    # The stored U is the one achieved on the targets, as the node stores for a placement.
+    instance = load_instance(square)
+    achieved = check_placement(instance, deployment.positions).max_uncertainty
+    assert deployment.max_uncertainty == pytest.approx(achieved)
+    assert f'network_id {deployment.network_id}' in out and 'VALID' in out
+    assert 'door_left' in out and str(output) in out
+    assert 'deployment written' in err
+    # --json: one object naming the same network.
+    code, out, err = _run(capsys, 'deploy', square, survey, '--output', output, '--json',
+                          '--frame-id', 'floor1', '--bearing-stddev', '0.02', '--quiet')
+    assert code == cli.EXIT_OK and err == ''
+    data = json.loads(out)
+    assert data['network_id'] == load_deployment(output).network_id == deployment.network_id
+    assert [s['id'] for s in data['sensors']] == deployment.ids
+    assert data['valid'] and data['num_uncovered_targets'] == 0
+    assert data['output'] == str(output) and data['frame_id'] == 'floor1'
+    assert data['max_uncertainty'] == pytest.approx(achieved)
+
+
+def test_deploy_refuses_an_uncovered_placement_unless_allowed(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    pair = _write(tmp_path / 'pair.yaml', SURVEY[:2])    # the targets on their line: no pair
+    instance = load_instance(square)
+    uncovered = len(check_placement(instance, np.array([[0.0, 0.0], [10.0, 0.0]]))
+                    .uncovered_targets)
+    assert uncovered > 0
+    output = tmp_path / 'deployment.json'
+    code, out, err = _run(capsys, 'deploy', square, pair, '--output', output)
+    assert code == cli.EXIT_NOT_COVERED == 5
+    _assert_one_error_line(err, f'{uncovered} of {instance.num_targets} targets are uncovered',
+                           '--allow-uncovered')
+    assert out == '' and not output.exists() and list(tmp_path.glob('deployment*')) == []
+    code, out, err = _run(capsys, 'deploy', square, pair, '--output', output,
+                          '--allow-uncovered', '--json')
+    assert code == cli.EXIT_OK, err
+    assert 'warning' in err and 'uncovered' in err
+    deployment = load_deployment(output)
+    assert deployment.ids == ['door_left', 'door_right']
+    assert json.loads(out)['num_uncovered_targets'] == uncovered
+    # U on the targets is infinite: the instance's U* is stored instead.
+    assert deployment.max_uncertainty == instance.max_uncertainty
+    code, _, err = _run(capsys, 'deploy', square, pair, '--output', output,
+                        '--allow-uncovered', '--quiet')
+    assert code == cli.EXIT_OK and err == ''
+
+
+def test_deploy_refuses_a_constant_factor_placement(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    placement = _write(tmp_path / 'cf.json',
+                       {'algorithm': 'constant_factor', 'sensors': [[1, 1], [9, 1], [5, 9]]})
+    output = tmp_path / 'deployment.json'
+    code, out, err = _run(capsys, 'deploy', square, placement, '--output', output)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'constant_factor placement', 'open plane')
+    assert out == '' and not output.exists()
+
+
+@pytest.mark.parametrize('option, value, fragment', [
+    ('--frame-id', '/map', "tf2 frame ids have none (use 'map')"),
+    ('--frame-id', '', 'frame id is empty'),
+    ('--bearing-stddev', '0', 'must be > 0 rad'),
+    ('--bearing-stddev', 'nan', 'must be > 0 rad'),
+    ('--bearing-stddev', 'inf', 'must be > 0 rad'),
+    ('--bearing-stddev', 'small', 'not a number of radians'),
+])
+def test_deploy_bad_options_exit_2_with_one_line(tmp_path, capsys, option, value, fragment):
+    output = tmp_path / 'deployment.json'
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(['deploy', 'square.yaml', 'survey.yaml', '--output', str(output), option,
+                  value])
+    assert exit_info.value.code == cli.EXIT_INVALID
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('sensor-placement deploy: error: ')
+    assert option in lines[0] and fragment in lines[0] and 'Traceback' not in err
+    assert not output.exists()
+
+
+@pytest.mark.parametrize('name, fragment', [
+    ('door left', "'door left' holds white space"),
+    ('x' * 65, 'longer than 64 characters'),
+])
+def test_deploy_refuses_bad_sensor_ids_with_one_line(tmp_path, capsys, name, fragment):
+    square = _write(tmp_path / 'square.yaml', _square())
+    survey = _write(tmp_path / 'survey.yaml', {'sensors': [dict(SURVEY[0], id=name)]
+                                               + SURVEY[1:]})
+    output = tmp_path / 'deployment.json'
+    code, out, err = _run(capsys, 'deploy', square, survey, '--output', output)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, fragment)
+    assert out == '' and not output.exists()
+
+
+def test_deploy_refuses_outputs_it_cannot_write(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    survey = _write(tmp_path / 'survey.yaml', SURVEY)
+    code, _, err = _run(capsys, 'deploy', square, survey, '--output', tmp_path)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'it is a directory')
+    blocker = _write(tmp_path / 'blocker.yaml', [])
+    code, _, err = _run(capsys, 'deploy', square, survey, '--output', blocker / 'd.json')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'cannot write deployment file')

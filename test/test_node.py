@@ -896,6 +896,50 @@ def test_workspace_file_is_computed_at_start_up_and_not_again_after_a_restart(tm
         assert second.interrupt() == 0
 
 
+#: A surveyed network of the small room: its own ids, cameras on the corners and mid-walls.
+SURVEYED = {'door_left': (0.0, 0.0), 'door_right': (10.0, 0.0), 'south_wall': (5.0, 0.0),
+            'east_wall': (10.0, 5.0), 'window_right': (10.0, 10.0), 'north_wall': (5.0, 10.0),
+            'window_left': (0.0, 10.0), 'west_wall': (0.0, 5.0)}
+
+
+def test_a_network_written_by_sensor_placement_deploy_serves_its_ids(tmp_path, capsys):
+    from sensor_placement_ros import cli
+    workspace = tmp_path / 'room.yaml'
+    workspace.write_text(yaml.safe_dump(SMALL_INSTANCE))
+    survey = tmp_path / 'survey.yaml'
+    survey.write_text(yaml.safe_dump({'sensors': [{'id': name, 'x': x, 'y': y}
+                                                  for name, (x, y) in SURVEYED.items()]}))
+    path = str(tmp_path / 'deployment.json')
+    code = cli.main(['deploy', str(workspace), str(survey), '--output', path, '--json',
+                     '--quiet'])
+    written = capsys.readouterr()
+    assert code == cli.EXIT_OK, written.err
+    network_id = json.loads(written.out)['network_id']
+    with placement_node(path, namespace='/surveyed') as process:
+        assert 'deployed network loaded from' in process.output
+        helper = NodeClient('surveyed_client', namespace='surveyed')
+        try:
+            latched = helper.first_message(SensorArray, 'deployed_sensors')
+            assert ids_of(latched) == list(SURVEYED)
+            assert sensor_positions(latched) == SURVEYED
+            assert latched.network_id == network_id
+            point = (2.5, 2.5)
+            ids = ['door_left', 'door_right']
+            request = localize_request(ids, bearings_from(SURVEYED, ids, point))
+            request.network_id = network_id
+            response = helper.call(Localize, 'localize', request)
+        finally:
+            helper.close()
+        assert response.success, response.message
+        assert response.result == Localize.Response.RESULT_SUCCESS
+        assert list(response.used_sensor_ids) == ids and response.network_id == network_id
+        position = response.pose.pose.pose.position
+        assert position.x == pytest.approx(point[0], abs=1e-6)
+        assert position.y == pytest.approx(point[1], abs=1e-6)
+        assert response.pose.header.frame_id == 'map'
+        assert process.interrupt() == 0
+
+
 def test_a_bad_workspace_file_is_an_error_on_diagnostics_and_the_node_serves_on(tmp_path):
     workspace = tmp_path / 'crossed.yaml'
     workspace.write_text(yaml.safe_dump(dict(SMALL_INSTANCE, boundary=[

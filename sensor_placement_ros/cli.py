@@ -21,7 +21,7 @@ Usage::
                            [--solver NAME] [--time-limit S] [--threads N] [--json]
                            [--output PLACEMENT.json] [--plot OUT.png] [--quiet]
     sensor-placement evaluate INSTANCE PLACEMENT [--json] [--plot OUT.png] [--quiet]
-    sensor-placement deploy INSTANCE PLACEMENT --output DEPLOYMENT.json [--frame-id map]
+    sensor-placement deploy INSTANCE PLACEMENT --output DEPLOYMENT.json [--frame-id FRAME]
                             [--bearing-stddev 0.01] [--allow-uncovered] [--json] [--quiet]
 
 ``INSTANCE`` is a JSON/YAML instance file (format: :mod:`sensor_placement_ros.core.instance`).
@@ -192,8 +192,9 @@ def build_parser() -> argparse.ArgumentParser:
     deploy_parser.add_argument('--output', required=True, metavar='DEPLOYMENT.json',
                                help='the deployment file to write (atomically, with a .bak '
                                'copy)')
-    deploy_parser.add_argument('--frame-id', type=_frame_id, default='map', metavar='FRAME',
-                               help='tf2 frame of the positions (default: map)')
+    deploy_parser.add_argument('--frame-id', type=_frame_id, default=None, metavar='FRAME',
+                               help='tf2 frame of the positions (default: the header.frame_id '
+                               'of a SensorArray file, else map)')
     deploy_parser.add_argument('--bearing-stddev', type=_radians, default=0.01,
                                metavar='RAD', help='1-sigma bearing noise of every camera '
                                '[rad] (default: 0.01)')
@@ -558,7 +559,8 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
     Read ``args.instance`` and ``args.placement`` and check the placement (evaluate, deploy).
 
     Return (instance, positions (K, 2) [m], ids, the open-plane model of a constant_factor
-    placement or None, the verdict as JSON-ready data).  ``open_plane_allowed`` False refuses
+    placement or None, the verdict as JSON-ready data, with the file's ``header.frame_id``
+    as ``frame_id``, None if it has none).  ``open_plane_allowed`` False refuses
     a constant_factor placement (InvalidRequestError).
 
     """
@@ -595,7 +597,27 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
             'num_sensors': int(len(sensors)),
             'sensors_outside_free_space': [ids[k] for k in outside]}
     data.update(check_to_dict(check, instance))
+    data['frame_id'] = _file_frame_id(extra)
     return instance, sensors, ids, (model_instance if open_plane else None), data
+
+
+def _file_frame_id(extra: Mapping[str, Any]) -> Optional[str]:
+    """Return the ``header.frame_id`` of a placement file (a SensorArray echo), or None."""
+    header = extra.get('header')
+    frame = header.get('frame_id') if isinstance(header, Mapping) else None
+    return frame if isinstance(frame, str) and frame else None
+
+
+def _deploy_frame_id(args: argparse.Namespace, file_frame: Optional[str]) -> str:
+    """Return the frame a deploy uses: --frame-id, else the file's, else map; check both."""
+    if file_frame is not None and frame_id_problem(file_frame):
+        raise InvalidRequestError(f'{args.placement}: header.frame_id '
+                                  f'{frame_id_problem(file_frame)}')
+    if args.frame_id is not None and file_frame is not None and args.frame_id != file_frame:
+        raise InvalidRequestError(f'--frame-id {args.frame_id} differs from the frame of '
+                                  f'{args.placement} ({file_frame}); the positions are in '
+                                  f'{file_frame}')
+    return args.frame_id or file_frame or 'map'
 
 
 def _evaluation_lines(placement: str, instance: Instance, data: Mapping[str, Any]) -> List[str]:
@@ -648,6 +670,7 @@ def _run_deploy(args: argparse.Namespace) -> int:
     _refuse_directories(args.output)
     instance, sensors, ids, _, data = _check_placement_file(args, held,
                                                             open_plane_allowed=False)
+    frame_id = _deploy_frame_id(args, data['frame_id'])
     uncovered = data['num_uncovered_targets']
     if uncovered and not args.allow_uncovered:
         raise NotCoveredError(
@@ -657,7 +680,7 @@ def _run_deploy(args: argparse.Namespace) -> int:
     deployment = Deployment.from_placement(
         instance, sensors,
         max_uncertainty=achieved if achieved is not None else instance.max_uncertainty,
-        bearing_stddev_rad=args.bearing_stddev, frame_id=args.frame_id, stamp_s=time.time(),
+        bearing_stddev_rad=args.bearing_stddev, frame_id=frame_id, stamp_s=time.time(),
         algorithm='surveyed', status='surveyed', ids=ids)
     try:
         warning = deployment.save(args.output)

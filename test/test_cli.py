@@ -545,6 +545,34 @@ def test_deploy_keeps_the_surveyed_ids_and_the_node_can_load_the_file(tmp_path, 
     assert data['max_uncertainty'] == pytest.approx(achieved)
 
 
+def test_deploy_takes_the_frame_of_a_sensor_array_file_and_refuses_another(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    # What the operator's echo prints of a network deployed in floor2.
+    echoed = _write(tmp_path / 'echo.yaml', {'header': {'frame_id': 'floor2'},
+                                             'sensors': SURVEY})
+    output = tmp_path / 'deployment.json'
+    code, _, err = _run(capsys, 'deploy', square, echoed, '--output', output, '--quiet')
+    assert code == cli.EXIT_OK, err
+    assert load_deployment(output).frame_id == 'floor2'
+    code, _, err = _run(capsys, 'deploy', square, echoed, '--output', output, '--quiet',
+                        '--frame-id', 'floor2')
+    assert code == cli.EXIT_OK, err
+    output.unlink()
+    code, out, err = _run(capsys, 'deploy', square, echoed, '--output', output,
+                          '--frame-id', 'map')
+    assert code == cli.EXIT_INVALID and out == '' and not output.exists()
+    _assert_one_error_line(err, '--frame-id map differs from the frame of', '(floor2)')
+    slashed = _write(tmp_path / 'slashed.yaml', {'header': {'frame_id': '/floor2'},
+                                                 'sensors': SURVEY})
+    code, _, err = _run(capsys, 'deploy', square, slashed, '--output', output)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'header.frame_id', 'starts with "/"')
+    # A plain list has no frame: map, the node's default frame.
+    plain = _write(tmp_path / 'plain.yaml', SURVEY)
+    code, _, err = _run(capsys, 'deploy', square, plain, '--output', output, '--quiet')
+    assert code == cli.EXIT_OK and load_deployment(output).frame_id == 'map'
+
+
 def test_deploy_refuses_an_uncovered_placement_unless_allowed(tmp_path, capsys):
     square = _write(tmp_path / 'square.yaml', _square())
     pair = _write(tmp_path / 'pair.yaml', SURVEY[:2])    # the targets on their line: no pair

@@ -5,8 +5,9 @@
 #
 # Units: SI, angles in radians.  Every value can be changed at run time with
 # `ros2 param set /placement_node <name> <value>` except workspace_file and deployment_file
-# (read at start-up); out-of-range values are refused with a reason.  Whole numbers are fine
-# for the doubles (5 = 5.0); a value refused at start-up leaves the default in use and is
+# (read at start-up); out-of-range values are refused with a reason.  In this file (at
+# start-up) whole numbers are fine for the doubles (5 = 5.0); `ros2 param set` needs the
+# double itself (5.0).  A value refused at start-up leaves the default in use and is
 # reported as an ERROR (log and /diagnostics).  Zero / empty fields of
 # a ComputePlacement request take these values (see the README, "ROS API").
 # The key `/**` applies these values whatever the node's namespace (one node per floor);
@@ -52,8 +53,9 @@
     # With more than 2 bearings: all (weighted least squares over all of them) | best_pair
     # (the fix of the best pair among the measuring sensors). Default: all
     localize_mode: all
-    # Period of the node's statuses (network, planner, queries) on /diagnostics [s]; they
-    # are also published at once when the network or the planner changes; 0.0 = none.
+    # Period of the node's statuses (network, planner, queries, parameters) on /diagnostics
+    # [s]; they are also published at once when the network or the planner changes;
+    # 0.0 = none, else at least 0.1.
     # Default: 1.0
     diagnostics_period: 1.0
     # How far a fix may lie outside the free space or behind a wall before localize refuses

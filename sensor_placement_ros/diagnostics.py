@@ -47,7 +47,7 @@ import datetime
 import math
 import socket
 import time
-from typing import Any, List, Optional
+from typing import Any, Dict, List, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
@@ -96,8 +96,10 @@ class NodeHealth:
     deploy_error: str = ''
     #: why no network could be loaded at start-up ('' when none was to load or it loaded).
     load_error: str = ''
-    #: configured parameter values the node refused at start-up (their defaults are in use).
-    parameter_errors: List[str] = field(default_factory=list)
+    #: parameter name -> why its configured value was refused at start-up (its default is in
+    #: use); an entry leaves when the parameter is set successfully.  Replaced, never mutated,
+    #: so that a status built on another thread reads one consistent mapping.
+    parameter_errors: Dict[str, str] = field(default_factory=dict)
 
     def started(self, what: str) -> None:
         """Record that a computation (``what``) started."""
@@ -157,7 +159,7 @@ class DiagnosticsBuilder:
 
     def build(self, deployment: Any, health: NodeHealth, deployment_file: str,
               solver_pid: Optional[int], stamp: Any = None) -> DiagnosticArray:
-        """Return the three statuses (``stamp``: a builtin_interfaces/Time for the header)."""
+        """Return the four statuses (``stamp``: a builtin_interfaces/Time for the header)."""
         array = DiagnosticArray()
         if stamp is not None:
             array.header.stamp = stamp
@@ -235,15 +237,15 @@ class DiagnosticsBuilder:
 
     def parameters(self, health: NodeHealth) -> DiagnosticStatus:
         """Return the ``parameters`` status: ERROR while a configured value was refused."""
-        errors = health.parameter_errors
+        errors = dict(health.parameter_errors)
         if not errors:
             return _status(self._name('parameters'), self.hardware_id, OK,
                            'every configured value is in use', [])
         message = (f'{len(errors)} configured value{"s" if len(errors) > 1 else ""} refused '
-                   f'at start-up, the defaults are in use: ' + '; '.join(errors))
+                   f'at start-up, the defaults are in use: '
+                   + '; '.join(f'{name}: {reason}' for name, reason in errors.items()))
         return _status(self._name('parameters'), self.hardware_id, ERROR, message,
-                       [_value(error.split(':', 1)[0], error.split(':', 1)[1].strip())
-                        for error in errors])
+                       [_value(name, reason) for name, reason in errors.items()])
 
     def queries(self, health: NodeHealth) -> DiagnosticStatus:
         """Return the ``queries`` status over the calls since the last one built."""

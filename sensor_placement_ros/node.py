@@ -111,6 +111,8 @@ SERVICE_QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
 #: Niceness of the solver process (0 = the node's own priority, 19 = the lowest); it only
 #: matters where the SCHED_IDLE policy (Linux) cannot be set.
 SOLVER_NICENESS = 10
+#: Shortest diagnostics_period other than 0 (off) [s].
+MIN_DIAGNOSTICS_PERIOD_S = 0.1
 
 
 def create_executor(context: Optional[Context] = None) -> Executor:
@@ -188,8 +190,8 @@ _PARAMETERS = (
      'all of them, best_pair = the fix of assign(w, S) among the measuring sensors.', None,
      False),
     ('diagnostics_period', 1.0, 'Period of the statuses of the node on /diagnostics [s]; they are '
-     'also published at once when the network or the planner changes; 0 = none.',
-     _float_range(0.0, 3600.0), False),
+     'also published at once when the network or the planner changes; 0 = none, else at least '
+     '0.1 s.', _float_range(0.0, 3600.0), False),
     ('workspace_tolerance', 3.0, 'A fix may lie this many standard deviations (major axis) '
      'outside the free space or behind a wall before localize refuses it [sigma].',
      _float_range(0.0, 100.0), False),
@@ -296,6 +298,7 @@ class PlacementNode(Node):
             # this process, which never solves)
             'solver': f'auto or an installed one of: {", ".join(SOLVERS)}',
             'localize_mode': f'one of: {", ".join(LOCALIZE_MODES)}',
+            'diagnostics_period': f'0 (off) or at least {MIN_DIAGNOSTICS_PERIOD_S:g} s',
         }
         self._coerce_whole_number_overrides()
         for name, default, description, value_range, read_only in _PARAMETERS:
@@ -311,9 +314,10 @@ class PlacementNode(Node):
                 value = self.declare_parameter(name, default, descriptor).value
             except (InvalidParameterValueException, InvalidParameterTypeException) as error:
                 reason = ' '.join(str(error).split())
-                self._health.parameter_errors.append(
-                    f'{name}: the configured value is refused ({reason}); the default '
-                    f'{default!r} is in use')
+                self._health.parameter_errors = {
+                    **self._health.parameter_errors,
+                    name: f'the configured value is refused ({reason}); the default '
+                          f'{default!r} is in use'}
                 self.get_logger().error(
                     f'parameter {name}: the configured value is refused ({reason}); using '
                     f'the default {default!r}')
@@ -368,6 +372,10 @@ class PlacementNode(Node):
             return f'localize_mode must be one of {", ".join(LOCALIZE_MODES)}, got {value!r}'
         elif name == 'frame_id' and frame_id_problem(str(value)):
             return f'frame_id {frame_id_problem(str(value))}'
+        elif name == 'diagnostics_period' and 0.0 < value < MIN_DIAGNOSTICS_PERIOD_S:
+            # Faster timers would keep the one executor thread from answering robots.
+            return (f'diagnostics_period must be 0 (off) or at least '
+                    f'{MIN_DIAGNOSTICS_PERIOD_S:g} s, got {value!r}')
         elif name in ('target_spacing', 'candidate_spacing', 'time_limit',
                       'bearing_stddev') and not value > 0.0:
             return f'{name} must be > 0, got {value!r}'
@@ -388,6 +396,14 @@ class PlacementNode(Node):
             self._values[parameter.name] = parameter.value
             if parameter.name == 'diagnostics_period' and self._diagnostics_timer is not None:
                 self._set_diagnostics_timer()
+        fixed = {parameter.name for parameter in parameters}
+        if fixed & set(self._health.parameter_errors):
+            # A refused start-up value set right at run time: its error is over.
+            self._health.parameter_errors = {
+                name: reason for name, reason in self._health.parameter_errors.items()
+                if name not in fixed}
+            if self._diagnostics_timer is not None:
+                self._publish_diagnostics()
 
     # ------------------------------------------------------------------ diagnostics
 
@@ -599,6 +615,11 @@ class PlacementNode(Node):
         response.success = False
         response.result = result_code(service_type, error)
         response.message = error_message(error)
+        if service_type in (Localize, GetAssignment):
+            # The network deployed now ('' when none): after RESULT_NETWORK_CHANGED the one
+            # to read the ids of.
+            deployment = self._deployment
+            response.network_id = deployment.network_id if deployment is not None else ''
         counts = self._health.localize if what == 'localize' else \
             self._health.get_assignment if what == 'get_assignment' else None
         if counts is not None and response.result in _NOT_SERVABLE[service_type]:
@@ -704,7 +725,7 @@ class PlacementNode(Node):
             defaults = self._defaults()
             data = request_data(request, defaults)
             algorithm, time_limit = request_options(request, defaults)
-            frame_id = request.header.frame_id.strip() or self._values['frame_id']
+            frame_id = request.header.frame_id or self._values['frame_id']
             if frame_id_problem(frame_id):
                 raise InvalidRequestError(f'header.frame_id {frame_id_problem(frame_id)}')
             deploy = bool(request.deploy)

@@ -33,8 +33,9 @@ the service answered with a failure (one line on stderr: the RESULT_* name and t
 after ``--ros-args`` apply (``-r __ns:=/floor1`` as ``--namespace floor1``, remaps, ...).
 ``compute`` waits three times the solver time limit plus 60 s for the answer: ``--time-limit``,
 else the node's ``time_limit`` parameter (30 s when it cannot be read).  ``status``
-prints the node's next statuses on ``/diagnostics`` (network, planner, queries) and exits 0
-when all are OK, 1 when one is WARN or ERROR (one stderr line each), 3 when none arrive.
+prints the node's next statuses on ``/diagnostics`` (network, planner, queries, parameters)
+and exits 0 when all are OK, 1 when one is WARN or ERROR (one stderr line each), 3 when none
+arrive.
 """
 
 import argparse
@@ -65,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--namespace', default='',
                         help='namespace of the placement_node (e.g. floor1); default: none')
     parser.add_argument('--node-name', default='placement_node',
-                        help='name of the placement_node (default: placement_node); its '
+                        help='name of the placement_node, relative to --namespace or '
+                             'absolute (default: placement_node); its '
                              'time_limit sets how long compute waits, status reads its '
                              'statuses')
     parser.add_argument('--timeout', type=float, default=None,
@@ -274,8 +276,11 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
     """Print the node's next diagnostic statuses; exit 1 when one is not OK."""
     import time
     from diagnostic_msgs.msg import DiagnosticArray
-    prefix = '/'.join(part for part in (*operator.node.get_namespace().split('/'),
-                                        args.node_name) if part)
+    # Status names are fully qualified node names without the leading '/'; an absolute
+    # --node-name (/floor1/placement_node) ignores the namespace, as service names do.
+    namespace = '' if args.node_name.startswith('/') else operator.node.get_namespace()
+    prefix = '/'.join(part for part in (*namespace.split('/'), *args.node_name.split('/'))
+                      if part)
     found: List[Any] = []
 
     def on_message(message: Any) -> None:

@@ -82,7 +82,7 @@ class ComputeJob:
     :func:`sensor_placement_ros.conversions.request_data`, built with ``defaults``),
     ``instance_file`` (an instance file's path, read with ``defaults.limits``) or
     ``instance`` gives the problem.  ``messages``: also build the serialized SensorArray, the
-    MarkerArray (with ``markers``; stamped with the system clock when built) and the
+    MarkerArray (with ``markers``; stamped 0, which RViz draws with the latest transform) and the
     deployment file's content, for a deployment.  ``stamp_s``: the deployment's stamp (the
     node's clock when it started the job, for a node on simulated time, which this process
     cannot read); None: the system clock when the deployment is built.

@@ -115,6 +115,21 @@ def test_surveyed_ids_are_kept_and_checked():
             Deployment.from_placement(instance, CAMERAS, 12.5, 0.01, ids=bad)
 
 
+def test_a_file_with_a_bad_frame_or_id_is_refused_when_loaded(tmp_path):
+    # Files written before the tf2 and id rules, or edited: refused with the reason, since
+    # get_assignment would hand out an id that localize refuses.
+    data = make_deployment().to_dict()
+    for field, value, reason in [('frame_id', '/map', 'starts with "/"'),
+                                 ('frame_id', 'my map', 'white space')]:
+        with pytest.raises(InvalidRequestError, match=reason):
+            Deployment.from_dict({**data, field: value})
+    for bad_id, reason in [('', 'not a non-empty string'), ('a b', 'white space')]:
+        sensors = [dict(row) for row in data['sensors']]
+        sensors[1]['id'] = bad_id
+        with pytest.raises(InvalidRequestError, match=reason):
+            Deployment.from_dict({**data, 'sensors': sensors})
+
+
 def test_lookup_unknown_and_duplicate_ids():
     deployment = make_deployment()
     assert deployment.lookup(['cam_03', 'cam_00']).tolist() == [3, 0]

@@ -173,7 +173,7 @@ def test_refused_configured_values_are_an_error_naming_each(builder):
     assert (status.level, status.message) == (DiagnosticStatus.OK,
                                               'every configured value is in use')
     reason = "the configured value is refused (sideways); the default 'all' is in use"
-    health = NodeHealth(parameter_errors=[f'localize_mode: {reason}'])
+    health = NodeHealth(parameter_errors={'localize_mode': reason})
     status = builder.parameters(health)
     assert status.level == DiagnosticStatus.ERROR
     assert status.message.startswith('1 configured value refused at start-up, the defaults '

@@ -242,9 +242,13 @@ def test_network_id_guards_cached_sensor_ids(client, deployed):
     answer = client.call(Localize, 'localize', stale)
     assert answer.result == Localize.Response.RESULT_NETWORK_CHANGED
     assert f"deployed network '{network_id}'" in answer.message
+    assert answer.network_id == network_id      # failures name the deployed network too
     request.network_id = '0123456789abcdef'
     pair = client.call(GetAssignment, 'get_assignment', request)
     assert pair.result == GetAssignment.Response.RESULT_NETWORK_CHANGED
+    assert pair.network_id == network_id
+    outside = client.call(GetAssignment, 'get_assignment', assignment_request(-5.0, -5.0))
+    assert not outside.success and outside.network_id == network_id
 
 
 def test_localize_noiseless_bearings(client, deployed):
@@ -387,6 +391,9 @@ BAD_COMPUTE = [
      'RESULT_INFEASIBLE', ''),
     ('frame with a leading slash', SMALL_INSTANCE, {'header.frame_id': '/map'},
      'RESULT_INVALID_REQUEST', "use 'map'"),
+    # Refused like in localize, not deployed as 'map' (localize would refuse 'map ').
+    ('frame with a trailing space', SMALL_INSTANCE, {'header.frame_id': 'map '},
+     'RESULT_INVALID_REQUEST', 'white space'),
 ]
 
 
@@ -489,7 +496,7 @@ def test_bad_get_assignment_requests(client, deployed, x, y, frame, expected):
     assert response.message
 
 
-def _set_parameter(client, name, value):
+def _set_parameter(client, name, value, service='/placement_node/set_parameters'):
     parameter = ParameterMessage(name=name)
     if isinstance(value, str):
         parameter.value = ParameterValue(type=ParameterType.PARAMETER_STRING,
@@ -501,7 +508,7 @@ def _set_parameter(client, name, value):
         parameter.value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
                                          double_value=float(value))
     request = SetParameters.Request(parameters=[parameter])
-    return client.call(SetParameters, '/placement_node/set_parameters', request).results[0]
+    return client.call(SetParameters, service, request).results[0]
 
 
 @pytest.mark.parametrize('name,value,text', [
@@ -555,6 +562,11 @@ def test_diagnostics_period_changes_at_run_time_and_zero_stops_them(client):
     finally:
         assert _set_parameter(client, 'diagnostics_period', 1.0).successful
     assert not _set_parameter(client, 'diagnostics_period', -1.0).successful
+    # A timer of microseconds would keep the executor from answering robots.
+    refused = _set_parameter(client, 'diagnostics_period', 1e-6)
+    assert not refused.successful and 'at least 0.1 s' in refused.reason
+    assert _set_parameter(client, 'diagnostics_period', 0.1).successful
+    assert _set_parameter(client, 'diagnostics_period', 1.0).successful
 
 
 def test_parameter_descriptors_say_what_ros2_param_describe_shows(client):
@@ -617,12 +629,19 @@ def test_whole_numbers_configure_doubles_and_a_refused_value_is_an_error_on_diag
             assert values[3].integer_value == 15000
             assert values[4].string_value == 'all'          # refused: the default
             status = helper.diagnostic_status('typed/placement_node: parameters')
+            assert status.level == DiagnosticStatus.ERROR
+            assert status.message.startswith('1 configured value refused at start-up')
+            assert list(status_values(status)) == ['localize_mode']
+            assert 'sideways' in status.message
+            # Set right at run time: the error is over (it had stayed ERROR).
+            assert _set_parameter(helper, 'localize_mode', 'best_pair',
+                                  'placement_node/set_parameters').successful
+            fixed = helper.diagnostic_status(
+                'typed/placement_node: parameters',
+                accept=lambda status: status.level == DiagnosticStatus.OK, timeout_s=5.0)
+            assert fixed.message == 'every configured value is in use'
         finally:
             helper.close()
-        assert status.level == DiagnosticStatus.ERROR
-        assert status.message.startswith('1 configured value refused at start-up')
-        assert list(status_values(status)) == ['localize_mode']
-        assert 'sideways' in status.message
         assert process.interrupt() == 0
 
 

@@ -107,6 +107,17 @@ def test_status_after_the_deployment_is_ok(computed):
     assert run.stderr == ''
 
 
+def test_status_takes_an_absolute_node_name(computed):
+    # /ops/placement_node, whatever --namespace says (it had looked for ops//ops/...).
+    for extra in ([], ['--namespace', 'elsewhere']):
+        run = subprocess.run(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', *extra, '--timeout', '10',
+             '--node-name', f'/{NAMESPACE}/placement_node', 'status'],
+            env=isolated_env(), cwd=REPO_ROOT, capture_output=True, text=True, timeout=60.0)
+        assert run.returncode == 0, run.stderr
+        assert documents(run.stdout)[0]['name'] == f'{NAMESPACE}/placement_node: network'
+
+
 def test_ros_arguments_apply_a_namespace_remap(computed):
     run = subprocess.run(
         [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--timeout', '5', 'assign', '2.5',
@@ -117,10 +128,11 @@ def test_ros_arguments_apply_a_namespace_remap(computed):
     assert response['success'] is True and len(response['sensor_ids']) == 2
 
 
-def test_compute_waits_for_the_node_time_limit(node):
+def test_compute_waits_for_the_node_time_limit(node, instance_file, monkeypatch):
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
-    from sensor_placement_ros.operator import _Operator, ASSUMED_TIME_LIMIT_S
+    from sensor_placement_ros.operator import (_compute, _Operator, ASSUMED_TIME_LIMIT_S,
+                                               build_parser)
     helper = _Operator(NAMESPACE)
     try:
         def set_time_limit(value):
@@ -132,7 +144,29 @@ def test_compute_waits_for_the_node_time_limit(node):
         set_time_limit(12.5)
         try:
             assert helper.node_time_limit('placement_node', 10.0) == 12.5
+            # compute without --time-limit waits 3 x the node's limit + 60 s.  The compute
+            # call itself is caught before it reaches the node (it would redeploy the
+            # module's network); the time limit is read from the real node.
+            waits = []
+            real_call = _Operator.call
+
+            def call(self, service_type, name, request, timeout_s, answer_timeout_s):
+                if name != 'compute_placement':
+                    return real_call(self, service_type, name, request, timeout_s,
+                                     answer_timeout_s)
+                waits.append((request.time_limit, answer_timeout_s))
+                return service_type.Response(success=False, message='not sent')
+
+            monkeypatch.setattr(_Operator, 'call', call)
+            args = build_parser().parse_args(['--namespace', NAMESPACE, 'compute',
+                                              instance_file])
+            assert _compute(helper, args, 10.0) == 1
+            args = build_parser().parse_args(['--namespace', NAMESPACE, 'compute',
+                                              instance_file, '--time-limit', '2'])
+            assert _compute(helper, args, 10.0) == 1
+            assert waits == [(0.0, 3 * 12.5 + 60.0), (2.0, 3 * 2.0 + 60.0)]
         finally:
+            monkeypatch.undo()
             set_time_limit(30.0)
         assert helper.node_time_limit('no_such_node', 1.0) == ASSUMED_TIME_LIMIT_S
     finally:

@@ -23,7 +23,8 @@ REPO = Path(__file__).resolve().parents[1]
 #: Top-level modules of ROS packages (the rest are Python's or pip/rosdep keys checked by
 #: the colcon test).
 _ROS_SUFFIXES = ('_msgs', '_interfaces', '_srvs')
-_ROS_MODULES = {'rclpy', 'launch', 'launch_ros'}
+_ROS_MODULES = {'rclpy', 'launch', 'launch_ros', 'ament_index_python', 'rosidl_runtime_py',
+                'tf2_ros', 'rosbag2_py', 'message_filters'}
 
 
 def _imported_ros_packages() -> set:
@@ -48,5 +49,6 @@ def test_every_imported_ros_package_is_an_exec_depend():
     declared = {element.text.strip() for element in root
                 if element.tag in ('exec_depend', 'depend')}
     imported = _imported_ros_packages()
-    assert {'rclpy', 'diagnostic_msgs', 'rcl_interfaces', 'builtin_interfaces'} <= imported
+    assert {'rclpy', 'diagnostic_msgs', 'rcl_interfaces', 'builtin_interfaces',
+            'ament_index_python'} <= imported
     assert imported - declared == set()

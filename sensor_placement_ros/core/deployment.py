@@ -75,7 +75,7 @@ from .errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
 from .instance import Instance, instance_to_dict
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty)
-from .naming import sensor_id_problem, sensor_ids
+from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import Fix, triangulate, triangulate_pair
 from .visibility import segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
@@ -202,9 +202,18 @@ class Deployment:
             raise InvalidRequestError(
                 f'{len(self.sensors)} sensors exceed the limit of {MAX_SENSORS}')
         self.ids = [sensor.sensor_id for sensor in self.sensors]
+        for name in self.ids:
+            # Also for a file written before these rules (or edited): get_assignment would
+            # hand out an id that localize refuses.
+            if sensor_id_problem(name):
+                raise InvalidRequestError(f'sensor id {sensor_id_problem(name)}')
         self._index = {sensor_id: k for k, sensor_id in enumerate(self.ids)}
         if len(self._index) != len(self.ids):
             raise InvalidRequestError('sensor ids of a deployment must be unique')
+        frame_problem = (frame_id_problem(self.frame_id) if isinstance(self.frame_id, str)
+                         else f'{self.frame_id!r} is not a string')
+        if frame_problem:
+            raise InvalidRequestError(f'frame_id {frame_problem} (tf2 cannot use it)')
         self.positions = np.array([[s.x_m, s.y_m] for s in self.sensors], dtype=float)
         self.stddevs = np.array([s.bearing_stddev_rad for s in self.sensors], dtype=float)
         # Python floats for the scalar two-bearing path of localize (no numpy per call).
@@ -290,9 +299,6 @@ class Deployment:
         names = sensor_ids(len(positions)) if ids is None else list(ids)
         if len(names) != len(positions):
             raise InvalidRequestError(f'{len(names)} ids for {len(positions)} sensors')
-        for name in names:
-            if sensor_id_problem(name):
-                raise InvalidRequestError(f'sensor id {sensor_id_problem(name)}')
         deployed = tuple(
             DeployedSensor(sensor_id=sensor_id, x_m=float(x), y_m=float(y),
                            bearing_stddev_rad=stddev, max_range_m=max_range)

@@ -32,6 +32,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Point, Point32, Polygon
 import numpy as np
+from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.msg import Sensor, SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.core.deployment import Deployment, Localization
@@ -47,7 +48,9 @@ import yaml
 __all__ = ['PlacementDefaults', 'request_to_instance', 'request_data',
            'instance_from_request_data', 'request_options',
            'instance_dict_to_request', 'deployment_to_sensor_array', 'fill_placement_response',
-           'fill_localize_response', 'result_code', 'result_name', 'error_message',
+           'fill_localize_response', 'result_code', 'result_name', 'result_type',
+           'request_to_goal',
+           'error_message',
            'stamp_to_time',
            'time_to_seconds', 'deployment_to_markers', 'MAX_MESSAGE_CHARS',
            'message_to_ordered_dict',
@@ -232,11 +235,14 @@ def deployment_to_sensor_array(deployment: Deployment) -> SensorArray:
 
 def fill_placement_response(response: ComputePlacement.Response, result: PlacementResult,
                             deployment: Deployment) -> ComputePlacement.Response:
-    """Fill a successful ComputePlacement response from a result and its deployment."""
+    """
+    Fill a successful placement answer from a result and its deployment.
+
+    ``response``: a ComputePlacement.Response or a PlanPlacement.Result (the same fields).
+    """
     response.success = True
-    response.result = (ComputePlacement.Response.RESULT_OPTIMAL
-                       if result.status == STATUS_OPTIMAL
-                       else ComputePlacement.Response.RESULT_FEASIBLE)
+    response.result = (type(response).RESULT_OPTIMAL if result.status == STATUS_OPTIMAL
+                       else type(response).RESULT_FEASIBLE)
     response.placement = deployment_to_sensor_array(deployment)
     value = float(result.max_uncertainty)
     response.max_uncertainty = value if not math.isnan(value) else math.inf
@@ -313,6 +319,14 @@ _RESULTS: Dict[Any, Dict[str, int]] = {
         'no_deployment': Localize.Response.RESULT_NO_DEPLOYMENT,
         'network_changed': Localize.Response.RESULT_NETWORK_CHANGED,
     },
+    PlanPlacement: {
+        'invalid_request': PlanPlacement.Result.RESULT_INVALID_REQUEST,
+        'infeasible': PlanPlacement.Result.RESULT_INFEASIBLE,
+        'too_large': PlanPlacement.Result.RESULT_TOO_LARGE,
+        'deploy_failed': PlanPlacement.Result.RESULT_DEPLOY_FAILED,
+        'busy': PlanPlacement.Result.RESULT_BUSY,
+        'canceled': PlanPlacement.Result.RESULT_CANCELED,
+    },
     GetAssignment: {
         'invalid_request': GetAssignment.Response.RESULT_INVALID_REQUEST,
         'not_covered': GetAssignment.Response.RESULT_NOT_COVERED,
@@ -323,10 +337,24 @@ _RESULTS: Dict[Any, Dict[str, int]] = {
 }
 
 
+def request_to_goal(request: ComputePlacement.Request) -> PlanPlacement.Goal:
+    """Return the PlanPlacement goal that holds ``request``'s fields (the same names)."""
+    goal = PlanPlacement.Goal()
+    for name in ComputePlacement.Request.get_fields_and_field_types():
+        setattr(goal, name, getattr(request, name))
+    return goal
+
+
+def result_type(interface: Any) -> Any:
+    """Return the class holding ``interface``'s RESULT_* (a Response, or an action's Result)."""
+    return getattr(interface, 'Response', None) or interface.Result
+
+
 def result_name(service_type: Any, code: int) -> str:
-    """Return the name of a service's RESULT_* constant (``RESULT_<code>`` if unknown)."""
-    for name in dir(service_type.Response):
-        if name.startswith('RESULT_') and getattr(service_type.Response, name) == code:
+    """Return the name of a service's (or action's) RESULT_* constant (``RESULT_<code>``)."""
+    holder = result_type(service_type)
+    for name in dir(holder):
+        if name.startswith('RESULT_') and getattr(holder, name) == code:
             return name
     return f'RESULT_{code}'
 
@@ -335,7 +363,7 @@ def result_code(service_type: Any, error: BaseException) -> int:
     """Return the service's RESULT_* constant for an error (RESULT_INTERNAL_ERROR if unmapped)."""
     code = getattr(error, 'code', 'internal_error') \
         if isinstance(error, SensorPlacementError) else 'internal_error'
-    return _RESULTS[service_type].get(code, service_type.Response.RESULT_INTERNAL_ERROR)
+    return _RESULTS[service_type].get(code, result_type(service_type).RESULT_INTERNAL_ERROR)
 
 
 #: Longest message a response carries [characters]; longer ones are cut (a request with a

@@ -16,7 +16,10 @@
 The ROS 2 node ``placement_node``: plans, deploys and serves a camera network.
 
 Services (relative names, so a namespace per floor works): ``compute_placement``,
-``localize``, ``get_assignment``.  Topics: ``deployed_sensors`` (SensorArray) and
+``localize``, ``get_assignment``.  Action: ``plan_placement`` (PlanPlacement), the same
+computation as ``compute_placement`` with feedback (stage, elapsed time, the solver's progress
+lines) and cancellation (the solver process is stopped and replaced; nothing is deployed).
+Topics: ``deployed_sensors`` (SensorArray) and
 ``placement_markers`` (MarkerArray), RELIABLE + TRANSIENT_LOCAL + depth 1, republished whole
 on every change and at start-up when a network is loaded; the node's health on
 ``/diagnostics`` (:mod:`sensor_placement_ros.diagnostics`), every ``diagnostics_period`` and at
@@ -33,8 +36,9 @@ serialized SensorArray and MarkerArray and its file content; the thread then unp
 that, fills the response, writes the file and publishes the bytes.  (In this process that
 Python work held the GIL for 10-30 ms at the start and the end of each computation, and
 the executor's replies waited for it.)
-A ``compute_placement`` that arrives while one computes gets ``RESULT_BUSY`` at once (a
-non-blocking lock) instead of queueing behind it.  A deployment swap happens under a lock:
+A ``compute_placement`` (or ``plan_placement`` goal) that arrives while one computes gets
+``RESULT_BUSY`` at once (a non-blocking lock; goals are accepted, then aborted with it)
+instead of queueing behind it.  A deployment swap happens under a lock:
 first the file is written atomically (when ``deployment_file`` is set; a failure returns
 ``RESULT_DEPLOY_FAILED`` and keeps the old network), then the in-memory network is replaced,
 then both topics are published.  Readers take the current network with one attribute read.
@@ -62,6 +66,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.action.server import ServerGoalHandle
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException)
@@ -70,17 +76,19 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
+from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, error_message,
                                               fill_localize_response, fill_placement_response,
                                               PlacementDefaults, request_data,
-                                              request_options, result_code, result_name)
+                                              request_options, result_code, result_name,
+                                              result_type)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
-from sensor_placement_ros.core.errors import (DeploymentFileError, InvalidRequestError,
-                                              NetworkChangedError, NoDeploymentError,
-                                              SensorPlacementError)
+from sensor_placement_ros.core.errors import (CanceledError, DeploymentFileError,
+                                              InvalidRequestError, NetworkChangedError,
+                                              NoDeploymentError, SensorPlacementError)
 from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.naming import frame_id_problem
@@ -111,6 +119,8 @@ SERVICE_QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
 #: Niceness of the solver process (0 = the node's own priority, 19 = the lowest); it only
 #: matters where the SCHED_IDLE policy (Linux) cannot be set.
 SOLVER_NICENESS = 10
+#: Longest message of a plan_placement feedback [characters].
+MAX_FEEDBACK_CHARS = 500
 #: Shortest diagnostics_period other than 0 (off) [s].
 MIN_DIAGNOSTICS_PERIOD_S = 0.1
 
@@ -255,6 +265,12 @@ class PlacementNode(Node):
                             qos_profile=SERVICE_QOS, callback_group=self._query_group)
         self.create_service(GetAssignment, 'get_assignment', self._on_get_assignment,
                             qos_profile=SERVICE_QOS, callback_group=self._query_group)
+        # The same computation as a goal: feedback while it runs, and cancellation.
+        self._plan_server = ActionServer(
+            self, PlanPlacement, 'plan_placement', execute_callback=self._on_plan,
+            goal_callback=lambda goal: GoalResponse.ACCEPT,
+            cancel_callback=lambda goal_handle: CancelResponse.ACCEPT,
+            callback_group=self._compute_group)
         self._start_worker()
         self._startup()
         self._set_diagnostics_timer()
@@ -498,6 +514,7 @@ class PlacementNode(Node):
                 f'network\n{traceback.format_exc()}')
         self.get_logger().info(
             'placement_node ready: services compute_placement, localize, get_assignment; '
+            'action plan_placement; '
             f'deployment_file {self._values["deployment_file"] or "(none)"}; '
             f'{self._deployment.num_sensors if self._deployment else "no"} sensors deployed')
 
@@ -546,10 +563,11 @@ class PlacementNode(Node):
     def _compute_workspace_file(self, workspace_file: str) -> None:
         """Compute and deploy ``workspace_file`` (the caller holds the compute lock)."""
         try:
-            def report(sizes: Dict[str, Any]) -> None:
-                self.get_logger().info(
-                    f'computing the placement of {workspace_file}: {sizes["num_targets"]} '
-                    f'targets, {sizes["num_candidates"]} candidates')
+            def report(info: Dict[str, Any]) -> None:
+                if 'num_targets' in info:       # (not the solver's progress lines)
+                    self.get_logger().info(
+                        f'computing the placement of {workspace_file}: '
+                        f'{info["num_targets"]} targets, {info["num_candidates"]} candidates')
 
             outcome = self._run_job(report, instance_file=workspace_file,
                                     algorithm=self._values['algorithm'],
@@ -587,6 +605,7 @@ class PlacementNode(Node):
             self._publish_diagnostics()
 
     def _run_job(self, progress: Callable[[Dict[str, Any]], None],
+                 should_stop: Optional[Callable[[], bool]] = None,
                  **fields: Any) -> ComputeOutcome:
         """
         Run a :class:`ComputeJob` (``fields`` and the node's settings) in the solver process.
@@ -606,7 +625,7 @@ class PlacementNode(Node):
                          bearing_stddev_rad=self._values['bearing_stddev'],
                          stamp_s=self.get_clock().now().nanoseconds * 1e-9 if sim_time
                          else None, **fields)
-        return self._worker.compute(job, progress)
+        return self._worker.compute(job, progress, should_stop=should_stop)
 
     # ------------------------------------------------------------------ callbacks
 
@@ -627,8 +646,10 @@ class PlacementNode(Node):
         elif counts is not None:
             counts.refused += 1
             counts.last_refusal = response.message
-        if isinstance(error, SensorPlacementError) and \
-                response.result != service_type.Response.RESULT_INTERNAL_ERROR:
+        if isinstance(error, CanceledError):
+            self.get_logger().info(f'{what}: canceled by the caller; nothing was deployed')
+        elif isinstance(error, SensorPlacementError) and \
+                response.result != result_type(service_type).RESULT_INTERNAL_ERROR:
             self._log_refusal(what, response.message)
         elif isinstance(error, SensorPlacementError):
             # A core or solver-process failure: its message says what happened; a traceback
@@ -643,12 +664,12 @@ class PlacementNode(Node):
         """
         Log a refused request as a warning.
 
-        ``compute_placement`` refusals are always logged.  ``localize`` and
+        ``compute_placement`` and ``plan_placement`` refusals are always logged.  ``localize`` and
         ``get_assignment`` refusals are logged at most once per second per service, with the
         number of refusals not logged since, so a misbehaving robot at 10 Hz cannot flood the
         log (and /rosout); every caller still gets its own answer and message.
         """
-        if what == 'compute_placement':
+        if what in ('compute_placement', 'plan_placement'):
             self.get_logger().warning(f'{what} refused: {message}')
             return
         now = time.monotonic()
@@ -665,27 +686,77 @@ class PlacementNode(Node):
     async def _on_compute(self, request: ComputePlacement.Request,
                           response: ComputePlacement.Response) -> ComputePlacement.Response:
         """Refuse with RESULT_BUSY while one computes, else run :meth:`_compute` off-thread."""
+        return await self._computation(ComputePlacement, 'compute_placement', request,
+                                       response)
+
+    async def _on_plan(self, goal_handle: ServerGoalHandle) -> PlanPlacement.Result:
+        """Run a plan_placement goal as compute_placement, with feedback and cancellation."""
+        started = time.monotonic()
+        sizes = {'num_targets': 0, 'num_candidates': 0}
+
+        def publish(stage: str, message: str) -> None:
+            feedback = PlanPlacement.Feedback(stage=stage, message=message[:MAX_FEEDBACK_CHARS],
+                                              elapsed_s=time.monotonic() - started, **sizes)
+            try:
+                goal_handle.publish_feedback(feedback)
+            except Exception:  # noqa: B902 - the goal ended or the node shuts down
+                pass
+
+        def progress(info: Dict[str, Any]) -> None:
+            if 'num_targets' in info:
+                sizes.update(num_targets=int(info['num_targets']),
+                             num_candidates=int(info['num_candidates']))
+                publish(PlanPlacement.Feedback.STAGE_SOLVING,
+                        f'{sizes["num_targets"]} targets, {sizes["num_candidates"]} '
+                        f'candidates, {info.get("model", "")}')
+            elif info.get('stage') == 'deploying':
+                publish(PlanPlacement.Feedback.STAGE_DEPLOYING, 'writing and publishing the '
+                        'deployment')
+            elif 'message' in info:
+                publish(PlanPlacement.Feedback.STAGE_SOLVING, str(info['message']))
+
+        publish(PlanPlacement.Feedback.STAGE_BUILDING, 'checking the goal')
+        result = await self._computation(
+            PlanPlacement, 'plan_placement', goal_handle.request, PlanPlacement.Result(),
+            progress=progress, should_stop=lambda: goal_handle.is_cancel_requested)
+        try:
+            if result.result == PlanPlacement.Result.RESULT_CANCELED and \
+                    goal_handle.is_cancel_requested:
+                goal_handle.canceled()
+            elif result.success:
+                goal_handle.succeed()
+            else:
+                goal_handle.abort()
+        except Exception as error:  # noqa: B902 - e.g. the node shuts down under the goal
+            self.get_logger().warning(f'plan_placement: the goal could not end: {error!r}')
+        return result
+
+    async def _computation(self, interface: Any, what: str, request: Any, response: Any,
+                           progress: Optional[Callable[[Dict[str, Any]], None]] = None,
+                           should_stop: Optional[Callable[[], bool]] = None) -> Any:
+        """Refuse with RESULT_BUSY while one computes, else run :meth:`_compute` off-thread."""
+        results = result_type(interface)
         if not self._compute_lock.acquire(blocking=False):
             response.success = False
-            response.result = ComputePlacement.Response.RESULT_BUSY
+            response.result = results.RESULT_BUSY
             response.message = (
                 f'another placement is being computed (for '
                 f'{time.monotonic() - (self._health.computing_since or time.monotonic()):.1f}'
                 f' s); retry later')
             self._health.busy_refusals += 1
-            self.get_logger().warning(f'compute_placement refused: {response.message}')
+            self.get_logger().warning(f'{what} refused: {response.message}')
             return response
-        self._health.started('compute_placement')
+        self._health.started(what)
         self._publish_diagnostics()
         try:
-            response = await self._in_thread(self._compute, request, response)
+            response = await self._in_thread(self._compute, request, response, interface,
+                                             what, progress, should_stop)
         except Exception as error:  # noqa: B902 - a callback must never raise
-            response = self._fail(ComputePlacement, response, error, 'compute_placement')
+            response = self._fail(interface, response, error, what)
         finally:
             self._health.finished(
-                result_name(ComputePlacement, response.result), response.message,
-                internal_error=response.result ==
-                ComputePlacement.Response.RESULT_INTERNAL_ERROR)
+                result_name(interface, response.result), response.message,
+                internal_error=response.result == results.RESULT_INTERNAL_ERROR)
             self._compute_lock.release()
         self._publish_diagnostics()
         return response
@@ -718,9 +789,20 @@ class PlacementNode(Node):
         threading.Thread(target=work, name='placement_compute', daemon=True).start()
         return await done
 
-    def _compute(self, request: ComputePlacement.Request,
-                 response: ComputePlacement.Response) -> ComputePlacement.Response:
-        """Convert, solve, fill and (with ``deploy``) deploy; blocking, never raises."""
+    def _compute(self, request: ComputePlacement.Request, response: ComputePlacement.Response,
+                 interface: Any = ComputePlacement, what: str = 'compute_placement',
+                 progress: Optional[Callable[[Dict[str, Any]], None]] = None,
+                 should_stop: Optional[Callable[[], bool]] = None) -> ComputePlacement.Response:
+        """
+        Convert, solve, fill and (with ``deploy``) deploy; blocking, never raises.
+
+        ``request``/``response``: of ``interface`` (ComputePlacement, or PlanPlacement's goal
+        and result, which hold the same fields).  ``progress`` gets the solver's reports and
+        ``{'stage': 'deploying'}``; once ``should_stop`` returns True the solve is stopped
+        and the answer is RESULT_CANCELED (nothing is deployed).
+
+        """
+        results = result_type(interface)
         try:
             defaults = self._defaults()
             data = request_data(request, defaults)
@@ -730,39 +812,44 @@ class PlacementNode(Node):
                 raise InvalidRequestError(f'header.frame_id {frame_id_problem(frame_id)}')
             deploy = bool(request.deploy)
 
-            def report(sizes: Dict[str, Any]) -> None:
-                self.get_logger().info(
-                    f'compute_placement: {sizes["num_targets"]} targets, '
-                    f'{sizes["num_candidates"]} candidates, {sizes["model"]}, {algorithm}, '
-                    f'time limit {time_limit:g} s, deploy={deploy}')
+            def report(info: Dict[str, Any]) -> None:
+                if 'num_targets' in info:
+                    self.get_logger().info(
+                        f'{what}: {info["num_targets"]} targets, {info["num_candidates"]} '
+                        f'candidates, {info["model"]}, {algorithm}, time limit '
+                        f'{time_limit:g} s, deploy={deploy}')
+                if progress is not None:
+                    progress(info)
 
-            outcome = self._run_job(report, request=data, algorithm=algorithm,
+            outcome = self._run_job(report, should_stop, request=data, algorithm=algorithm,
                                     time_limit_s=time_limit, frame_id=frame_id,
                                     messages=deploy)
             deployment = outcome.deployment
             fill_placement_response(response, outcome.result, deployment)
             if deploy:
+                if progress is not None:
+                    progress({'stage': 'deploying'})
                 try:
                     self._deploy(deployment, prepared=outcome)
                 except SensorPlacementError as error:
                     old = self._deployment
                     response.success = False
-                    response.result = ComputePlacement.Response.RESULT_DEPLOY_FAILED
+                    response.result = results.RESULT_DEPLOY_FAILED
                     kept = (f'the previous network ({old.num_sensors} sensors) stays '
                             f'deployed' if old is not None else 'no network is deployed')
                     response.message = f'placement computed but not deployed: {error}; {kept}'
                     self.get_logger().error(response.message)
                     return response
                 response.message = 'deployed: ' + response.message
-            self.get_logger().info(f'compute_placement: {response.message}')
+            self.get_logger().info(f'{what}: {response.message}')
             return response
         except Exception as error:  # noqa: B902 - a callback must never raise
             if self._closing:       # the node shuts down under the solve; nobody waits,
                 response.success = False    # but the answer still says what happened
-                response.result = ComputePlacement.Response.RESULT_INTERNAL_ERROR
+                response.result = results.RESULT_INTERNAL_ERROR
                 response.message = 'placement_node is shutting down; the computation stopped'
                 return response
-            return self._fail(ComputePlacement, response, error, 'compute_placement')
+            return self._fail(interface, response, error, what)
 
     def _current(self) -> Deployment:
         deployment = self._deployment

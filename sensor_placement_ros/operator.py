@@ -19,6 +19,7 @@
 
     placement_operator compute config/default_workspace.yaml [--algorithm greedy]
                                [--no-deploy] [--time-limit 10.0] [--frame-id map]
+    placement_operator plan config/default_workspace.yaml [the options of compute] [--quiet]
     placement_operator localize --ids cam_00 cam_03 --bearings 0.1 2.3 [--stddevs 0.01 0.01]
     placement_operator assign 4.0 2.5
     placement_operator echo [--once] [--timeout 10.0]
@@ -29,7 +30,11 @@
 Responses and messages are printed as YAML the way ``ros2 topic echo`` prints them (field
 names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
 the service answered with a failure (one line on stderr: the RESULT_* name and the message),
-3 when the service or the topic did not answer in time, 2 for a usage error.  ROS arguments
+3 when the service or the topic did not answer in time, 2 for a usage error.  ``plan`` sends
+the same request as a ``plan_placement`` goal: its feedback (stage, elapsed time, the solver's
+progress) goes to stderr line by line unless ``--quiet``, Ctrl-C cancels the goal (the node
+stops the solve and deploys nothing) and the result is printed as compute's response is; a
+canceled goal exits 1 with RESULT_CANCELED.  ROS arguments
 after ``--ros-args`` apply (``-r __ns:=/floor1`` as ``--namespace floor1``, remaps, ...).
 ``compute`` waits three times the solver time limit plus 60 s for the answer: ``--time-limit``,
 else the node's ``time_limit`` parameter (30 s when it cannot be read).  ``status``
@@ -76,15 +81,11 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest='command', required=True)
     compute = commands.add_parser('compute', help='compute (and deploy) a placement for an '
                                                   'instance file')
-    compute.add_argument('instance_file', help='instance file, YAML or JSON (see the README)')
-    compute.add_argument('--algorithm', default='',
-                         help='auto, exact, greedy or constant_factor (default: node parameter)')
-    compute.add_argument('--time-limit', type=float, default=0.0,
-                         help='solver time limit [s] (default: the node parameter)')
-    compute.add_argument('--no-deploy', action='store_true',
-                         help='only report the placement; keep the deployed network')
-    compute.add_argument('--frame-id', default='', help='frame of the instance (default: '
-                                                        'the node frame_id)')
+    _add_placement_arguments(compute)
+    plan = commands.add_parser('plan', help='compute (and deploy) a placement as a '
+                                            'plan_placement goal: feedback, Ctrl-C cancels')
+    _add_placement_arguments(plan)
+    plan.add_argument('--quiet', action='store_true', help='do not print the feedback')
     localize = commands.add_parser('localize', help='triangulate from bearings')
     localize.add_argument('--ids', nargs='+', required=True, help='sensor ids, e.g. cam_00')
     localize.add_argument('--bearings', nargs='+', type=float, required=True,
@@ -110,6 +111,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_placement_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of compute and plan."""
+    parser.add_argument('instance_file', help='instance file, YAML or JSON (see the README)')
+    parser.add_argument('--algorithm', default='',
+                        help='auto, exact, greedy or constant_factor (default: node parameter)')
+    parser.add_argument('--time-limit', type=float, default=0.0,
+                        help='solver time limit [s] (default: the node parameter)')
+    parser.add_argument('--no-deploy', action='store_true',
+                        help='only report the placement; keep the deployed network')
+    parser.add_argument('--frame-id', default='', help='frame of the instance (default: '
+                                                       'the node frame_id)')
+
+
 #: DiagnosticStatus levels by their byte value.
 _LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 
@@ -117,15 +131,23 @@ _LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 class _Operator:
     """A private rclpy context with one node, for one command."""
 
-    def __init__(self, namespace: str, command_line: Sequence[str] = ('placement_operator',)
-                 ) -> None:
-        """``command_line``: all of it; rcl takes its ``--ros-args ...`` (remaps, __ns, ...)."""
+    def __init__(self, namespace: str, command_line: Sequence[str] = ('placement_operator',),
+                 ros_signal_handlers: bool = True) -> None:
+        """
+        ``command_line``: all of it; rcl takes its ``--ros-args ...`` (remaps, __ns, ...).
+
+        ``ros_signal_handlers`` False leaves Ctrl-C to Python (KeyboardInterrupt) with the
+        context still usable, so that ``plan`` can cancel its goal.
+        """
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
         self._rclpy = rclpy
         self.context = Context()
-        rclpy.init(args=list(command_line), context=self.context)
+        rclpy.init(args=list(command_line), context=self.context,
+                   signal_handler_options=None if ros_signal_handlers
+                   else SignalHandlerOptions.NO)
         self.node = rclpy.create_node('placement_operator', namespace=namespace or None,
                                       context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -147,6 +169,14 @@ class _Operator:
         except (_Timeout, IndexError):
             return ASSUMED_TIME_LIMIT_S
         return value if math.isfinite(value) and value > 0.0 else ASSUMED_TIME_LIMIT_S
+
+    def spin_until(self, future: Any, timeout_s: float) -> bool:
+        """Spin until ``future`` is done or ``timeout_s`` passed (in short rounds, for Ctrl-C)."""
+        import time
+        deadline = time.monotonic() + timeout_s
+        while not future.done() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=min(0.1, max(0.0, deadline - time.monotonic())))
+        return future.done()
 
     def call(self, service_type: Any, name: str, request: Any, timeout_s: float,
              answer_timeout_s: float) -> Any:
@@ -185,32 +215,98 @@ def _report(service_type: Any, what: str, response: Any) -> int:
     return EXIT_FAILED
 
 
-def _compute(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:
-    from sensor_placement_interfaces.srv import ComputePlacement
+def _placement_request(args: argparse.Namespace) -> Optional[Any]:
+    """
+    Return the ComputePlacement request of compute/plan (None: one line on stderr).
+
+    The file is read and its format checked as ``sensor-placement`` checks it (a key given
+    twice, a boolean for a number, an explicit candidate listed twice, ... are refused), so
+    that a file the CLI refuses is not deployed; its model set-up may rely on the node's.
+    """
     from sensor_placement_ros.conversions import instance_dict_to_request
-    try:
-        with open(args.instance_file, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
-    except (OSError, yaml.YAMLError) as error:
-        print(f'cannot read {args.instance_file}: {error}', file=sys.stderr)
-        return EXIT_FAILED
-    if isinstance(data, dict) and data.get('include_boundary_vertices') is False:
-        print('warning: include_boundary_vertices: false cannot be sent over the service; '
-              'the node adds the boundary corners to generated targets', file=sys.stderr)
     from sensor_placement_ros.core.errors import SensorPlacementError
+    from sensor_placement_ros.core.instance import check_instance_format, read_document
     try:
+        data = read_document(args.instance_file, 'instance file',
+                             '; an instance file holds one mapping')
+        check_instance_format(data)     # the model and the node's limits: the node's
         request = instance_dict_to_request(data, algorithm=args.algorithm,
                                            time_limit_s=args.time_limit,
                                            deploy=not args.no_deploy, frame_id=args.frame_id)
     except SensorPlacementError as error:
-        print(f'{args.instance_file}: {error}', file=sys.stderr)
-        return EXIT_FAILED
+        message = ' '.join(str(error).split())
+        if args.instance_file not in message:
+            message = f'{args.instance_file}: {message}'
+        print(message, file=sys.stderr)
+        return None
+    if isinstance(data, dict) and data.get('include_boundary_vertices') is False:
+        print('warning: include_boundary_vertices: false cannot be sent over the service; '
+              'the node adds the boundary corners to generated targets', file=sys.stderr)
+    return request
+
+
+def _answer_timeout(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> float:
+    """Return how long compute/plan wait for the answer: 3 x the time limit + 60 s."""
     time_limit = args.time_limit if args.time_limit > 0.0 else \
         operator.node_time_limit(args.node_name, timeout_s)
-    answer_timeout = 3.0 * time_limit + 60.0
+    return 3.0 * time_limit + 60.0
+
+
+def _compute(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:
+    from sensor_placement_interfaces.srv import ComputePlacement
+    request = _placement_request(args)
+    if request is None:
+        return EXIT_FAILED
+    answer_timeout = _answer_timeout(operator, args, timeout_s)
     response = operator.call(ComputePlacement, 'compute_placement', request, timeout_s,
                              answer_timeout)
     return _report(ComputePlacement, 'compute_placement', response)
+
+
+#: How long plan waits for the result of a goal it canceled [s].
+CANCEL_WAIT_S = 30.0
+
+
+def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:
+    """Send a plan_placement goal; print its feedback; Ctrl-C cancels it."""
+    from rclpy.action import ActionClient
+    from sensor_placement_interfaces.action import PlanPlacement
+    from sensor_placement_ros.conversions import request_to_goal
+    request = _placement_request(args)
+    if request is None:
+        return EXIT_FAILED
+    answer_timeout = _answer_timeout(operator, args, timeout_s)
+    client = ActionClient(operator.node, PlanPlacement, 'plan_placement')
+    name = '/'.join(part for part in (*operator.node.get_namespace().split('/'),
+                                      'plan_placement') if part)
+    if not client.wait_for_server(timeout_sec=timeout_s):
+        raise _Timeout(f'action /{name} is not available after {timeout_s:g} s (is '
+                       f'placement_node running, in this ROS_DOMAIN_ID and namespace?)')
+
+    def on_feedback(message: Any) -> None:
+        feedback = message.feedback
+        if not args.quiet:
+            print(f'plan_placement [{feedback.elapsed_s:7.1f} s] {feedback.stage}: '
+                  f'{feedback.message}', file=sys.stderr, flush=True)
+
+    sent = client.send_goal_async(request_to_goal(request), feedback_callback=on_feedback)
+    if not operator.spin_until(sent, timeout_s):
+        raise _Timeout(f'action /{name} did not take the goal within {timeout_s:g} s')
+    goal = sent.result()
+    if not goal.accepted:
+        print('plan_placement failed: the goal was rejected', file=sys.stderr)
+        return EXIT_FAILED
+    result = goal.get_result_async()
+    try:
+        done = operator.spin_until(result, answer_timeout)
+    except KeyboardInterrupt:
+        print('plan_placement: Ctrl-C, canceling the goal', file=sys.stderr, flush=True)
+        goal.cancel_goal_async()
+        done = operator.spin_until(result, CANCEL_WAIT_S)
+        answer_timeout = CANCEL_WAIT_S
+    if not done:
+        raise _Timeout(f'action /{name} gave no result within {answer_timeout:g} s')
+    return _report(PlanPlacement, 'plan_placement', result.result().result)
 
 
 def _localize(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:
@@ -326,9 +422,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     timeout_s = 10.0 if args.timeout is None else args.timeout
     operator = None
     try:
-        operator = _Operator(args.namespace, command_line)
+        operator = _Operator(args.namespace, command_line,
+                             ros_signal_handlers=args.command != 'plan')
         if args.command == 'compute':
             code = _compute(operator, args, timeout_s)
+        elif args.command == 'plan':
+            code = _plan(operator, args, timeout_s)
         elif args.command == 'localize':
             code = _localize(operator, args, timeout_s)
         elif args.command == 'assign':

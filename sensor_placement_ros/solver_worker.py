@@ -43,6 +43,7 @@ of process management.
 """
 
 from dataclasses import dataclass
+import math
 import multiprocessing
 from multiprocessing.connection import Connection
 import os
@@ -53,8 +54,8 @@ import time
 from typing import Any, Callable, Dict, Optional
 
 from sensor_placement_ros.core.deployment import Deployment
-from sensor_placement_ros.core.errors import DeploymentFileError, SensorPlacementError, \
-    SolverError
+from sensor_placement_ros.core.errors import CanceledError, DeploymentFileError, \
+    SensorPlacementError, SolverError
 from sensor_placement_ros.core.instance import Instance
 from sensor_placement_ros.core.placement import PlacementResult
 
@@ -62,6 +63,11 @@ __all__ = ['SolverWorker', 'RemoteError', 'ComputeJob', 'ComputeOutcome', 'run_c
 
 #: Seconds a solve may run beyond twice its time limit before the child is killed.
 DEFAULT_GRACE_S = 30.0
+#: How often a cancelable job checks whether it should stop [s].
+CANCEL_POLL_S = 0.1
+#: Solver progress lines are forwarded to the parent at most this often [s]; a line that
+#: follows the last forwarded one sooner is dropped (the tree search reports every 2 s).
+PROGRESS_MIN_INTERVAL_S = 0.2
 
 
 class RemoteError(SensorPlacementError):
@@ -132,7 +138,9 @@ def run_compute_job(job: ComputeJob,
     """
     Build the instance, solve, build the deployment and its messages (see the module doc).
 
-    ``progress`` gets the instance's sizes once it is built.  Raises the core's errors.
+    ``progress`` gets the instance's sizes once it is built (``num_targets``,
+    ``num_candidates``, ``model``), then the solver's progress lines (``message``, at most one
+    per PROGRESS_MIN_INTERVAL_S).  Raises the core's errors.
     The node runs this in the child; it needs no process of its own.
 
     """
@@ -152,8 +160,17 @@ def run_compute_job(job: ComputeJob,
     progress({'num_targets': instance.num_targets, 'num_candidates': instance.num_candidates,
               'model': instance.model.name})
     shapely.prepare(instance.workspace.free_space)
+    last_sent = [-math.inf]
+
+    def report(message: str) -> None:
+        # Throttled: HiGHS and CBC can log hundreds of lines a second through here.
+        now = time.monotonic()
+        if now - last_sent[0] >= PROGRESS_MIN_INTERVAL_S:
+            last_sent[0] = now
+            progress({'message': str(message)})
+
     result = solve(instance, algorithm=job.algorithm, solver=job.solver,
-                   time_limit_s=job.time_limit_s, threads=job.threads)
+                   time_limit_s=job.time_limit_s, threads=job.threads, progress=report)
     deployment = Deployment.from_placement(
         instance, result.sensors, result.max_uncertainty,
         bearing_stddev_rad=job.bearing_stddev_rad, frame_id=job.frame_id,
@@ -331,12 +348,15 @@ class SolverWorker:
             child.close()
             self._process, self._connection, self._ready = process, parent, False
 
-    def _receive(self, deadline: float):
+    def _receive(self, deadline: float, should_stop: Optional[Callable[[], bool]] = None):
         while True:
+            if should_stop is not None and should_stop():
+                raise CanceledError('the computation was canceled; nothing was deployed')
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
                 raise TimeoutError
-            if self._connection.poll(min(remaining, 0.5)):
+            poll_s = CANCEL_POLL_S if should_stop is not None else 0.5
+            if self._connection.poll(min(remaining, poll_s)):
                 return self._connection.recv()
             if not self._process.is_alive():
                 raise EOFError
@@ -355,22 +375,28 @@ class SolverWorker:
 
     def compute(self, job: ComputeJob,
                 progress: Callable[[Dict[str, Any]], None] = lambda info: None,
-                startup_timeout_s: float = 120.0) -> ComputeOutcome:
+                startup_timeout_s: float = 120.0,
+                should_stop: Optional[Callable[[], bool]] = None) -> ComputeOutcome:
         """
         Run :func:`run_compute_job` in the child; errors as :meth:`solve`.
 
         ``progress`` is called in this thread with the instance's sizes once the child has
-        built it.  The time limit of the answer covers the whole job.
+        built it (``{'num_targets', 'num_candidates', 'model'}``), then with each progress
+        line of the solver (``{'message'}``).  The time limit of the answer covers the whole
+        job.  ``should_stop`` is polled every CANCEL_POLL_S: once it returns True the child
+        is stopped (it is restarted for the next job) and CanceledError is raised.
 
         """
-        return self._run(job, float(job.time_limit_s), startup_timeout_s, progress)
+        return self._run(job, float(job.time_limit_s), startup_timeout_s, progress,
+                         should_stop)
 
     def _run(self, job: Any, time_limit_s: float, startup_timeout_s: float,
-             progress: Optional[Callable[[Dict[str, Any]], None]] = None) -> Any:
+             progress: Optional[Callable[[Dict[str, Any]], None]] = None,
+             should_stop: Optional[Callable[[], bool]] = None) -> Any:
         self.start()
         try:
             if not self._ready:
-                message = self._receive(time.monotonic() + startup_timeout_s)
+                message = self._receive(time.monotonic() + startup_timeout_s, should_stop)
                 if message[0] != 'ready':
                     raise EOFError
                 self._ready = True
@@ -378,7 +404,7 @@ class SolverWorker:
             self._connection.send(job)
             deadline = time.monotonic() + 2.0 * time_limit_s + self._grace_s
             while True:
-                kind, payload = self._receive(deadline)
+                kind, payload = self._receive(deadline, should_stop)
                 if kind != 'progress':
                     break
                 if progress is not None:
@@ -386,6 +412,9 @@ class SolverWorker:
                         progress(payload)
                     except Exception:  # noqa: B902 - a report must not break the protocol
                         pass
+        except CanceledError:
+            self.stop()         # the child may be deep in a solve: it is replaced
+            raise
         except TimeoutError:
             self.stop()
             raise SolverError(

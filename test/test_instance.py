@@ -25,8 +25,8 @@ import pytest
 from sensor_placement_ros.core.errors import (
     InvalidRequestError, InvalidWorkspaceError, SensorPlacementError, TooLargeError)
 from sensor_placement_ros.core.instance import (
-    instance_from_dict, instance_to_dict, load_instance, make_instance, save_instance,
-    SizeLimits)
+    check_instance_format, instance_from_dict, instance_to_dict, load_instance, make_instance,
+    save_instance, SizeLimits)
 from sensor_placement_ros.core.models import make_model
 import yaml
 
@@ -433,3 +433,19 @@ def test_property_a_boolean_is_never_read_as_a_number(key, flag):
             'model': 'gdop', 'max_uncertainty': 2.0, key: flag}
     with pytest.raises(InvalidRequestError, match=f'{key} must be a number, got {flag}'):
         instance_from_dict(data)
+
+
+def test_the_format_check_leaves_the_model_set_up_to_the_node():
+    # No model, no threshold: the node fills them in, so the format is fine ...
+    check_instance_format({'boundary': SQUARE, 'target_spacing': 0.1})
+    with pytest.raises(InvalidRequestError, match='needs a positive finite max_uncertainty'):
+        instance_from_dict({'boundary': SQUARE, 'target_spacing': 0.1})   # ... not a model
+    # ... but what any node would refuse or misread is refused here.
+    for data, pattern in [({'boundary': SQUARE, 'target_spacing': True}, 'must be a number'),
+                          ({'boundary': SQUARE, 'colour': 'red'}, 'unknown instance keys'),
+                          ({'boundary': [[0, 0], [1, 1], [1, 0], [0, 1]]}, 'not simple'),
+                          ({'boundary': SQUARE, 'candidates': [[1, 1], [1, 1]]},
+                           'are the same point'),
+                          ({'obstacles': []}, 'needs a boundary')]:
+        with pytest.raises(InvalidRequestError, match=pattern):
+            check_instance_format(data)

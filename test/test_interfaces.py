@@ -27,6 +27,7 @@ import re
 from geometry_msgs.msg import Point, Point32, Polygon, PoseWithCovarianceStamped
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
+from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.msg import Sensor, SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from std_msgs.msg import Header
@@ -98,6 +99,18 @@ EXPECTED_CONSTANTS = {
         'RESULT_OUTSIDE_WORKSPACE': 3, 'RESULT_NO_DEPLOYMENT': 4, 'RESULT_INTERNAL_ERROR': 5,
         'RESULT_NETWORK_CHANGED': 6},
 }
+
+# The action holds the service's request and response, and its own feedback.
+EXPECTED_FIELDS[PlanPlacement.Goal] = EXPECTED_FIELDS[ComputePlacement.Request]
+EXPECTED_FIELDS[PlanPlacement.Result] = EXPECTED_FIELDS[ComputePlacement.Response]
+EXPECTED_FIELDS[PlanPlacement.Feedback] = [
+    ('stage', 'string'), ('elapsed_s', 'double'), ('num_targets', 'uint32'),
+    ('num_candidates', 'uint32'), ('message', 'string')]
+EXPECTED_CONSTANTS[PlanPlacement.Goal] = EXPECTED_CONSTANTS[ComputePlacement.Request]
+EXPECTED_CONSTANTS[PlanPlacement.Result] = dict(
+    EXPECTED_CONSTANTS[ComputePlacement.Response], RESULT_CANCELED=8)
+EXPECTED_CONSTANTS[PlanPlacement.Feedback] = {
+    'STAGE_BUILDING': 'building', 'STAGE_SOLVING': 'solving', 'STAGE_DEPLOYING': 'deploying'}
 
 ALL_TYPES = list(EXPECTED_FIELDS)
 
@@ -202,7 +215,7 @@ def test_omnidirectional_sensor_keeps_nan_heading():
 
 def _interface_files() -> list:
     paths = []
-    for kind in ('msg', 'srv'):
+    for kind in ('msg', 'srv', 'action'):
         directory = os.path.join(INTERFACE_DIR, kind)
         paths += [os.path.join(directory, name) for name in sorted(os.listdir(directory))]
     return paths
@@ -211,7 +224,7 @@ def _interface_files() -> list:
 def test_every_interface_file_is_generated():
     names = sorted(os.path.basename(path) for path in _interface_files())
     assert names == ['ComputePlacement.srv', 'GetAssignment.srv', 'Localize.srv',
-                     'Sensor.msg', 'SensorArray.msg']
+                     'PlanPlacement.action', 'Sensor.msg', 'SensorArray.msg']
     with open(os.path.join(INTERFACE_DIR, 'CMakeLists.txt'), encoding='utf-8') as handle:
         cmake = handle.read()
     for path in _interface_files():

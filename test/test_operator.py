@@ -245,6 +245,20 @@ def test_bad_input_files_and_usage(node, tmp_path):
     broken.write_text('boundary: [[0, 0], [1, 0], [1, "x"]]\n')
     run = operator('compute', str(broken))
     assert run.returncode == 1 and run.stderr.count('\n') == 1
+    # Refused as sensor-placement refuses them, before anything is sent (they had been
+    # deployed: the second boundary, a boolean spacing, a candidate counted twice).
+    for name, text, reason in [
+            ('twice.yaml', 'boundary: [[0, 0], [9, 0], [9, 9]]\nboundary: [[0, 0], [1, 0], '
+             '[0, 1]]\n', "the key 'boundary' appears twice"),
+            ('flag.yaml', 'boundary: [[0, 0], [9, 0], [9, 9], [0, 9]]\ntarget_spacing: yes\n',
+             'target_spacing must be a number'),
+            ('repeated.yaml', 'boundary: [[0, 0], [9, 0], [9, 9], [0, 9]]\n'
+             'candidates: [[1, 1], [1, 1], [8, 1], [8, 8]]\n', 'are the same point')]:
+        path = tmp_path / name
+        path.write_text(text)
+        run = operator('compute', str(path))
+        assert run.returncode == 1 and run.stderr.count('\n') == 1, run.stderr
+        assert reason in run.stderr and str(path) in run.stderr
     run = operator('localize', '--ids', 'cam_00', 'cam_01', '--bearings', '0.1')
     assert run.returncode == 2 and '2 ids but 1 bearings' in run.stderr
 

@@ -30,11 +30,12 @@ from sensor_placement_ros.conversions import (deployment_to_markers,
                                               PlacementDefaults, request_data,
                                               request_to_instance)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment
-from sensor_placement_ros.core.errors import SolverError
+from sensor_placement_ros.core.errors import CanceledError, SolverError
 from sensor_placement_ros.core.instance import make_instance, SizeLimits
 from sensor_placement_ros.core.placement import solve
 from sensor_placement_ros.core.placement.exact import available_solvers
-from sensor_placement_ros.solver_worker import ComputeJob, RemoteError, SolverWorker
+from sensor_placement_ros.solver_worker import (ComputeJob, PROGRESS_MIN_INTERVAL_S,
+                                                RemoteError, SolverWorker)
 import shapely
 from visualization_msgs.msg import MarkerArray
 
@@ -221,3 +222,31 @@ def test_an_overrunning_solve_is_stopped(worker):
     assert worker.pid is None or worker.pid != pid
     assert np.isfinite(worker.solve(small_instance(), 'constant_factor', 'auto',
                                     30.0).lower_bound)
+
+
+def test_a_job_stops_once_it_should_and_the_next_one_runs(worker):
+    from benchmarks.instances import make_benchmark_instance
+    from sensor_placement_ros.core.instance import instance_to_dict
+    # An exact solve of tens of seconds, stopped after one second.
+    hard = instance_dict_to_request(instance_to_dict(
+        make_benchmark_instance(500, 300, seed=1, sampling='grid')))
+    defaults = PlacementDefaults()
+    job = ComputeJob(defaults=defaults, algorithm='exact', solver='auto', time_limit_s=120.0,
+                     frame_id='floor', bearing_stddev_rad=0.02,
+                     request=request_data(hard, defaults))
+    worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)   # warm
+    pid = worker.pid
+    reports = []
+    started = time.monotonic()
+    with pytest.raises(CanceledError, match='canceled'):
+        worker.compute(job, reports.append,
+                       should_stop=lambda: time.monotonic() - started > 1.0)
+    assert time.monotonic() - started < 3.0
+    assert worker.pid is None or worker.pid != pid      # stopped, deep in its solve
+    # The solver's progress lines came through before the stop, at most 1 / 0.2 s.
+    assert reports[0] == {'num_targets': 500, 'num_candidates': 300, 'model': 'constrained'}
+    lines = [report['message'] for report in reports[1:]]
+    assert lines and all(isinstance(line, str) for line in lines)
+    assert len(lines) <= 1.0 / PROGRESS_MIN_INTERVAL_S + 2
+    outcome = worker.compute(room_job()[0])
+    assert outcome.deployment.num_sensors >= 2

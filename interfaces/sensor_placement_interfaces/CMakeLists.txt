@@ -6,6 +6,7 @@ if(CMAKE_COMPILER_IS_GNUCXX OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 find_package(ament_cmake REQUIRED)
+find_package(action_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
@@ -16,7 +17,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/ComputePlacement.srv"
   "srv/GetAssignment.srv"
   "srv/Localize.srv"
-  DEPENDENCIES geometry_msgs std_msgs
+  "action/PlanPlacement.action"
+  DEPENDENCIES action_msgs geometry_msgs std_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -4,7 +4,7 @@
   <name>sensor_placement_interfaces</name>
   <version>0.1.0</version>
   <description>
-    Messages and services of sensor_placement_ros: camera networks planned for
+    Messages, services and the planning action of sensor_placement_ros: camera networks planned for
     triangulation-based localization (placement, localization, pair assignment).
   </description>
 
@@ -15,6 +15,7 @@
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
 
+  <depend>action_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>std_msgs</depend>
 

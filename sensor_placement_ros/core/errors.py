@@ -39,6 +39,7 @@ __all__ = [
     'NoDeploymentError',
     'NetworkChangedError',
     'DeploymentFileError',
+    'CanceledError',
 ]
 
 
@@ -132,3 +133,9 @@ class DeploymentFileError(SensorPlacementError):
     """A deployment file could not be read, parsed or written."""
 
     code = 'deploy_failed'
+
+
+class CanceledError(SensorPlacementError):
+    """The caller canceled a computation before it finished; nothing was deployed."""
+
+    code = 'canceled'

@@ -52,7 +52,8 @@ from .models import get_model, UncertaintyModel
 from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
 
-__all__ = ['Instance', 'make_instance', 'instance_from_dict', 'instance_to_dict',
+__all__ = ['Instance', 'make_instance', 'instance_from_dict', 'check_instance_format',
+           'instance_to_dict',
            'load_instance', 'read_document', 'save_instance',
            'DEFAULT_LIMITS', 'SizeLimits']
 
@@ -251,9 +252,21 @@ _KEYS = {'name', 'boundary', 'obstacles', 'targets', 'candidates', 'target_spaci
          'min_angle', 'max_distance'}
 
 
-def instance_from_dict(data: Mapping[str, Any],
-                       limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
-    """Build an instance from the documented file format (see the module docstring)."""
+_NUMBER_KEYS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_angle',
+                'max_distance')
+
+
+def check_instance_format(data: Any) -> None:
+    """
+    Check an instance mapping's format without building it; InvalidRequestError if bad.
+
+    The documented keys only, a valid boundary and obstacles (see
+    :meth:`Workspace.from_coordinates`), [x, y] point lists, numbers (no booleans) >= 0 for
+    the spacings and thresholds, a true/false include_boundary_vertices, and explicit
+    candidates listed once each.  What depends on the model set-up (a threshold the model
+    needs) is left to :func:`make_instance`, so a client can check a file whose model the
+    node fills in.
+    """
     if not isinstance(data, Mapping):
         raise InvalidRequestError('an instance must be a mapping of the documented keys')
     not_names = [key for key in data if not isinstance(key, str)]
@@ -264,6 +277,23 @@ def instance_from_dict(data: Mapping[str, Any],
         raise InvalidRequestError(f'unknown instance keys: {", ".join(unknown)}')
     if 'boundary' not in data:
         raise InvalidRequestError('an instance needs a boundary: [[x, y], ...]')
+    Workspace.from_coordinates(data['boundary'], _given(data, 'obstacles', ()))
+    for key in ('targets', 'candidates'):
+        if data.get(key) is not None:
+            _points(data[key], key)
+    for key in _NUMBER_KEYS:
+        _threshold(data.get(key), key, zero_means_none=True)
+    _flag(data.get('include_boundary_vertices', True), 'include_boundary_vertices')
+    if data.get('candidates') is not None:
+        candidates = _points(data['candidates'], 'candidates')
+        if len(candidates) > 1:
+            _refuse_repeated(candidates, 'candidates')
+
+
+def instance_from_dict(data: Mapping[str, Any],
+                       limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
+    """Build an instance from the documented file format (see the module docstring)."""
+    check_instance_format(data)
     instance = make_instance(
         boundary=data['boundary'], obstacles=_given(data, 'obstacles', ()),
         targets=data.get('targets'), candidates=data.get('candidates'),
@@ -275,8 +305,6 @@ def instance_from_dict(data: Mapping[str, Any],
         include_boundary_vertices=_flag(data.get('include_boundary_vertices', True),
                                         'include_boundary_vertices'),
         name=data.get('name', ''), limits=limits)
-    if instance.explicit_candidates:
-        _refuse_repeated(instance.candidates, 'candidates')
     return instance
 
 

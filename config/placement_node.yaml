@@ -69,3 +69,10 @@
     # Default (when not set here): $ROS_HOME/sensor_placement/<namespace__>placement_node.json
     # (ROS_HOME defaults to ~/.ros), so nodes in different namespaces never share a file.
     # deployment_file: ~/.ros/sensor_placement/placement_node.json
+    # Publish every deployed camera as a static transform on /tf_static (network frame ->
+    # camera_frame_prefix + sensor id; read at start-up only). Default: true
+    publish_tf: true
+    # Prefix of the camera frames on /tf_static (read at start-up only).
+    # Default (when not set here): the node's namespace + '/' ('floor1/cam_00' in /floor1),
+    # '' at the root namespace ('cam_00'), so floors never publish the same frame.
+    # camera_frame_prefix: ''

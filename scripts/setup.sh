@@ -19,7 +19,8 @@
 #   3. the ROS wheels' CMake exports repaired (they name /opt/python/cpXY-cpXY include dirs
 #      of the machine that built them);
 #   4. interfaces/sensor_placement_interfaces built with cmake in build/interfaces and
-#      installed into the .venv prefix, the same layout the ROS wheels use;
+#      installed into the .venv prefix, the same layout the ROS wheels use (and, where the
+#      wheels lack it, tf2_msgs/TFMessage from scripts/vendor/tf2_msgs, in build/tf2_msgs);
 #   5. this package installed in editable mode.
 # Every step is skipped when its inputs are unchanged (stamp files in .venv/.setup-stamps).
 # Nothing outside the repository is written, apart from pip's own download cache.
@@ -30,7 +31,6 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${ROOT}/.venv"
 STAMPS="${VENV}/.setup-stamps"
 IFACE_SRC="${ROOT}/interfaces/sensor_placement_interfaces"
-IFACE_BUILD="${ROOT}/build/interfaces"
 
 log() { printf '[setup] %s\n' "$*" >&2; }
 die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
@@ -99,7 +99,7 @@ if ! stamp_matches requirements "${req_hash}"; then
   log 'installing pinned packages from requirements.txt (about a minute on first run)'
   "${VPY}" -m pip install --disable-pip-version-check --quiet -r "${ROOT}/requirements.txt"
   write_stamp requirements "${req_hash}"
-  rm -f "${STAMPS}/interfaces" "${STAMPS}/package"
+  rm -f "${STAMPS}/interfaces" "${STAMPS}/tf2_msgs" "${STAMPS}/package"
 fi
 
 # 3. Repair the include directories the ROS wheels' CMake exports name: they point at the
@@ -142,54 +142,67 @@ if [[ ! -f "${AMENT_PTH}" || "$(cat "${AMENT_PTH}")" != "${AMENT_PTH_LINE}" ]]; 
   printf '%s\n' "${AMENT_PTH_LINE}" > "${AMENT_PTH}"
 fi
 
-# 4. The interface package, installed into the venv prefix.
-mapfile -t iface_files < <(find "${IFACE_SRC}" -type f | LC_ALL=C sort)
-iface_hash="$(hash_files "${iface_files[@]}")-${req_hash}-$(cmake --version | head -n1)"
-if ! stamp_matches interfaces "${iface_hash}"; then
-  log 'building sensor_placement_interfaces (cmake, build/interfaces)'
+# 4. Interface packages, built with cmake and installed into the venv prefix:
+#    build_interfaces NAME SOURCE_DIR STAMP IMPORT_CHECK
+build_interfaces() {
+  local name="$1" source="$2" stamp="$3" check="$4"
+  local build="${ROOT}/build/${stamp}" files hash jobs old_manifest installed
+  mapfile -t files < <(find "${source}" -type f | LC_ALL=C sort)
+  hash="$(hash_files "${files[@]}")-${req_hash}-$(cmake --version | head -n1)"
+  stamp_matches "${stamp}" "${hash}" && return 0
+  log "building ${name} (cmake, build/${stamp})"
   mkdir -p "${ROOT}/build"
-  old_manifest="${ROOT}/build/interfaces-manifest.previous"
-  if [[ -f "${IFACE_BUILD}/install_manifest.txt" ]]; then
-    mv -f "${IFACE_BUILD}/install_manifest.txt" "${old_manifest}"
+  old_manifest="${ROOT}/build/${stamp}-manifest.previous"
+  if [[ -f "${build}/install_manifest.txt" ]]; then
+    mv -f "${build}/install_manifest.txt" "${old_manifest}"
   fi
   # Always a fresh build tree: rosidl installs its output directories whole, so files
   # generated for a removed interface would survive an incremental build.
-  rm -rf "${IFACE_BUILD}"
+  rm -rf "${build}"
   jobs="$(nproc 2>/dev/null || echo 2)"
   (
     export AMENT_PREFIX_PATH="${VENV}"
     export CMAKE_PREFIX_PATH="${VENV}"
     export PATH="${VENV}/bin:${PATH}"
-    cmake -S "${IFACE_SRC}" -B "${IFACE_BUILD}" \
+    cmake -S "${source}" -B "${build}" \
       -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_INSTALL_PREFIX="${VENV}" \
       -DCMAKE_PREFIX_PATH="${VENV}" \
       -DPython3_EXECUTABLE="${VPY}" \
       -DPython3_FIND_VIRTUALENV=ONLY \
       -DBUILD_TESTING=OFF \
-      > "${ROOT}/build/interfaces-configure.log" 2>&1 \
-      || { cat "${ROOT}/build/interfaces-configure.log" >&2; exit 1; }
-    cmake --build "${IFACE_BUILD}" --parallel "${jobs}" \
-      > "${ROOT}/build/interfaces-build.log" 2>&1 \
-      || { tail -n 80 "${ROOT}/build/interfaces-build.log" >&2; exit 1; }
-    cmake --install "${IFACE_BUILD}" > "${ROOT}/build/interfaces-install.log" 2>&1 \
-      || { cat "${ROOT}/build/interfaces-install.log" >&2; exit 1; }
+      > "${ROOT}/build/${stamp}-configure.log" 2>&1 \
+      || { cat "${ROOT}/build/${stamp}-configure.log" >&2; exit 1; }
+    cmake --build "${build}" --parallel "${jobs}" \
+      > "${ROOT}/build/${stamp}-build.log" 2>&1 \
+      || { tail -n 80 "${ROOT}/build/${stamp}-build.log" >&2; exit 1; }
+    cmake --install "${build}" > "${ROOT}/build/${stamp}-install.log" 2>&1 \
+      || { cat "${ROOT}/build/${stamp}-install.log" >&2; exit 1; }
   )
   # Remove what an earlier build installed and this one did not (renamed interfaces);
   # done after the new install so the package never disappears from .venv meanwhile.
   if [[ -f "${old_manifest}" ]]; then
     while IFS= read -r installed; do
       if [[ "${installed}" == "${VENV}/"* ]] && \
-        ! grep -qxF -- "${installed}" "${IFACE_BUILD}/install_manifest.txt"; then
+        ! grep -qxF -- "${installed}" "${build}/install_manifest.txt"; then
         rm -f "${installed}"
       fi
     done < "${old_manifest}"
     rm -f "${old_manifest}"
   fi
-  "${VPY}" -c 'from sensor_placement_interfaces.srv import ComputePlacement' \
-    || die 'sensor_placement_interfaces was built but does not import'
-  write_stamp interfaces "${iface_hash}"
+  "${VPY}" -c "${check}" || die "${name} was built but does not import"
+  write_stamp "${stamp}" "${hash}"
+}
+
+# tf2_msgs (TFMessage, for /tf_static) has no PyPI wheel: build its one message from
+# scripts/vendor/tf2_msgs unless the environment already has the real package.
+if [[ -f "${STAMPS}/tf2_msgs" ]] || \
+    ! "${VPY}" -c 'import tf2_msgs.msg' >/dev/null 2>&1; then
+  build_interfaces tf2_msgs "${ROOT}/scripts/vendor/tf2_msgs" tf2_msgs \
+    'from tf2_msgs.msg import TFMessage'
 fi
+build_interfaces sensor_placement_interfaces "${IFACE_SRC}" interfaces \
+  'from sensor_placement_interfaces.srv import ComputePlacement'
 
 # 5. This package, editable: code changes need no reinstall. Editable wheels carry no data
 # files, so the ament index marker is copied and package.xml, config/ and launch/ are linked

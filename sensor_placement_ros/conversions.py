@@ -30,7 +30,7 @@ import math
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from builtin_interfaces.msg import Duration, Time
-from geometry_msgs.msg import Point, Point32, Polygon
+from geometry_msgs.msg import Point, Point32, Polygon, Quaternion, TransformStamped, Vector3
 import numpy as np
 from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.msg import Sensor, SensorArray
@@ -39,15 +39,18 @@ from sensor_placement_ros.core.deployment import Deployment, Localization
 from sensor_placement_ros.core.errors import (InvalidRequestError, SensorPlacementError,
                                               TooLargeError)
 from sensor_placement_ros.core.instance import Instance, make_instance, SizeLimits
+from sensor_placement_ros.core.naming import camera_frame_id
 from sensor_placement_ros.core.placement import ALGORITHMS, PlacementResult, STATUS_OPTIMAL
 from sensor_placement_ros.core.triangulation import covariance_to_pose_covariance
 from std_msgs.msg import ColorRGBA
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 import yaml
 
 __all__ = ['PlacementDefaults', 'request_to_instance', 'request_data',
            'instance_from_request_data', 'request_options',
-           'instance_dict_to_request', 'deployment_to_sensor_array', 'fill_placement_response',
+           'instance_dict_to_request', 'deployment_to_sensor_array', 'deployment_to_tf',
+           'fill_placement_response',
            'fill_localize_response', 'result_code', 'result_name', 'result_type',
            'request_to_goal',
            'error_message',
@@ -231,6 +234,35 @@ def deployment_to_sensor_array(deployment: Deployment) -> SensorArray:
     message.max_uncertainty = float(deployment.max_uncertainty)
     message.network_id = deployment.network_id
     return message
+
+
+def deployment_to_tf(deployment: Deployment, frame_prefix: str = '') -> TFMessage:
+    """
+    Return the static transforms of a deployment's cameras, for ``/tf_static``.
+
+    One TransformStamped per camera: parent the network's frame, child
+    :func:`~sensor_placement_ros.core.naming.camera_frame_id` (``frame_prefix`` + sensor id),
+    translation (x, y, 0) [m], rotation the yaw ``heading`` (identity for an omnidirectional
+    camera, heading NaN), stamped with the deployment's computation time.  A camera whose
+    frame would be the network's own frame is left out (tf2 refuses a frame as its own child).
+    """
+    stamp = stamp_to_time(deployment.stamp_s)
+    transforms = []
+    for sensor in deployment.sensors:
+        child = camera_frame_id(frame_prefix, sensor.sensor_id)
+        if not child or child == deployment.frame_id:
+            continue
+        yaw = 0.0 if math.isnan(sensor.heading_rad) else float(sensor.heading_rad)
+        transform = TransformStamped()
+        transform.header.frame_id = deployment.frame_id
+        transform.header.stamp = stamp
+        transform.child_frame_id = child
+        transform.transform.translation = Vector3(x=float(sensor.x_m), y=float(sensor.y_m),
+                                                  z=0.0)
+        transform.transform.rotation = Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0),
+                                                  w=math.cos(yaw / 2.0))
+        transforms.append(transform)
+    return TFMessage(transforms=transforms)
 
 
 def fill_placement_response(response: ComputePlacement.Response, result: PlacementResult,

@@ -19,9 +19,10 @@ Services (relative names, so a namespace per floor works): ``compute_placement``
 ``localize``, ``get_assignment``.  Action: ``plan_placement`` (PlanPlacement), the same
 computation as ``compute_placement`` with feedback (stage, elapsed time, the solver's progress
 lines) and cancellation (the solver process is stopped and replaced; nothing is deployed).
-Topics: ``deployed_sensors`` (SensorArray) and
-``placement_markers`` (MarkerArray), RELIABLE + TRANSIENT_LOCAL + depth 1, republished whole
-on every change and at start-up when a network is loaded; the node's health on
+Topics: ``deployed_sensors`` (SensorArray), ``placement_markers`` (MarkerArray) and, with
+``publish_tf``, the cameras as static frames on ``/tf_static`` (TFMessage), RELIABLE +
+TRANSIENT_LOCAL + depth 1, republished whole on every change and at start-up when a network
+is loaded; the node's health on
 ``/diagnostics`` (:mod:`sensor_placement_ros.diagnostics`), every ``diagnostics_period`` and at
 once when the network or the planner changes.
 
@@ -80,7 +81,8 @@ from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import (deployment_to_markers,
-                                              deployment_to_sensor_array, error_message,
+                                              deployment_to_sensor_array, deployment_to_tf,
+                                              error_message,
                                               fill_localize_response, fill_placement_response,
                                               PlacementDefaults, request_data,
                                               request_options, result_code, result_name,
@@ -91,22 +93,25 @@ from sensor_placement_ros.core.errors import (CanceledError, DeploymentFileError
                                               NoDeploymentError, SensorPlacementError)
 from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
 from sensor_placement_ros.core.models import MODELS
-from sensor_placement_ros.core.naming import frame_id_problem
+from sensor_placement_ros.core.naming import camera_frame_id, frame_id_problem
 from sensor_placement_ros.core.placement import ALGORITHMS
 from sensor_placement_ros.core.placement.exact import MAX_THREADS, SOLVERS
 from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth
 from sensor_placement_ros.diagnostics import TOPIC as DIAGNOSTICS_TOPIC
 from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-__all__ = ['PlacementNode', 'LATCHED_QOS', 'create_executor', 'default_deployment_file',
-           'main']
+__all__ = ['PlacementNode', 'LATCHED_QOS', 'TF_STATIC_TOPIC', 'create_executor',
+           'default_deployment_file', 'default_camera_frame_prefix', 'main']
 
-#: QoS of both topics: late subscribers get the current network (like /tf_static).
+#: QoS of the deployment topics and /tf_static: late subscribers get the current network.
 LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Where the cameras' static transforms go (absolute, as tf2_ros's static broadcaster).
+TF_STATIC_TOPIC = '/tf_static'
 
 #: QoS of the services.  The ROS default keeps the last 10 requests: when more robots than
 #: that call in one burst while the executor threads are busy, the oldest requests are
@@ -150,6 +155,12 @@ def default_deployment_file(namespace: str, name: str) -> str:
     home = os.environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
     parts = [part for part in namespace.split('/') if part] + [name]
     return os.path.join(home, 'sensor_placement', '__'.join(parts) + '.json')
+
+
+def default_camera_frame_prefix(namespace: str) -> str:
+    """Return the camera frame prefix of a node in ``namespace``: ``floor1/`` in /floor1."""
+    parts = [part for part in namespace.split('/') if part]
+    return '/'.join(parts) + '/' if parts else ''
 
 
 def _float_range(low: float, high: float) -> List[FloatingPointRange]:
@@ -211,6 +222,11 @@ _PARAMETERS = (
     ('deployment_file', None, 'Where the deployed network is persisted (atomic JSON + .bak) '
      'and reloaded from at start-up; default $ROS_HOME/sensor_placement/<namespace__>'
      'placement_node.json; empty = no persistence.', None, True),
+    ('publish_tf', True, 'Publish each deployed camera as a static transform on /tf_static '
+     '(network frame -> camera_frame_prefix + sensor id).', None, True),
+    ('camera_frame_prefix', None, 'Prefix of the camera frames on /tf_static; default the '
+     'node namespace + "/" ("floor1/" in /floor1, so floors do not share cam_00), "" at the '
+     'root namespace.', None, True),
 )
 _NAMES = frozenset(entry[0] for entry in _PARAMETERS)
 
@@ -252,6 +268,10 @@ class PlacementNode(Node):
                                                         LATCHED_QOS)
         self._markers_publisher = self.create_publisher(MarkerArray, 'placement_markers',
                                                         LATCHED_QOS)
+        # The cameras as static frames, with tf2's static-broadcaster QoS (reliable,
+        # transient local, depth 1): the last message holds every camera of this node.
+        self._tf_publisher = (self.create_publisher(TFMessage, TF_STATIC_TOPIC, LATCHED_QOS)
+                              if self._values['publish_tf'] else None)
         self._diagnostics_publisher = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC,
                                                             10)
         # compute_placement must be reentrant: while one computation awaits its worker
@@ -320,6 +340,8 @@ class PlacementNode(Node):
         for name, default, description, value_range, read_only in _PARAMETERS:
             if name == 'deployment_file':
                 default = default_deployment_file(self.get_namespace(), self.get_name())
+            elif name == 'camera_frame_prefix':
+                default = default_camera_frame_prefix(self.get_namespace())
             descriptor = ParameterDescriptor(description=description, read_only=read_only,
                                              additional_constraints=constraints.get(name, ''))
             if value_range and isinstance(value_range[0], FloatingPointRange):
@@ -388,6 +410,10 @@ class PlacementNode(Node):
             return f'localize_mode must be one of {", ".join(LOCALIZE_MODES)}, got {value!r}'
         elif name == 'frame_id' and frame_id_problem(str(value)):
             return f'frame_id {frame_id_problem(str(value))}'
+        elif name == 'camera_frame_prefix' and \
+                frame_id_problem(camera_frame_id(str(value), 'cam_00')):
+            return (f'camera_frame_prefix gives camera frames that tf2 refuses: '
+                    f'{frame_id_problem(camera_frame_id(str(value), "cam_00"))}')
         elif name == 'diagnostics_period' and 0.0 < value < MIN_DIAGNOSTICS_PERIOD_S:
             # Faster timers would keep the one executor thread from answering robots.
             return (f'diagnostics_period must be 0 (off) or at least '
@@ -484,6 +510,8 @@ class PlacementNode(Node):
             sensors = deployment_to_sensor_array(deployment)
         if markers is None:
             markers = deployment_to_markers(deployment)
+        frames = (deployment_to_tf(deployment, self._values['camera_frame_prefix'])
+                  if self._tf_publisher is not None else None)
         path = self._values['deployment_file']
         with self._state_lock:
             if persist and path:
@@ -503,6 +531,8 @@ class PlacementNode(Node):
             self._health.load_error = ''
             self._sensors_publisher.publish(sensors)
             self._markers_publisher.publish(markers)
+            if frames is not None:
+                self._tf_publisher.publish(frames)
 
     def _startup(self) -> None:
         """Load the persisted network (or schedule workspace_file); never raise."""
@@ -709,13 +739,15 @@ class PlacementNode(Node):
                 publish(PlanPlacement.Feedback.STAGE_SOLVING,
                         f'{sizes["num_targets"]} targets, {sizes["num_candidates"]} '
                         f'candidates, {info.get("model", "")}')
+            elif info.get('stage') == 'building':
+                publish(PlanPlacement.Feedback.STAGE_BUILDING, 'checking the goal and '
+                        'building the instance')
             elif info.get('stage') == 'deploying':
                 publish(PlanPlacement.Feedback.STAGE_DEPLOYING, 'writing and publishing the '
                         'deployment')
             elif 'message' in info:
                 publish(PlanPlacement.Feedback.STAGE_SOLVING, str(info['message']))
 
-        publish(PlanPlacement.Feedback.STAGE_BUILDING, 'checking the goal')
         result = await self._computation(
             PlanPlacement, 'plan_placement', goal_handle.request, PlanPlacement.Result(),
             progress=progress, should_stop=lambda: goal_handle.is_cancel_requested)
@@ -797,13 +829,17 @@ class PlacementNode(Node):
         Convert, solve, fill and (with ``deploy``) deploy; blocking, never raises.
 
         ``request``/``response``: of ``interface`` (ComputePlacement, or PlanPlacement's goal
-        and result, which hold the same fields).  ``progress`` gets the solver's reports and
-        ``{'stage': 'deploying'}``; once ``should_stop`` returns True the solve is stopped
-        and the answer is RESULT_CANCELED (nothing is deployed).
+        and result, which hold the same fields).  ``progress`` gets ``{'stage': 'building'}``,
+        the solver's reports and ``{'stage': 'deploying'}``; once ``should_stop`` returns True
+        (during the solve, or before its result is used) the solve is stopped and the answer
+        is RESULT_CANCELED: nothing is returned or deployed.  A cancel that comes while the
+        network is being written and published is too late.
 
         """
         results = result_type(interface)
         try:
+            if progress is not None:
+                progress({'stage': 'building'})
             defaults = self._defaults()
             data = request_data(request, defaults)
             algorithm, time_limit = request_options(request, defaults)
@@ -824,6 +860,9 @@ class PlacementNode(Node):
             outcome = self._run_job(report, should_stop, request=data, algorithm=algorithm,
                                     time_limit_s=time_limit, frame_id=frame_id,
                                     messages=deploy)
+            if should_stop is not None and should_stop():
+                # Canceled after the solve ended: still nothing is returned or deployed.
+                raise CanceledError('the computation was canceled; nothing was deployed')
             deployment = outcome.deployment
             fill_placement_response(response, outcome.result, deployment)
             if deploy:

@@ -290,23 +290,53 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
                   f'{feedback.message}', file=sys.stderr, flush=True)
 
     sent = client.send_goal_async(request_to_goal(request), feedback_callback=on_feedback)
-    if not operator.spin_until(sent, timeout_s):
-        raise _Timeout(f'action /{name} did not take the goal within {timeout_s:g} s')
-    goal = sent.result()
-    if not goal.accepted:
-        print('plan_placement failed: the goal was rejected', file=sys.stderr)
-        return EXIT_FAILED
-    result = goal.get_result_async()
     try:
-        done = operator.spin_until(result, answer_timeout)
+        if not operator.spin_until(sent, timeout_s):
+            # The node may still take it: cancel whatever it accepts meanwhile.
+            sent.add_done_callback(lambda done: _cancel_accepted(done.result()))
+            operator.executor.spin_once(timeout_sec=0.5)
+            raise _Timeout(f'action /{name} did not take the goal within {timeout_s:g} s')
+        goal = sent.result()
+        if not goal.accepted:
+            print('plan_placement failed: the goal was rejected', file=sys.stderr)
+            return EXIT_FAILED
+        result = goal.get_result_async()
+        if not operator.spin_until(result, answer_timeout):
+            # Nobody waits for it any more: it must not run on and deploy.
+            _cancel_and_wait(operator, goal, result)
+            raise _Timeout(f'action /{name} gave no result within {answer_timeout:g} s; '
+                           f'a cancel of the goal was sent')
     except KeyboardInterrupt:
         print('plan_placement: Ctrl-C, canceling the goal', file=sys.stderr, flush=True)
-        goal.cancel_goal_async()
-        done = operator.spin_until(result, CANCEL_WAIT_S)
-        answer_timeout = CANCEL_WAIT_S
-    if not done:
-        raise _Timeout(f'action /{name} gave no result within {answer_timeout:g} s')
+        try:
+            if not (sent.done() or operator.spin_until(sent, CANCEL_WAIT_S)):
+                raise _Timeout(f'action /{name} did not take the goal within '
+                               f'{CANCEL_WAIT_S:g} s')
+            goal = sent.result()
+            if not goal.accepted:
+                print('plan_placement failed: the goal was rejected', file=sys.stderr)
+                return EXIT_FAILED
+            result = goal.get_result_async()
+            if not _cancel_and_wait(operator, goal, result):
+                raise _Timeout(f'action /{name} gave no result within {CANCEL_WAIT_S:g} s '
+                               f'of the cancel')
+        except KeyboardInterrupt:
+            print('plan_placement: Ctrl-C again; the cancel was sent, its result not '
+                  'awaited', file=sys.stderr)
+            return EXIT_FAILED
     return _report(PlanPlacement, 'plan_placement', result.result().result)
+
+
+def _cancel_accepted(goal: Any) -> None:
+    """Cancel ``goal`` if the server accepted it (a goal handle, or None)."""
+    if goal is not None and goal.accepted:
+        goal.cancel_goal_async()
+
+
+def _cancel_and_wait(operator: _Operator, goal: Any, result: Any) -> bool:
+    """Cancel an accepted goal; return whether its result came within CANCEL_WAIT_S."""
+    goal.cancel_goal_async()
+    return result.done() or operator.spin_until(result, CANCEL_WAIT_S)
 
 
 def _localize(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:

@@ -25,7 +25,10 @@ pipe.  The parent waits at most
 ``time_limit * 2 + grace`` seconds; a child that overruns, crashes or runs out of memory is
 killed and replaced, and the call raises :class:`SolverError` (an internal error), so the
 node survives everything a solver can do.  On Linux the child dies with its parent
-(``PR_SET_PDEATHSIG``), so a SIGKILLed node leaves no orphaned solve behind.
+(``PR_SET_PDEATHSIG``), so a SIGKILLed node leaves no orphaned solve behind.  Linux counts
+the *thread* that started a child as its parent, so every child is started from one
+long-lived launcher thread: one started from a short-lived thread (a computation's, after
+a cancel) was killed as that thread ended.
 
 Besides a plain solve (:meth:`SolverWorker.solve`), the child runs a node's whole
 computation (:meth:`SolverWorker.compute` of a :class:`ComputeJob`): it builds the Instance
@@ -42,6 +45,7 @@ This module imports no ROS package in the parent; the child imports the message 
 of process management.
 """
 
+import concurrent.futures
 from dataclasses import dataclass
 import math
 import multiprocessing
@@ -327,6 +331,9 @@ class SolverWorker:
         self._connection: Optional[Connection] = None
         self._ready = False
         self._lock = threading.Lock()
+        # The one thread that starts children (see the module notes on PR_SET_PDEATHSIG).
+        self._launcher = concurrent.futures.ThreadPoolExecutor(
+            max_workers=1, thread_name_prefix='solver_launcher')
         #: What the running child's start-up warm-up took per back end (seconds, or the
         #: error it raised), from its ready message; None until the first job has read it.
         self.warm_up_report: Optional[Dict[str, Any]] = None
@@ -344,7 +351,7 @@ class SolverWorker:
             process = self._context.Process(target=_worker_main,
                                             args=(child, self._warm_up),
                                             name='placement_solver', daemon=True)
-            process.start()
+            self._launcher.submit(process.start).result()
             child.close()
             self._process, self._connection, self._ready = process, parent, False
 
@@ -413,7 +420,8 @@ class SolverWorker:
                     except Exception:  # noqa: B902 - a report must not break the protocol
                         pass
         except CanceledError:
-            self.stop()         # the child may be deep in a solve: it is replaced
+            self.stop()         # the child may be deep in a solve: it is replaced, and the
+            self.start()        # new one warms up at once, not when the next job comes
             raise
         except TimeoutError:
             self.stop()

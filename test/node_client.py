@@ -36,6 +36,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_helpers import DOMAIN_ID, REPO_ROOT, ros_process, RosProcess
 from sensor_placement_interfaces.srv import Localize
 from sensor_placement_ros.shutdown import is_shutdown_error
+from tf2_msgs.msg import TFMessage
 
 #: The parameter file the package ships.
 CONFIG = os.path.join(REPO_ROOT, 'config', 'placement_node.yaml')
@@ -186,6 +187,37 @@ class NodeClient:
         finally:
             self.node.destroy_subscription(subscription)
 
+    def static_frames(self, done: Callable[[Dict[str, Any]], bool],
+                      timeout_s: float = 15.0) -> Dict[str, Any]:
+        """
+        Return {child frame: TransformStamped} of a late subscriber to /tf_static.
+
+        Every node of the domain that publishes static transforms delivers its last message
+        (transient local), so the frames of all of them are merged, as a tf2 buffer does,
+        until ``done(frames)`` holds (AssertionError after ``timeout_s``).
+        """
+        frames: Dict[str, Any] = {}
+        lock = threading.Lock()
+        ready = threading.Event()
+
+        def on_message(message: Any) -> None:
+            with lock:
+                for transform in message.transforms:
+                    frames[transform.child_frame_id] = transform
+                if done(frames):
+                    ready.set()
+
+        subscription = self.node.create_subscription(TFMessage, '/tf_static', on_message,
+                                                     LATCHED)
+        try:
+            if not ready.wait(timeout_s):
+                raise AssertionError(f'/tf_static frames within {timeout_s} s: '
+                                     f'{sorted(frames)}')
+            with lock:
+                return dict(frames)
+        finally:
+            self.node.destroy_subscription(subscription)
+
     def no_message(self, message_type: Any, topic: str, wait_s: float = 2.0) -> bool:
         """Return True when a late subscriber gets nothing on ``topic`` within ``wait_s``."""
         try:
@@ -201,6 +233,19 @@ class NodeClient:
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
         self._thread.join(timeout=5.0)
+
+
+def solver_pid(node_pid: int) -> int:
+    """Return the process id of the node's solver process (its one spawn child)."""
+    found = []
+    for task in os.listdir(f'/proc/{node_pid}/task'):
+        with open(f'/proc/{node_pid}/task/{task}/children', encoding='ascii') as stream:
+            for child in stream.read().split():
+                with open(f'/proc/{child}/cmdline', 'rb') as command:
+                    if b'multiprocessing.spawn' in command.read():
+                        found.append(int(child))
+    assert len(found) == 1, found
+    return found[0]
 
 
 def timed(function, *args: Any, **kwargs: Any):

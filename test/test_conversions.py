@@ -14,6 +14,7 @@
 
 """Messages <-> core types, without a ROS graph (the messages are plain Python objects)."""
 
+import dataclasses
 import math
 
 from geometry_msgs.msg import Point
@@ -22,7 +23,8 @@ import pytest
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
 from sensor_placement_ros.conversions import (deployment_to_markers,
-                                              deployment_to_sensor_array, error_message,
+                                              deployment_to_sensor_array, deployment_to_tf,
+                                              error_message,
                                               instance_dict_to_request, message_to_yaml,
                                               PlacementDefaults, request_options,
                                               request_to_instance, result_code, result_name,
@@ -168,6 +170,31 @@ def test_sensor_array():
     assert math.isnan(message.sensors[0].heading)
     assert message.sensors[0].bearing_stddev == 0.02
     assert message.model == 'gdop' and message.max_uncertainty == 12.5
+
+
+def test_static_frames_of_the_cameras():
+    network = deployment()
+    frames = deployment_to_tf(network, 'floor2/').transforms
+    assert [t.child_frame_id for t in frames] == [f'floor2/cam_0{k}' for k in range(4)]
+    assert {t.header.frame_id for t in frames} == {'floor'}
+    assert {(t.header.stamp.sec, t.header.stamp.nanosec) for t in frames} == {(10, 500000000)}
+    third = frames[2].transform
+    assert (third.translation.x, third.translation.y, third.translation.z) == (9.0, 9.0, 0.0)
+    assert (third.rotation.x, third.rotation.y, third.rotation.z, third.rotation.w) == \
+        (0.0, 0.0, 0.0, 1.0)                    # omnidirectional (heading NaN): no yaw
+    # A heading of pi/2 is the yaw quaternion (0, 0, sin(pi/4), cos(pi/4)); no prefix at the
+    # root namespace; a camera named like the network's frame is left out, a leading '/'
+    # of a surveyed id dropped.
+    sensors = list(network.sensors)
+    sensors[0] = dataclasses.replace(sensors[0], heading_rad=math.pi / 2.0)
+    sensors[1] = dataclasses.replace(sensors[1], sensor_id='floor')
+    sensors[2] = dataclasses.replace(sensors[2], sensor_id='/door')
+    frames = deployment_to_tf(dataclasses.replace(network, sensors=tuple(sensors))).transforms
+    assert [t.child_frame_id for t in frames] == ['cam_00', 'door', 'cam_03']
+    rotation = frames[0].transform.rotation
+    assert (rotation.x, rotation.y) == (0.0, 0.0)
+    assert rotation.z == pytest.approx(math.sqrt(0.5)) and \
+        rotation.w == pytest.approx(math.sqrt(0.5))
 
 
 def test_markers():

@@ -28,14 +28,15 @@ import time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Point
 from node_client import (CONFIG, ids_of, localize_request, lose_ctrl_c, NodeClient, PILLAR,
-                         placement_node, ROOM, sensor_positions, SMALL_INSTANCE, status_values,
-                         timed)
+                         placement_node, ROOM, sensor_positions, SMALL_INSTANCE, solver_pid,
+                         status_values, timed)
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
 import rclpy
+from rclpy.qos import DurabilityPolicy
 from ros_helpers import DOMAIN_ID
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
@@ -181,6 +182,31 @@ def test_compute_deploys_and_a_late_subscriber_gets_the_network(client, deployed
     document = json.loads(open(deployment_path, encoding='utf-8').read())
     assert [s['id'] for s in document['deployment']['sensors']] == ids_of(placement)
     assert os.path.exists(deployment_path + '.bak')
+
+
+#: The type hash of tf2_msgs/msg/TFMessage in ROS 2 Jazzy: a real tf2 listener takes only it.
+TF_MESSAGE_HASH = 'RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087'
+
+
+def test_the_deployed_cameras_are_static_frames_on_tf_static(client, deployed):
+    placement = deployed.placement
+    ids = ids_of(placement)
+    frames = client.static_frames(lambda frames: set(ids) <= set(frames))
+    for sensor in placement.sensors:
+        transform = frames[sensor.id]
+        assert transform.header.frame_id == 'map'
+        assert transform.header.stamp == placement.header.stamp
+        translation = transform.transform.translation
+        assert (translation.x, translation.y, translation.z) == (
+            sensor.position.x, sensor.position.y, 0.0)
+        rotation = transform.transform.rotation       # omnidirectional: no yaw
+        assert (rotation.x, rotation.y, rotation.z, rotation.w) == (0.0, 0.0, 0.0, 1.0)
+    publishers = [info for info in client.node.get_publishers_info_by_topic('/tf_static')
+                  if (info.node_namespace, info.node_name) == ('/', 'placement_node')]
+    assert len(publishers) == 1
+    assert publishers[0].topic_type == 'tf2_msgs/msg/TFMessage'
+    assert str(publishers[0].topic_type_hash) == TF_MESSAGE_HASH
+    assert publishers[0].qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
 
 
 def test_diagnostics_report_the_deployed_network_and_the_calls(client, deployed):
@@ -599,7 +625,8 @@ def test_the_shipped_parameter_file_holds_the_node_defaults():
     assert list(shipped) == ['/**']
     values = shipped['/**']['ros__parameters']
     defaults = {name: default for name, default, *_ in _PARAMETERS}
-    assert set(values) == set(defaults) - {'deployment_file'}   # its default is per namespace
+    # (their defaults are per namespace)
+    assert set(values) == set(defaults) - {'deployment_file', 'camera_frame_prefix'}
     for name, value in values.items():
         assert value == defaults[name] and type(value) is type(defaults[name]), name
 
@@ -676,22 +703,9 @@ def _long_instance():
             'max_uncertainty': 40.0}
 
 
-def _solver_pid(node_pid):
-    """Return the process id of the node's solver process (its spawn child)."""
-    found = []
-    for task in os.listdir(f'/proc/{node_pid}/task'):
-        with open(f'/proc/{node_pid}/task/{task}/children', encoding='ascii') as stream:
-            for child in stream.read().split():
-                with open(f'/proc/{child}/cmdline', 'rb') as command:
-                    if b'multiprocessing.spawn' in command.read():
-                        found.append(int(child))
-    assert len(found) == 1, found
-    return found[0]
-
-
 def _solver_priority(node_pid):
     """Return (niceness, scheduling policy) of the node's solver process (spawn child)."""
-    child = _solver_pid(node_pid)
+    child = solver_pid(node_pid)
     return os.getpriority(os.PRIO_PROCESS, child), os.sched_getscheduler(child)
 
 
@@ -729,13 +743,13 @@ def test_the_solver_process_builds_what_the_node_deploys(tmp_path):
                     f'{response.num_candidates} candidates, gdop, greedy') in process.output
             # A request the child refuses: the core's result and message, the same child,
             # the same network.
-            pid = _solver_pid(process.popen.pid)
+            pid = solver_pid(process.popen.pid)
             bowtie = [[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]]
             refused = helper.call(ComputePlacement, 'compute_placement',
                                   compute_request(dict(SMALL_INSTANCE, boundary=bowtie)))
             assert refused.result == ComputePlacement.Response.RESULT_INVALID_REQUEST
             assert 'boundary' in refused.message, refused.message
-            assert _solver_pid(process.popen.pid) == pid
+            assert solver_pid(process.popen.pid) == pid
             again = helper.first_message(SensorArray, 'deployed_sensors')
             assert message_to_yaml(again) == message_to_yaml(latched)
             assert load_deployment(path).to_dict() == saved.to_dict()
@@ -942,6 +956,14 @@ def test_a_network_written_by_sensor_placement_deploy_serves_its_ids(tmp_path, c
             assert ids_of(latched) == list(SURVEYED)
             assert sensor_positions(latched) == SURVEYED
             assert latched.network_id == network_id
+            # Its cameras' frames carry the namespace (another node's cam_00 is not theirs).
+            frames = helper.static_frames(
+                lambda frames: {f'surveyed/{name}' for name in SURVEYED} <= set(frames))
+            for name, (x, y) in SURVEYED.items():
+                transform = frames[f'surveyed/{name}']
+                assert transform.header.frame_id == 'map'
+                assert (transform.transform.translation.x,
+                        transform.transform.translation.y) == (x, y)
             point = (2.5, 2.5)
             ids = ['door_left', 'door_right']
             request = localize_request(ids, bearings_from(SURVEYED, ids, point))
@@ -956,7 +978,40 @@ def test_a_network_written_by_sensor_placement_deploy_serves_its_ids(tmp_path, c
         assert position.x == pytest.approx(point[0], abs=1e-6)
         assert position.y == pytest.approx(point[1], abs=1e-6)
         assert response.pose.header.frame_id == 'map'
+        # A new network replaces the camera frames: a late subscriber gets only the new ones.
+        helper = NodeClient('surveyed_client', namespace='surveyed')
+        try:
+            computed = helper.call(ComputePlacement, 'compute_placement', compute_request(),
+                                   timeout_s=120.0)
+            assert computed.success, computed.message
+            new_frames = {f'surveyed/{sensor.id}' for sensor in computed.placement.sensors}
+            frames = helper.static_frames(lambda frames: new_frames <= set(frames))
+        finally:
+            helper.close()
+        assert not any(name.startswith('surveyed/') for name in set(frames) - new_frames)
         assert process.interrupt() == 0
+
+
+def test_without_publish_tf_the_node_publishes_no_frames_and_a_bad_prefix_is_refused(
+        tmp_path):
+    with placement_node(str(tmp_path / 'deployment.json'), 'publish_tf:=false',
+                        'camera_frame_prefix:=floor 2/', namespace='/notf'):
+        helper = NodeClient('notf_client', namespace='notf')
+        try:
+            response = helper.call(
+                GetParameters, 'placement_node/get_parameters',
+                GetParameters.Request(names=['publish_tf', 'camera_frame_prefix']))
+            status = helper.diagnostic_status('notf/placement_node: parameters')
+            publishers = [info.node_namespace for info in
+                          helper.node.get_publishers_info_by_topic('/tf_static')]
+        finally:
+            helper.close()
+    assert response.values[0].bool_value is False
+    assert response.values[1].string_value == 'notf/'      # refused: the default
+    assert status.level == DiagnosticStatus.ERROR
+    assert list(status_values(status)) == ['camera_frame_prefix']
+    assert "'floor 2/cam_00' holds white space" in status_values(status)['camera_frame_prefix']
+    assert '/notf' not in publishers
 
 
 def test_a_bad_workspace_file_is_an_error_on_diagnostics_and_the_node_serves_on(tmp_path):

@@ -28,7 +28,7 @@ import time
 
 from benchmarks.instances import make_benchmark_instance
 from geometry_msgs.msg import Point32, Polygon
-from node_client import NodeClient, placement_node, SMALL_INSTANCE
+from node_client import NodeClient, placement_node, SMALL_INSTANCE, solver_pid
 import pytest
 from rclpy.action import ActionClient
 from ros_helpers import isolated_env, REPO_ROOT, ROS_PYTHON
@@ -142,7 +142,7 @@ def test_a_goal_reports_its_stages_and_deploys_its_network(helper):
     assert [s.id for s in latched.sensors] == [s.id for s in result.placement.sensors]
 
 
-def test_cancel_stops_the_solve_and_keeps_the_network(helper, hard_instance):
+def test_cancel_stops_the_solve_and_keeps_the_network(node, helper, hard_instance):
     client, action = helper
     before = client.first_message(SensorArray, 'deployed_sensors').network_id
     request = instance_dict_to_request(hard_instance, algorithm='exact', deploy=True,
@@ -172,9 +172,13 @@ def test_cancel_stops_the_solve_and_keeps_the_network(helper, hard_instance):
     assert 'canceled' in result.message and 'nothing was deployed' in result.message
     assert took < 10.0, took             # not the 120 s time limit
     assert client.first_message(SensorArray, 'deployed_sensors').network_id == before
-    # The solver process is replaced: the next goal runs normally.
-    status, result = Goal(action, small_goal(deploy=False)).result(120.0)
-    assert status == SUCCEEDED and result.success, result.message
+    # The solver process is replaced at once, and the new one lives on: goals back to back
+    # all run in it (one started from the computation's thread had died with that thread).
+    replacement = solver_pid(node.popen.pid)
+    for _ in range(3):
+        status, result = Goal(action, small_goal(deploy=False)).result(120.0)
+        assert status == SUCCEEDED and result.success, result.message
+        assert solver_pid(node.popen.pid) == replacement
 
 
 @pytest.mark.parametrize('label,boundary,max_uncertainty,expected,text', [

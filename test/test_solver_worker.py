@@ -242,7 +242,7 @@ def test_a_job_stops_once_it_should_and_the_next_one_runs(worker):
         worker.compute(job, reports.append,
                        should_stop=lambda: time.monotonic() - started > 1.0)
     assert time.monotonic() - started < 3.0
-    assert worker.pid is None or worker.pid != pid      # stopped, deep in its solve
+    assert worker.pid is not None and worker.pid != pid  # replaced at once
     # The solver's progress lines came through before the stop, at most 1 / 0.2 s.
     assert reports[0] == {'num_targets': 500, 'num_candidates': 300, 'model': 'constrained'}
     lines = [report['message'] for report in reports[1:]]
@@ -250,3 +250,24 @@ def test_a_job_stops_once_it_should_and_the_next_one_runs(worker):
     assert len(lines) <= 1.0 / PROGRESS_MIN_INTERVAL_S + 2
     outcome = worker.compute(room_job()[0])
     assert outcome.deployment.num_sensors >= 2
+
+
+def test_a_child_started_from_a_thread_that_ends_lives_on(worker):
+    """
+    PR_SET_PDEATHSIG fires when the thread that started the child ends, not the process.
+
+    The node starts a replacement from a computation's own thread (after a cancel, a crash or
+    an overrun); such a child had been SIGKILLed when that thread finished.
+    """
+    worker.stop()
+    # The thread lives until the child is ready (it has set the death signal by then).
+    starter = threading.Thread(
+        target=lambda: worker.solve(small_instance(), 'constant_factor', 'auto', 30.0))
+    starter.start()
+    starter.join()
+    pid = worker.pid
+    assert pid is not None
+    time.sleep(1.0)
+    assert worker.pid == pid
+    result = worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)
+    assert result.num_sensors >= 2 and worker.pid == pid

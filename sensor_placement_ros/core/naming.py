@@ -20,13 +20,14 @@ Sensor ``k`` of a placement (in the order the placement lists them) is called
 ids sort the same way as numbers for every network of up to 100 cameras.  A surveyed network
 (``sensor-placement deploy``) may keep its own ids: non-empty, at most
 ``MAX_SENSOR_ID_CHARS`` characters, no white space.  Frame ids follow tf2: no leading ``/``,
-no white space.
+no white space.  A camera's tf2 frame is ``camera_frame_prefix`` + its sensor id
+(:func:`camera_frame_id`), e.g. ``floor1/cam_03``.
 """
 
 from typing import List, Optional
 
 __all__ = ['SENSOR_ID_PREFIX', 'MAX_SENSOR_ID_CHARS', 'sensor_id', 'sensor_ids',
-           'sensor_id_problem', 'frame_id_problem']
+           'sensor_id_problem', 'frame_id_problem', 'camera_frame_id']
 
 #: Longest sensor id a deployment accepts [characters].
 MAX_SENSOR_ID_CHARS = 64
@@ -72,3 +73,13 @@ def frame_id_problem(frame_id: str) -> Optional[str]:
     if any(character.isspace() for character in frame_id):
         return f'{_shown(frame_id)} holds white space'
     return None
+
+
+def camera_frame_id(prefix: str, sensor: str) -> str:
+    """
+    Return the tf2 frame of camera ``sensor``: ``prefix`` + id, without a leading ``/``.
+
+    ``camera_frame_id('floor1/', 'cam_03')`` is ``floor1/cam_03``.  Sensor ids hold no white
+    space, so the result is a frame id whenever it is not empty.
+    """
+    return (prefix + sensor).lstrip('/')

@@ -226,9 +226,14 @@ def _finite_or_none(value: float) -> Optional[float]:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def _sensor_rows(sensors: np.ndarray, ids: Optional[Sequence[str]] = None) -> List[Dict]:
+def _sensor_rows(sensors: np.ndarray, ids: Optional[Sequence[str]] = None,
+                 headings_rad: Optional[np.ndarray] = None) -> List[Dict]:
     ids = [sensor_id(k) for k in range(len(sensors))] if ids is None else list(ids)
-    return [{'id': name, 'x': float(x), 'y': float(y)} for name, (x, y) in zip(ids, sensors)]
+    rows = [{'id': name, 'x': float(x), 'y': float(y)} for name, (x, y) in zip(ids, sensors)]
+    if headings_rad is not None:
+        for row, heading in zip(rows, np.asarray(headings_rad, dtype=float)):
+            row['heading'] = None if math.isnan(heading) else float(heading)
+    return rows
 
 
 def check_to_dict(check: PlacementCheck, instance: Instance) -> Dict[str, Any]:
@@ -251,7 +256,8 @@ def result_to_dict(instance: Instance, result: PlacementResult) -> Dict[str, Any
     """
     Return a solve result as one JSON-ready mapping (the ``--json`` and ``--output`` format).
 
-    Keys: ``status``, ``algorithm``, ``solver``, ``sensors`` ([{id, x, y}]), ``num_sensors``,
+    Keys: ``status``, ``algorithm``, ``solver``, ``sensors`` ([{id, x, y}], plus ``heading``
+    [rad] and the top-level ``field_of_view`` for directional cameras), ``num_sensors``,
     ``lower_bound``, ``gap`` (fraction), ``max_uncertainty`` (U on the targets, model units),
     ``verification_max_uncertainty``, ``min_angle_achieved`` [rad], ``solve_time`` [s] and
     the instance's size and model.  Non-finite numbers are written as null.
@@ -266,13 +272,15 @@ def result_to_dict(instance: Instance, result: PlacementResult) -> Dict[str, Any
         'algorithm': result.algorithm,
         'solver': result.solver,
         'formulation': result.formulation,
-        'sensors': _sensor_rows(result.sensors),
+        'sensors': _sensor_rows(result.sensors, headings_rad=result.headings_rad),
         'num_sensors': int(result.num_sensors),
         'lower_bound': int(result.lower_bound),
         'gap': float(result.gap),
         'solve_time': float(result.solve_time_s),
         'message': result.message,
     }
+    if instance.directional:
+        data['field_of_view'] = float(instance.field_of_view_rad)
     if result.candidate_indices is not None:
         data['candidate_indices'] = [int(k) for k in result.candidate_indices]
     if 'guaranteed_uncertainty' in result.details:
@@ -285,11 +293,18 @@ def result_to_dict(instance: Instance, result: PlacementResult) -> Dict[str, Any
     return data
 
 
-def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float]:
-    """Return (id or None, x, y) of one placement entry."""
+def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, float]:
+    """Return (id or None, x, y, heading [rad] or NaN) of one placement entry."""
     name = None
+    heading = math.nan
     if isinstance(entry, Mapping):
         name = entry.get('id')
+        if entry.get('heading') is not None:
+            heading = real_number(entry['heading'], InvalidRequestError,
+                                  f'sensor {index}: heading must be a number [rad] or null')
+            if math.isinf(heading):
+                raise InvalidRequestError(f'sensor {index}: heading must be finite (NaN or '
+                                          f'null: omnidirectional)')
         point = entry.get('position', entry)
         if not isinstance(point, Mapping) or 'x' not in point or 'y' not in point:
             raise InvalidRequestError(f'sensor {index}: expected x and y (or position: {{x, y}})')
@@ -302,12 +317,16 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float]:
     x, y = (real_number(v, InvalidRequestError, message) for v in values)
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidRequestError(f'sensor {index}: coordinates must be finite')
-    return (None if name is None else str(name)), x, y
+    return (None if name is None else str(name)), x, y, heading
 
 
-def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, Any]]:
+def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, Any],
+                                              Optional[np.ndarray]]:
     """
-    Read a placement file; return (positions (K, 2) [m], ids, the file's other keys).
+    Read a placement file; return (positions (K, 2) [m], ids, the file's other keys, headings).
+
+    ``headings`` (K,) [rad] are the entries' ``heading`` values (NaN where an entry has none
+    or null), None when no entry has one.
 
     Accepts the JSON of ``solve --output``, a list of ``[x, y]``, a list of ``{x, y}`` or
     ``{id, x, y}`` / ``{id, position: {x, y}}``, or a mapping with such a ``sensors`` list,
@@ -330,11 +349,12 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
         raise TooLargeError(f'{path}: {len(data)} sensors are more than the '
                             f'{MAX_PLACEMENT_SENSORS} a placement may have')
     rows = [_position(entry, index) for index, entry in enumerate(data)]
-    ids = [name if name is not None else sensor_id(k) for k, (name, _, _) in enumerate(rows)]
+    ids = [name if name is not None else sensor_id(k) for k, (name, *_) in enumerate(rows)]
     if len(set(ids)) != len(ids):
         raise InvalidRequestError(f'{path}: sensor ids must be unique')
-    positions = np.array([[x, y] for _, x, y in rows], dtype=float)
-    return positions, ids, extra
+    positions = np.array([[x, y] for _, x, y, _ in rows], dtype=float)
+    headings = np.array([heading for *_, heading in rows], dtype=float)
+    return positions, ids, extra, (None if np.all(np.isnan(headings)) else headings)
 
 
 def _open_plane(instance: Instance, sensors: np.ndarray, max_uncertainty: float) -> Instance:
@@ -372,9 +392,12 @@ def _thresholds(instance: Instance) -> str:
 def _instance_lines(instance: Instance) -> List[str]:
     min_x, min_y, max_x, max_y = instance.workspace.bounds
     name = instance.name or '(unnamed)'
+    cameras = (f' ({len(instance.candidate_locations)} locations x {instance.num_headings} '
+               f'headings; cameras see {math.degrees(instance.field_of_view_rad):.4g} deg)'
+               if instance.directional else '')
     return [f'Instance     {name}: {max_x - min_x:g} m x {max_y - min_y:g} m, '
             f'{len(instance.workspace.obstacles)} obstacles, {instance.num_targets} targets, '
-            f'{instance.num_candidates} candidates',
+            f'{instance.num_candidates} candidates{cameras}',
             f'Constraints  {_thresholds(instance)}']
 
 
@@ -392,6 +415,11 @@ def _check_lines(data: Mapping[str, Any], instance: Instance) -> List[str]:
 
 def _sensor_table(rows: Sequence[Mapping[str, Any]]) -> List[str]:
     width = max([len(row['id']) for row in rows] + [2])
+    if any(row.get('heading') is not None for row in rows):
+        lines = [f'  {"id":<{width}}  {"x [m]":>9}  {"y [m]":>9}  {"heading [deg]":>13}']
+        lines += [f'  {row["id"]:<{width}}  {row["x"]:9.3f}  {row["y"]:9.3f}  '
+                  f'{math.degrees(row["heading"]):13.1f}' for row in rows]
+        return lines
     lines = [f'  {"id":<{width}}  {"x [m]":>9}  {"y [m]":>9}']
     lines += [f'  {row["id"]:<{width}}  {row["x"]:9.3f}  {row["y"]:9.3f}' for row in rows]
     return lines
@@ -501,13 +529,14 @@ def _write_json(path: str, data: Mapping[str, Any]) -> None:
 
 
 def _plot(path: str, instance: Instance, sensors: np.ndarray, ids: Sequence[str],
-          evaluation_instance: Optional[Instance], progress) -> None:
+          evaluation_instance: Optional[Instance], progress,
+          headings_rad: Optional[np.ndarray] = None) -> None:
     from .plotting import plot_overview
     if progress is not None:
         progress(f'drawing {path}')
     try:
         plot_overview(instance, sensors, path, sensor_ids=ids,
-                      evaluation_instance=evaluation_instance)
+                      evaluation_instance=evaluation_instance, headings_rad=headings_rad)
     except OSError as error:
         raise InvalidRequestError(f'cannot write {path}: {error.strerror or error}') from None
 
@@ -546,7 +575,7 @@ def _run_solve(args: argparse.Namespace) -> int:
         open_plane = _open_plane(instance, result.sensors, data['guaranteed_uncertainty']) \
             if 'guaranteed_uncertainty' in data else None
         _plot(args.plot, instance, result.sensors, [row['id'] for row in data['sensors']],
-              open_plane, progress)
+              open_plane, progress, result.headings_rad)
     print(json.dumps(data, indent=2) if args.json else _solve_summary(instance, data))
     return EXIT_OK
 
@@ -554,18 +583,27 @@ def _run_solve(args: argparse.Namespace) -> int:
 def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[[str], None]],
                           open_plane_allowed: bool = True
                           ) -> Tuple[Instance, np.ndarray, List[str], Optional[Instance],
-                                     Dict[str, Any]]:
+                                     Dict[str, Any], Optional[np.ndarray]]:
     """
     Read ``args.instance`` and ``args.placement`` and check the placement (evaluate, deploy).
 
     Return (instance, positions (K, 2) [m], ids, the open-plane model of a constant_factor
     placement or None, the verdict as JSON-ready data, with the file's ``header.frame_id``
-    as ``frame_id``, None if it has none).  ``open_plane_allowed`` False refuses
-    a constant_factor placement (InvalidRequestError).
+    as ``frame_id``, None if it has none, the cameras' headings for a directional instance
+    or None).  ``open_plane_allowed`` False refuses a constant_factor placement
+    (InvalidRequestError).
 
     """
     instance = load_instance(args.instance)
-    sensors, ids, extra = read_placement(args.placement)
+    sensors, ids, extra, headings = read_placement(args.placement)
+    if not instance.directional:
+        headings = None
+    elif headings is None or np.isnan(headings).any():
+        missing = [ids[k] for k in range(len(ids)) if headings is None or np.isnan(headings[k])]
+        raise InvalidRequestError(
+            f'{args.instance} has cameras with a field_of_view of '
+            f'{instance.field_of_view_rad:.4g} rad; every sensor of {args.placement} needs a '
+            f'heading [rad] (missing: {", ".join(missing[:5])})')
     open_plane = extra.get('algorithm') == 'constant_factor'
     model_instance = instance
     if open_plane and not open_plane_allowed:
@@ -591,14 +629,15 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
         progress(f'{len(outside)} sensors lie outside the free space and see nothing: '
                  f'{", ".join(ids[k] for k in outside[:10])}')
     check = check_placement(model_instance, sensors,
-                            fine_points=verification_points(instance))
+                            fine_points=verification_points(instance), headings_rad=headings)
     data = {'instance': instance.name, 'model': instance.model.name,
-            'num_targets': int(instance.num_targets), 'sensors': _sensor_rows(sensors, ids),
+            'num_targets': int(instance.num_targets),
+            'sensors': _sensor_rows(sensors, ids, headings_rad=headings),
             'num_sensors': int(len(sensors)),
             'sensors_outside_free_space': [ids[k] for k in outside]}
     data.update(check_to_dict(check, instance))
     data['frame_id'] = _file_frame_id(extra)
-    return instance, sensors, ids, (model_instance if open_plane else None), data
+    return instance, sensors, ids, (model_instance if open_plane else None), data, headings
 
 
 def _file_frame_id(extra: Mapping[str, Any]) -> Optional[str]:
@@ -632,9 +671,9 @@ def _evaluation_lines(placement: str, instance: Instance, data: Mapping[str, Any
 
 def _run_evaluate(args: argparse.Namespace) -> int:
     progress = _progress(args.quiet)
-    instance, sensors, ids, open_plane, data = _check_placement_file(args, progress)
+    instance, sensors, ids, open_plane, data, headings = _check_placement_file(args, progress)
     if args.plot:
-        _plot(args.plot, instance, sensors, ids, open_plane, progress)
+        _plot(args.plot, instance, sensors, ids, open_plane, progress, headings)
     if args.json:
         print(json.dumps(data, indent=2))
     else:
@@ -668,8 +707,8 @@ class _Held:
 def _run_deploy(args: argparse.Namespace) -> int:
     held = _Held(_progress(args.quiet))
     _refuse_directories(args.output)
-    instance, sensors, ids, _, data = _check_placement_file(args, held,
-                                                            open_plane_allowed=False)
+    instance, sensors, ids, _, data, headings = _check_placement_file(
+        args, held, open_plane_allowed=False)
     frame_id = _deploy_frame_id(args, data['frame_id'])
     uncovered = data['num_uncovered_targets']
     if uncovered and not args.allow_uncovered:
@@ -681,7 +720,7 @@ def _run_deploy(args: argparse.Namespace) -> int:
         instance, sensors,
         max_uncertainty=achieved if achieved is not None else instance.max_uncertainty,
         bearing_stddev_rad=args.bearing_stddev, frame_id=frame_id, stamp_s=time.time(),
-        algorithm='surveyed', status='surveyed', ids=ids)
+        algorithm='surveyed', status='surveyed', ids=ids, headings_rad=headings)
     try:
         warning = deployment.save(args.output)
     except (OSError, DeploymentFileError) as error:

@@ -127,7 +127,8 @@ def request_data(request: ComputePlacement.Request,
             'target_spacing': request.target_spacing,
             'candidate_spacing': request.candidate_spacing,
             'model': request.model, 'max_uncertainty': request.max_uncertainty,
-            'min_angle': request.min_angle, 'max_distance': request.max_distance}
+            'min_angle': request.min_angle, 'max_distance': request.max_distance,
+            'field_of_view': request.field_of_view, 'num_headings': request.num_headings}
 
 
 def instance_from_request_data(data: Mapping[str, Any],
@@ -148,7 +149,8 @@ def instance_from_request_data(data: Mapping[str, Any],
         target_spacing_m=data['target_spacing'] or defaults.target_spacing_m,
         candidate_spacing_m=data['candidate_spacing'] or defaults.candidate_spacing_m,
         model=model, max_uncertainty=max_uncertainty, min_angle_rad=min_angle,
-        max_distance_m=max_distance, limits=defaults.limits)
+        max_distance_m=max_distance, limits=defaults.limits,
+        field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'))
 
 
 def request_options(request: ComputePlacement.Request,
@@ -198,6 +200,8 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
         request.max_uncertainty = float(data.get('max_uncertainty') or 0.0)
         request.min_angle = float(data.get('min_angle') or 0.0)
         request.max_distance = float(data.get('max_distance') or 0.0)
+        request.field_of_view = float(data.get('field_of_view') or 0.0)
+        request.num_headings = int(data.get('num_headings') or 0)
     except (TypeError, ValueError, IndexError, AssertionError) as error:
         raise InvalidRequestError(f'the instance holds a value that is not a number or a '
                                   f'[x, y] point: {error}') from None
@@ -449,9 +453,10 @@ def deployment_to_markers(deployment: Optional[Deployment],
     could not transform them at the time of the deployment.
 
     Namespaces: ``boundary`` (LINE_STRIP), ``obstacles`` (LINE_LIST), ``sensors``
-    (SPHERE_LIST), ``sensor_ids`` (TEXT_VIEW_FACING, one per sensor) and ``uncertainty``
-    (CUBE_LIST over the free space: green = low U, red = the network's worst U, magenta = no
-    valid pair).
+    (SPHERE_LIST), ``sensor_ids`` (TEXT_VIEW_FACING, one per sensor), ``fields_of_view``
+    (LINE_LIST, directional cameras only: the two edges and the heading of each camera's
+    view, D* long or a fifth of the workspace's size) and ``uncertainty`` (CUBE_LIST over
+    the free space: green = low U, red = the network's worst U, magenta = no valid pair).
 
     """
     markers = [Marker(action=Marker.DELETEALL)]
@@ -498,6 +503,9 @@ def deployment_to_markers(deployment: Optional[Deployment],
         text.color = _color(1.0, 1.0, 1.0)
         text.text = sensor.sensor_id
         markers.append(text)
+    if deployment.directional:
+        markers.append(_field_of_view_lines(marker('fields_of_view', Marker.LINE_LIST),
+                                            deployment, size))
     spacing, points, values = deployment.uncertainty_map(max_points)
     cloud = marker('uncertainty', Marker.CUBE_LIST)
     cloud.scale.x = cloud.scale.y = float(spacing)
@@ -509,6 +517,25 @@ def deployment_to_markers(deployment: Optional[Deployment],
     cloud.colors = _uncertainty_colors(values, scale)
     markers.append(cloud)
     return MarkerArray(markers=markers)
+
+
+def _field_of_view_lines(lines: Marker, deployment: Deployment, size: float) -> Marker:
+    """Fill a LINE_LIST with each directional camera's view edges and heading."""
+    reach = deployment.instance.max_distance_m
+    if not math.isfinite(reach):
+        reach = 0.2 * math.sqrt(deployment.workspace.area_m2)
+    lines.scale.x = 0.3 * size
+    lines.color = _color(0.1, 0.4, 1.0, 0.8)
+    for sensor in deployment.sensors:
+        if math.isnan(sensor.heading_rad) or sensor.field_of_view_rad >= 2.0 * math.pi:
+            continue
+        start = Point(x=sensor.x_m, y=sensor.y_m, z=0.0)
+        half = 0.5 * sensor.field_of_view_rad
+        for offset, length in ((-half, reach), (half, reach), (0.0, 0.5 * reach)):
+            angle = sensor.heading_rad + offset
+            lines.points.extend([start, Point(x=sensor.x_m + length * math.cos(angle),
+                                              y=sensor.y_m + length * math.sin(angle), z=0.0)])
+    return lines
 
 
 # --------------------------------------------------------------------------- YAML echo

@@ -117,13 +117,15 @@ class PlacementRaster:
 
 def rasterize_placement(instance: Instance, sensors: np.ndarray,
                         resolution: int = DEFAULT_RESOLUTION,
-                        evaluation_instance: Optional[Instance] = None) -> PlacementRaster:
+                        evaluation_instance: Optional[Instance] = None,
+                        headings_rad: Optional[np.ndarray] = None) -> PlacementRaster:
     """
     Evaluate assign(w, S) and its U on ``resolution`` cells along the workspace's longer side.
 
     ``evaluation_instance`` (default ``instance``) supplies visibility and the model; pass an
     obstacle-free open-plane instance for placements whose cameras stand outside the workspace
     (the constant-factor algorithm).  Cells are restricted to ``instance``'s free space.
+    ``headings_rad``: the cameras' headings for a directional instance.
 
     """
     sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
@@ -142,8 +144,10 @@ def rasterize_placement(instance: Instance, sensors: np.ndarray,
     label = np.full(len(centres), -1, dtype=np.int64)
     pairs = np.zeros((0, 2), dtype=np.int64)
     model_instance = evaluation_instance or instance
-    on_targets = evaluate_placement(model_instance, sensors, instance.targets)
-    evaluation = evaluate_placement(model_instance, sensors, centres[inside])
+    on_targets = evaluate_placement(model_instance, sensors, instance.targets,
+                                    headings_rad=headings_rad)
+    evaluation = evaluate_placement(model_instance, sensors, centres[inside],
+                                    headings_rad=headings_rad)
     uncertainty[inside] = evaluation.uncertainty
     covered = evaluation.covered
     if covered.any():
@@ -480,16 +484,19 @@ def plot_overview(instance: Instance, sensors: np.ndarray, path, title: Optional
                   robot_path: Optional[np.ndarray] = None, fixes: Optional[np.ndarray] = None,
                   sensor_ids: Optional[Sequence[str]] = None,
                   resolution: int = DEFAULT_RESOLUTION,
-                  evaluation_instance: Optional[Instance] = None) -> Path:
+                  evaluation_instance: Optional[Instance] = None,
+                  headings_rad: Optional[np.ndarray] = None) -> Path:
     """
     Write one PNG with both pictures: the heat map on top, the assignment regions below.
 
-    ``title`` (optional) goes above both panels.  Returns the path written.
+    ``title`` (optional) goes above both panels; ``headings_rad``: the cameras' headings for
+    a directional instance.  Returns the path written.
 
     """
     sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
     names = _sensor_ids(sensors, sensor_ids)
-    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance)
+    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance,
+                                 headings_rad)
     fig = Figure(figsize=_figure_size(instance, sensors, panels=2), layout='constrained')
     top, bottom = fig.subplots(2, 1)
     _draw_heat(fig, top, instance, sensors, names, raster, None, True, robot_path, fixes)

@@ -180,6 +180,7 @@ def run_compute_job(job: ComputeJob,
         bearing_stddev_rad=job.bearing_stddev_rad, frame_id=job.frame_id,
         algorithm=result.algorithm, status=result.status, lower_bound=result.lower_bound,
         stamp_s=job.stamp_s, open_plane=result.candidate_indices is None,
+        headings_rad=result.headings_rad,
         uncertainty_factor=max(1.0, float(result.details.get('uncertainty_factor', 1.0))))
     outcome = ComputeOutcome(result=result, deployment=deployment,
                              num_targets=instance.num_targets,

@@ -40,7 +40,9 @@ from rclpy.qos import DurabilityPolicy
 from ros_helpers import DOMAIN_ID
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
-from sensor_placement_ros.conversions import (instance_dict_to_request, message_to_yaml,
+from sensor_placement_ros.conversions import (instance_dict_to_request,
+                                              instance_from_request_data, message_to_yaml,
+                                              PlacementDefaults, request_data,
                                               time_to_seconds)
 from sensor_placement_ros.core.coverage import assign as core_assign
 from sensor_placement_ros.core.deployment import load_deployment
@@ -1012,6 +1014,50 @@ def test_without_publish_tf_the_node_publishes_no_frames_and_a_bad_prefix_is_ref
     assert list(status_values(status)) == ['camera_frame_prefix']
     assert "'floor 2/cam_00' holds white space" in status_values(status)['camera_frame_prefix']
     assert '/notf' not in publishers
+
+
+def test_a_placement_of_directional_cameras_carries_their_headings(tmp_path):
+    request = compute_request(algorithm='exact', time_limit=60.0)
+    request.field_of_view = math.pi / 2.0          # 90 deg cameras, 8 headings per location
+    with placement_node(str(tmp_path / 'deployment.json'), namespace='/directional'):
+        helper = NodeClient('directional_client', namespace='directional')
+        try:
+            response = helper.call(ComputePlacement, 'compute_placement', request,
+                                   timeout_s=120.0)
+            assert response.success, response.message
+            assert response.num_candidates == 8 * compute_plain_candidates()
+            placement = response.placement
+            frames = helper.static_frames(lambda frames: {
+                f'directional/{sensor.id}' for sensor in placement.sensors} <= set(frames))
+            point = (2.5, 7.5)
+            assignment = helper.call(GetAssignment, 'get_assignment',
+                                     assignment_request(*point))
+            positions = sensor_positions(placement)
+            ids = list(assignment.sensor_ids)
+            bearings = bearings_from(positions, ids, point)
+            fix = helper.call(Localize, 'localize', localize_request(ids, bearings))
+            turned = helper.call(Localize, 'localize',
+                                 localize_request(ids, [bearings[0] + math.pi, bearings[1]]))
+        finally:
+            helper.close()
+    headings = [sensor.heading for sensor in placement.sensors]
+    assert all(math.isfinite(heading) for heading in headings)
+    assert {sensor.field_of_view for sensor in placement.sensors} == {math.pi / 2.0}
+    for sensor in placement.sensors:        # the frame's yaw is the heading
+        rotation = frames[f'directional/{sensor.id}'].transform.rotation
+        assert math.atan2(2.0 * rotation.w * rotation.z,
+                          1.0 - 2.0 * rotation.z ** 2) == pytest.approx(
+            math.atan2(math.sin(sensor.heading), math.cos(sensor.heading)))
+    assert fix.success, fix.message
+    assert fix.pose.pose.pose.position.x == pytest.approx(point[0], abs=1e-6)
+    assert turned.result == Localize.Response.RESULT_INVALID_REQUEST
+    assert 'outside its field of view' in turned.message
+
+
+def compute_plain_candidates():
+    """Return the number of candidate locations of the small room (omnidirectional)."""
+    return instance_from_request_data(request_data(compute_request(), PlacementDefaults()),
+                                      PlacementDefaults()).num_candidates
 
 
 def test_a_bad_workspace_file_is_an_error_on_diagnostics_and_the_node_serves_on(tmp_path):

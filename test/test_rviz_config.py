@@ -69,6 +69,15 @@ def test_the_listed_namespaces_are_the_ones_the_markers_use():
     markers = deployment_to_markers(deployment).markers
     used = {marker.ns for marker in markers if marker.ns}
     assert {marker.header.frame_id for marker in markers[1:]} == {'map'}
+    # Directional cameras add their fields of view.
+    directional = make_instance([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]], (),
+                                target_spacing_m=2.0, candidate_spacing_m=5.0,
+                                model='gdop', max_uncertainty=200.0, field_of_view_rad=2.0)
+    cameras = Deployment.from_placement(
+        directional, np.array([[0.0, 0.0], [10.0, 0.0]]), max_uncertainty=100.0,
+        bearing_stddev_rad=0.01, headings_rad=[0.8, 2.3])
+    used |= {marker.ns for marker in deployment_to_markers(cameras).markers if marker.ns}
     _, displays = _displays()
     listed = displays['rviz_default_plugins/MarkerArray']['Namespaces']
+    assert 'fields_of_view' in used
     assert set(listed) == used and all(listed.values())

@@ -69,8 +69,12 @@ class Coverage:
                                  instance.candidates[candidate_j],
                                  instance.targets[target_index], instance.model,
                                  self.threshold, self.min_angle_rad, instance.max_distance_m)
-        return (valid & self.visible[target_index, candidate_i]
-                & self.visible[target_index, candidate_j] & (candidate_i != candidate_j))
+        valid &= (self.visible[target_index, candidate_i]
+                  & self.visible[target_index, candidate_j] & (candidate_i != candidate_j))
+        if instance.directional:    # two headings at one location: no baseline
+            valid &= np.any(instance.candidates[candidate_i]
+                            != instance.candidates[candidate_j], axis=-1)
+        return valid
 
     @property
     def threshold(self) -> float:
@@ -122,7 +126,9 @@ class Coverage:
 def build_coverage(instance: Instance) -> Coverage:
     """Compute visibility (within D*) and directions for every target × candidate pair."""
     visible = visibility_matrix(instance.workspace, instance.targets, instance.candidates,
-                                max_range_m=instance.max_distance_m)
+                                max_range_m=instance.max_distance_m,
+                                **_field_of_view(instance, instance.candidate_headings_rad,
+                                                 instance.num_candidates))
     offset = instance.candidates[None, :, :] - instance.targets[:, None, :]
     directions = np.arctan2(offset[..., 1], offset[..., 0])
     min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
@@ -158,6 +164,18 @@ class Evaluation:
         return float(self.uncertainty.max()) if len(self.uncertainty) else 0.0
 
 
+def _field_of_view(instance: Instance, headings_rad: Optional[np.ndarray],
+                   count: int) -> dict:
+    """Return visibility_matrix's heading arguments for ``count`` sensors (none: omni)."""
+    if headings_rad is None or not instance.directional:
+        return {}
+    headings = np.asarray(headings_rad, dtype=float).reshape(-1)
+    if len(headings) != count:
+        raise InvalidRequestError(f'{len(headings)} headings for {count} sensors')
+    return {'headings_rad': headings,
+            'field_of_view_rad': np.full(count, instance.field_of_view_rad)}
+
+
 def _xy_rows(value: Any, what: str) -> np.ndarray:
     """Return ``value`` as finite (K, 2) positions [m] (empty: (0, 2)), or raise."""
     return xy_rows(value, InvalidRequestError, what)
@@ -166,7 +184,8 @@ def _xy_rows(value: Any, what: str) -> np.ndarray:
 def evaluate_placement(instance: Instance, sensors: np.ndarray,
                        points: Optional[np.ndarray] = None,
                        chunk_elements: int = 4_000_000,
-                       max_sensors_per_point: int = 16) -> Evaluation:
+                       max_sensors_per_point: int = 16,
+                       headings_rad: Optional[np.ndarray] = None) -> Evaluation:
     """
     Compute assign(w, S) and its U at each point (default: the instance's targets).
 
@@ -175,6 +194,8 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     ``max_sensors_per_point`` sensors see a point, the best pair is sought among the nearest
     ``max_sensors_per_point`` of them: the result is then an upper bound on U(assign(w, S), w)
     and the coverage verdict is conservative (a point reported covered is covered).
+    ``headings_rad`` (one per sensor) restricts what each sees to the instance's field of view
+    around it (ignored for an omnidirectional instance; None: omnidirectional sensors).
 
     """
     sensors = _xy_rows(sensors, 'sensors')
@@ -190,7 +211,8 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     if len(sensors) < 2 or count == 0:
         return Evaluation(points, best_value, best_pair)
     visible = visibility_matrix(instance.workspace, points, sensors,
-                                max_range_m=instance.max_distance_m)
+                                max_range_m=instance.max_distance_m,
+                                **_field_of_view(instance, headings_rad, len(sensors)))
     min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
                                     instance.min_angle_rad)
     # Pairs among the sensors a point sees: no point needs more columns than the most any
@@ -245,13 +267,15 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     return Evaluation(points, best_value, best_pair)
 
 
-def assign(instance: Instance, sensors: np.ndarray,
-           point: np.ndarray) -> tuple[Optional[tuple[int, int]], float]:
+def assign(instance: Instance, sensors: np.ndarray, point: np.ndarray,
+           headings_rad: Optional[np.ndarray] = None
+           ) -> tuple[Optional[tuple[int, int]], float]:
     """Return the best valid pair (i, j) at ``point`` and its U, or (None, inf)."""
     where = float_array(point, InvalidRequestError, 'point: expected [x, y] ({reason})')
     if where.shape != (2,) and where.shape != (1, 2):
         raise InvalidRequestError(f'point: expected [x, y], got shape {where.shape}')
-    evaluation = evaluate_placement(instance, sensors, where.reshape(1, 2))
+    evaluation = evaluate_placement(instance, sensors, where.reshape(1, 2),
+                                    headings_rad=headings_rad)
     i, j = evaluation.best_pair[0]
     if i < 0:
         return None, math.inf
@@ -324,19 +348,24 @@ def _min_angle_of_pairs(instance: Instance, sensors: np.ndarray, evaluation: Eva
 
 
 def check_placement(instance: Instance, sensors: np.ndarray, verification_factor: int = 4,
-                    fine_points: Optional[np.ndarray] = None) -> PlacementCheck:
+                    fine_points: Optional[np.ndarray] = None,
+                    headings_rad: Optional[np.ndarray] = None) -> PlacementCheck:
     """
     Check a placement on the planning targets and on a finer verification grid.
 
-    ``fine_points`` overrides the verification grid (default: :func:`verification_points`).
+    ``fine_points`` overrides the verification grid (default: :func:`verification_points`);
+    ``headings_rad``: the sensors' headings for a directional instance (see
+    :func:`evaluate_placement`; a directional instance needs them).
 
     """
     sensors = _xy_rows(sensors, 'sensors')
-    on_targets = evaluate_placement(instance, sensors)
+    if instance.directional and headings_rad is None:
+        raise InvalidRequestError('a placement of directional cameras needs their headings')
+    on_targets = evaluate_placement(instance, sensors, headings_rad=headings_rad)
     uncovered = np.flatnonzero(~on_targets.covered)
     if fine_points is None:
         fine_points = verification_points(instance, verification_factor)
-    fine = evaluate_placement(instance, sensors, fine_points)
+    fine = evaluate_placement(instance, sensors, fine_points, headings_rad=headings_rad)
     fine_covered = fine.uncertainty[fine.covered]
     return PlacementCheck(
         valid=len(uncovered) == 0, num_sensors=len(sensors), uncovered_targets=uncovered,

@@ -77,7 +77,7 @@ from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_v
                      range_uncertainty)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import Fix, triangulate, triangulate_pair
-from .visibility import segments_in_free_space
+from .visibility import in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
 __all__ = ['DeployedSensor', 'Deployment', 'Localization', 'load_deployment', 'major_axis_m',
@@ -215,6 +215,20 @@ class Deployment:
         if frame_problem:
             raise InvalidRequestError(f'frame_id {frame_problem} (tf2 cannot use it)')
         self.positions = np.array([[s.x_m, s.y_m] for s in self.sensors], dtype=float)
+        #: Headings [rad] (NaN: omnidirectional) and fields of view [rad] of the sensors.
+        self.headings = np.array([s.heading_rad for s in self.sensors], dtype=float)
+        self.fields_of_view = np.array([s.field_of_view_rad for s in self.sensors],
+                                       dtype=float)
+        if not (np.all(np.isfinite(self.fields_of_view)) and np.all(self.fields_of_view > 0.0)
+                and np.all(np.isnan(self.headings) | np.isfinite(self.headings))):
+            raise InvalidRequestError('sensor headings must be finite or null (omnidirectional) '
+                                      'and fields of view finite and > 0 rad')
+        directional = ~np.isnan(self.headings) & (self.fields_of_view < 2.0 * math.pi)
+        #: True when some sensor sees only within its field of view around its heading.
+        self.directional = bool(directional.any())
+        if self.directional and len(np.unique(self.fields_of_view[directional])) > 1:
+            raise InvalidRequestError('the directional cameras of a network must share one '
+                                      'field_of_view')
         self.stddevs = np.array([s.bearing_stddev_rad for s in self.sensors], dtype=float)
         # Python floats for the scalar two-bearing path of localize (no numpy per call).
         self._xy = [(float(x), float(y)) for x, y in self.positions]
@@ -245,7 +259,14 @@ class Deployment:
         self.instance = Instance(workspace=evaluation_workspace, targets=np.zeros((0, 2)),
                                  candidates=self.positions, model=model,
                                  max_uncertainty=u_star, min_angle_rad=alpha,
-                                 max_distance_m=d_star, name=str(data.get('name', '')))
+                                 max_distance_m=d_star, name=str(data.get('name', '')),
+                                 field_of_view_rad=float(self.fields_of_view[directional][0])
+                                 if self.directional else 2.0 * math.pi,
+                                 candidate_headings_rad=np.where(directional, self.headings,
+                                                                 np.nan)
+                                 if self.directional else None)
+        #: What evaluate_placement takes as the sensors' headings (None: omnidirectional).
+        self._evaluation_headings = self.instance.candidate_headings_rad
         self._uncertainty_map: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
         self._sensor_inside = evaluation_workspace.contains(self.positions)
         #: Free-space edges for the scalar sight-line test (small workspaces only).
@@ -279,7 +300,8 @@ class Deployment:
                        status: str = '', lower_bound: int = 0,
                        open_plane: bool = False,
                        uncertainty_factor: float = 1.0,
-                       ids: Optional[Sequence[str]] = None) -> 'Deployment':
+                       ids: Optional[Sequence[str]] = None,
+                       headings_rad: Optional[Sequence[float]] = None) -> 'Deployment':
         """
         Deploy ``sensors`` (K, 2) [m] computed for ``instance``.
 
@@ -288,10 +310,21 @@ class Deployment:
         obstacle-free plane, while robot positions are still checked against the workspace.
         ``uncertainty_factor`` scales U* for the validity of pairs: an approximation that
         guarantees U(S, W) <= 6 U* is served with pairs valid up to 6 U*.  ``ids`` names the
-        sensors (a surveyed network keeps its own; default ``cam_00``, ...).
+        sensors (a surveyed network keeps its own; default ``cam_00``, ...).  ``headings_rad``
+        (one per sensor, a directional instance's placement needs them) are the cameras'
+        headings; their field of view is the instance's.
 
         """
         positions = np.asarray(sensors, dtype=float).reshape(-1, 2)
+        if instance.directional and headings_rad is None:
+            raise InvalidRequestError('a placement of directional cameras needs their headings')
+        if instance.directional:
+            headings = [float(value) for value in np.asarray(headings_rad, dtype=float)]
+            if len(headings) != len(positions):
+                raise InvalidRequestError(f'{len(headings)} headings for {len(positions)} '
+                                          f'sensors')
+        else:
+            headings = [math.nan] * len(positions)
         stddev = float(bearing_stddev_rad)
         if not (math.isfinite(stddev) and stddev > 0.0):
             raise InvalidRequestError(f'bearing_stddev must be > 0 rad, got {stddev!r}')
@@ -301,8 +334,9 @@ class Deployment:
             raise InvalidRequestError(f'{len(names)} ids for {len(positions)} sensors')
         deployed = tuple(
             DeployedSensor(sensor_id=sensor_id, x_m=float(x), y_m=float(y),
-                           bearing_stddev_rad=stddev, max_range_m=max_range)
-            for sensor_id, (x, y) in zip(names, positions))
+                           bearing_stddev_rad=stddev, max_range_m=max_range,
+                           heading_rad=heading, field_of_view_rad=instance.field_of_view_rad)
+            for sensor_id, (x, y), heading in zip(names, positions, headings))
         return cls(sensors=deployed, instance_data=instance_to_dict(instance),
                    model=instance.model.name, max_uncertainty=float(max_uncertainty),
                    frame_id=str(frame_id),
@@ -484,6 +518,9 @@ class Deployment:
         if math.isfinite(instance.max_distance_m):
             distance = np.hypot(sensors[:, 0] - point[0], sensors[:, 1] - point[1])
             visible &= distance <= instance.max_distance_m * (1.0 + 1e-12)
+        if self.directional:
+            visible &= in_field_of_view(sensors, point[None, :], self.headings,
+                                        self.fields_of_view)[0]
         candidates = np.flatnonzero(visible)
         seen = candidates[_segments_visible(instance.workspace, point, sensors[candidates])]
         if len(seen) < 2:
@@ -548,7 +585,8 @@ class Deployment:
 
         """
         ids = list(ids)
-        quick = self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
+        quick = None if self.directional else \
+            self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
         if quick is not None:
             return quick
         if mode not in LOCALIZE_MODES:
@@ -576,6 +614,8 @@ class Deployment:
             raise InvalidRequestError('bearings must be finite (found NaN or inf)')
         if not all(math.isfinite(value) and value > 0.0 for value in stddevs.tolist()):
             raise InvalidRequestError('bearing stddevs must be finite and > 0 rad')
+        if self.directional:
+            self._check_bearings_in_view(indices, bearings, stddevs, tolerance_sigma)
         sensors = self.positions[indices]
         if len(ids) == 2:
             fix = triangulate_pair(sensors[0], bearings[0], sensors[1], bearings[1],
@@ -610,6 +650,27 @@ class Deployment:
         return Localization(fix=all_fix, used_ids=ids,
                             uncertainty=self.pair_uncertainty(rated, all_fix.position),
                             mode='all', pair_fix=pair_fix, pair_ids=pair_ids, all_fix=all_fix)
+
+    def _check_bearings_in_view(self, indices: np.ndarray, bearings: np.ndarray,
+                                stddevs: np.ndarray, tolerance_sigma: float) -> None:
+        """
+        Raise InvalidRequestError for a bearing outside its camera's field of view.
+
+        A camera cannot measure a robot outside ±field_of_view/2 of its heading; such a
+        bearing is one of another camera or in another frame.  ``tolerance_sigma`` bearing
+        standard deviations of slack are allowed at the edges.
+        """
+        headings = self.headings[indices]
+        deviation = np.abs((bearings - headings + math.pi) % (2.0 * math.pi) - math.pi)
+        limit = 0.5 * self.fields_of_view[indices] + float(tolerance_sigma) * stddevs
+        outside = np.flatnonzero(~np.isnan(headings) & (deviation > limit))
+        if len(outside):
+            k = int(outside[0])
+            raise InvalidRequestError(
+                f'bearing {float(bearings[k]):.4g} rad of {self.ids[int(indices[k])]} lies '
+                f'outside its field of view ({float(self.fields_of_view[indices[k]]):.4g} rad '
+                f'around heading {float(headings[k]):.4g} rad); bearings are in the network '
+                f'frame {self.frame_id!r}')
 
     def _localize_two(self, ids: List[str], bearings_rad: Sequence[float],
                       stddevs_rad: Optional[Sequence[float]], mode: str,
@@ -772,7 +833,8 @@ class Deployment:
         if self._uncertainty_map is None or len(self._uncertainty_map[1]) > 4 * max_points:
             spacing = math.sqrt(self.workspace.area_m2 / max(1, int(max_points)))
             points = self.workspace.sample_grid(spacing, max_points=16 * max_points + 100)
-            evaluation = evaluate_placement(self.instance, self.positions, points)
+            evaluation = evaluate_placement(self.instance, self.positions, points,
+                                            headings_rad=self._evaluation_headings)
             self._uncertainty_map = (spacing, points, evaluation.uncertainty)
         return self._uncertainty_map
 

@@ -31,11 +31,23 @@ thresholds.  Instance files are JSON or YAML with these keys (SI units, angles i
     max_uncertainty: 4.0          # U*: [m^2] for gdop, [-] for range; 0 = none (constrained)
     min_angle: 0.785398           # alpha* [rad], 0 = no angle constraint
     max_distance: 0.4             # D* [m], 0 = unlimited
+    field_of_view: 1.5708         # cameras' horizontal field of view [rad]; 0 or 2*pi =
+                                  # omnidirectional (default)
+    num_headings: 8               # headings tried per candidate location when the field of
+                                  # view is below 2*pi; 0 = auto (default)
 
 Generated targets lie on a grid of ``target_spacing`` in the free space, plus the boundary's
 corners (``include_boundary_vertices``), because users expect room corners to be covered.
 Generated candidates lie on a grid of ``candidate_spacing`` in the free space, plus the
 boundary's corners (cameras are often mounted in corners).
+
+Directional cameras: with a ``field_of_view`` below 2π, every candidate location becomes
+``num_headings`` candidates, one per heading 2πk/K (k = 0..K−1, radians from the x axis,
+counter-clockwise), and a candidate sees a target only within ±field_of_view/2 of its
+heading.  The default K (:func:`default_num_headings`) is ⌈4π / field_of_view⌉, so that
+neighbouring headings overlap by half a field of view (8 for 90°).  ``Instance.candidates``
+then holds each location K times in a row, ``candidate_headings_rad`` the headings; two
+cameras at one location never form a valid pair (no baseline).
 """
 
 from dataclasses import dataclass, field, replace
@@ -53,7 +65,7 @@ from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
 
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'check_instance_format',
-           'instance_to_dict',
+           'instance_to_dict', 'default_num_headings', 'MAX_NUM_HEADINGS',
            'load_instance', 'read_document', 'save_instance',
            'DEFAULT_LIMITS', 'SizeLimits']
 
@@ -68,6 +80,18 @@ class SizeLimits:
 
 
 DEFAULT_LIMITS = SizeLimits()
+
+#: Most headings per candidate location a directional instance may ask for.
+MAX_NUM_HEADINGS = 360
+#: A full turn [rad]: the field of view of an omnidirectional camera.
+FULL_TURN_RAD = 2.0 * math.pi
+
+
+def default_num_headings(field_of_view_rad: float) -> int:
+    """Return ⌈4π / field_of_view⌉ (headings overlapping by half a field of view), 1 for 2π."""
+    if field_of_view_rad >= FULL_TURN_RAD:
+        return 1
+    return min(MAX_NUM_HEADINGS, int(math.ceil(2.0 * FULL_TURN_RAD / field_of_view_rad - 1e-9)))
 
 
 @dataclass(frozen=True)
@@ -92,6 +116,25 @@ class Instance:
     name: str = ''
     explicit_targets: bool = False
     explicit_candidates: bool = False
+    field_of_view_rad: float = FULL_TURN_RAD
+    candidate_headings_rad: Optional[np.ndarray] = field(default=None, repr=False)
+    num_headings: int = 1
+
+    @property
+    def directional(self) -> bool:
+        """Return True when the cameras have a field of view below 2π (headings matter)."""
+        return self.candidate_headings_rad is not None
+
+    @property
+    def candidate_locations(self) -> np.ndarray:
+        """Return the distinct candidate locations (each ``num_headings`` times in candidates)."""
+        return self.candidates[::self.num_headings] if self.directional else self.candidates
+
+    def headings_of(self, candidate_indices: Any) -> Optional[np.ndarray]:
+        """Return the headings [rad] of these candidates, None for omnidirectional ones."""
+        if not self.directional:
+            return None
+        return self.candidate_headings_rad[np.asarray(candidate_indices, dtype=np.int64)]
 
     @property
     def num_targets(self) -> int:
@@ -104,8 +147,26 @@ class Instance:
         return len(self.candidates)
 
     def with_points(self, targets: Optional[np.ndarray] = None,
-                    candidates: Optional[np.ndarray] = None) -> 'Instance':
-        """Return a copy with other targets and/or candidates."""
+                    candidates: Optional[np.ndarray] = None,
+                    headings_rad: Optional[np.ndarray] = None) -> 'Instance':
+        """
+        Return a copy with other targets and/or candidates.
+
+        New candidates of a directional instance need their ``headings_rad`` (one per row;
+        the copy then holds them as given, one heading per candidate).
+        """
+        if candidates is not None and self.directional:
+            if headings_rad is None:
+                raise InvalidRequestError('new candidates of a directional instance need '
+                                          'their headings')
+            headings = np.asarray(headings_rad, dtype=float).reshape(-1)
+            if len(headings) != len(candidates):
+                raise InvalidRequestError(f'{len(headings)} headings for {len(candidates)} '
+                                          f'candidates')
+            return replace(self, targets=self.targets if targets is None
+                           else _points(targets, 'targets'),
+                           candidates=_points(candidates, 'candidates'),
+                           candidate_headings_rad=headings, num_headings=1)
         return replace(self,
                        targets=self.targets if targets is None else _points(targets, 'targets'),
                        candidates=self.candidates if candidates is None
@@ -140,14 +201,19 @@ def make_instance(boundary: Sequence[Sequence[float]],
                   max_distance_m: Optional[float] = None,
                   include_boundary_vertices: bool = True,
                   name: str = '',
-                  limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
+                  limits: SizeLimits = DEFAULT_LIMITS,
+                  field_of_view_rad: Optional[float] = None,
+                  num_headings: Optional[int] = None) -> Instance:
     """
     Validate everything and build an :class:`Instance`.
 
     Empty or missing ``targets`` / ``candidates`` are generated on grids of the spacings.
     ``max_uncertainty`` 0 or None means no U* (allowed only for the constrained model);
-    ``max_distance_m`` 0 or None means unlimited.  Size is checked against ``limits`` before
-    any grid is allocated (TooLargeError).
+    ``max_distance_m`` 0 or None means unlimited.  ``field_of_view_rad`` 0, None or 2π means
+    omnidirectional cameras; below 2π each candidate location is tried at ``num_headings``
+    headings (0 or None: :func:`default_num_headings`).  Size is checked against ``limits``
+    before any grid is allocated (TooLargeError); the candidates counted are the
+    location × heading ones.
 
     """
     workspace = Workspace.from_coordinates(boundary, obstacles)
@@ -184,6 +250,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
                                        max_points=16 * limit + 1000)
         return points
 
+    field_of_view, headings_per_location = _directions(field_of_view_rad, num_headings)
+
     for spacing, what in ((target_spacing_m, 'target'), (candidate_spacing_m, 'candidate')):
         if spacing is not None and not 0.0 < _threshold(spacing, f'{what}_spacing',
                                                         zero_means_none=False) < math.inf:
@@ -199,7 +267,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
     if explicit_candidates:
         candidate_points = _points(candidates, 'candidates')
     else:
-        candidate_points = generated(candidate_spacing_m, 'candidate', limits.max_candidates)
+        candidate_points = generated(candidate_spacing_m, 'candidate',
+                                     max(2, limits.max_candidates // headings_per_location))
     for points, what in ((target_points, 'targets'), (candidate_points, 'candidates')):
         outside = np.flatnonzero(~workspace.contains(points))
         if len(outside):
@@ -211,7 +280,12 @@ def make_instance(boundary: Sequence[Sequence[float]],
         raise InvalidRequestError('no targets: the target grid is empty; use a finer spacing')
     if len(candidate_points) < 2:
         raise InvalidRequestError('at least 2 candidate locations are needed to triangulate')
-    check_size(len(target_points), len(candidate_points), limits)
+    check_size(len(target_points), len(candidate_points) * headings_per_location, limits)
+    headings = None
+    if field_of_view < FULL_TURN_RAD:
+        turn = FULL_TURN_RAD * np.arange(headings_per_location) / headings_per_location
+        headings = np.tile(turn, len(candidate_points))
+        candidate_points = np.repeat(candidate_points, headings_per_location, axis=0)
     return Instance(workspace=workspace, targets=target_points, candidates=candidate_points,
                     model=uncertainty_model, max_uncertainty=u_star, min_angle_rad=alpha,
                     max_distance_m=d_star,
@@ -220,7 +294,41 @@ def make_instance(boundary: Sequence[Sequence[float]],
                     else float(candidate_spacing_m),
                     include_boundary_vertices=bool(include_boundary_vertices), name=str(name),
                     explicit_targets=explicit_targets,
-                    explicit_candidates=explicit_candidates)
+                    explicit_candidates=explicit_candidates,
+                    field_of_view_rad=field_of_view, candidate_headings_rad=headings,
+                    num_headings=headings_per_location)
+
+
+def _directions(field_of_view_rad: Optional[float],
+                num_headings: Optional[int]) -> tuple:
+    """Return (field of view [rad], headings per candidate location) from user values."""
+    if field_of_view_rad is None:
+        field_of_view = FULL_TURN_RAD
+    else:
+        field_of_view = real_number(field_of_view_rad, InvalidRequestError,
+                                    f'field_of_view must be a number, got '
+                                    f'{shown(field_of_view_rad)}')
+        if not 0.0 <= field_of_view <= FULL_TURN_RAD * (1.0 + 1e-12):
+            raise InvalidRequestError(
+                f'field_of_view must be in (0, 2*pi] rad (0 = omnidirectional), got '
+                f'{shown(field_of_view_rad)}')
+        if field_of_view == 0.0 or field_of_view >= FULL_TURN_RAD:
+            field_of_view = FULL_TURN_RAD
+    count = 0
+    if num_headings is not None:
+        if isinstance(num_headings, bool) or not float(
+                real_number(num_headings, InvalidRequestError,
+                            f'num_headings must be a whole number, got {shown(num_headings)}')
+        ).is_integer():
+            raise InvalidRequestError(
+                f'num_headings must be a whole number, got {shown(num_headings)}')
+        count = int(num_headings)
+        if not 0 <= count <= MAX_NUM_HEADINGS:
+            raise InvalidRequestError(f'num_headings must be in 0..{MAX_NUM_HEADINGS} (0 = '
+                                      f'auto), got {shown(num_headings)}')
+    if field_of_view >= FULL_TURN_RAD:
+        return FULL_TURN_RAD, 1
+    return field_of_view, count or default_num_headings(field_of_view)
 
 
 def _refuse_repeated(points: np.ndarray, what: str) -> None:
@@ -249,7 +357,7 @@ def check_size(num_targets: int, num_candidates: int, limits: SizeLimits) -> Non
 
 _KEYS = {'name', 'boundary', 'obstacles', 'targets', 'candidates', 'target_spacing',
          'candidate_spacing', 'include_boundary_vertices', 'model', 'max_uncertainty',
-         'min_angle', 'max_distance'}
+         'min_angle', 'max_distance', 'field_of_view', 'num_headings'}
 
 
 _NUMBER_KEYS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_angle',
@@ -284,6 +392,7 @@ def check_instance_format(data: Any) -> None:
     for key in _NUMBER_KEYS:
         _threshold(data.get(key), key, zero_means_none=True)
     _flag(data.get('include_boundary_vertices', True), 'include_boundary_vertices')
+    _directions(data.get('field_of_view'), data.get('num_headings'))
     if data.get('candidates') is not None:
         candidates = _points(data['candidates'], 'candidates')
         if len(candidates) > 1:
@@ -304,7 +413,8 @@ def instance_from_dict(data: Mapping[str, Any],
         max_distance_m=data.get('max_distance'),
         include_boundary_vertices=_flag(data.get('include_boundary_vertices', True),
                                         'include_boundary_vertices'),
-        name=data.get('name', ''), limits=limits)
+        name=data.get('name', ''), limits=limits,
+        field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'))
     return instance
 
 
@@ -375,7 +485,10 @@ def instance_to_dict(instance: Instance, with_points: bool = False) -> Dict[str,
     if with_points or instance.explicit_targets:
         data['targets'] = instance.targets.tolist()
     if with_points or instance.explicit_candidates:
-        data['candidates'] = instance.candidates.tolist()
+        data['candidates'] = instance.candidate_locations.tolist()
+    if instance.directional:
+        data['field_of_view'] = float(instance.field_of_view_rad)
+        data['num_headings'] = int(instance.num_headings)
     return data
 
 

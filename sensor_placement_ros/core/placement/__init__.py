@@ -61,9 +61,18 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     ``solver`` names the ILP back-end for ``exact``/``auto`` (``auto``, ``highs``, ``cbc``,
     ``cpsat``, as installed); ``time_limit_s`` bounds the whole call.  ``cover_disks`` (1..7)
     selects the (α, β) trade-off of the constant-factor algorithm.  ``threads`` is how many
-    threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).
+    threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).  For a
+    directional instance the result's ``headings_rad`` holds each camera's heading.
 
     """
+    result = _solve(instance, algorithm, solver, time_limit_s, progress, cover_disks, threads)
+    if instance.directional and result.candidate_indices is not None:
+        result.headings_rad = instance.headings_of(result.candidate_indices)
+    return result
+
+
+def _solve(instance: Instance, algorithm: str, solver: str, time_limit_s: float,
+           progress: Progress, cover_disks: int, threads: Optional[int]) -> PlacementResult:
     if not isinstance(instance, Instance):
         raise InvalidRequestError(f'solve needs an Instance, got {type(instance).__name__}')
     if progress is not None and not callable(progress):
@@ -76,6 +85,10 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
         raise InvalidRequestError(f'time_limit must be a positive number of seconds, '
                                   f'got {time_limit_s!r}')
     if algorithm == 'constant_factor':
+        if instance.directional:
+            raise InvalidRequestError(
+                'constant_factor placement places omnidirectional cameras (paper Section '
+                'III); use exact, greedy or auto for cameras with a field_of_view')
         return _solve_constant_factor(instance, cover_disks)
     from . import exact, greedy
     if solver != 'auto' and solver not in exact.available_solvers():

@@ -315,7 +315,8 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
                           f'({details.get("stopped", "time limit")})')
     placement = np.unique(np.asarray(placement, dtype=np.int64))
     solve_time = time.monotonic() - started
-    check = check_placement(instance, instance.candidates[placement])
+    check = check_placement(instance, instance.candidates[placement],
+                            headings_rad=instance.headings_of(placement))
     if not check.valid:
         raise SolverError(f'{solver} returned a placement the checker rejects: {check.message}')
     lower_bound = int(min(max(lower_bound, 2), len(placement)))

@@ -615,7 +615,8 @@ def _satisfy_checker(instance: Instance, table: PairTable,
     of repair rounds); raises SolverError if the checker still disagrees.
 
     """
-    check = check_placement(instance, instance.candidates[indices])
+    check = check_placement(instance, instance.candidates[indices],
+                            headings_rad=instance.headings_of(indices))
     repairs = 0
     while not check.valid:
         if repairs == _CHECKER_REPAIR_ROUNDS:
@@ -632,7 +633,8 @@ def _satisfy_checker(instance: Instance, table: PairTable,
             choice = pairs[order[min(repairs - 1, len(order) - 1)]]
             added += [table.first[choice], table.second[choice]]
         indices = np.union1d(indices, np.asarray(added, dtype=np.int64))
-        check = check_placement(instance, instance.candidates[indices])
+        check = check_placement(instance, instance.candidates[indices],
+                                headings_rad=instance.headings_of(indices))
     return indices, check, repairs
 
 
@@ -765,7 +767,7 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     achieved = _best_angle_margin(coverage, indices)
     bound = packing_lower_bound(table)
     sensors = candidates[indices]
-    check = check_placement(instance, sensors)
+    check = check_placement(instance, sensors, headings_rad=instance.headings_of(indices))
     full = bool(check.valid)
     guaranteed = f'[{half_angle:.4g}, {math.pi - half_angle:.4g}] rad (alpha*/2)'
     if full:

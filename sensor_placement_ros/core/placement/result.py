@@ -42,9 +42,11 @@ class PlacementResult:
 
     ``sensors`` are (K, 2) positions [m]; ``candidate_indices`` index the instance's
     candidates (None for algorithms that place sensors anywhere, like the constant-factor
-    one).  ``lower_bound`` is a proven lower bound on the optimum number of sensors and
-    ``gap`` = (K − lower_bound) / K.  ``max_uncertainty`` is U(S, W) over the planning targets,
-    ``check`` the independent checker's verdict including the finer verification grid.
+    one); ``headings_rad`` (K,) holds the cameras' headings [rad] for a directional
+    instance (None: omnidirectional).  ``lower_bound`` is a proven lower bound on the optimum
+    number of sensors and ``gap`` = (K − lower_bound) / K.  ``max_uncertainty`` is U(S, W)
+    over the planning targets, ``check`` the independent checker's verdict including the finer
+    verification grid.
     """
 
     status: str
@@ -58,6 +60,7 @@ class PlacementResult:
     formulation: str = ''
     message: str = ''
     details: Dict[str, Any] = field(default_factory=dict, repr=False)
+    headings_rad: Optional[np.ndarray] = field(default=None, repr=False)
 
     @property
     def num_sensors(self) -> int:

@@ -59,7 +59,8 @@
     # Default: 1.0
     diagnostics_period: 1.0
     # How far a fix may lie outside the free space or behind a wall before localize refuses
-    # it [standard deviations of the fix, major axis]. Default: 3.0
+    # it [standard deviations of the fix, major axis], and a bearing outside a directional
+    # camera's view [bearing standard deviations]. Default: 3.0
     workspace_tolerance: 3.0
     # Instance file (YAML/JSON) computed and deployed at start-up, unless deployment_file
     # already holds a network computed from the same content; '' = none. Default: ''

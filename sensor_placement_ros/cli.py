@@ -293,18 +293,25 @@ def result_to_dict(instance: Instance, result: PlacementResult) -> Dict[str, Any
     return data
 
 
-def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, float]:
-    """Return (id or None, x, y, heading [rad] or NaN) of one placement entry."""
+def _angle(entry: Mapping[str, Any], key: str, index: int) -> float:
+    """Return ``entry[key]`` [rad], NaN when it is missing or null."""
+    if entry.get(key) is None:
+        return math.nan
+    value = real_number(entry[key], InvalidRequestError,
+                        f'sensor {index}: {key} must be a number [rad] or null')
+    if math.isinf(value):
+        raise InvalidRequestError(f'sensor {index}: {key} must be finite')
+    return value
+
+
+def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, float, float]:
+    """Return (id or None, x, y, heading, field of view; NaN if not given) of one entry."""
     name = None
-    heading = math.nan
+    heading = field_of_view = math.nan
     if isinstance(entry, Mapping):
         name = entry.get('id')
-        if entry.get('heading') is not None:
-            heading = real_number(entry['heading'], InvalidRequestError,
-                                  f'sensor {index}: heading must be a number [rad] or null')
-            if math.isinf(heading):
-                raise InvalidRequestError(f'sensor {index}: heading must be finite (NaN or '
-                                          f'null: omnidirectional)')
+        heading = _angle(entry, 'heading', index)
+        field_of_view = _angle(entry, 'field_of_view', index)
         point = entry.get('position', entry)
         if not isinstance(point, Mapping) or 'x' not in point or 'y' not in point:
             raise InvalidRequestError(f'sensor {index}: expected x and y (or position: {{x, y}})')
@@ -317,16 +324,18 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, floa
     x, y = (real_number(v, InvalidRequestError, message) for v in values)
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidRequestError(f'sensor {index}: coordinates must be finite')
-    return (None if name is None else str(name)), x, y, heading
+    return (None if name is None else str(name)), x, y, heading, field_of_view
 
 
 def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, Any],
-                                              Optional[np.ndarray]]:
+                                              Optional[np.ndarray], np.ndarray]:
     """
-    Read a placement file; return (positions (K, 2) [m], ids, the file's other keys, headings).
+    Read a placement file.
 
+    Return (positions (K, 2) [m], ids, the file's other keys, headings, fields of view):
     ``headings`` (K,) [rad] are the entries' ``heading`` values (NaN where an entry has none
-    or null), None when no entry has one.
+    or null), None when no entry has one; ``fields of view`` (K,) [rad] their
+    ``field_of_view`` values, NaN where not given.
 
     Accepts the JSON of ``solve --output``, a list of ``[x, y]``, a list of ``{x, y}`` or
     ``{id, x, y}`` / ``{id, position: {x, y}}``, or a mapping with such a ``sensors`` list,
@@ -352,9 +361,11 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
     ids = [name if name is not None else sensor_id(k) for k, (name, *_) in enumerate(rows)]
     if len(set(ids)) != len(ids):
         raise InvalidRequestError(f'{path}: sensor ids must be unique')
-    positions = np.array([[x, y] for _, x, y, _ in rows], dtype=float)
-    headings = np.array([heading for *_, heading in rows], dtype=float)
-    return positions, ids, extra, (None if np.all(np.isnan(headings)) else headings)
+    positions = np.array([row[1:3] for row in rows], dtype=float)
+    headings = np.array([row[3] for row in rows], dtype=float)
+    fields = np.array([row[4] for row in rows], dtype=float)
+    return (positions, ids, extra, (None if np.all(np.isnan(headings)) else headings),
+            fields)
 
 
 def _open_plane(instance: Instance, sensors: np.ndarray, max_uncertainty: float) -> Instance:
@@ -595,8 +606,12 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
 
     """
     instance = load_instance(args.instance)
-    sensors, ids, extra, headings = read_placement(args.placement)
+    sensors, ids, extra, headings, fields = read_placement(args.placement)
+    headings = _placement_headings(args, instance, ids, extra, headings, fields)
     if not instance.directional:
+        if headings is not None and progress is not None:
+            progress(f'{args.instance} has omnidirectional cameras: the headings of '
+                     f'{args.placement} are ignored')
         headings = None
     elif headings is None or np.isnan(headings).any():
         missing = [ids[k] for k in range(len(ids)) if headings is None or np.isnan(headings[k])]
@@ -638,6 +653,38 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
     data.update(check_to_dict(check, instance))
     data['frame_id'] = _file_frame_id(extra)
     return instance, sensors, ids, (model_instance if open_plane else None), data, headings
+
+
+def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Sequence[str],
+                        extra: Mapping[str, Any], headings: Optional[np.ndarray],
+                        fields: np.ndarray) -> Optional[np.ndarray]:
+    """
+    Return the file's headings after checking its fields of view against the instance's.
+
+    A field of view in the file (per sensor, or the top-level one ``solve`` writes) must be
+    the instance's: a placement of other cameras is refused, as is a directional camera
+    (a heading and a field of view below 2 pi) for an instance of omnidirectional ones.
+    Headings without a field of view, for omnidirectional cameras, are ignored.
+    """
+    given = fields.copy()
+    top = extra.get('field_of_view')
+    if isinstance(top, (int, float)) and not isinstance(top, bool):
+        given = np.where(np.isnan(given), float(top), given)
+    full = 2.0 * math.pi
+    expected = instance.field_of_view_rad
+    # A sensor's field of view of 2 pi or more, or a null heading, is omnidirectional.
+    for k in np.flatnonzero(~np.isnan(given)):
+        value = min(float(given[k]), full)
+        if instance.directional and abs(value - expected) > 1e-9 * full:
+            raise InvalidRequestError(
+                f'{args.placement}: {ids[k]} has a field_of_view of {value:.4g} rad, the '
+                f'cameras of {args.instance} {expected:.4g} rad')
+        if not instance.directional and value < full and headings is not None \
+                and not math.isnan(headings[k]):
+            raise InvalidRequestError(
+                f'{args.placement}: {ids[k]} is a directional camera ({value:.4g} rad), '
+                f'{args.instance} has omnidirectional ones; give it a field_of_view')
+    return headings
 
 
 def _file_frame_id(extra: Mapping[str, Any]) -> Optional[str]:

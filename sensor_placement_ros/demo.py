@@ -542,8 +542,9 @@ def run(args: argparse.Namespace, out=sys.stdout) -> int:
     sensors = np.array([[s.position.x, s.position.y] for s in network.sensors])
     fixes = np.array([[row['fix_x'], row['fix_y']] for row in located]).reshape(-1, 2)
     route = robot_path(instance, 600)    # the same tour, densely sampled for the line
+    headings = np.array([s.heading for s in network.sensors]) if instance.directional else None
     plot_placement(instance, sensors, picture, robot_path=route, fixes=fixes,
-                   sensor_ids=[s.id for s in network.sensors],
+                   sensor_ids=[s.id for s in network.sensors], headings_rad=headings,
                    resolution=90 if args.quick else 220)
     print(f'\n== Wrote {picture}, {output / "deployed_sensors.yaml"} and '
           f'{output / "localization.csv"}', file=out)

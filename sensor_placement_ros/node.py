@@ -214,7 +214,9 @@ _PARAMETERS = (
      'also published at once when the network or the planner changes; 0 = none, else at least '
      '0.1 s.', _float_range(0.0, 3600.0), False),
     ('workspace_tolerance', 3.0, 'A fix may lie this many standard deviations (major axis) '
-     'outside the free space or behind a wall before localize refuses it [sigma].',
+     'outside the free space or behind a wall, and a bearing this many bearing standard '
+     'deviations outside the view of a directional camera, before localize refuses it '
+     '[sigma].',
      _float_range(0.0, 100.0), False),
     ('workspace_file', '', 'Instance file (YAML/JSON) computed and deployed at start-up '
      'unless deployment_file holds a network computed from the same content; empty = none.',

@@ -434,11 +434,13 @@ def _save(fig, path) -> Path:
 def _plot_raster(draw, instance: Instance, sensors: np.ndarray, path, title: Optional[str],
                  robot_path: Optional[np.ndarray], fixes: Optional[np.ndarray],
                  sensor_ids: Optional[Sequence[str]], show_targets: bool, resolution: int,
-                 evaluation_instance: Optional[Instance]) -> Path:
+                 evaluation_instance: Optional[Instance],
+                 headings_rad: Optional[np.ndarray] = None) -> Path:
     """Rasterize the placement, draw it on one axes with ``draw`` and write the PNG."""
     sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
     names = _sensor_ids(sensors, sensor_ids)
-    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance)
+    raster = rasterize_placement(instance, sensors, resolution, evaluation_instance,
+                                 headings_rad)
     fig = Figure(figsize=_figure_size(instance, sensors), layout='constrained')
     ax = fig.subplots()
     draw(fig, ax, instance, sensors, names, raster, title, show_targets, robot_path, fixes)
@@ -449,16 +451,18 @@ def plot_placement(instance: Instance, sensors: np.ndarray, path, title: Optiona
                    robot_path: Optional[np.ndarray] = None, fixes: Optional[np.ndarray] = None,
                    sensor_ids: Optional[Sequence[str]] = None, show_targets: bool = True,
                    resolution: int = DEFAULT_RESOLUTION,
-                   evaluation_instance: Optional[Instance] = None) -> Path:
+                   evaluation_instance: Optional[Instance] = None,
+                   headings_rad: Optional[np.ndarray] = None) -> Path:
     """
     Write a PNG of the placement over a heat map of the achieved best-pair uncertainty.
 
     ``sensors`` (K, 2) [m]; ``robot_path`` (N, 2) [m] is drawn as a line and ``fixes`` (M, 2)
-    [m] as crosses.  Returns the path written.
+    [m] as crosses; ``headings_rad`` (K,) the cameras' headings for a directional instance.
+    Returns the path written.
 
     """
     return _plot_raster(_draw_heat, instance, sensors, path, title, robot_path, fixes, sensor_ids,
-                        show_targets, resolution, evaluation_instance)
+                        show_targets, resolution, evaluation_instance, headings_rad)
 
 
 def plot_assignment_regions(instance: Instance, sensors: np.ndarray, path,
@@ -468,16 +472,19 @@ def plot_assignment_regions(instance: Instance, sensors: np.ndarray, path,
                             sensor_ids: Optional[Sequence[str]] = None,
                             show_targets: bool = False,
                             resolution: int = DEFAULT_RESOLUTION,
-                            evaluation_instance: Optional[Instance] = None) -> Path:
+                            evaluation_instance: Optional[Instance] = None,
+                            headings_rad: Optional[np.ndarray] = None) -> Path:
     """
     Write a PNG of the best-pair assignment regions: one colour per pair assign(w, S).
 
     Regions that share a border get different colours; each region big enough is labelled
-    with its pair's id numbers (``03·07`` = cam_03 and cam_07).  Returns the path written.
+    with its pair's id numbers (``03·07`` = cam_03 and cam_07); ``headings_rad`` as for
+    :func:`plot_placement`.  Returns the path written.
 
     """
     return _plot_raster(_draw_regions, instance, sensors, path, title, robot_path, fixes,
-                        sensor_ids, show_targets, resolution, evaluation_instance)
+                        sensor_ids, show_targets, resolution, evaluation_instance,
+                        headings_rad)
 
 
 def plot_overview(instance: Instance, sensors: np.ndarray, path, title: Optional[str] = None,

@@ -93,7 +93,7 @@ def _polygon(points: Sequence[Sequence[float]]) -> Polygon:
 
 def _bad_compute(rng: np.random.Generator) -> Case:
     """Return one malformed (or refused) compute_placement request."""
-    kind = int(rng.integers(0, 22))
+    kind = int(rng.integers(0, 24))
     deploy = bool(rng.integers(0, 2))          # a refused deploy must change nothing either
     request = compute_request(TINY, deploy=deploy)
     invalid, too_large = {C.RESULT_INVALID_REQUEST}, {C.RESULT_TOO_LARGE}
@@ -168,6 +168,14 @@ def _bad_compute(rng: np.random.Generator) -> Case:
         label, expected = 'too many explicit candidates', too_large
         points = rng.uniform(0.5, 5.5, size=(5001, 2))
         request.candidates = [Point(x=float(x), y=float(y)) for x, y in points]
+    elif kind == 21:
+        label, expected = 'bad field of view', invalid
+        request.field_of_view = float(rng.choice([-0.5, 6.5, 1e9, math.nan, math.inf,
+                                                  -math.inf]))
+    elif kind == 22:
+        label, expected = 'too many headings', invalid
+        request.field_of_view = float(rng.uniform(0.1, 6.0))
+        request.num_headings = int(rng.integers(361, 65536))
     else:
         label, expected = 'infeasible threshold', {C.RESULT_INFEASIBLE}
         request.max_uncertainty = float(rng.uniform(1e-6, 1e-3))

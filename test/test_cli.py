@@ -502,7 +502,7 @@ def test_property_placement_files_give_positions_or_a_typed_error(tmp_path, data
     path.write_text(json.dumps(data) if suffix == '.json' else yaml.safe_dump(data),
                     encoding='utf-8')
     try:
-        positions, ids, _, _ = cli.read_placement(path)
+        positions, ids, *_ = cli.read_placement(path)
     except SensorPlacementError:
         return
     assert positions.shape == (len(ids), 2) and len(ids) >= 1

@@ -37,6 +37,7 @@ from sensor_placement_ros.core.errors import InvalidRequestError, TooLargeError
 from sensor_placement_ros.core.instance import (check_instance_format, default_num_headings,
                                                 instance_from_dict, instance_to_dict,
                                                 make_instance, SizeLimits)
+from sensor_placement_ros.core.models import make_model
 from sensor_placement_ros.core.placement import solve, STATUS_OPTIMAL
 from sensor_placement_ros.core.placement.exact import solve_exact
 import yaml
@@ -72,12 +73,19 @@ def test_each_location_becomes_one_candidate_per_heading():
     assert three.num_candidates == 6
     assert np.allclose(three.candidate_headings_rad[:3], [0.0, 2 * math.pi / 3, 4 * math.pi / 3])
     assert default_num_headings(math.pi) == 4 and default_num_headings(1.0) == 13
+    # A value typed short of pi / 2 still gives 8; 2 deg is the narrowest view.
+    assert default_num_headings(1.5707963) == 8 and default_num_headings(4 * math.pi / 360) == 360
     for omni in (None, 0.0, 2.0 * math.pi):
         plain = make_instance(ROOM, (), targets=[[5.0, 5.0]],
                               candidates=[[1.0, 1.0], [9.0, 1.0]], model='constrained',
-                              min_angle_rad=0.5, field_of_view_rad=omni, num_headings=5)
+                              min_angle_rad=0.5, field_of_view_rad=omni, num_headings=0)
         assert not plain.directional and plain.num_candidates == 2
         assert plain.headings_of([0]) is None
+    # Other locations keep the instance's headings.
+    moved = instance.with_points(candidates=[[2.0, 2.0], [3.0, 3.0], [4.0, 4.0]])
+    assert moved.num_candidates == 24 and moved.candidate_locations.tolist() == \
+        [[2.0, 2.0], [3.0, 3.0], [4.0, 4.0]]
+    assert np.array_equal(moved.candidate_headings_rad[8:16], instance.candidate_headings_rad[:8])
 
 
 @pytest.mark.parametrize('fields,text', [
@@ -89,6 +97,8 @@ def test_each_location_becomes_one_candidate_per_heading():
     ({'num_headings': True}, 'num_headings must be a whole number'),
     ({'num_headings': 361}, 'num_headings must be in 0..360'),
     ({'num_headings': -1}, 'num_headings must be in 0..360'),
+    ({'field_of_view_rad': 5e-324}, 'field_of_view must be at least 0.03491 rad'),
+    ({'field_of_view_rad': 0.0, 'num_headings': 4}, 'num_headings 4 needs a field_of_view'),
 ])
 def test_bad_fields_of_view_and_heading_counts_are_typed_errors(fields, text):
     with pytest.raises(InvalidRequestError, match=text.replace('(', r'\(').replace(')', r'\)')
@@ -97,6 +107,7 @@ def test_bad_fields_of_view_and_heading_counts_are_typed_errors(fields, text):
     data = instance_to_dict(room())
     data.update({'field_of_view' if 'field' in key else 'num_headings': value
                  for key, value in fields.items()})
+    data.setdefault('num_headings', 0)
     with pytest.raises(InvalidRequestError):
         check_instance_format(data)
 
@@ -158,10 +169,13 @@ def test_headings_see_a_part_of_what_the_location_sees_and_together_all_of_it(
 
 
 def test_two_headings_at_one_location_are_never_a_pair():
+    # A model that rates every pair 1, even one without a baseline: only the location test
+    # keeps two headings of one camera position from being a pair.
+    flat = make_model('flat', lambda a, b, targets: np.ones(np.broadcast_shapes(
+        np.shape(a)[:-1], np.shape(b)[:-1], np.shape(targets)[:-1])))
     instance = make_instance(ROOM, (), targets=[[5.0, 5.0]],
-                             candidates=[[2.0, 5.0], [5.0, 2.0]], model='constrained',
-                             min_angle_rad=0.0, max_distance_m=8.0,
-                             field_of_view_rad=math.pi, num_headings=4)
+                             candidates=[[2.0, 5.0], [5.0, 2.0]], model=flat,
+                             max_uncertainty=2.0, field_of_view_rad=math.pi, num_headings=4)
     coverage = build_coverage(instance)
     candidates, valid = coverage.target_pairs(0)
     # Heading 0 sees (5, 5) from (2, 5) (at 0 deg) and heading 90 deg as its edge (+-90 deg);
@@ -173,6 +187,9 @@ def test_two_headings_at_one_location_are_never_a_pair():
     sensors = np.array([[2.0, 5.0], [2.0, 5.0]])
     evaluation = evaluate_placement(instance, sensors, headings_rad=[0.0, QUARTER])
     assert not evaluation.covered[0]
+    result = solve_exact(instance, time_limit_s=10.0)
+    assert result.num_sensors == 2 and len({tuple(p) for p in result.sensors.tolist()}) == 2
+    assert result.headings_rad is not None          # set by the algorithm itself
 
 
 def test_evaluation_follows_the_headings_and_needs_them():
@@ -191,6 +208,8 @@ def test_evaluation_follows_the_headings_and_needs_them():
     assert pair == (0, 1) and value == pytest.approx(42.05)
     with pytest.raises(InvalidRequestError, match='needs their headings'):
         check_placement(instance, sensors)
+    with pytest.raises(InvalidRequestError, match='needs their headings'):
+        evaluate_placement(instance, sensors)
 
 
 def _directional_brute_force(instance):
@@ -307,6 +326,19 @@ def test_the_cli_plans_checks_and_deploys_directional_cameras(tmp_path, capsys):
     assert cli.main(['evaluate', str(instance_file), str(bare), '--quiet']) == cli.EXIT_INVALID
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and 'needs a heading' in error[0]
+    # A placement of other cameras (another field of view) is refused, and so are headings
+    # for an instance of omnidirectional cameras (they would be dropped).
+    wider = tmp_path / 'wider.json'
+    wider.write_text(json.dumps(dict(data, field_of_view=2.0)))
+    omni_file = tmp_path / 'omni.yaml'
+    omni_file.write_text(yaml.safe_dump(instance_to_dict(room(field_of_view_rad=0.0))))
+    for instance_path, placement_path, text in (
+            (instance_file, wider, 'has a field_of_view of 2 rad'),
+            (omni_file, placement, 'is a directional camera')):
+        assert cli.main(['evaluate', str(instance_path), str(placement_path),
+                         '--quiet']) == cli.EXIT_INVALID
+        error = capsys.readouterr().err.strip().splitlines()
+        assert len(error) == 1 and text in error[0], error
 
 
 def test_messages_show_each_cameras_heading_and_view(deployed):

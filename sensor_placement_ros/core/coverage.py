@@ -194,11 +194,14 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     ``max_sensors_per_point`` sensors see a point, the best pair is sought among the nearest
     ``max_sensors_per_point`` of them: the result is then an upper bound on U(assign(w, S), w)
     and the coverage verdict is conservative (a point reported covered is covered).
-    ``headings_rad`` (one per sensor) restricts what each sees to the instance's field of view
-    around it (ignored for an omnidirectional instance; None: omnidirectional sensors).
+    ``headings_rad`` (one per sensor, NaN = omnidirectional) restricts what each sees to the
+    instance's field of view around it; a directional instance needs them (ignored for an
+    omnidirectional one).
 
     """
     sensors = _xy_rows(sensors, 'sensors')
+    if instance.directional and headings_rad is None:
+        raise InvalidRequestError('a placement of directional cameras needs their headings')
     points = instance.targets if points is None else _xy_rows(points, 'points')
     if isinstance(max_sensors_per_point, bool) \
             or not isinstance(max_sensors_per_point, (int, np.integer)) \
@@ -359,8 +362,6 @@ def check_placement(instance: Instance, sensors: np.ndarray, verification_factor
 
     """
     sensors = _xy_rows(sensors, 'sensors')
-    if instance.directional and headings_rad is None:
-        raise InvalidRequestError('a placement of directional cameras needs their headings')
     on_targets = evaluate_placement(instance, sensors, headings_rad=headings_rad)
     uncovered = np.flatnonzero(~on_targets.covered)
     if fine_points is None:

@@ -19,8 +19,10 @@ A :class:`Deployment` is what the node serves after ``compute_placement`` with `
 the sensors with stable ids (``cam_00``, ``cam_01``, ..., see :mod:`.naming`), their
 positions [m] and bearing noise [rad], the uncertainty model and thresholds they were planned
 for, and the instance (workspace) they were computed on, so that the workspace and the model
-can be rebuilt from the file alone.  Cameras are omnidirectional (heading NaN, field of view
-2π) with a range of D* (0 = unlimited), exactly as the placement assumed.
+can be rebuilt from the file alone.  Cameras have a range of D* (0 = unlimited) and are
+omnidirectional (heading NaN, field of view 2π) or directional (a heading [rad] and the
+network's one field of view): assign, the uncertainty map and localize count a camera only
+within its view, exactly as the placement assumed.
 
 Localization (:meth:`Deployment.localize`)
 ------------------------------------------

@@ -85,13 +85,17 @@ DEFAULT_LIMITS = SizeLimits()
 MAX_NUM_HEADINGS = 360
 #: A full turn [rad]: the field of view of an omnidirectional camera.
 FULL_TURN_RAD = 2.0 * math.pi
+#: Narrowest field of view [rad] (2 deg): MAX_NUM_HEADINGS headings still overlap by half.
+MIN_FIELD_OF_VIEW_RAD = 2.0 * FULL_TURN_RAD / MAX_NUM_HEADINGS
 
 
 def default_num_headings(field_of_view_rad: float) -> int:
     """Return ⌈4π / field_of_view⌉ (headings overlapping by half a field of view), 1 for 2π."""
     if field_of_view_rad >= FULL_TURN_RAD:
         return 1
-    return min(MAX_NUM_HEADINGS, int(math.ceil(2.0 * FULL_TURN_RAD / field_of_view_rad - 1e-9)))
+    # (1e-6: a value typed short of pi/2, such as 1.5707963, still gives 8)
+    count = 2.0 * FULL_TURN_RAD / max(field_of_view_rad, MIN_FIELD_OF_VIEW_RAD)
+    return min(MAX_NUM_HEADINGS, int(math.ceil(count - 1e-6)))
 
 
 @dataclass(frozen=True)
@@ -147,26 +151,20 @@ class Instance:
         return len(self.candidates)
 
     def with_points(self, targets: Optional[np.ndarray] = None,
-                    candidates: Optional[np.ndarray] = None,
-                    headings_rad: Optional[np.ndarray] = None) -> 'Instance':
+                    candidates: Optional[np.ndarray] = None) -> 'Instance':
         """
         Return a copy with other targets and/or candidates.
 
-        New candidates of a directional instance need their ``headings_rad`` (one per row;
-        the copy then holds them as given, one heading per candidate).
+        For a directional instance ``candidates`` are locations: each is tried at the
+        instance's ``num_headings`` headings, as :func:`make_instance` does.
         """
         if candidates is not None and self.directional:
-            if headings_rad is None:
-                raise InvalidRequestError('new candidates of a directional instance need '
-                                          'their headings')
-            headings = np.asarray(headings_rad, dtype=float).reshape(-1)
-            if len(headings) != len(candidates):
-                raise InvalidRequestError(f'{len(headings)} headings for {len(candidates)} '
-                                          f'candidates')
+            locations = _points(candidates, 'candidates')
+            turn = self.candidate_headings_rad[:self.num_headings]
             return replace(self, targets=self.targets if targets is None
                            else _points(targets, 'targets'),
-                           candidates=_points(candidates, 'candidates'),
-                           candidate_headings_rad=headings, num_headings=1)
+                           candidates=np.repeat(locations, self.num_headings, axis=0),
+                           candidate_headings_rad=np.tile(turn, len(locations)))
         return replace(self,
                        targets=self.targets if targets is None else _points(targets, 'targets'),
                        candidates=self.candidates if candidates is None
@@ -312,6 +310,10 @@ def _directions(field_of_view_rad: Optional[float],
             raise InvalidRequestError(
                 f'field_of_view must be in (0, 2*pi] rad (0 = omnidirectional), got '
                 f'{shown(field_of_view_rad)}')
+        if 0.0 < field_of_view < MIN_FIELD_OF_VIEW_RAD:
+            raise InvalidRequestError(
+                f'field_of_view must be at least {MIN_FIELD_OF_VIEW_RAD:.4g} rad (2 deg), got '
+                f'{shown(field_of_view_rad)}')
         if field_of_view == 0.0 or field_of_view >= FULL_TURN_RAD:
             field_of_view = FULL_TURN_RAD
     count = 0
@@ -327,6 +329,10 @@ def _directions(field_of_view_rad: Optional[float],
             raise InvalidRequestError(f'num_headings must be in 0..{MAX_NUM_HEADINGS} (0 = '
                                       f'auto), got {shown(num_headings)}')
     if field_of_view >= FULL_TURN_RAD:
+        if count > 1:
+            raise InvalidRequestError(
+                f'num_headings {count} needs a field_of_view below 2*pi (omnidirectional '
+                f'cameras have no heading)')
         return FULL_TURN_RAD, 1
     return field_of_view, count or default_num_headings(field_of_view)
 

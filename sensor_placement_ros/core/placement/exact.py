@@ -330,7 +330,8 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
         status=STATUS_OPTIMAL if proven else STATUS_FEASIBLE, algorithm='exact',
         sensors=instance.candidates[placement], candidate_indices=placement,
         lower_bound=lower_bound, solve_time_s=solve_time, check=check, solver=solver,
-        formulation=formulation, message=message, details=details)
+        formulation=formulation, message=message, details=details,
+        headings_rad=instance.headings_of(placement))
 
 
 def _valid_warm_start(instance: Instance,

@@ -685,7 +685,8 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
                            algorithm='greedy', sensors=instance.candidates[plan.indices],
                            candidate_indices=plan.indices, lower_bound=bound,
                            solve_time_s=time.monotonic() - started, check=check,
-                           message=message, details=details)
+                           message=message, details=details,
+                           headings_rad=instance.headings_of(plan.indices))
 
 
 def _visibility_cover(visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -786,7 +787,8 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     return PlacementResult(status=status, algorithm='two_stage', sensors=sensors,
                            candidate_indices=indices, lower_bound=bound,
                            solve_time_s=time.monotonic() - started, check=check,
-                           message=message, details=details)
+                           message=message, details=details,
+                           headings_rad=instance.headings_of(indices))
 
 
 def _best_angle_margin(coverage: Coverage, indices: np.ndarray) -> float:

@@ -934,7 +934,8 @@ class PlacementNode(Node):
             values = self._values
             localization = deployment.localize(
                 request.sensor_ids, request.bearings, request.bearing_stddevs,
-                mode=values['localize_mode'], tolerance_sigma=values['workspace_tolerance'])
+                mode=values['localize_mode'], tolerance_sigma=values['workspace_tolerance'],
+                camera_frames=request.bearings_in_camera_frames)
             stamp = header.stamp
             if stamp.sec == 0 and stamp.nanosec == 0:
                 # Now, written into the response's own stamp.  Without simulated time the

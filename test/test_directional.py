@@ -33,7 +33,8 @@ from sensor_placement_ros.conversions import (deployment_to_markers, deployment_
 from sensor_placement_ros.core.coverage import (assign, build_coverage, check_placement,
                                                 evaluate_placement)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment
-from sensor_placement_ros.core.errors import InvalidRequestError, TooLargeError
+from sensor_placement_ros.core.errors import (InvalidRequestError, TooLargeError,
+                                              UnknownSensorError)
 from sensor_placement_ros.core.instance import (check_instance_format, default_num_headings,
                                                 instance_from_dict, instance_to_dict,
                                                 make_instance, SizeLimits)
@@ -301,6 +302,16 @@ def test_localize_refuses_a_bearing_outside_the_cameras_field_of_view(deployed):
     with pytest.raises(InvalidRequestError, match=f'of {ids[0]} lies outside its field of '
                                                   f'view'):
         deployment.localize(ids, [bearings[0] + math.pi, bearings[1]])
+    # The same rays measured from each camera's heading (its tf2 frame's x axis).
+    headings = [deployment.sensors[k].heading_rad for k in indices]
+    relative = [bearing - heading for bearing, heading in zip(bearings, headings)]
+    assert all(abs(math.remainder(angle, 2 * math.pi)) <= QUARTER / 2 + 1e-9
+               for angle in relative)                   # inside the view: within 45 deg
+    fix = deployment.localize(ids, relative, camera_frames=True).fix
+    assert fix.position == pytest.approx(point, abs=1e-9)
+    # Unknown ids are refused as in the network frame.
+    with pytest.raises(UnknownSensorError, match='cam_99'):
+        deployment.localize(['cam_99', ids[1]], relative, camera_frames=True)
 
 
 def test_the_cli_plans_checks_and_deploys_directional_cameras(tmp_path, capsys):

@@ -60,8 +60,8 @@ EXPECTED_FIELDS = {
         ('num_targets', 'uint32'), ('num_candidates', 'uint32'), ('solve_time', 'double')],
     Localize.Request: [
         ('header', 'std_msgs/Header'), ('sensor_ids', 'sequence<string>'),
-        ('bearings', 'sequence<double>'), ('bearing_stddevs', 'sequence<double>'),
-        ('network_id', 'string')],
+        ('bearings', 'sequence<double>'), ('bearings_in_camera_frames', 'boolean'),
+        ('bearing_stddevs', 'sequence<double>'), ('network_id', 'string')],
     Localize.Response: [
         ('success', 'boolean'), ('result', 'uint8'), ('message', 'string'),
         ('pose', 'geometry_msgs/PoseWithCovarianceStamped'),

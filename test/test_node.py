@@ -1038,6 +1038,12 @@ def test_a_placement_of_directional_cameras_carries_their_headings(tmp_path):
             fix = helper.call(Localize, 'localize', localize_request(ids, bearings))
             turned = helper.call(Localize, 'localize',
                                  localize_request(ids, [bearings[0] + math.pi, bearings[1]]))
+            # The same rays from each camera's heading, as the camera measures them.
+            headings = {sensor.id: sensor.heading for sensor in response.placement.sensors}
+            in_cameras = localize_request(ids, [bearing - headings[name]
+                                                for name, bearing in zip(ids, bearings)])
+            in_cameras.bearings_in_camera_frames = True
+            relative = helper.call(Localize, 'localize', in_cameras)
         finally:
             helper.close()
     headings = [sensor.heading for sensor in placement.sensors]
@@ -1052,6 +1058,8 @@ def test_a_placement_of_directional_cameras_carries_their_headings(tmp_path):
     assert fix.pose.pose.pose.position.x == pytest.approx(point[0], abs=1e-6)
     assert turned.result == Localize.Response.RESULT_INVALID_REQUEST
     assert 'outside its field of view' in turned.message
+    assert relative.success, relative.message
+    assert relative.pose.pose.pose.position.y == pytest.approx(point[1], abs=1e-6)
 
 
 def compute_plain_candidates():

@@ -576,7 +576,7 @@ class Deployment:
     @_serialised
     def localize(self, ids: Sequence[str], bearings_rad: Sequence[float],
                  stddevs_rad: Optional[Sequence[float]] = None, mode: str = 'all',
-                 tolerance_sigma: float = 3.0) -> Localization:
+                 tolerance_sigma: float = 3.0, camera_frames: bool = False) -> Localization:
         """
         Triangulate from ``bearings_rad`` measured by sensors ``ids`` (see the module notes).
 
@@ -584,9 +584,14 @@ class Deployment:
         InvalidRequestError (lengths, fewer than 2, non-finite, duplicates, bad mode),
         UnknownSensorError, TriangulationError (parallel rays, behind a camera) and
         OutsideWorkspaceError (estimate outside the free space or hidden from a used camera).
+        ``camera_frames``: each bearing is measured from its camera's heading (the x axis of
+        its tf2 frame; an omnidirectional camera's is the network's), not from the network
+        frame's x axis.
 
         """
         ids = list(ids)
+        if camera_frames:
+            bearings_rad = self._in_network_frame(ids, bearings_rad)
         quick = None if self.directional else \
             self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
         if quick is not None:
@@ -652,6 +657,26 @@ class Deployment:
         return Localization(fix=all_fix, used_ids=ids,
                             uncertainty=self.pair_uncertainty(rated, all_fix.position),
                             mode='all', pair_fix=pair_fix, pair_ids=pair_ids, all_fix=all_fix)
+
+    def _in_network_frame(self, ids: List[str], bearings_rad: Sequence[float]) -> Any:
+        """
+        Return camera-frame bearings turned into the network frame (+ each camera's heading).
+
+        A malformed request (lengths, unknown ids, non-numbers) is returned as it is, for
+        :meth:`localize` to refuse with its own words.
+        """
+        try:
+            if len(ids) != len(bearings_rad):
+                return bearings_rad
+            indices = [self._index.get(name) if isinstance(name, str) else None
+                       for name in ids]
+            if any(index is None for index in indices):
+                return bearings_rad
+            headings = [float(self.headings[index]) for index in indices]
+            return [float(bearing) + (0.0 if math.isnan(heading) else heading)
+                    for bearing, heading in zip(bearings_rad, headings)]
+        except (TypeError, ValueError):
+            return bearings_rad
 
     def _check_bearings_in_view(self, indices: np.ndarray, bearings: np.ndarray,
                                 stddevs: np.ndarray, tolerance_sigma: float) -> None:

@@ -94,6 +94,9 @@ def build_parser() -> argparse.ArgumentParser:
                           help='1-sigma noise of each bearing [rad] (default: per sensor)')
     localize.add_argument('--frame-id', default='', help='frame of the bearings (default: '
                                                          'the network frame)')
+    localize.add_argument('--camera-frames', action='store_true',
+                          help="each bearing is from its camera's heading (the x axis of its "
+                               "frame on /tf_static), not from the network frame's x axis")
     localize.add_argument('--network-id', default='',
                           help='network_id the ids come from (default: any network)')
     assign = commands.add_parser('assign', help='which sensor pair serves a position best')
@@ -347,6 +350,7 @@ def _localize(operator: _Operator, args: argparse.Namespace, timeout_s: float) -
     request.bearings = [float(b) for b in args.bearings]
     request.bearing_stddevs = [float(s) for s in args.stddevs]
     request.network_id = args.network_id
+    request.bearings_in_camera_frames = bool(args.camera_frames)
     response = operator.call(Localize, 'localize', request, timeout_s, timeout_s)
     return _report(Localize, 'localize', response)
 

@@ -290,3 +290,38 @@ def test_a_wait_that_ctrl_c_cut_short_exits_0_and_a_real_rcl_error_is_raised(mon
     monkeypatch.setattr(operator_module, '_echo', failing)
     with pytest.raises(rclpy_implementation.RCLError):
         operator_module.main(['--namespace', 'nobody', 'echo'])
+
+
+def test_localize_takes_bearings_in_the_cameras_frames(tmp_path):
+    """A network of 90 deg cameras: bearings measured from each camera's heading."""
+    room = tmp_path / 'room.yaml'
+    room.write_text(yaml.safe_dump(dict(SMALL_INSTANCE, field_of_view=math.pi / 2.0)))
+
+    def run(*args):
+        return subprocess.run(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', 'opsfov', *args],
+            env=isolated_env(), cwd=REPO_ROOT, capture_output=True, text=True, timeout=120.0)
+
+    with placement_node(str(tmp_path / 'deployment.json'), namespace='/opsfov'):
+        computed = run('compute', str(room), '--algorithm', 'exact')
+        assert computed.returncode == 0, computed.stderr
+        (response,) = documents(computed.stdout)
+        sensors = {s['id']: s for s in response['placement']['sensors']}
+        assignment = run('assign', '2.5', '7.5')
+        assert assignment.returncode == 0, assignment.stderr
+        ids = documents(assignment.stdout)[0]['sensor_ids']
+        relative = [math.atan2(7.5 - sensors[i]['position']['y'],
+                               2.5 - sensors[i]['position']['x']) - sensors[i]['heading']
+                    for i in ids]
+        bearings = ['--bearings', *[repr(b) for b in relative]]
+        fixed = run('localize', '--ids', *ids, *bearings, '--camera-frames')
+        # The same numbers taken as network-frame bearings point elsewhere.
+        plain = run('localize', '--ids', *ids, *bearings)
+    assert fixed.returncode == 0, fixed.stderr
+    position = documents(fixed.stdout)[0]['pose']['pose']['pose']['position']
+    assert (position['x'], position['y']) == (pytest.approx(2.5, abs=1e-9),
+                                              pytest.approx(7.5, abs=1e-9))
+    if any(abs(sensors[i]['heading']) > 1e-6 for i in ids):
+        # (refused: outside a camera's view, or behind it; or a fix somewhere else)
+        assert plain.returncode == 1 or documents(plain.stdout)[0]['pose']['pose']['pose'][
+            'position'] != position

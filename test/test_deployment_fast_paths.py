@@ -124,7 +124,19 @@ def make_deployment(model='gdop', threshold=200.0):
                                      bearing_stddev_rad=0.01, frame_id='map')
 
 
-DEPLOYMENTS = {'gdop': make_deployment(), 'range': make_deployment('range', 2.0)}
+def make_directional_deployment():
+    """Return CAMERAS as 150 deg cameras facing the room's centre."""
+    instance = make_instance(ROOM, [PILLAR], target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             model='gdop', max_uncertainty=200.0,
+                             field_of_view_rad=math.radians(150.0))
+    headings = np.arctan2(5.0 - CAMERAS[:, 1], 5.0 - CAMERAS[:, 0])
+    return Deployment.from_placement(instance, CAMERAS, max_uncertainty=12.5,
+                                     bearing_stddev_rad=0.01, frame_id='map',
+                                     headings_rad=headings)
+
+
+DEPLOYMENTS = {'gdop': make_deployment(), 'range': make_deployment('range', 2.0),
+               'directional': make_directional_deployment()}
 
 
 def answer(deployment, *args, **kwargs):

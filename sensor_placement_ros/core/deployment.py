@@ -226,6 +226,10 @@ class Deployment:
             raise InvalidRequestError('sensor headings must be finite or null (omnidirectional) '
                                       'and fields of view finite and > 0 rad')
         directional = ~np.isnan(self.headings) & (self.fields_of_view < 2.0 * math.pi)
+        # Python floats for the scalar path of localize (NaN: sees all around).
+        self._heading_list = [float(h) if d else math.nan
+                              for h, d in zip(self.headings, directional)]
+        self._field_list = [float(value) for value in self.fields_of_view]
         #: True when some sensor sees only within its field of view around its heading.
         self.directional = bool(directional.any())
         if self.directional and len(np.unique(self.fields_of_view[directional])) > 1:
@@ -592,8 +596,7 @@ class Deployment:
         ids = list(ids)
         if camera_frames:
             bearings_rad = self._in_network_frame(ids, bearings_rad)
-        quick = None if self.directional else \
-            self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
+        quick = self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
         if quick is not None:
             return quick
         if mode not in LOCALIZE_MODES:
@@ -678,6 +681,14 @@ class Deployment:
         except (TypeError, ValueError):
             return bearings_rad
 
+    def _in_view(self, index: int, bearing: float, slack: float) -> bool:
+        """Return whether ``bearing`` lies in sensor ``index``'s view (± ``slack``) [rad]."""
+        heading = self._heading_list[index]
+        if math.isnan(heading):
+            return True
+        deviation = abs((bearing - heading + math.pi) % (2.0 * math.pi) - math.pi)
+        return deviation <= 0.5 * self._field_list[index] + slack
+
     def _check_bearings_in_view(self, indices: np.ndarray, bearings: np.ndarray,
                                 stddevs: np.ndarray, tolerance_sigma: float) -> None:
         """
@@ -733,6 +744,10 @@ class Deployment:
                 and math.isfinite(stddev_a) and math.isfinite(stddev_b)
                 and stddev_a > 0.0 and stddev_b > 0.0):
             return None
+        if self.directional and not (
+                self._in_view(a, bearing_a, stddev_a * tolerance_sigma)
+                and self._in_view(b, bearing_b, stddev_b * tolerance_sigma)):
+            return None         # the general path refuses it, naming the camera
         fix = triangulate_pair(self._xy[a], bearing_a, self._xy[b], bearing_b,
                                stddev_a, stddev_b)
         if not self._pair_in_view(fix.position, a, b):

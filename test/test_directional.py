@@ -309,6 +309,9 @@ def test_localize_refuses_a_bearing_outside_the_cameras_field_of_view(deployed):
                for angle in relative)                   # inside the view: within 45 deg
     fix = deployment.localize(ids, relative, camera_frames=True).fix
     assert fix.position == pytest.approx(point, abs=1e-9)
+    with pytest.raises(InvalidRequestError, match=f'of {ids[0]} \\(in its camera frame\\) '
+                                                  f'lies outside its field of view'):
+        deployment.localize(ids, [relative[0] + math.pi, relative[1]], camera_frames=True)
     # Unknown ids are refused as in the network frame.
     with pytest.raises(UnknownSensorError, match='cam_99'):
         deployment.localize(['cam_99', ids[1]], relative, camera_frames=True)

@@ -625,7 +625,8 @@ class Deployment:
         if not all(math.isfinite(value) and value > 0.0 for value in stddevs.tolist()):
             raise InvalidRequestError('bearing stddevs must be finite and > 0 rad')
         if self.directional:
-            self._check_bearings_in_view(indices, bearings, stddevs, tolerance_sigma)
+            self._check_bearings_in_view(indices, bearings, stddevs, tolerance_sigma,
+                                         camera_frames)
         sensors = self.positions[indices]
         if len(ids) == 2:
             fix = triangulate_pair(sensors[0], bearings[0], sensors[1], bearings[1],
@@ -690,13 +691,16 @@ class Deployment:
         return deviation <= 0.5 * self._field_list[index] + slack
 
     def _check_bearings_in_view(self, indices: np.ndarray, bearings: np.ndarray,
-                                stddevs: np.ndarray, tolerance_sigma: float) -> None:
+                                stddevs: np.ndarray, tolerance_sigma: float,
+                                camera_frames: bool = False) -> None:
         """
         Raise InvalidRequestError for a bearing outside its camera's field of view.
 
         A camera cannot measure a robot outside ±field_of_view/2 of its heading; such a
         bearing is one of another camera or in another frame.  ``tolerance_sigma`` bearing
-        standard deviations of slack are allowed at the edges.
+        standard deviations of slack are allowed at the edges.  ``camera_frames``: the
+        request gave the bearings from each camera's heading (``bearings`` are already in the
+        network frame; the message quotes them as given).
         """
         headings = self.headings[indices]
         deviation = np.abs((bearings - headings + math.pi) % (2.0 * math.pi) - math.pi)
@@ -704,11 +708,16 @@ class Deployment:
         outside = np.flatnonzero(~np.isnan(headings) & (deviation > limit))
         if len(outside):
             k = int(outside[0])
+            name, view = self.ids[int(indices[k])], float(self.fields_of_view[indices[k]])
+            if camera_frames:
+                raise InvalidRequestError(
+                    f'bearing {float(bearings[k] - headings[k]):.4g} rad of {name} (in its '
+                    f'camera frame) lies outside its field of view (+-{0.5 * view:.4g} rad '
+                    f'around its x axis)')
             raise InvalidRequestError(
-                f'bearing {float(bearings[k]):.4g} rad of {self.ids[int(indices[k])]} lies '
-                f'outside its field of view ({float(self.fields_of_view[indices[k]]):.4g} rad '
-                f'around heading {float(headings[k]):.4g} rad); bearings are in the network '
-                f'frame {self.frame_id!r}')
+                f'bearing {float(bearings[k]):.4g} rad of {name} lies outside its field of '
+                f'view ({view:.4g} rad around heading {float(headings[k]):.4g} rad); bearings '
+                f'are in the network frame {self.frame_id!r}')
 
     def _localize_two(self, ids: List[str], bearings_rad: Sequence[float],
                       stddevs_rad: Optional[Sequence[float]], mode: str,

@@ -147,7 +147,7 @@ class Instance:
 
     @property
     def num_candidates(self) -> int:
-        """Return the number of candidate locations |S|."""
+        """Return the number of candidates |S| (locations × headings; see candidate_locations)."""
         return len(self.candidates)
 
     def with_points(self, targets: Optional[np.ndarray] = None,

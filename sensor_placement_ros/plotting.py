@@ -40,7 +40,7 @@ from matplotlib import colors
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Polygon as PolygonPatch
+from matplotlib.patches import Patch, Polygon as PolygonPatch, Wedge
 import numpy as np
 
 from .core.coverage import evaluate_placement
@@ -87,7 +87,8 @@ class PlacementRaster:
     ``pair_label`` indexes ``pairs`` (-1 outside the free space or uncovered).
     ``extent`` is (min_x, max_x, min_y, max_y) [m] for ``imshow``;
     ``target_max_uncertainty`` is U(S, W) on the planning targets (inf if one is uncovered),
-    ``target_uncovered`` the number of targets without a valid pair.
+    ``target_uncovered`` the number of targets without a valid pair; ``headings_rad`` the
+    cameras' headings of a directional placement (None: omnidirectional), drawn as wedges.
     """
 
     uncertainty: np.ndarray
@@ -97,6 +98,8 @@ class PlacementRaster:
     cell_m: float
     target_max_uncertainty: float
     target_uncovered: int
+    headings_rad: Optional[np.ndarray] = None
+    field_of_view_rad: float = 2.0 * math.pi
 
     @property
     def free(self) -> np.ndarray:
@@ -161,7 +164,10 @@ def rasterize_placement(instance: Instance, sensors: np.ndarray,
                            pair_label=label.reshape(rows, cols), pairs=pairs,
                            extent=(min_x, max_x, min_y, max_y), cell_m=width / cols,
                            target_max_uncertainty=on_targets.max_uncertainty,
-                           target_uncovered=int((~on_targets.covered).sum()))
+                           target_uncovered=int((~on_targets.covered).sum()),
+                           headings_rad=None if headings_rad is None or not
+                           model_instance.directional else np.asarray(headings_rad, dtype=float),
+                           field_of_view_rad=model_instance.field_of_view_rad)
 
 
 def _sensor_ids(sensors: np.ndarray, sensor_ids: Optional[Sequence[str]]) -> list:
@@ -219,6 +225,20 @@ def _label_directions(sensors: np.ndarray, centre: np.ndarray, crowded_m: float)
     directions[norm == 0.0] = (1.0, 1.0)
     norm = np.hypot(directions[:, 0], directions[:, 1])
     return directions / norm[:, None]
+
+
+def _draw_views(ax, instance: Instance, sensors: np.ndarray, raster: PlacementRaster) -> None:
+    """Draw each directional camera's field of view as a translucent wedge."""
+    if raster.headings_rad is None:
+        return
+    min_x, min_y, max_x, max_y = instance.workspace.bounds
+    radius = 0.05 * max(max_x - min_x, max_y - min_y)
+    half = math.degrees(0.5 * raster.field_of_view_rad)
+    for (x, y), heading in zip(sensors, raster.headings_rad):
+        if math.isfinite(heading):
+            ax.add_patch(Wedge((x, y), radius, math.degrees(heading) - half,
+                               math.degrees(heading) + half, facecolor='white', alpha=0.55,
+                               edgecolor='black', linewidth=0.6, zorder=5))
 
 
 def _draw_sensors(ax, instance: Instance, sensors: np.ndarray, names: list) -> None:
@@ -318,6 +338,7 @@ def _draw_heat(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
     _draw_workspace(ax, instance, show_targets)
     handles = _common_handles(instance, show_targets, uncovered)
     handles += _draw_robot(ax, robot_path, fixes)
+    _draw_views(ax, instance, sensors, raster)
     _draw_sensors(ax, instance, sensors, names)
     _set_limits(ax, instance, sensors, (robot_path, fixes))
     if title is None:
@@ -376,6 +397,7 @@ def _draw_regions(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
     handles.append(Patch(facecolor=_REGION_COLOURS[0], edgecolor='none',
                          label='region of one pair (a·b = cam_a, cam_b)'))
     handles += _draw_robot(ax, robot_path, fixes)
+    _draw_views(ax, instance, sensors, raster)
     _draw_sensors(ax, instance, sensors, names)
     _set_limits(ax, instance, sensors, (robot_path, fixes))
     if title is None:

@@ -373,3 +373,18 @@ def test_messages_show_each_cameras_heading_and_view(deployed):
     assert math.hypot(left.x - start.x, left.y - start.y) == pytest.approx(8.0)
     assert math.atan2(left.y - start.y, left.x - start.x) == pytest.approx(
         math.remainder(first.heading_rad - QUARTER / 2.0, 2.0 * math.pi))
+
+
+def test_plots_evaluate_and_draw_each_cameras_view(deployed, tmp_path):
+    from sensor_placement_ros.plotting import plot_overview, rasterize_placement
+    instance, result, _, _ = deployed
+    raster = rasterize_placement(instance, result.sensors, 40, headings_rad=result.headings_rad)
+    assert np.array_equal(raster.headings_rad, result.headings_rad)
+    assert raster.field_of_view_rad == QUARTER
+    # The raster's coverage is the checker's, field of view included, at the targets.
+    assert raster.target_uncovered == 0
+    with pytest.raises(InvalidRequestError, match='needs their headings'):
+        rasterize_placement(instance, result.sensors, 40)
+    path = plot_overview(instance, result.sensors, tmp_path / 'views.png', resolution=40,
+                         headings_rad=result.headings_rad)
+    assert path.stat().st_size > 10_000

@@ -607,18 +607,7 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
     """
     instance = load_instance(args.instance)
     sensors, ids, extra, headings, fields = read_placement(args.placement)
-    headings = _placement_headings(args, instance, ids, extra, headings, fields)
-    if not instance.directional:
-        if headings is not None and progress is not None:
-            progress(f'{args.instance} has omnidirectional cameras: the headings of '
-                     f'{args.placement} are ignored')
-        headings = None
-    elif headings is None or np.isnan(headings).any():
-        missing = [ids[k] for k in range(len(ids)) if headings is None or np.isnan(headings[k])]
-        raise InvalidRequestError(
-            f'{args.instance} has cameras with a field_of_view of '
-            f'{instance.field_of_view_rad:.4g} rad; every sensor of {args.placement} needs a '
-            f'heading [rad] (missing: {", ".join(missing[:5])})')
+    headings = _placement_headings(args, instance, ids, extra, headings, fields, progress)
     open_plane = extra.get('algorithm') == 'constant_factor'
     model_instance = instance
     if open_plane and not open_plane_allowed:
@@ -657,14 +646,16 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
 
 def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Sequence[str],
                         extra: Mapping[str, Any], headings: Optional[np.ndarray],
-                        fields: np.ndarray) -> Optional[np.ndarray]:
+                        fields: np.ndarray, progress: Optional[Callable[[str], None]]
+                        ) -> Optional[np.ndarray]:
     """
-    Return the file's headings after checking its fields of view against the instance's.
+    Return the headings to check a placement file with (None: omnidirectional cameras).
 
     A field of view in the file (per sensor, or the top-level one ``solve`` writes) must be
     the instance's: a placement of other cameras is refused, as is a directional camera
     (a heading and a field of view below 2 pi) for an instance of omnidirectional ones.
-    Headings without a field of view, for omnidirectional cameras, are ignored.
+    A directional instance needs every sensor's heading; headings without a field of view,
+    for omnidirectional cameras, are ignored (with a progress line).
     """
     given = fields.copy()
     top = extra.get('field_of_view')
@@ -684,6 +675,17 @@ def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Seque
             raise InvalidRequestError(
                 f'{args.placement}: {ids[k]} is a directional camera ({value:.4g} rad), '
                 f'{args.instance} has omnidirectional ones; give it a field_of_view')
+    if not instance.directional:
+        if headings is not None and progress is not None:
+            progress(f'{args.instance} has omnidirectional cameras: the headings of '
+                     f'{args.placement} are ignored')
+        return None
+    missing = [ids[k] for k in range(len(ids)) if headings is None or np.isnan(headings[k])]
+    if missing:
+        raise InvalidRequestError(
+            f'{args.instance} has cameras with a field_of_view of '
+            f'{instance.field_of_view_rad:.4g} rad; every sensor of {args.placement} needs a '
+            f'heading [rad] (missing: {", ".join(missing[:5])})')
     return headings
 
 

@@ -527,7 +527,7 @@ def _field_of_view_lines(lines: Marker, deployment: Deployment, size: float) -> 
     lines.scale.x = 0.3 * size
     lines.color = _color(0.1, 0.4, 1.0, 0.8)
     for sensor in deployment.sensors:
-        if math.isnan(sensor.heading_rad) or sensor.field_of_view_rad >= 2.0 * math.pi:
+        if not sensor.directional:
             continue
         start = Point(x=sensor.x_m, y=sensor.y_m, z=0.0)
         half = 0.5 * sensor.field_of_view_rad

@@ -717,7 +717,7 @@ class PlacementNode(Node):
 
     async def _on_compute(self, request: ComputePlacement.Request,
                           response: ComputePlacement.Response) -> ComputePlacement.Response:
-        """Refuse with RESULT_BUSY while one computes, else run :meth:`_compute` off-thread."""
+        """Answer a compute_placement request with :meth:`_computation`."""
         return await self._computation(ComputePlacement, 'compute_placement', request,
                                        response)
 
@@ -839,9 +839,9 @@ class PlacementNode(Node):
 
         """
         results = result_type(interface)
+        progress = progress or (lambda info: None)
         try:
-            if progress is not None:
-                progress({'stage': 'building'})
+            progress({'stage': 'building'})
             defaults = self._defaults()
             data = request_data(request, defaults)
             algorithm, time_limit = request_options(request, defaults)
@@ -856,20 +856,18 @@ class PlacementNode(Node):
                         f'{what}: {info["num_targets"]} targets, {info["num_candidates"]} '
                         f'candidates, {info["model"]}, {algorithm}, time limit '
                         f'{time_limit:g} s, deploy={deploy}')
-                if progress is not None:
-                    progress(info)
+                progress(info)
 
             outcome = self._run_job(report, should_stop, request=data, algorithm=algorithm,
                                     time_limit_s=time_limit, frame_id=frame_id,
                                     messages=deploy)
             if should_stop is not None and should_stop():
                 # Canceled after the solve ended: still nothing is returned or deployed.
-                raise CanceledError('the computation was canceled; nothing was deployed')
+                raise CanceledError()
             deployment = outcome.deployment
             fill_placement_response(response, outcome.result, deployment)
             if deploy:
-                if progress is not None:
-                    progress({'stage': 'deploying'})
+                progress({'stage': 'deploying'})
                 try:
                     self._deploy(deployment, prepared=outcome)
                 except SensorPlacementError as error:

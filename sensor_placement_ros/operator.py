@@ -46,7 +46,7 @@ arrive.
 import argparse
 import math
 import sys
-from typing import Any, List, Optional, Sequence
+from typing import Any, List, Optional, Sequence, Tuple
 
 import yaml
 
@@ -280,10 +280,9 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
         return EXIT_FAILED
     answer_timeout = _answer_timeout(operator, args, timeout_s)
     client = ActionClient(operator.node, PlanPlacement, 'plan_placement')
-    name = '/'.join(part for part in (*operator.node.get_namespace().split('/'),
-                                      'plan_placement') if part)
+    name = operator.node.resolve_service_name('plan_placement')   # (actions resolve alike)
     if not client.wait_for_server(timeout_sec=timeout_s):
-        raise _Timeout(f'action /{name} is not available after {timeout_s:g} s (is '
+        raise _Timeout(f'action {name} is not available after {timeout_s:g} s (is '
                        f'placement_node running, in this ROS_DOMAIN_ID and namespace?)')
 
     def on_feedback(message: Any) -> None:
@@ -298,36 +297,43 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
             # The node may still take it: cancel whatever it accepts meanwhile.
             sent.add_done_callback(lambda done: _cancel_accepted(done.result()))
             operator.executor.spin_once(timeout_sec=0.5)
-            raise _Timeout(f'action /{name} did not take the goal within {timeout_s:g} s')
-        goal = sent.result()
-        if not goal.accepted:
-            print('plan_placement failed: the goal was rejected', file=sys.stderr)
+            raise _Timeout(f'action {name} did not take the goal within {timeout_s:g} s')
+        taken = _taken(sent)
+        if taken is None:
             return EXIT_FAILED
-        result = goal.get_result_async()
+        goal, result = taken
         if not operator.spin_until(result, answer_timeout):
             # Nobody waits for it any more: it must not run on and deploy.
             _cancel_and_wait(operator, goal, result)
-            raise _Timeout(f'action /{name} gave no result within {answer_timeout:g} s; '
+            raise _Timeout(f'action {name} gave no result within {answer_timeout:g} s; '
                            f'a cancel of the goal was sent')
     except KeyboardInterrupt:
         print('plan_placement: Ctrl-C, canceling the goal', file=sys.stderr, flush=True)
         try:
             if not (sent.done() or operator.spin_until(sent, CANCEL_WAIT_S)):
-                raise _Timeout(f'action /{name} did not take the goal within '
+                raise _Timeout(f'action {name} did not take the goal within '
                                f'{CANCEL_WAIT_S:g} s')
-            goal = sent.result()
-            if not goal.accepted:
-                print('plan_placement failed: the goal was rejected', file=sys.stderr)
+            taken = _taken(sent)
+            if taken is None:
                 return EXIT_FAILED
-            result = goal.get_result_async()
+            goal, result = taken
             if not _cancel_and_wait(operator, goal, result):
-                raise _Timeout(f'action /{name} gave no result within {CANCEL_WAIT_S:g} s '
+                raise _Timeout(f'action {name} gave no result within {CANCEL_WAIT_S:g} s '
                                f'of the cancel')
         except KeyboardInterrupt:
             print('plan_placement: Ctrl-C again; the cancel was sent, its result not '
                   'awaited', file=sys.stderr)
             return EXIT_FAILED
     return _report(PlanPlacement, 'plan_placement', result.result().result)
+
+
+def _taken(sent: Any) -> Optional[Tuple[Any, Any]]:
+    """Return (goal handle, result future) of an answered goal request; None if rejected."""
+    goal = sent.result()
+    if not goal.accepted:
+        print('plan_placement failed: the goal was rejected', file=sys.stderr)
+        return None
+    return goal, goal.get_result_async()
 
 
 def _cancel_accepted(goal: Any) -> None:

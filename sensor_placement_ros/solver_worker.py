@@ -359,7 +359,7 @@ class SolverWorker:
     def _receive(self, deadline: float, should_stop: Optional[Callable[[], bool]] = None):
         while True:
             if should_stop is not None and should_stop():
-                raise CanceledError('the computation was canceled; nothing was deployed')
+                raise CanceledError()
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
                 raise TimeoutError

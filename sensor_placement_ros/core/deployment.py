@@ -79,7 +79,7 @@ from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_v
                      range_uncertainty)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import Fix, triangulate, triangulate_pair
-from .visibility import in_field_of_view, segments_in_free_space
+from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
 __all__ = ['DeployedSensor', 'Deployment', 'Localization', 'load_deployment', 'major_axis_m',
@@ -114,6 +114,11 @@ class DeployedSensor:
     max_range_m: float = 0.0
     heading_rad: float = math.nan
     field_of_view_rad: float = 2.0 * math.pi
+
+    @property
+    def directional(self) -> bool:
+        """Return True when the camera sees only within its field of view (heading set)."""
+        return not math.isnan(self.heading_rad) and self.field_of_view_rad < 2.0 * math.pi
 
 
 @dataclass
@@ -225,11 +230,12 @@ class Deployment:
                 and np.all(np.isnan(self.headings) | np.isfinite(self.headings))):
             raise InvalidRequestError('sensor headings must be finite or null (omnidirectional) '
                                       'and fields of view finite and > 0 rad')
-        directional = ~np.isnan(self.headings) & (self.fields_of_view < 2.0 * math.pi)
-        # Python floats for the scalar path of localize (NaN: sees all around).
-        self._heading_list = [float(h) if d else math.nan
-                              for h, d in zip(self.headings, directional)]
-        self._field_list = [float(value) for value in self.fields_of_view]
+        directional = np.array([s.directional for s in self.sensors], dtype=bool)
+        #: The headings that limit a view [rad] (NaN: the camera sees all around).
+        self.view_headings = np.where(directional, self.headings, np.nan)
+        # Python floats for the scalar path of localize.
+        self._heading_list = self.view_headings.tolist()
+        self._field_list = self.fields_of_view.tolist()
         #: True when some sensor sees only within its field of view around its heading.
         self.directional = bool(directional.any())
         if self.directional and len(np.unique(self.fields_of_view[directional])) > 1:
@@ -268,11 +274,8 @@ class Deployment:
                                  max_distance_m=d_star, name=str(data.get('name', '')),
                                  field_of_view_rad=float(self.fields_of_view[directional][0])
                                  if self.directional else 2.0 * math.pi,
-                                 candidate_headings_rad=np.where(directional, self.headings,
-                                                                 np.nan)
+                                 candidate_headings_rad=self.view_headings
                                  if self.directional else None)
-        #: What evaluate_placement takes as the sensors' headings (None: omnidirectional).
-        self._evaluation_headings = self.instance.candidate_headings_rad
         self._uncertainty_map: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
         self._sensor_inside = evaluation_workspace.contains(self.positions)
         #: Free-space edges for the scalar sight-line test (small workspaces only).
@@ -525,7 +528,7 @@ class Deployment:
             distance = np.hypot(sensors[:, 0] - point[0], sensors[:, 1] - point[1])
             visible &= distance <= instance.max_distance_m * (1.0 + 1e-12)
         if self.directional:
-            visible &= in_field_of_view(sensors, point[None, :], self.headings,
+            visible &= in_field_of_view(sensors, point[None, :], self.view_headings,
                                         self.fields_of_view)[0]
         candidates = np.flatnonzero(visible)
         seen = candidates[_segments_visible(instance.workspace, point, sensors[candidates])]
@@ -685,10 +688,8 @@ class Deployment:
     def _in_view(self, index: int, bearing: float, slack: float) -> bool:
         """Return whether ``bearing`` lies in sensor ``index``'s view (± ``slack``) [rad]."""
         heading = self._heading_list[index]
-        if math.isnan(heading):
-            return True
-        deviation = abs((bearing - heading + math.pi) % (2.0 * math.pi) - math.pi)
-        return deviation <= 0.5 * self._field_list[index] + slack
+        return math.isnan(heading) or \
+            angle_off_heading(bearing, heading) <= 0.5 * self._field_list[index] + slack
 
     def _check_bearings_in_view(self, indices: np.ndarray, bearings: np.ndarray,
                                 stddevs: np.ndarray, tolerance_sigma: float,
@@ -702,10 +703,10 @@ class Deployment:
         request gave the bearings from each camera's heading (``bearings`` are already in the
         network frame; the message quotes them as given).
         """
-        headings = self.headings[indices]
-        deviation = np.abs((bearings - headings + math.pi) % (2.0 * math.pi) - math.pi)
+        headings = self.view_headings[indices]
         limit = 0.5 * self.fields_of_view[indices] + float(tolerance_sigma) * stddevs
-        outside = np.flatnonzero(~np.isnan(headings) & (deviation > limit))
+        outside = np.flatnonzero(~np.isnan(headings)
+                                 & (angle_off_heading(bearings, headings) > limit))
         if len(outside):
             k = int(outside[0])
             name, view = self.ids[int(indices[k])], float(self.fields_of_view[indices[k]])
@@ -885,7 +886,7 @@ class Deployment:
             spacing = math.sqrt(self.workspace.area_m2 / max(1, int(max_points)))
             points = self.workspace.sample_grid(spacing, max_points=16 * max_points + 100)
             evaluation = evaluate_placement(self.instance, self.positions, points,
-                                            headings_rad=self._evaluation_headings)
+                                            headings_rad=self.instance.candidate_headings_rad)
             self._uncertainty_map = (spacing, points, evaluation.uncertainty)
         return self._uncertainty_map
 

@@ -139,3 +139,8 @@ class CanceledError(SensorPlacementError):
     """The caller canceled a computation before it finished; nothing was deployed."""
 
     code = 'canceled'
+
+    def __init__(self, message: str = 'the computation was canceled; nothing was '
+                                      'deployed') -> None:
+        """Create the error; the default message is what every cancel answers."""
+        super().__init__(message)

@@ -318,13 +318,11 @@ def _directions(field_of_view_rad: Optional[float],
             field_of_view = FULL_TURN_RAD
     count = 0
     if num_headings is not None:
-        if isinstance(num_headings, bool) or not float(
-                real_number(num_headings, InvalidRequestError,
-                            f'num_headings must be a whole number, got {shown(num_headings)}')
-        ).is_integer():
-            raise InvalidRequestError(
-                f'num_headings must be a whole number, got {shown(num_headings)}')
-        count = int(num_headings)
+        message = f'num_headings must be a whole number, got {shown(num_headings)}'
+        number = real_number(num_headings, InvalidRequestError, message)   # (no booleans)
+        if not number.is_integer():
+            raise InvalidRequestError(message)
+        count = int(number)
         if not 0 <= count <= MAX_NUM_HEADINGS:
             raise InvalidRequestError(f'num_headings must be in 0..{MAX_NUM_HEADINGS} (0 = '
                                       f'auto), got {shown(num_headings)}')

@@ -25,6 +25,7 @@ boundary are decided by shapely's ``covers`` on just those segments.  Cameras wi
 and field of view, and a maximum range, restrict it further.
 """
 
+import math
 from typing import Optional
 
 import numpy as np
@@ -33,7 +34,8 @@ import shapely
 from .errors import InvalidRequestError
 from .workspace import Workspace
 
-__all__ = ['visibility_matrix', 'segments_in_free_space', 'in_field_of_view']
+__all__ = ['visibility_matrix', 'segments_in_free_space', 'in_field_of_view',
+           'angle_off_heading']
 
 #: Relative tolerance for orientation tests (fraction of the squared workspace size).
 _ORIENTATION_TOLERANCE = 1e-12
@@ -122,6 +124,11 @@ def _covered_by_free_space(workspace: Workspace, starts: np.ndarray, ends: np.nd
     return result
 
 
+def angle_off_heading(bearing_rad, heading_rad):
+    """Return |bearing − heading| wrapped to [0, π] [rad]; floats or arrays alike."""
+    return abs((bearing_rad - heading_rad + math.pi) % (2.0 * math.pi) - math.pi)
+
+
 def in_field_of_view(sensors: np.ndarray, targets: np.ndarray,
                      headings_rad: np.ndarray, field_of_view_rad: np.ndarray) -> np.ndarray:
     """
@@ -137,7 +144,7 @@ def in_field_of_view(sensors: np.ndarray, targets: np.ndarray,
     fields = np.broadcast_to(np.asarray(field_of_view_rad, dtype=float), (len(sensors),))
     offset = targets[:, None, :] - sensors[None, :, :]
     bearing = np.arctan2(offset[..., 1], offset[..., 0])
-    deviation = np.abs((bearing - headings[None, :] + np.pi) % (2.0 * np.pi) - np.pi)
+    deviation = angle_off_heading(bearing, headings[None, :])
     omni = np.isnan(headings) | (fields >= 2.0 * np.pi)
     at_sensor = (offset[..., 0] == 0.0) & (offset[..., 1] == 0.0)
     return omni[None, :] | at_sensor | (deviation <= 0.5 * fields[None, :] + 1e-12)

@@ -65,14 +65,6 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     directional instance the result's ``headings_rad`` holds each camera's heading.
 
     """
-    result = _solve(instance, algorithm, solver, time_limit_s, progress, cover_disks, threads)
-    if instance.directional and result.candidate_indices is not None:
-        result.headings_rad = instance.headings_of(result.candidate_indices)
-    return result
-
-
-def _solve(instance: Instance, algorithm: str, solver: str, time_limit_s: float,
-           progress: Progress, cover_disks: int, threads: Optional[int]) -> PlacementResult:
     if not isinstance(instance, Instance):
         raise InvalidRequestError(f'solve needs an Instance, got {type(instance).__name__}')
     if progress is not None and not callable(progress):

@@ -149,6 +149,17 @@ def test_triangulate_two_rays_matches_pair():
 # --------------------------------------------------------------------------- covariance / GDOP
 
 
+def _det_tolerance(covariance: np.ndarray) -> float:
+    """
+    Return the relative tolerance of sqrt(det) of a computed 2 x 2 covariance: 1e-6.
+
+    Unless the matrix is so ill-conditioned (noise ratios of 600 and rays 60 m long reach a
+    condition number of 1e11) that rounding alone moves its determinant further: then
+    4 eps cond, the error bound of a determinant at that condition number.
+    """
+    return max(1e-6, 4.0 * np.finfo(float).eps * float(np.linalg.cond(covariance)))
+
+
 @settings(max_examples=300, deadline=None)
 @given(point, point, point, sigma, sigma)
 def test_covariance_determinant_equals_paper_gdop(a, b, p, sig_a, sig_b):
@@ -158,10 +169,12 @@ def test_covariance_determinant_equals_paper_gdop(a, b, p, sig_a, sig_b):
     ta, tb = bearing_rad(a, p), bearing_rad(b, p)
     for s_a, s_b in ((sig_a, sig_a), (sig_a, sig_b)):
         fix = triangulate_pair(a, ta, b, tb, s_a, s_b)
-        assert math.sqrt(np.linalg.det(fix.covariance)) == pytest.approx(s_a * s_b * u, rel=1e-6)
+        assert math.sqrt(np.linalg.det(fix.covariance)) == pytest.approx(
+            s_a * s_b * u, rel=_det_tolerance(fix.covariance))
         assert fix.gdop == pytest.approx(u, rel=1e-6)
         cov = pair_covariance(a, b, p, s_a, s_b)
-        assert math.sqrt(np.linalg.det(cov)) == pytest.approx(s_a * s_b * u, rel=1e-6)
+        assert math.sqrt(np.linalg.det(cov)) == pytest.approx(
+            s_a * s_b * u, rel=_det_tolerance(cov))
     # The Gauss-Newton path reports the same GDOP for two rays.
     assert triangulate(np.stack([a, b]), [ta, tb], sig_a).gdop == pytest.approx(u, rel=1e-6)
 

@@ -403,9 +403,13 @@ def _thresholds(instance: Instance) -> str:
 def _instance_lines(instance: Instance) -> List[str]:
     min_x, min_y, max_x, max_y = instance.workspace.bounds
     name = instance.name or '(unnamed)'
-    cameras = (f' ({len(instance.candidate_locations)} locations x {instance.num_headings} '
-               f'headings; cameras see {math.degrees(instance.field_of_view_rad):.4g} deg)'
-               if instance.directional else '')
+    view = f'cameras see {math.degrees(instance.field_of_view_rad):.4g} deg'
+    cameras = ''
+    if instance.fixed_headings:
+        cameras = f' (each at its fixed heading; {view})'
+    elif instance.directional:
+        cameras = (f' ({len(instance.candidate_locations)} locations x '
+                   f'{instance.num_headings} headings; {view})')
     return [f'Instance     {name}: {max_x - min_x:g} m x {max_y - min_y:g} m, '
             f'{len(instance.workspace.obstacles)} obstacles, {instance.num_targets} targets, '
             f'{instance.num_candidates} candidates{cameras}',

@@ -120,6 +120,9 @@ def request_data(request: ComputePlacement.Request,
         if len(points) > limit:
             raise TooLargeError(f'{len(points)} {what} exceed the limit of {limit} '
                                 f'(parameter max_{what})')
+    if len(request.candidate_headings) > limits.max_candidates:
+        raise TooLargeError(f'{len(request.candidate_headings)} candidate_headings exceed the '
+                            f'limit of {limits.max_candidates} (parameter max_candidates)')
     return {'boundary': _polygon_xy(request.boundary),
             'obstacles': [_polygon_xy(o) for o in request.obstacles],
             'targets': _points_xy(request.targets),
@@ -128,7 +131,8 @@ def request_data(request: ComputePlacement.Request,
             'candidate_spacing': request.candidate_spacing,
             'model': request.model, 'max_uncertainty': request.max_uncertainty,
             'min_angle': request.min_angle, 'max_distance': request.max_distance,
-            'field_of_view': request.field_of_view, 'num_headings': request.num_headings}
+            'field_of_view': request.field_of_view, 'num_headings': request.num_headings,
+            'candidate_headings': np.asarray(request.candidate_headings, dtype=float)}
 
 
 def instance_from_request_data(data: Mapping[str, Any],
@@ -150,7 +154,8 @@ def instance_from_request_data(data: Mapping[str, Any],
         candidate_spacing_m=data['candidate_spacing'] or defaults.candidate_spacing_m,
         model=model, max_uncertainty=max_uncertainty, min_angle_rad=min_angle,
         max_distance_m=max_distance, limits=defaults.limits,
-        field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'))
+        field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'),
+        candidate_headings_rad=data.get('candidate_headings'))
 
 
 def request_options(request: ComputePlacement.Request,
@@ -202,6 +207,7 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
         request.max_distance = float(data.get('max_distance') or 0.0)
         request.field_of_view = float(data.get('field_of_view') or 0.0)
         request.num_headings = int(data.get('num_headings') or 0)
+        request.candidate_headings = [float(h) for h in data.get('candidate_headings') or ()]
     except (TypeError, ValueError, IndexError, AssertionError) as error:
         raise InvalidRequestError(f'the instance holds a value that is not a number or a '
                                   f'[x, y] point: {error}') from None

@@ -93,7 +93,7 @@ def _polygon(points: Sequence[Sequence[float]]) -> Polygon:
 
 def _bad_compute(rng: np.random.Generator) -> Case:
     """Return one malformed (or refused) compute_placement request."""
-    kind = int(rng.integers(0, 24))
+    kind = int(rng.integers(0, 25))
     deploy = bool(rng.integers(0, 2))          # a refused deploy must change nothing either
     request = compute_request(TINY, deploy=deploy)
     invalid, too_large = {C.RESULT_INVALID_REQUEST}, {C.RESULT_TOO_LARGE}
@@ -176,6 +176,15 @@ def _bad_compute(rng: np.random.Generator) -> Case:
         label, expected = 'too many headings', invalid
         request.field_of_view = float(rng.uniform(0.1, 6.0))
         request.num_headings = int(rng.integers(361, 65536))
+    elif kind == 23:
+        label, expected = 'bad candidate headings', invalid
+        request.candidates = [Point(x=1.0, y=1.0), Point(x=4.0, y=1.0), Point(x=4.0, y=4.0)]
+        request.field_of_view = float(rng.choice([0.0, 1.5]))
+        count = int(rng.choice([2, 3, 4])) if request.field_of_view else 3
+        request.candidate_headings = [float(h) for h in rng.uniform(-7.0, 7.0, size=count)]
+        if count == 3:          # the right count: a non-finite heading, or no field of view
+            request.candidate_headings[int(rng.integers(0, 3))] = float(
+                rng.choice([math.nan, math.inf, -math.inf])) if request.field_of_view else 0.0
     else:
         label, expected = 'infeasible threshold', {C.RESULT_INFEASIBLE}
         request.max_uncertainty = float(rng.uniform(1e-6, 1e-3))

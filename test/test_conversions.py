@@ -80,6 +80,28 @@ def test_explicit_points():
     assert instance.num_candidates == 3
 
 
+def test_fixed_candidate_headings_go_from_file_to_request_to_instance():
+    corners = [[0.5, 0.5], [9.5, 0.5], [9.5, 9.5], [0.5, 9.5]]
+    headings = [0.25 * math.pi, 0.75 * math.pi, -0.75 * math.pi, -0.25 * math.pi]
+    request = request_for(candidates=corners, field_of_view=math.pi / 2.0,
+                          candidate_headings=headings)
+    assert list(request.candidate_headings) == headings
+    instance = request_to_instance(request, DEFAULTS)
+    assert instance.fixed_headings and instance.num_candidates == 4
+    np.testing.assert_allclose(instance.candidate_headings_rad,
+                               np.mod(headings, 2.0 * math.pi))
+    # Without headings the same corners are tried at 8 headings each.
+    assert request_to_instance(request_for(candidates=corners, field_of_view=math.pi / 2.0),
+                               DEFAULTS).num_candidates == 32
+    request.candidate_headings = headings[:3]
+    with pytest.raises(InvalidRequestError, match='3 headings for 4 candidates'):
+        request_to_instance(request, DEFAULTS)
+    request.candidate_headings = [0.0] * 5
+    few = PlacementDefaults(limits=SizeLimits(max_candidates=4))
+    with pytest.raises(TooLargeError, match='5 candidate_headings exceed the limit of 4'):
+        request_to_instance(request, few)
+
+
 def test_limits_are_checked_before_anything_is_built():
     circle = [[5 + 5 * math.cos(a), 5 + 5 * math.sin(a)]
               for a in np.linspace(0.0, 2 * math.pi, 50, endpoint=False)]

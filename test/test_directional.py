@@ -33,8 +33,8 @@ from sensor_placement_ros.conversions import (deployment_to_markers, deployment_
 from sensor_placement_ros.core.coverage import (assign, build_coverage, check_placement,
                                                 evaluate_placement)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment
-from sensor_placement_ros.core.errors import (InvalidRequestError, TooLargeError,
-                                              UnknownSensorError)
+from sensor_placement_ros.core.errors import (InfeasibleError, InvalidRequestError,
+                                              TooLargeError, UnknownSensorError)
 from sensor_placement_ros.core.instance import (check_instance_format, default_num_headings,
                                                 instance_from_dict, instance_to_dict,
                                                 make_instance, SizeLimits)
@@ -388,3 +388,125 @@ def test_plots_evaluate_and_draw_each_cameras_view(deployed, tmp_path):
     path = plot_overview(instance, result.sensors, tmp_path / 'views.png', resolution=40,
                          headings_rad=result.headings_rad)
     assert path.stat().st_size > 10_000
+
+
+# Fixed candidate headings: each explicit candidate at its own heading.
+CORNERS = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+INWARD = [math.pi / 4.0, 3.0 * math.pi / 4.0, -3.0 * math.pi / 4.0, -math.pi / 4.0]
+
+
+def fixed_room(**fields):
+    """
+    Return the empty 10 m room, constrained (alpha* 30 deg, D* 15 m), 90 deg cameras.
+
+    Candidates: the four corners facing the room, then the same corners facing away.
+    """
+    settings = {'targets': [[x, y] for x in (2.0, 5.0, 8.0) for y in (2.0, 5.0, 8.0)],
+                'candidates': CORNERS + CORNERS, 'model': 'constrained',
+                'min_angle_rad': math.pi / 6.0, 'max_distance_m': 15.0,
+                'field_of_view_rad': QUARTER,
+                'candidate_headings_rad': INWARD + [h + math.pi for h in INWARD]}
+    settings.update(fields)
+    return make_instance(ROOM, (), **settings)
+
+
+def test_fixed_candidate_headings_keep_each_camera_at_its_own_heading():
+    instance = fixed_room()
+    assert instance.fixed_headings and instance.directional and instance.num_headings == 1
+    assert instance.num_candidates == 8 and instance.candidate_locations.tolist() == \
+        CORNERS + CORNERS
+    # Kept in [0, 2 pi): -3 pi / 4 is 5 pi / 4, and pi / 4 + pi is 5 pi / 4 as well.
+    assert np.allclose(instance.candidate_headings_rad,
+                       [0.25 * math.pi, 0.75 * math.pi, 1.25 * math.pi, 1.75 * math.pi,
+                        1.25 * math.pi, 1.75 * math.pi, 0.25 * math.pi, 0.75 * math.pi])
+    # A corner facing the room sees all of it; one facing away sees nothing.
+    coverage = build_coverage(instance)
+    assert coverage.visible[:, :4].all() and not coverage.visible[:, 4:].any()
+    # Two corners along a side cover all nine targets: from (0, 0) and (10, 0) the angle
+    # at a target runs from 2 atan(5/8) = 64 deg at (5, 8) (59 deg at (2, 8)) to
+    # 2 atan(5/2) = 136 deg at (5, 2), inside [30, 150] deg; one camera cannot triangulate.
+    optimum = _directional_brute_force(instance)
+    assert optimum == 2
+    for algorithm in ('exact', 'greedy', 'auto'):
+        result = solve(instance, algorithm=algorithm, time_limit_s=30.0)
+        assert result.check.valid and set(result.candidate_indices) <= {0, 1, 2, 3}
+        assert np.array_equal(result.headings_rad,
+                              instance.candidate_headings_rad[result.candidate_indices])
+        if algorithm == 'exact':
+            assert result.status == STATUS_OPTIMAL and result.num_sensors == optimum
+    # Only the cameras facing away: no target is coverable, said before any solve.
+    with pytest.raises(InfeasibleError, match='9 targets cannot be covered'):
+        solve(fixed_room(candidates=CORNERS,
+                         candidate_headings_rad=[h + math.pi for h in INWARD]),
+              algorithm='exact')
+
+
+@pytest.mark.parametrize('fields,text', [
+    ({'candidate_headings_rad': INWARD}, 'has 4 headings for 8 candidates'),
+    ({'field_of_view_rad': 0.0}, 'candidate_headings need a field_of_view below 2'),
+    ({'num_headings': 4}, 'num_headings must then be 0 or 1, got 4'),
+    ({'candidate_headings_rad': [math.nan] + INWARD * 2}, r'candidate_headings\[0\] must be '
+                                                          'a finite number'),
+    ({'candidate_headings_rad': INWARD * 2 + [0.0]}, 'has 9 headings for 8 candidates'),
+    ({'candidate_headings_rad': [0.0] * 7 + [-math.inf]}, r'candidate_headings\[7\] must be '
+                                                          'a finite'),
+    ({'candidate_headings_rad': [True] * 8}, r'candidate_headings\[0\] must be a number'),
+    ({'candidate_headings_rad': ['north'] * 8}, r'candidate_headings\[0\] must be a number'),
+    ({'candidate_headings_rad': 'north'}, 'must be a list of numbers'),
+    ({'candidate_headings_rad': 1.0}, 'must be a list of numbers'),
+    ({'candidates': None, 'candidate_spacing_m': 2.0}, 'need explicit candidates'),
+])
+def test_bad_fixed_candidate_headings_are_typed_errors(fields, text):
+    with pytest.raises(InvalidRequestError, match=text):
+        fixed_room(**fields)
+    # The same refusal for an instance file, checked before anything is built.
+    data = instance_to_dict(fixed_room())
+    names = {'candidate_headings_rad': 'candidate_headings', 'field_of_view_rad':
+             'field_of_view', 'candidate_spacing_m': 'candidate_spacing'}
+    data.update({names.get(key, key): value for key, value in fields.items()})
+    with pytest.raises(InvalidRequestError, match=text):
+        check_instance_format(data)
+
+
+def test_instance_files_keep_fixed_headings_and_refuse_a_camera_listed_twice():
+    instance = fixed_room()
+    data = instance_to_dict(instance)
+    assert data['candidates'] == CORNERS + CORNERS and data['num_headings'] == 1
+    assert np.allclose(data['candidate_headings'], instance.candidate_headings_rad)
+    again = instance_from_dict(yaml.safe_load(yaml.safe_dump(data)))
+    assert again.fixed_headings
+    assert np.array_equal(again.candidate_headings_rad, instance.candidate_headings_rad)
+    assert 'candidate_headings' not in instance_to_dict(room())
+    # A location may come again at another heading, not at the same one (mod 2 pi).
+    twice = dict(data, candidates=CORNERS + [CORNERS[0]],
+                 candidate_headings=INWARD + [INWARD[0] + 2.0 * math.pi])
+    with pytest.raises(InvalidRequestError, match='candidates 0 and 4 are the same camera '
+                                                  r'\(0, 0\) at heading 0.785398 rad'):
+        check_instance_format(twice)
+    twice['candidate_headings'][-1] = 0.0
+    assert instance_from_dict(twice).num_candidates == 5
+    # Moving the candidates would lose their headings.
+    with pytest.raises(InvalidRequestError, match='needs a heading for each new candidate'):
+        instance.with_points(candidates=CORNERS)
+
+
+def test_the_cli_plans_cameras_at_fixed_headings(tmp_path, capsys):
+    instance_file = tmp_path / 'fixed.yaml'
+    instance_file.write_text(yaml.safe_dump(instance_to_dict(fixed_room())))
+    placement = tmp_path / 'placement.json'
+    assert cli.main(['solve', str(instance_file), '--algorithm', 'exact', '--output',
+                     str(placement)]) == cli.EXIT_OK
+    out = capsys.readouterr().out
+    assert '8 candidates (each at its fixed heading; cameras see 90 deg)' in out
+    sensors = json.loads(placement.read_text())['sensors']
+    assert len(sensors) == 2
+    assert {round(row['heading'], 6) for row in sensors} <= {round(h % (2.0 * math.pi), 6)
+                                                             for h in INWARD}
+    assert cli.main(['evaluate', str(instance_file), str(placement), '--quiet']) == cli.EXIT_OK
+    broken = tmp_path / 'broken.yaml'
+    broken.write_text(yaml.safe_dump(dict(instance_to_dict(fixed_room()),
+                                          candidate_headings=INWARD)))
+    capsys.readouterr()
+    assert cli.main(['solve', str(broken)]) == cli.EXIT_INVALID
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and 'has 4 headings for 8 candidates' in error[0]

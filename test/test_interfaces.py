@@ -52,6 +52,7 @@ EXPECTED_FIELDS = {
         ('target_spacing', 'double'), ('candidate_spacing', 'double'), ('model', 'string'),
         ('max_uncertainty', 'double'), ('min_angle', 'double'), ('max_distance', 'double'),
         ('field_of_view', 'double'), ('num_headings', 'uint16'),
+        ('candidate_headings', 'sequence<double>'),
         ('algorithm', 'string'), ('time_limit', 'double'), ('deploy', 'boolean')],
     ComputePlacement.Response: [
         ('success', 'boolean'), ('result', 'uint8'), ('message', 'string'),

@@ -393,6 +393,19 @@ def bowtie():
                 obstacles=[])
 
 
+# Eight cameras already mounted in the small room: the corners facing its middle, the
+# middles of the walls facing across it (90 deg cameras, constrained model).
+MOUNTS = [[0.5, 0.5], [9.5, 0.5], [9.5, 9.5], [0.5, 9.5],
+          [5.0, 0.5], [9.5, 5.0], [5.0, 9.5], [0.5, 5.0]]
+MOUNT_HEADINGS = [0.25 * math.pi, 0.75 * math.pi, 1.25 * math.pi, 1.75 * math.pi,
+                  0.5 * math.pi, math.pi, 1.5 * math.pi, 0.0]
+FIXED_INSTANCE = {'boundary': ROOM, 'obstacles': [PILLAR],
+                  'targets': [[2.0, 2.0], [8.0, 2.0], [8.0, 8.0], [2.0, 8.0], [5.0, 2.0],
+                              [8.0, 5.0], [5.0, 8.0], [2.0, 5.0]],
+                  'candidates': MOUNTS, 'model': 'constrained', 'min_angle': math.pi / 6.0,
+                  'max_distance': 15.0, 'field_of_view': 0.5 * math.pi,
+                  'candidate_headings': MOUNT_HEADINGS}
+
 BAD_COMPUTE = [
     ('self-crossing boundary', bowtie(), {}, 'RESULT_INVALID_REQUEST', 'not simple'),
     ('NaN vertex', dict(SMALL_INSTANCE, boundary=[[0, 0], [10, 0], [math.nan, 10]]), {},
@@ -422,6 +435,16 @@ BAD_COMPUTE = [
     # Refused like in localize, not deployed as 'map' (localize would refuse 'map ').
     ('frame with a trailing space', SMALL_INSTANCE, {'header.frame_id': 'map '},
      'RESULT_INVALID_REQUEST', 'white space'),
+    ('fewer headings than candidates', FIXED_INSTANCE, {'candidate_headings': [0.0, 1.0]},
+     'RESULT_INVALID_REQUEST', '2 headings for 8 candidates'),
+    ('NaN candidate heading', FIXED_INSTANCE, {'candidate_headings': [0.0] * 7 + [math.nan]},
+     'RESULT_INVALID_REQUEST', 'candidate_headings[7] must be a finite number'),
+    ('headings of omnidirectional cameras', FIXED_INSTANCE,
+     {'candidate_headings': [0.0] * 8, 'field_of_view': 0.0}, 'RESULT_INVALID_REQUEST',
+     'need a field_of_view below 2*pi'),
+    ('headings of a candidate grid', SMALL_INSTANCE,
+     {'candidate_headings': [0.0] * 8, 'field_of_view': 1.0}, 'RESULT_INVALID_REQUEST',
+     'need explicit candidates'),
 ]
 
 
@@ -441,6 +464,21 @@ def test_bad_compute_requests_get_their_result_and_change_nothing(client, deploy
     assert response.result == getattr(ComputePlacement.Response, expected), response.message
     assert text in response.message
     # The node still answers, and the deployed network is unchanged.
+    latched = client.first_message(SensorArray, 'deployed_sensors')
+    assert sensor_positions(latched) == sensor_positions(deployed.placement)
+
+
+def test_cameras_at_fixed_headings_are_placed_at_those_headings(client, deployed):
+    request = compute_request(FIXED_INSTANCE, algorithm='exact', deploy=False)
+    assert list(request.candidate_headings) == MOUNT_HEADINGS
+    response = client.call(ComputePlacement, 'compute_placement', request, timeout_s=60.0)
+    assert response.success, response.message
+    assert response.result == ComputePlacement.Response.RESULT_OPTIMAL
+    assert response.num_candidates == 8        # each mount once, at its own heading
+    mounts = {(x, y): heading for (x, y), heading in zip(MOUNTS, MOUNT_HEADINGS)}
+    for sensor in response.placement.sensors:
+        assert sensor.heading == pytest.approx(mounts[(sensor.position.x, sensor.position.y)])
+        assert sensor.field_of_view == pytest.approx(0.5 * math.pi)
     latched = client.first_message(SensorArray, 'deployed_sensors')
     assert sensor_positions(latched) == sensor_positions(deployed.placement)
 

@@ -35,6 +35,8 @@ thresholds.  Instance files are JSON or YAML with these keys (SI units, angles i
                                   # omnidirectional (default)
     num_headings: 8               # headings tried per candidate location when the field of
                                   # view is below 2*pi; 0 = auto (default)
+    candidate_headings: [h, ...]  # optional: one fixed heading [rad] per explicit candidate
+                                  # (cameras already mounted, or mounts with one orientation)
 
 Generated targets lie on a grid of ``target_spacing`` in the free space, plus the boundary's
 corners (``include_boundary_vertices``), because users expect room corners to be covered.
@@ -47,7 +49,10 @@ counter-clockwise), and a candidate sees a target only within ±field_of_view/2 
 heading.  The default K (:func:`default_num_headings`) is ⌈4π / field_of_view⌉, so that
 neighbouring headings overlap by half a field of view (8 for 90°).  ``Instance.candidates``
 then holds each location K times in a row, ``candidate_headings_rad`` the headings; two
-cameras at one location never form a valid pair (no baseline).
+cameras at one location never form a valid pair (no baseline).  With
+``candidate_headings`` (explicit candidates only, one heading each) every candidate keeps
+its own heading instead (``fixed_headings``; ``num_headings`` is then 1): a location may
+then be listed again with another heading, not with the same one.
 """
 
 from dataclasses import dataclass, field, replace
@@ -123,6 +128,7 @@ class Instance:
     field_of_view_rad: float = FULL_TURN_RAD
     candidate_headings_rad: Optional[np.ndarray] = field(default=None, repr=False)
     num_headings: int = 1
+    fixed_headings: bool = False
 
     @property
     def directional(self) -> bool:
@@ -131,7 +137,11 @@ class Instance:
 
     @property
     def candidate_locations(self) -> np.ndarray:
-        """Return the distinct candidate locations (each ``num_headings`` times in candidates)."""
+        """
+        Return the candidate locations (each ``num_headings`` times in candidates).
+
+        With ``fixed_headings`` these are the candidates as given, one per heading.
+        """
         return self.candidates[::self.num_headings] if self.directional else self.candidates
 
     def headings_of(self, candidate_indices: Any) -> Optional[np.ndarray]:
@@ -156,8 +166,12 @@ class Instance:
         Return a copy with other targets and/or candidates.
 
         For a directional instance ``candidates`` are locations: each is tried at the
-        instance's ``num_headings`` headings, as :func:`make_instance` does.
+        instance's ``num_headings`` headings, as :func:`make_instance` does.  An instance of
+        ``fixed_headings`` takes no new candidates here (their headings would be unknown).
         """
+        if candidates is not None and self.fixed_headings:
+            raise InvalidRequestError('an instance of fixed candidate headings needs a heading '
+                                      'for each new candidate; build it with make_instance')
         if candidates is not None and self.directional:
             locations = _points(candidates, 'candidates')
             turn = self.candidate_headings_rad[:self.num_headings]
@@ -201,7 +215,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
                   name: str = '',
                   limits: SizeLimits = DEFAULT_LIMITS,
                   field_of_view_rad: Optional[float] = None,
-                  num_headings: Optional[int] = None) -> Instance:
+                  num_headings: Optional[int] = None,
+                  candidate_headings_rad: Optional[Sequence[float]] = None) -> Instance:
     """
     Validate everything and build an :class:`Instance`.
 
@@ -209,9 +224,10 @@ def make_instance(boundary: Sequence[Sequence[float]],
     ``max_uncertainty`` 0 or None means no U* (allowed only for the constrained model);
     ``max_distance_m`` 0 or None means unlimited.  ``field_of_view_rad`` 0, None or 2π means
     omnidirectional cameras; below 2π each candidate location is tried at ``num_headings``
-    headings (0 or None: :func:`default_num_headings`).  Size is checked against ``limits``
-    before any grid is allocated (TooLargeError); the candidates counted are the
-    location × heading ones.
+    headings (0 or None: :func:`default_num_headings`).  ``candidate_headings_rad`` (None or
+    empty: none) instead fixes one heading per explicit candidate (``fixed_headings``).
+    Size is checked against ``limits`` before any grid is allocated (TooLargeError); the
+    candidates counted are the location × heading ones.
 
     """
     workspace = Workspace.from_coordinates(boundary, obstacles)
@@ -258,6 +274,11 @@ def make_instance(boundary: Sequence[Sequence[float]],
     explicit_targets = targets is not None and np.size(_points(targets, 'targets')) > 0
     explicit_candidates = candidates is not None and \
         np.size(_points(candidates, 'candidates')) > 0
+    fixed = _fixed_headings(candidate_headings_rad, field_of_view, num_headings,
+                            len(_points(candidates, 'candidates')) if explicit_candidates
+                            else None)
+    if fixed is not None:
+        headings_per_location = 1
     if explicit_targets:
         target_points = _points(targets, 'targets')
     else:
@@ -279,8 +300,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
     if len(candidate_points) < 2:
         raise InvalidRequestError('at least 2 candidate locations are needed to triangulate')
     check_size(len(target_points), len(candidate_points) * headings_per_location, limits)
-    headings = None
-    if field_of_view < FULL_TURN_RAD:
+    headings = fixed
+    if fixed is None and field_of_view < FULL_TURN_RAD:
         turn = FULL_TURN_RAD * np.arange(headings_per_location) / headings_per_location
         headings = np.tile(turn, len(candidate_points))
         candidate_points = np.repeat(candidate_points, headings_per_location, axis=0)
@@ -294,7 +315,61 @@ def make_instance(boundary: Sequence[Sequence[float]],
                     explicit_targets=explicit_targets,
                     explicit_candidates=explicit_candidates,
                     field_of_view_rad=field_of_view, candidate_headings_rad=headings,
-                    num_headings=headings_per_location)
+                    num_headings=headings_per_location, fixed_headings=fixed is not None)
+
+
+def _fixed_headings(values: Optional[Sequence[float]], field_of_view_rad: float,
+                    num_headings: Optional[int],
+                    num_explicit_candidates: Optional[int]) -> Optional[np.ndarray]:
+    """
+    Return fixed candidate headings [rad] in [0, 2π), or None when none are given.
+
+    They need explicit candidates (one heading each, ``num_explicit_candidates``), cameras
+    with a field of view below 2π, and no ``num_headings`` above 1.  Call after
+    :func:`_directions` has checked the field of view and ``num_headings``.
+    """
+    if values is None:
+        return None
+    headings = _heading_list(values)
+    if len(headings) == 0:
+        return None
+    if field_of_view_rad >= FULL_TURN_RAD:
+        raise InvalidRequestError(
+            'candidate_headings need a field_of_view below 2*pi (omnidirectional cameras '
+            'have no heading)')
+    if num_headings is not None and int(num_headings) > 1:
+        raise InvalidRequestError(
+            f'candidate_headings fix one heading per candidate; num_headings must then be 0 '
+            f'or 1, got {shown(num_headings)}')
+    if num_explicit_candidates is None:
+        raise InvalidRequestError(
+            'candidate_headings need explicit candidates, one heading for each (a generated '
+            'candidate grid is tried at num_headings headings instead)')
+    if len(headings) != num_explicit_candidates:
+        raise InvalidRequestError(
+            f'candidate_headings has {len(headings)} headings for {num_explicit_candidates} '
+            f'candidates; give one heading [rad] per candidate')
+    return np.mod(headings, FULL_TURN_RAD)
+
+
+def _heading_list(values: Any) -> np.ndarray:
+    """Return a list of finite real numbers (radians) as an array; InvalidRequestError if not."""
+    if isinstance(values, (str, bytes, Mapping)) or not hasattr(values, '__len__'):
+        raise InvalidRequestError(
+            f'candidate_headings must be a list of numbers [rad], got {shown(values)}')
+    if isinstance(values, np.ndarray) and values.dtype.kind == 'f' and values.ndim == 1 \
+            and np.isfinite(values).all():
+        return values.astype(float)     # (a message's float64[]: checked at once)
+    headings = np.empty(len(values))
+    for k, value in enumerate(values):
+        number = real_number(value, InvalidRequestError,
+                             f'candidate_headings[{k}] must be a number [rad], got '
+                             f'{shown(value)}')
+        if not math.isfinite(number):
+            raise InvalidRequestError(
+                f'candidate_headings[{k}] must be a finite number [rad], got {shown(value)}')
+        headings[k] = number
+    return headings
 
 
 def _directions(field_of_view_rad: Optional[float],
@@ -335,13 +410,23 @@ def _directions(field_of_view_rad: Optional[float],
     return field_of_view, count or default_num_headings(field_of_view)
 
 
-def _refuse_repeated(points: np.ndarray, what: str) -> None:
-    """Raise InvalidRequestError naming the first two equal points of ``points``."""
-    order = np.lexsort((points[:, 1], points[:, 0]))
-    same = np.flatnonzero(np.all(points[order[1:]] == points[order[:-1]], axis=1))
+def _refuse_repeated(points: np.ndarray, what: str,
+                     headings: Optional[np.ndarray] = None) -> None:
+    """
+    Raise InvalidRequestError naming the first two equal points of ``points``.
+
+    With ``headings`` (fixed candidate headings) a point may repeat at another heading.
+    """
+    keys = points if headings is None else np.column_stack([points, headings])
+    order = np.lexsort(keys.T[::-1])
+    same = np.flatnonzero(np.all(keys[order[1:]] == keys[order[:-1]], axis=1))
     if len(same):
         first, second = sorted((int(order[same[0]]), int(order[same[0] + 1])))
         x, y = points[first]
+        if headings is not None:
+            raise InvalidRequestError(
+                f'{what} {first} and {second} are the same camera ({x:g}, {y:g}) at heading '
+                f'{headings[first]:g} rad; list each location and heading once')
         raise InvalidRequestError(f'{what} {first} and {second} are the same point '
                                   f'({x:g}, {y:g}); list each location once')
 
@@ -361,7 +446,7 @@ def check_size(num_targets: int, num_candidates: int, limits: SizeLimits) -> Non
 
 _KEYS = {'name', 'boundary', 'obstacles', 'targets', 'candidates', 'target_spacing',
          'candidate_spacing', 'include_boundary_vertices', 'model', 'max_uncertainty',
-         'min_angle', 'max_distance', 'field_of_view', 'num_headings'}
+         'min_angle', 'max_distance', 'field_of_view', 'num_headings', 'candidate_headings'}
 
 
 _NUMBER_KEYS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_angle',
@@ -396,11 +481,15 @@ def check_instance_format(data: Any) -> None:
     for key in _NUMBER_KEYS:
         _threshold(data.get(key), key, zero_means_none=True)
     _flag(data.get('include_boundary_vertices', True), 'include_boundary_vertices')
-    _directions(data.get('field_of_view'), data.get('num_headings'))
-    if data.get('candidates') is not None:
-        candidates = _points(data['candidates'], 'candidates')
-        if len(candidates) > 1:
-            _refuse_repeated(candidates, 'candidates')
+    field_of_view, _ = _directions(data.get('field_of_view'), data.get('num_headings'))
+    candidates = None if data.get('candidates') is None else \
+        _points(data['candidates'], 'candidates')
+    headings = _fixed_headings(data.get('candidate_headings'), field_of_view,
+                               data.get('num_headings'),
+                               len(candidates) if candidates is not None and len(candidates)
+                               else None)
+    if candidates is not None and len(candidates) > 1:
+        _refuse_repeated(candidates, 'candidates', headings)
 
 
 def instance_from_dict(data: Mapping[str, Any],
@@ -418,7 +507,8 @@ def instance_from_dict(data: Mapping[str, Any],
         include_boundary_vertices=_flag(data.get('include_boundary_vertices', True),
                                         'include_boundary_vertices'),
         name=data.get('name', ''), limits=limits,
-        field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'))
+        field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'),
+        candidate_headings_rad=data.get('candidate_headings'))
     return instance
 
 
@@ -493,6 +583,8 @@ def instance_to_dict(instance: Instance, with_points: bool = False) -> Dict[str,
     if instance.directional:
         data['field_of_view'] = float(instance.field_of_view_rad)
         data['num_headings'] = int(instance.num_headings)
+    if instance.fixed_headings:
+        data['candidate_headings'] = instance.candidate_headings_rad.tolist()
     return data
 
 

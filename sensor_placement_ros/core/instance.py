@@ -349,7 +349,9 @@ def _fixed_headings(values: Optional[Sequence[float]], field_of_view_rad: float,
         raise InvalidRequestError(
             f'candidate_headings has {len(headings)} headings for {num_explicit_candidates} '
             f'candidates; give one heading [rad] per candidate')
-    return np.mod(headings, FULL_TURN_RAD)
+    headings = np.mod(headings, FULL_TURN_RAD)
+    headings[headings >= FULL_TURN_RAD] = 0.0     # (a tiny negative value rounds to 2 pi)
+    return headings
 
 
 def _heading_list(values: Any) -> np.ndarray:

@@ -207,7 +207,10 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
         request.max_distance = float(data.get('max_distance') or 0.0)
         request.field_of_view = float(data.get('field_of_view') or 0.0)
         request.num_headings = int(data.get('num_headings') or 0)
-        request.candidate_headings = [float(h) for h in data.get('candidate_headings') or ()]
+        headings = data.get('candidate_headings')
+        if headings is not None and not isinstance(headings, (list, tuple, np.ndarray)):
+            raise TypeError(f'candidate_headings must be a list, got {type(headings).__name__}')
+        request.candidate_headings = [] if headings is None else [float(h) for h in headings]
     except (TypeError, ValueError, IndexError, AssertionError) as error:
         raise InvalidRequestError(f'the instance holds a value that is not a number or a '
                                   f'[x, y] point: {error}') from None

@@ -93,6 +93,12 @@ def test_fixed_candidate_headings_go_from_file_to_request_to_instance():
     # Without headings the same corners are tried at 8 headings each.
     assert request_to_instance(request_for(candidates=corners, field_of_view=math.pi / 2.0),
                                DEFAULTS).num_candidates == 32
+    # A numpy array in the mapping goes through as it is; a set (unordered) is refused.
+    assert list(request_for(candidates=corners, field_of_view=math.pi / 2.0,
+                            candidate_headings=np.array(headings)).candidate_headings) == \
+        headings
+    with pytest.raises(InvalidRequestError, match='candidate_headings must be a list'):
+        request_for(candidates=corners, candidate_headings=set(headings))
     request.candidate_headings = headings[:3]
     with pytest.raises(InvalidRequestError, match='3 headings for 4 candidates'):
         request_to_instance(request, DEFAULTS)

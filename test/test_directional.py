@@ -445,8 +445,8 @@ def test_fixed_candidate_headings_keep_each_camera_at_its_own_heading():
     ({'candidate_headings_rad': INWARD}, 'has 4 headings for 8 candidates'),
     ({'field_of_view_rad': 0.0}, 'candidate_headings need a field_of_view below 2'),
     ({'num_headings': 4}, 'num_headings must then be 0 or 1, got 4'),
-    ({'candidate_headings_rad': [math.nan] + INWARD * 2}, r'candidate_headings\[0\] must be '
-                                                          'a finite number'),
+    ({'candidate_headings_rad': [math.nan] + INWARD + INWARD[:3]},
+     r'candidate_headings\[0\] must be a finite number'),
     ({'candidate_headings_rad': INWARD * 2 + [0.0]}, 'has 9 headings for 8 candidates'),
     ({'candidate_headings_rad': [0.0] * 7 + [-math.inf]}, r'candidate_headings\[7\] must be '
                                                           'a finite'),
@@ -454,6 +454,14 @@ def test_fixed_candidate_headings_keep_each_camera_at_its_own_heading():
     ({'candidate_headings_rad': ['north'] * 8}, r'candidate_headings\[0\] must be a number'),
     ({'candidate_headings_rad': 'north'}, 'must be a list of numbers'),
     ({'candidate_headings_rad': 1.0}, 'must be a list of numbers'),
+    ({'candidate_headings_rad': set(INWARD * 2)}, 'must be a list of numbers'),
+    ({'candidate_headings_rad': np.array(1.0)}, 'must be a list of numbers'),
+    ({'candidate_headings_rad': np.array([[0.0] * 8])}, 'must be a list of numbers'),
+    ({'candidate_headings_rad': np.array([1.0 + 2.0j] * 8)}, r'candidate_headings\[0\] must '
+                                                             'be a number'),
+    ({'candidate_headings_rad': [np.complex128(1.0)] * 8}, r'candidate_headings\[0\] must be '
+                                                           'a number'),
+    ({'candidate_headings_rad': [0.0] * 2_000_000}, 'has 2000000 headings for 8'),
     ({'candidates': None, 'candidate_spacing_m': 2.0}, 'need explicit candidates'),
 ])
 def test_bad_fixed_candidate_headings_are_typed_errors(fields, text):
@@ -485,6 +493,13 @@ def test_instance_files_keep_fixed_headings_and_refuse_a_camera_listed_twice():
         check_instance_format(twice)
     twice['candidate_headings'][-1] = 0.0
     assert instance_from_dict(twice).num_candidates == 5
+    # The same camera is refused whatever path it comes by, however 2 pi rounds.
+    for heading, again in ((0.01, 0.01 + 2.0 * math.pi), (1e-12, 2.0 * math.pi - 1e-12),
+                           (3.0, 3.0 + 1e-12)):
+        assert np.mod(again, 2.0 * math.pi) != heading or heading == 3.0
+        with pytest.raises(InvalidRequestError, match='candidates 0 and 1 are the same camera'):
+            fixed_room(candidates=[[0.0, 0.0], [0.0, 0.0], [10.0, 0.0]],
+                       candidate_headings_rad=[heading, again, 0.0])
     # Moving the candidates would lose their headings.
     with pytest.raises(InvalidRequestError, match='needs a heading for each new candidate'):
         instance.with_points(candidates=CORNERS)
@@ -500,8 +515,9 @@ def test_the_cli_plans_cameras_at_fixed_headings(tmp_path, capsys):
     assert '8 candidates (each at its fixed heading; cameras see 90 deg)' in out
     sensors = json.loads(placement.read_text())['sensors']
     assert len(sensors) == 2
-    assert {round(row['heading'], 6) for row in sensors} <= {round(h % (2.0 * math.pi), 6)
-                                                             for h in INWARD}
+    for row in sensors:     # each corner faces the room (facing away, it would see nothing)
+        inward = INWARD[CORNERS.index([row['x'], row['y']])] % (2.0 * math.pi)
+        assert row['heading'] == pytest.approx(inward)
     assert cli.main(['evaluate', str(instance_file), str(placement), '--quiet']) == cli.EXIT_OK
     broken = tmp_path / 'broken.yaml'
     broken.write_text(yaml.safe_dump(dict(instance_to_dict(fixed_room()),

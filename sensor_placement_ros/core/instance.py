@@ -92,6 +92,8 @@ MAX_NUM_HEADINGS = 360
 FULL_TURN_RAD = 2.0 * math.pi
 #: Narrowest field of view [rad] (2 deg): MAX_NUM_HEADINGS headings still overlap by half.
 MIN_FIELD_OF_VIEW_RAD = 2.0 * FULL_TURN_RAD / MAX_NUM_HEADINGS
+#: Two fixed headings at one candidate location closer than this [rad] are one camera.
+HEADING_TOLERANCE_RAD = 1e-9
 
 
 def default_num_headings(field_of_view_rad: float) -> int:
@@ -300,6 +302,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
     if len(candidate_points) < 2:
         raise InvalidRequestError('at least 2 candidate locations are needed to triangulate')
     check_size(len(target_points), len(candidate_points) * headings_per_location, limits)
+    if fixed is not None:
+        _refuse_repeated(candidate_points, 'candidates', fixed)
     headings = fixed
     if fixed is None and field_of_view < FULL_TURN_RAD:
         turn = FULL_TURN_RAD * np.arange(headings_per_location) / headings_per_location
@@ -318,20 +322,23 @@ def make_instance(boundary: Sequence[Sequence[float]],
                     num_headings=headings_per_location, fixed_headings=fixed is not None)
 
 
-def _fixed_headings(values: Optional[Sequence[float]], field_of_view_rad: float,
-                    num_headings: Optional[int],
+def _fixed_headings(values: Any, field_of_view_rad: float, num_headings: Optional[int],
                     num_explicit_candidates: Optional[int]) -> Optional[np.ndarray]:
     """
     Return fixed candidate headings [rad] in [0, 2π), or None when none are given.
 
     They need explicit candidates (one heading each, ``num_explicit_candidates``), cameras
     with a field of view below 2π, and no ``num_headings`` above 1.  Call after
-    :func:`_directions` has checked the field of view and ``num_headings``.
+    :func:`_directions` has checked the field of view and ``num_headings``.  The count is
+    checked before the values, so a huge list is refused at once.
     """
     if values is None:
         return None
-    headings = _heading_list(values)
-    if len(headings) == 0:
+    if not (isinstance(values, (list, tuple)) or
+            (isinstance(values, np.ndarray) and values.ndim == 1)):
+        raise InvalidRequestError(
+            f'candidate_headings must be a list of numbers [rad], got {shown(values)}')
+    if len(values) == 0:
         return None
     if field_of_view_rad >= FULL_TURN_RAD:
         raise InvalidRequestError(
@@ -345,22 +352,19 @@ def _fixed_headings(values: Optional[Sequence[float]], field_of_view_rad: float,
         raise InvalidRequestError(
             'candidate_headings need explicit candidates, one heading for each (a generated '
             'candidate grid is tried at num_headings headings instead)')
-    if len(headings) != num_explicit_candidates:
+    if len(values) != num_explicit_candidates:
         raise InvalidRequestError(
-            f'candidate_headings has {len(headings)} headings for {num_explicit_candidates} '
+            f'candidate_headings has {len(values)} headings for {num_explicit_candidates} '
             f'candidates; give one heading [rad] per candidate')
-    headings = np.mod(headings, FULL_TURN_RAD)
+    headings = np.mod(_heading_values(values), FULL_TURN_RAD)
     headings[headings >= FULL_TURN_RAD] = 0.0     # (a tiny negative value rounds to 2 pi)
     return headings
 
 
-def _heading_list(values: Any) -> np.ndarray:
-    """Return a list of finite real numbers (radians) as an array; InvalidRequestError if not."""
-    if isinstance(values, (str, bytes, Mapping)) or not hasattr(values, '__len__'):
-        raise InvalidRequestError(
-            f'candidate_headings must be a list of numbers [rad], got {shown(values)}')
-    if isinstance(values, np.ndarray) and values.dtype.kind == 'f' and values.ndim == 1 \
-            and np.isfinite(values).all():
+def _heading_values(values: Sequence[Any]) -> np.ndarray:
+    """Return a list or 1-D array of finite real numbers [rad] as an array, else refuse it."""
+    if isinstance(values, np.ndarray) and values.dtype.kind in 'fiu' and \
+            np.isfinite(values).all():
         return values.astype(float)     # (a message's float64[]: checked at once)
     headings = np.empty(len(values))
     for k, value in enumerate(values):
@@ -417,18 +421,39 @@ def _refuse_repeated(points: np.ndarray, what: str,
     """
     Raise InvalidRequestError naming the first two equal points of ``points``.
 
-    With ``headings`` (fixed candidate headings) a point may repeat at another heading.
+    With ``headings`` (fixed candidate headings, in [0, 2π)) a point may repeat at another
+    heading; two headings at one point closer than HEADING_TOLERANCE_RAD (around the
+    circle) are the same camera.
     """
-    keys = points if headings is None else np.column_stack([points, headings])
+    if headings is None:
+        keys = points
+    else:
+        keys = np.column_stack([points, headings])
     order = np.lexsort(keys.T[::-1])
-    same = np.flatnonzero(np.all(keys[order[1:]] == keys[order[:-1]], axis=1))
-    if len(same):
-        first, second = sorted((int(order[same[0]]), int(order[same[0] + 1])))
-        x, y = points[first]
-        if headings is not None:
+    same_point = np.all(points[order[1:]] == points[order[:-1]], axis=1)
+    if headings is None:
+        same = np.flatnonzero(same_point)
+    else:
+        step = np.diff(headings[order])
+        same = np.flatnonzero(same_point & (step < HEADING_TOLERANCE_RAD))
+        # Around the circle: the first and the last heading of one point.
+        first_of = np.flatnonzero(np.concatenate([[True], ~same_point]))
+        last_of = np.concatenate([first_of[1:], [len(order)]]) - 1
+        around = headings[order[first_of]] + FULL_TURN_RAD - headings[order[last_of]]
+        wrapped = (last_of > first_of) & (around < HEADING_TOLERANCE_RAD)
+        pairs = [(int(order[k]), int(order[k + 1])) for k in same] + \
+            [(int(order[first_of[k]]), int(order[last_of[k]]))
+             for k in np.flatnonzero(wrapped)]
+        if pairs:
+            first, second = sorted(min(pairs, key=min))
+            x, y = points[first]
             raise InvalidRequestError(
                 f'{what} {first} and {second} are the same camera ({x:g}, {y:g}) at heading '
                 f'{headings[first]:g} rad; list each location and heading once')
+        return
+    if len(same):
+        first, second = sorted((int(order[same[0]]), int(order[same[0] + 1])))
+        x, y = points[first]
         raise InvalidRequestError(f'{what} {first} and {second} are the same point '
                                   f'({x:g}, {y:g}); list each location once')
 

@@ -38,8 +38,8 @@ def is_real(value) -> bool:
 
 def real_number(value, error: type, message: str) -> float:
     """Return ``float(value)``; raise ``error(message)`` for booleans and non-numbers."""
-    if isinstance(value, (bool, np.bool_)):
-        raise error(message)
+    if isinstance(value, (bool, np.bool_, np.complexfloating)):
+        raise error(message)    # (float() of a numpy complex drops its imaginary part)
     try:
         return float(value)
     except NOT_A_NUMBER:

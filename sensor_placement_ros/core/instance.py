@@ -425,37 +425,27 @@ def _refuse_repeated(points: np.ndarray, what: str,
     heading; two headings at one point closer than HEADING_TOLERANCE_RAD (around the
     circle) are the same camera.
     """
-    if headings is None:
-        keys = points
-    else:
-        keys = np.column_stack([points, headings])
-    order = np.lexsort(keys.T[::-1])
+    turn = np.zeros(len(points)) if headings is None else headings
+    order = np.lexsort((turn, points[:, 1], points[:, 0]))
     same_point = np.all(points[order[1:]] == points[order[:-1]], axis=1)
-    if headings is None:
-        same = np.flatnonzero(same_point)
-    else:
-        step = np.diff(headings[order])
-        same = np.flatnonzero(same_point & (step < HEADING_TOLERANCE_RAD))
-        # Around the circle: the first and the last heading of one point.
-        first_of = np.flatnonzero(np.concatenate([[True], ~same_point]))
-        last_of = np.concatenate([first_of[1:], [len(order)]]) - 1
-        around = headings[order[first_of]] + FULL_TURN_RAD - headings[order[last_of]]
-        wrapped = (last_of > first_of) & (around < HEADING_TOLERANCE_RAD)
-        pairs = [(int(order[k]), int(order[k + 1])) for k in same] + \
-            [(int(order[first_of[k]]), int(order[last_of[k]]))
-             for k in np.flatnonzero(wrapped)]
-        if pairs:
-            first, second = sorted(min(pairs, key=min))
-            x, y = points[first]
-            raise InvalidRequestError(
-                f'{what} {first} and {second} are the same camera ({x:g}, {y:g}) at heading '
-                f'{headings[first]:g} rad; list each location and heading once')
+    same = same_point & (np.diff(turn[order]) < HEADING_TOLERANCE_RAD)
+    pairs = [(int(order[k]), int(order[k + 1])) for k in np.flatnonzero(same)]
+    # Around the circle: the first and the last heading of one point.
+    first_of = np.flatnonzero(np.concatenate([[True], ~same_point]))
+    last_of = np.concatenate([first_of[1:], [len(order)]]) - 1
+    around = turn[order[first_of]] + FULL_TURN_RAD - turn[order[last_of]]
+    pairs += [(int(order[first_of[k]]), int(order[last_of[k]]))
+              for k in np.flatnonzero((last_of > first_of) & (around < HEADING_TOLERANCE_RAD))]
+    if not pairs:
         return
-    if len(same):
-        first, second = sorted((int(order[same[0]]), int(order[same[0] + 1])))
-        x, y = points[first]
-        raise InvalidRequestError(f'{what} {first} and {second} are the same point '
-                                  f'({x:g}, {y:g}); list each location once')
+    first, second = sorted(min(pairs, key=min))
+    x, y = points[first]
+    if headings is not None:
+        raise InvalidRequestError(
+            f'{what} {first} and {second} are the same camera ({x:g}, {y:g}) at heading '
+            f'{headings[first]:g} rad; list each location and heading once')
+    raise InvalidRequestError(f'{what} {first} and {second} are the same point '
+                              f'({x:g}, {y:g}); list each location once')
 
 
 def check_size(num_targets: int, num_candidates: int, limits: SizeLimits) -> None:

@@ -208,6 +208,50 @@ def test_evaluate_placement_matches_brute_force(seed, model, thresholds):
     assert evaluation.max_uncertainty == math.inf
 
 
+@pytest.mark.parametrize('first_width', [2, 3])
+@pytest.mark.parametrize('seed, model, thresholds', [
+    (1, 'gdop', {'max_uncertainty': 4.0}),
+    (6, 'gdop', {'max_uncertainty': 50.0}),
+    (3, 'range', {'max_uncertainty': 1.3}),
+    (7, 'range', {'max_uncertainty': 3.0}),
+    (4, 'constrained', {'min_angle_rad': math.pi / 4, 'max_distance_m': 2.0}),
+])
+def test_evaluate_placement_is_exact_beyond_the_first_sensors_tried(
+        first_width, seed, model, thresholds):
+    # Points see more than first_width of the 7 sensors: the pairs with farther sensors
+    # must still be found (assign(w, S) is the minimum over all pairs, paper Section II-B).
+    instance, rng = _random_instance(seed, model, **thresholds)
+    sensors = rng.uniform([0, 0], [4, 3], size=(40, 2))
+    sensors = sensors[instance.workspace.contains(sensors)][:7]
+    points = instance.targets
+    evaluation = evaluate_placement(instance, sensors, chunk_elements=50,
+                                    max_sensors_per_point=first_width)
+    expected = _brute_force(instance, sensors, points)
+    assert [value for value, _ in expected] == pytest.approx(
+        evaluation.uncertainty.tolist(), rel=1e-9)
+    assert evaluation.covered.tolist() == [pair is not None for _, pair in expected]
+
+
+def test_a_far_sensor_beyond_the_nearest_sixteen_still_covers():
+    # Seventeen sensors on a ray from the target (collinear: no pair among them is valid)
+    # and one 18 m away at 90 degrees: the only valid pairs hold the far sensor.
+    room = [[-2.0, -2.0], [20.0, -2.0], [20.0, 20.0], [-2.0, 20.0]]
+    sensors = np.array([[k, 0.0] for k in range(1, 18)] + [[0.0, 18.0]])
+    instance = make_instance(room, targets=[[0.0, 0.0]], candidates=sensors,
+                             model='constrained', min_angle_rad=math.pi / 4)
+    evaluation = evaluate_placement(instance, sensors)
+    assert tuple(evaluation.best_pair[0]) == (0, 17)
+    assert evaluation.uncertainty[0] == pytest.approx(18.0)   # 1 m · 18 m / sin 90°
+    assert check_placement(instance, sensors).valid
+    # gdop: the nearest sixteen hold valid pairs, but the best one has the far sensor.
+    bent = np.array([[k, 0.01 * k * k] for k in range(1, 18)] + [[0.0, 18.0]])
+    gdop = make_instance(room, targets=[[0.0, 0.0]], candidates=bent, max_uncertainty=1e6)
+    pair, value = assign(gdop, bent, [0.0, 0.0])
+    assert pair == (0, 17)
+    assert value == pytest.approx(math.hypot(1.0, 0.01) * 18.0 / math.sin(
+        math.pi / 2 - math.atan2(0.01, 1.0)), rel=1e-9)
+
+
 def test_fewer_than_two_sensors_cover_nothing():
     instance, _ = _random_instance(5, max_uncertainty=4.0)
     for sensors in (np.zeros((0, 2)), np.array([[0.5, 0.5]])):

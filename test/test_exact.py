@@ -621,3 +621,21 @@ def test_formulations_agree_on_random_instances(case):
 def test_brute_force_cases_are_not_trivial():
     optima = [optimum for model in MODELS for _, optimum in brute_cases(model)]
     assert max(optima) >= 4, optima
+
+
+@pytest.mark.parametrize('algorithm', ['exact', 'greedy', 'auto'])
+def test_a_target_whose_only_pairs_hold_its_eighteenth_nearest_sensor(algorithm):
+    # Target 0 sees 17 sensors on a ray (collinear, no valid pair) and one at 90 degrees
+    # 18 m away; each target below the ray needs its own sensor on it.  The checker tried
+    # only the nearest 16 sensors of a point and rejected the optimum (SolverError).
+    from sensor_placement_ros.core.placement import solve
+    room = [[-2.0, -2.0], [20.0, -2.0], [20.0, 20.0], [-2.0, 20.0]]
+    candidates = [[k, 0.0] for k in range(1, 18)] + [[0.0, 18.0]]
+    targets = [[0.0, 0.0]] + [[k, -0.3] for k in range(1, 18)]
+    instance = make_instance(room, targets=targets, candidates=candidates,
+                             model='constrained', min_angle_rad=math.pi / 4,
+                             max_distance_m=18.0)
+    result = solve(instance, algorithm, time_limit_s=30.0)
+    assert result.num_sensors == 18 and result.check.valid
+    if algorithm != 'greedy':
+        assert result.status == STATUS_OPTIMAL

@@ -190,13 +190,15 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     Compute assign(w, S) and its U at each point (default: the instance's targets).
 
     ``sensors`` are (S, 2) positions [m], anywhere in the free space.  Pairs must be valid
-    (visibility, D*, angle window, U*); points without one get U = inf.  When more than
-    ``max_sensors_per_point`` sensors see a point, the best pair is sought among the nearest
-    ``max_sensors_per_point`` of them: the result is then an upper bound on U(assign(w, S), w)
-    and the coverage verdict is conservative (a point reported covered is covered).
-    ``headings_rad`` (one per sensor, NaN = omnidirectional) restricts what each sees to the
-    instance's field of view around it; a directional instance needs them (ignored for an
-    omnidirectional one).
+    (visibility, D*, angle window, U*); points without one get U = inf.  The result is exact:
+    the pairs among the nearest ``max_sensors_per_point`` sensors a point sees are tried
+    first, and a point that sees more sensors is tried again with twice as many until
+    no pair with a farther sensor can do better (for the camera GDOP, U ≥ d_a·d_b ≥ the
+    nearest distance times the nearest left-out one; for the range model U ≥ 1; a user model
+    goes on to every sensor the point sees) or, for a point still without a valid pair, be
+    valid at all under U*.  ``headings_rad`` (one per sensor, NaN = omnidirectional)
+    restricts what each sees to the instance's field of view around it; a directional
+    instance needs them (ignored for an omnidirectional one).
 
     """
     sensors = _xy_rows(sensors, 'sensors')
@@ -216,58 +218,100 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     visible = visibility_matrix(instance.workspace, points, sensors,
                                 max_range_m=instance.max_distance_m,
                                 **_field_of_view(instance, headings_rad, len(sensors)))
-    min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
-                                    instance.min_angle_rad)
-    # Pairs among the sensors a point sees: no point needs more columns than the most any
-    # point sees (then every seen sensor is among them and the result is exact).
-    most_seen = int(visible.sum(axis=1).max())
-    width = min(len(sensors), max_sensors_per_point, max(2, most_seen))
-    local_i, local_j = np.triu_indices(width, k=1)
-    # The same 1e-9 rad angle tolerance as models.pair_is_valid.
-    sin_min = math.sin(min_angle - 1e-9) if min_angle > 1e-9 else 0.0
-    limit = instance.max_uncertainty * (1.0 + 1e-12)
-    d_limit = instance.max_distance_m * (1.0 + 1e-12)
-    builtin = instance.model.function in (gdop_uncertainty, range_uncertainty)
-    step = max(1, chunk_elements // (len(local_i) * 4))
-    for start in range(0, count, step):
-        rows = slice(start, min(count, start + step))
-        chunk = points[rows]
-        seen = visible[rows]
+    pairs = _PairRule(instance)
+    seen_count = visible.sum(axis=1)
+    pending = np.arange(count)
+    # No point needs more columns than the most any point sees (then every seen sensor is
+    # among them and the result is exact).
+    width = min(len(sensors), int(max_sensors_per_point), max(2, int(seen_count.max())))
+    while len(pending):
+        step = max(1, chunk_elements // (width * (width - 1) * 2))
+        bound = np.full(len(pending), np.inf)
+        for start in range(0, len(pending), step):
+            rows = pending[start:start + step]
+            value, pair, bound[start:start + step] = pairs.best(
+                sensors, points[rows], visible[rows], width)
+            better = value < best_value[rows]
+            best_value[rows[better]] = value[better]
+            best_pair[rows[better]] = pair[better]
+        # Points that see more sensors than were tried, and whose best could still be
+        # beaten (or, uncovered, be covered) by a pair with a left-out sensor.
+        open_ = (seen_count[pending] > width) & (best_value[pending] > bound) & \
+            (bound <= pairs.limit)
+        pending = pending[open_]
+        if len(pending):
+            width = min(2 * width, int(seen_count[pending].max()))
+    return Evaluation(points, best_value, best_pair)
+
+
+class _PairRule:
+    """The valid-pair test and U of :func:`evaluate_placement`, over a point × column block."""
+
+    def __init__(self, instance: Instance) -> None:
+        self.instance = instance
+        min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
+                                        instance.min_angle_rad)
+        # The same 1e-9 rad angle tolerance as models.pair_is_valid.
+        self.sin_min = math.sin(min_angle - 1e-9) if min_angle > 1e-9 else 0.0
+        self.limit = instance.max_uncertainty * (1.0 + 1e-12)
+        self.d_limit = instance.max_distance_m * (1.0 + 1e-12)
+        function = instance.model.function
+        self.gdop = function is gdop_uncertainty
+        self.builtin = self.gdop or function is range_uncertainty
+
+    def best(self, sensors: np.ndarray, chunk: np.ndarray, seen: np.ndarray,
+             width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Return (best U, its pair, a lower bound on U of pairs left out) per point of ``chunk``.
+
+        Only pairs among the ``width`` nearest sensors each point sees are tried; the bound
+        is inf where no seen sensor was left out.
+
+        """
+        instance = self.instance
+        count = len(chunk)
         if width < len(sensors):
             offset = sensors[None, :, :] - chunk[:, None, :]
             distance = np.where(seen, np.hypot(offset[..., 0], offset[..., 1]), np.inf)
-            nearest = np.argpartition(distance, width - 1, axis=1)[:, :width]
+            order = np.argpartition(distance, width, axis=1)
+            nearest = order[:, :width]
+            left_out = np.take_along_axis(distance, order[:, width:width + 1], axis=1)[:, 0]
+            if self.gdop:
+                bound = distance.min(axis=1) * left_out  # U = d_a d_b / sin ≥ d_a d_b
+            else:
+                bound = np.full(count, 1.0 if self.builtin else -np.inf)  # range: 1/sin ≥ 1
+            bound[~np.isfinite(left_out)] = np.inf
         else:
-            nearest = np.broadcast_to(np.arange(width), (len(chunk), width))
+            nearest = np.broadcast_to(np.arange(width), (count, width))
+            bound = np.full(count, np.inf)
+        local_i, local_j = np.triu_indices(width, k=1)
         vectors = sensors[nearest] - chunk[:, None, :]
         length = np.hypot(vectors[..., 0], vectors[..., 1])
-        usable = np.take_along_axis(seen, nearest, axis=1) & (length > 0.0) & (length <= d_limit)
+        usable = np.take_along_axis(seen, nearest, axis=1) & (length > 0.0) & \
+            (length <= self.d_limit)
         a, b = vectors[:, local_i], vectors[:, local_j]
         cross = np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
         product = length[:, local_i] * length[:, local_j]
         valid = usable[:, local_i] & usable[:, local_j] & (cross > 0.0)
         # sin∠ = |cross| / (d_a d_b); the window [α, π − α] is sin∠ ≥ sin α.
-        valid &= cross >= sin_min * product
-        if builtin:
+        valid &= cross >= self.sin_min * product
+        if self.builtin:
             with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
-                value = product * product / cross if instance.model.function is \
-                    gdop_uncertainty else product / cross
+                value = product * product / cross if self.gdop else product / cross
         else:
             value = instance.model(sensors[nearest[:, local_i]], sensors[nearest[:, local_j]],
                                    chunk[:, None, :])
         valid &= np.isfinite(value)
         if math.isfinite(instance.max_uncertainty):
-            valid &= value <= limit
+            valid &= value <= self.limit
         value = np.where(valid, value, np.inf)
         best = np.argmin(value, axis=1)
-        index = np.arange(len(chunk))
+        index = np.arange(count)
         chosen = value[index, best]
-        ok = np.isfinite(chosen)
-        best_value[rows] = chosen
         pair = np.sort(np.column_stack([nearest[index, local_i[best]],
                                         nearest[index, local_j[best]]]), axis=1)
-        best_pair[rows] = np.where(ok[:, None], pair, -1)
-    return Evaluation(points, best_value, best_pair)
+        pair = np.where(np.isfinite(chosen)[:, None], pair, -1)
+        return chosen, pair, bound
 
 
 def assign(instance: Instance, sensors: np.ndarray, point: np.ndarray,

@@ -328,8 +328,9 @@ class PlacementNode(Node):
     def _declare_all(self) -> None:
         # What a range cannot say, for `ros2 param describe` (_check_value enforces it).
         constraints = {
-            'model': f'one of: {", ".join(MODELS)}; gdop and range need max_uncertainty > 0',
-            'max_uncertainty': '> 0 for the gdop and range models',
+            'model': f'one of: {", ".join(MODELS)}; gdop and range need max_uncertainty > 0 '
+                     f'(range: >= 1)',
+            'max_uncertainty': '> 0 for the gdop model, >= 1 for the range model',
             'min_angle': 'below pi/2 (the range excludes its upper end)',
             'algorithm': f'one of: {", ".join(ALGORITHMS)}',
             # (the known names: probing what is installed would load PuLP and HiGHS into
@@ -397,10 +398,16 @@ class PlacementNode(Node):
             if MODELS[value].uses_threshold and not u_star > 0.0:
                 return (f'model {value} needs max_uncertainty > 0 (U*); set max_uncertainty '
                         f'first')
+            if MODELS[value].angle_only and u_star < 1.0:
+                return (f'model {value} needs max_uncertainty >= 1 (U = 1/|sin angle| >= 1), '
+                        f'max_uncertainty is {u_star!r}')
         elif name == 'max_uncertainty':
             model = pending.get('model', self._values.get('model', 'constrained'))
             if model in MODELS and MODELS[model].uses_threshold and not value > 0.0:
                 return f'max_uncertainty must be > 0 for the {model} model'
+            if model in MODELS and MODELS[model].angle_only and value < 1.0:
+                return (f'max_uncertainty must be >= 1 for the {model} model '
+                        f'(U = 1/|sin angle| >= 1)')
         elif name == 'min_angle' and not 0.0 <= value < math.pi / 2.0:
             return f'min_angle must be in [0, pi/2) rad, got {value!r}'
         elif name == 'algorithm' and value not in ALGORITHMS:

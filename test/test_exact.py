@@ -639,3 +639,17 @@ def test_a_target_whose_only_pairs_hold_its_eighteenth_nearest_sensor(algorithm)
     assert result.num_sensors == 18 and result.check.valid
     if algorithm != 'greedy':
         assert result.status == STATUS_OPTIMAL
+
+
+@pytest.mark.parametrize('algorithm', ['exact', 'greedy'])
+def test_range_model_at_u_star_one_takes_an_exact_right_angle(algorithm):
+    # U* = 1 allows only right angles: (1, 2) and (-2, 1) meet at exactly 90 degrees at the
+    # origin.  The checker's angle tolerance (1e-9 rad) vanished in the rounding of sin near
+    # 90 degrees and rejected the pair the solvers chose (SolverError).
+    from sensor_placement_ros.core.placement import solve
+    room = [[-3.0, -3.0], [3.0, -3.0], [3.0, 3.0], [-3.0, 3.0]]
+    instance = make_instance(room, targets=[[0.0, 0.0]], candidates=[[1.0, 2.0], [-2.0, 1.0]],
+                             model='range', max_uncertainty=1.0)
+    assert check_placement(instance, instance.candidates).valid
+    result = solve(instance, algorithm, time_limit_s=10.0)
+    assert result.num_sensors == 2 and result.check.valid

@@ -95,6 +95,12 @@ def test_threshold_conventions():
     # The range model needs U* too; the constrained model needs at least one constraint.
     with pytest.raises(InvalidRequestError, match='max_uncertainty'):
         _make(model='range', max_uncertainty=None)
+    # The range model's U = 1/|sin| is never below 1 (paper Eq. 2): a smaller U* is refused,
+    # 1 itself (right angles only) is accepted.
+    for impossible in (0.999, 0.5, 1e-9):
+        with pytest.raises(InvalidRequestError, match='at least 1 for the range model'):
+            _make(model='range', max_uncertainty=impossible)
+    assert _make(model='range', max_uncertainty=1.0).max_uncertainty == 1.0
     with pytest.raises(InvalidRequestError, match='constrained model needs'):
         _make(model='constrained', max_uncertainty=None)
     for constraint in ({'min_angle_rad': 0.5}, {'max_distance_m': 0.4},

@@ -34,7 +34,8 @@ import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMessage
 from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
+from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters, \
+    SetParametersAtomically
 import rclpy
 from rclpy.qos import DurabilityPolicy
 from ros_helpers import DOMAIN_ID
@@ -598,6 +599,24 @@ def test_out_of_range_parameters_are_refused_with_a_reason(client, name, value, 
     result = _set_parameter(client, name, value)
     assert not result.successful
     assert result.reason and text in result.reason
+
+
+def test_range_model_with_u_star_below_one_is_refused_atomically(client):
+    # U = 1/|sin| >= 1 for the range model: U* = 0.5 with it can never be met.
+    def double(name, value):
+        return ParameterMessage(name=name, value=ParameterValue(
+            type=ParameterType.PARAMETER_DOUBLE, double_value=value))
+
+    model = ParameterMessage(name='model', value=ParameterValue(
+        type=ParameterType.PARAMETER_STRING, string_value='range'))
+    request = SetParametersAtomically.Request(
+        parameters=[double('max_uncertainty', 0.5), model])
+    result = client.call(SetParametersAtomically,
+                         '/placement_node/set_parameters_atomically', request).result
+    assert not result.successful and '>= 1' in result.reason
+    values = client.call(GetParameters, '/placement_node/get_parameters',
+                         GetParameters.Request(names=['model', 'max_uncertainty'])).values
+    assert (values[0].string_value, values[1].double_value) == ('constrained', 0.0)
 
 
 def test_valid_parameter_change_applies(client, deployed):

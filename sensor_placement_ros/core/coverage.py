@@ -251,8 +251,11 @@ class _PairRule:
         self.instance = instance
         min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
                                         instance.min_angle_rad)
-        # The same 1e-9 rad angle tolerance as models.pair_is_valid.
-        self.sin_min = math.sin(min_angle - 1e-9) if min_angle > 1e-9 else 0.0
+        # The same 1e-9 rad angle tolerance as models.pair_is_valid, and at least the
+        # relative 1e-12 of Coverage.pair_valid (near a right angle 1e-9 rad moves sin∠ by
+        # less than the rounding of |cross| / (d_a d_b)).
+        self.sin_min = min(math.sin(min_angle - 1e-9), math.sin(min_angle) * (1.0 - 1e-12)) \
+            if min_angle > 1e-9 else 0.0
         self.limit = instance.max_uncertainty * (1.0 + 1e-12)
         self.d_limit = instance.max_distance_m * (1.0 + 1e-12)
         function = instance.model.function

@@ -28,7 +28,7 @@ thresholds.  Instance files are JSON or YAML with these keys (SI units, angles i
     candidate_spacing: 1.0        # [m] grid of candidates in free space
     include_boundary_vertices: true   # also cover the boundary's corners (default true)
     model: gdop                   # gdop | range | constrained
-    max_uncertainty: 4.0          # U*: [m^2] for gdop, [-] for range; 0 = none (constrained)
+    max_uncertainty: 4.0          # U*: [m^2] for gdop, [-] >= 1 for range; 0 = none (constrained)
     min_angle: 0.785398           # alpha* [rad], 0 = no angle constraint
     max_distance: 0.4             # D* [m], 0 = unlimited
     field_of_view: 1.5708         # cameras' horizontal field of view [rad]; 0 or 2*pi =
@@ -238,6 +238,10 @@ def make_instance(boundary: Sequence[Sequence[float]],
     if uncertainty_model.uses_threshold and not math.isfinite(u_star):
         raise InvalidRequestError(
             f'model {uncertainty_model.name!r} needs a positive finite max_uncertainty (U*)')
+    if uncertainty_model.angle_only and u_star < 1.0:
+        raise InvalidRequestError(
+            f'max_uncertainty must be at least 1 for the {uncertainty_model.name} model '
+            f'(U = 1/|sin angle| >= 1; 1 allows right angles only), got {shown(max_uncertainty)}')
     alpha = real_number(min_angle_rad, InvalidRequestError,
                         f'min_angle must be a number, got {shown(min_angle_rad)}')
     if not (0.0 <= alpha < 0.5 * math.pi):

@@ -61,7 +61,8 @@ __all__ = ['make_benchmark_instance', 'benchmark_obstacles', 'grid_with_count',
 
 #: D* of the paper's simulations [m].
 MAX_DISTANCE_M = 0.4
-#: α* of the window [π/4, 3π/4] [rad].
+#: α* of the window [π/4, 3π/4] [rad]: the paper's "angle constraint ... π/2" read as a
+#: window of width π/2 around the right angle (α* = π/2 would leave right angles only).
 MIN_ANGLE_RAD = math.pi / 4.0
 #: The paper's first environment had 68 targets and 84 candidates.
 PAPER_SIZE = (65, 80)

@@ -31,5 +31,8 @@ candidate_spacing: 0.105
 include_boundary_vertices: true
 model: constrained
 max_uncertainty: 0.0
+# The paper: "the angle constraint was chosen to be pi/2".  Read as alpha* = pi/2 the
+# window [alpha*, pi - alpha*] would hold right angles only, so it is read as a window
+# of width pi/2 around the right angle: [pi/4, 3pi/4], alpha* = pi/4 (an interpretation).
 min_angle: 0.7853981633974483
 max_distance: 0.4

@@ -25,6 +25,8 @@ sensors, or a sensor on the target) has U = inf, never NaN.
 - ``constrained``: the paper's Section IV model: a pair is valid when both sensors see w, both
   lie within D* and the angle is in [α*, π − α*]; its U value is the camera GDOP so that the
   achieved value is still reported in m^2, and no U* threshold applies unless one is given.
+  A collinear pair (angle 0 or π) has U = inf and is never valid, also with α* = 0, where
+  the paper's window [0, π] would admit it: its bearings cannot triangulate.
 
 Visibility and the optional D* / α* constraints apply to every model (see
 :func:`pair_is_valid`).  A user can supply their own vectorised function with the same

@@ -23,7 +23,9 @@ algorithm          what it does and what it guarantees
 ``greedy``         fast mode: full-window greedy cover plus local search; valid placements,
                    no optimality proof (lower bound from a cheap combinatorial argument)
 ``constant_factor``  the paper's Section III (6, 3) algorithm for ``gdop`` without obstacles:
-                   |S| ≤ 3·OPT and U(S, W) ≤ 6·U*, lower bound |C| (Lemma 1)
+                   |S| ≤ 3·OPT and U(S, W) ≤ α·U*, lower bound |C| (Lemma 1); α = 6 for
+                   explicit targets, larger on a target grid, whose disks grow by half a
+                   grid diagonal (α = 6·(1 + m/2R)², reported in the result)
 ``auto``           the exact solver within the time limit, warm-started from the fast mode;
                    when the limit is hit, the better of the two with the exact solver's bound
 =================  ==========================================================================
@@ -153,8 +155,11 @@ def _solve_constant_factor(instance: Instance, cover_disks: int) -> PlacementRes
 
     The algorithm guarantees U(S, W) ≤ α·U*, not U* (α = 6 for one disk per center), so the
     checker judges the placement against α·U*; the achieved value is reported as is.  With a
-    target grid, each disk grows by half a grid diagonal so that the guarantee also holds
-    between samples (α grows accordingly; see ``constant_factor.factors``).
+    target grid, each disk grows by half a grid diagonal m so that the guarantee also holds
+    between samples, at every free point within m of a grid target (α grows accordingly, to
+    6·(1 + m/2R)² for one disk per center; see ``constant_factor.factors``).  A part of the
+    room narrower than the grid that holds no grid target is outside that reach: the
+    checker's verification grid reports such points as uncovered.
 
     """
     from .constant_factor import constant_factor_placement

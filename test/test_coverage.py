@@ -24,6 +24,7 @@ A box at [−0.2, 0.2] × [0.8, 1.2] blocks B (the ray x = 0) and nothing else.
 
 import itertools
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -243,6 +244,14 @@ def test_a_far_sensor_beyond_the_nearest_sixteen_still_covers():
     assert tuple(evaluation.best_pair[0]) == (0, 17)
     assert evaluation.uncertainty[0] == pytest.approx(18.0)   # 1 m · 18 m / sin 90°
     assert check_placement(instance, sensors).valid
+    # A point on a sensor (distance 0) that leaves no sensor out: no 0 * inf warning.
+    near = make_instance(room, targets=[[0.0, 0.0]], candidates=sensors, model='constrained',
+                         min_angle_rad=math.pi / 4, max_distance_m=5.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error', RuntimeWarning)
+        on_sensor = evaluate_placement(near, sensors[[0, 1, 2, 17]], sensors[:1],
+                                       max_sensors_per_point=3)
+    assert not on_sensor.covered[0]   # the other two it sees are collinear with it
     # gdop: the nearest sixteen hold valid pairs, but the best one has the far sensor.
     bent = np.array([[k, 0.01 * k * k] for k in range(1, 18)] + [[0.0, 18.0]])
     gdop = make_instance(room, targets=[[0.0, 0.0]], candidates=bent, max_uncertainty=1e6)

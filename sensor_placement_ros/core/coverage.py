@@ -279,11 +279,12 @@ class _PairRule:
             order = np.argpartition(distance, width, axis=1)
             nearest = order[:, :width]
             left_out = np.take_along_axis(distance, order[:, width:width + 1], axis=1)[:, 0]
+            left = np.isfinite(left_out)  # a seen sensor was left out
             if self.gdop:
-                bound = distance.min(axis=1) * left_out  # U = d_a d_b / sin ≥ d_a d_b
+                bound = np.full(count, np.inf)  # U = d_a d_b / sin ≥ d_a d_b
+                bound[left] = distance[left].min(axis=1) * left_out[left]
             else:
-                bound = np.full(count, 1.0 if self.builtin else -np.inf)  # range: 1/sin ≥ 1
-            bound[~np.isfinite(left_out)] = np.inf
+                bound = np.where(left, 1.0 if self.builtin else -np.inf, np.inf)  # 1/sin ≥ 1
         else:
             nearest = np.broadcast_to(np.arange(width), (count, width))
             bound = np.full(count, np.inf)

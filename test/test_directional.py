@@ -526,3 +526,27 @@ def test_the_cli_plans_cameras_at_fixed_headings(tmp_path, capsys):
     assert cli.main(['solve', str(broken)]) == cli.EXIT_INVALID
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and 'has 4 headings for 8 candidates' in error[0]
+
+
+@pytest.mark.parametrize('algorithm', ['auto', 'greedy', 'exact'])
+@pytest.mark.parametrize('headings, advice', [
+    ({'candidate_headings_rad': [0.0, 0.0]}, 'other candidate_headings'),
+    ({'num_headings': 1}, 'widen field_of_view or try more num_headings'),
+])
+def test_uncoverable_directional_targets_name_the_view_in_the_advice(
+        algorithm, headings, advice):
+    # Both cameras face +x from x = 2: the target at x = 0.5 is behind them.
+    instance = make_instance([[0, 0], [10, 0], [10, 8], [0, 8]], [],
+                             targets=[[0.5, 4.0], [8.0, 4.0]], candidates=[[2, 1], [2, 7]],
+                             model='gdop', max_uncertainty=1000.0, field_of_view_rad=1.5,
+                             **headings)
+    with pytest.raises(InfeasibleError, match=advice):
+        solve(instance, algorithm)
+
+
+def test_a_too_fine_directional_candidate_grid_names_locations_and_headings():
+    with pytest.raises(TooLargeError, match=r'limit of 625 candidate locations \(5000 '
+                                            r'candidates at 8 headings\)'):
+        make_instance([[0, 0], [100, 0], [100, 80], [0, 80]], [], target_spacing_m=5.0,
+                      candidate_spacing_m=1.0, model='constrained', min_angle_rad=0.5,
+                      field_of_view_rad=math.pi / 2)

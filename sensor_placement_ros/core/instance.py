@@ -146,6 +146,16 @@ class Instance:
         """
         return self.candidates[::self.num_headings] if self.directional else self.candidates
 
+    @property
+    def coverage_hint(self) -> str:
+        """Return what a user can change when targets have no valid pair of candidates."""
+        hint = 'add candidates near them or relax min_angle / max_distance / max_uncertainty'
+        if self.fixed_headings:
+            return hint + ', or give the cameras other candidate_headings'
+        if self.directional:
+            return hint + ', or widen field_of_view or try more num_headings'
+        return hint
+
     def headings_of(self, candidate_indices: Any) -> Optional[np.ndarray]:
         """Return the headings [rad] of these candidates, None for omnidirectional ones."""
         if not self.directional:
@@ -255,7 +265,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
             'the constrained model needs at least one of min_angle, max_distance or '
             'max_uncertainty')
 
-    def generated(spacing: Optional[float], what: str, limit: int) -> np.ndarray:
+    def generated(spacing: Optional[float], what: str, limit: int,
+                  headings: int = 1) -> np.ndarray:
         number = _threshold(spacing, f'{what}_spacing', zero_means_none=False)
         if not math.isfinite(number) or number <= 0.0:
             raise InvalidRequestError(
@@ -263,9 +274,11 @@ def make_instance(boundary: Sequence[Sequence[float]],
                 f'given, got {shown(spacing)}')
         estimate = estimate_grid_size(workspace.area_m2, number)
         if estimate > 4 * limit + 100:
+            allowed = f'{limit} {what}s' if headings == 1 else \
+                f'{limit} {what} locations ({limit * headings} {what}s at {headings} headings)'
             raise TooLargeError(
                 f'a {what} grid of {number:g} m over {workspace.area_m2:g} m^2 has about '
-                f'{estimate:.3g} points, more than the limit of {limit} {what}s')
+                f'{estimate:.3g} points, more than the limit of {allowed}')
         points = workspace.sample_grid(number, include_boundary_vertices,
                                        max_points=16 * limit + 1000)
         return points
@@ -293,7 +306,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
         candidate_points = _points(candidates, 'candidates')
     else:
         candidate_points = generated(candidate_spacing_m, 'candidate',
-                                     max(2, limits.max_candidates // headings_per_location))
+                                     max(2, limits.max_candidates // headings_per_location),
+                                     headings_per_location)
     for points, what in ((target_points, 'targets'), (candidate_points, 'candidates')):
         outside = np.flatnonzero(~workspace.contains(points))
         if len(outside):

@@ -172,8 +172,8 @@ def _check_coverable(instance: Instance, coverage: Coverage) -> None:
     first = instance.targets[missing[0]]
     raise InfeasibleError(
         f'{len(missing)} targets cannot be covered by any pair of candidates, the first at '
-        f'({first[0]:g}, {first[1]:g}) (index {missing[0]}); add candidates near them or '
-        f'relax the thresholds', missing, instance.targets[missing])
+        f'({first[0]:g}, {first[1]:g}) (index {missing[0]}); {instance.coverage_hint}',
+        missing, instance.targets[missing])
 
 
 def lp_lower_bound(instance: Instance, coverage: Optional[Coverage] = None) -> float:

@@ -551,7 +551,7 @@ def _raise_if_infeasible(instance: Instance, coverable: np.ndarray) -> None:
         raise InfeasibleError(
             f'{len(uncovered)} of {instance.num_targets} targets have no valid pair of '
             f'candidates (first: index {uncovered[0]} at ({first[0]:g}, {first[1]:g})); '
-            f'add candidates near them or relax min_angle / max_distance / max_uncertainty',
+            f'{instance.coverage_hint}',
             uncovered_targets=uncovered, uncovered_points=instance.targets[uncovered])
 
 

@@ -18,7 +18,7 @@
     frame_id: map
     # Default uncertainty model: gdop | range | constrained. Default: constrained
     model: constrained
-    # Default U* [gdop: m^2, range: -]; 0.0 = none (constrained only). Default: 0.0
+    # Default U* [gdop: m^2, range: -, at least 1]; 0.0 = none (constrained only). Default: 0.0
     max_uncertainty: 0.0
     # Default alpha* [rad], in [0, pi/2); valid pairs see the target at an angle in
     # [min_angle, pi - min_angle]; 0.0 = no constraint. Default: 0.5235987755982988 (30 deg)
@@ -38,8 +38,9 @@
     # Threads of the exact tree search, 0..64; 0 = auto: the cores the solver process may
     # use, at most 2, from 150 candidates up (that process is niced). Default: 0
     solver_threads: 0
-    # 1-sigma bearing noise of deployed cameras [rad], used when a localize request gives
-    # none. Default: 0.01
+    # 1-sigma bearing noise [rad] given to the cameras of each network computed from now on;
+    # a deployed network keeps its cameras' own values, which localize uses when a request
+    # gives none. Default: 0.01
     bearing_stddev: 0.01
     # Size limits; larger requests get RESULT_TOO_LARGE with the size and the limit.
     # Targets [count]. Default: 20000

@@ -158,6 +158,11 @@ def instance_from_request_data(data: Mapping[str, Any],
         candidate_headings_rad=data.get('candidate_headings'))
 
 
+#: The longest time limit a request (and the node's time_limit parameter) may set [s]: a
+#: day.  /compute_placement cannot be cancelled, so a longer one would hold the planner.
+MAX_TIME_LIMIT_S = 86400.0
+
+
 def request_options(request: ComputePlacement.Request,
                     defaults: PlacementDefaults) -> tuple:
     """Return (algorithm, time_limit [s]) of a request, validated, with the node's defaults."""
@@ -166,10 +171,10 @@ def request_options(request: ComputePlacement.Request,
         raise InvalidRequestError(
             f'unknown algorithm {algorithm!r}; expected one of {", ".join(ALGORITHMS)}')
     time_limit = request.time_limit if request.time_limit != 0.0 else defaults.time_limit_s
-    if not (math.isfinite(time_limit) and time_limit > 0.0):
+    if not (math.isfinite(time_limit) and 0.0 < time_limit <= MAX_TIME_LIMIT_S):
         raise InvalidRequestError(
-            'time_limit must be a positive number of seconds (0 = the node parameter), '
-            f'got {request.time_limit!r}')
+            f'time_limit must be a positive number of seconds up to {MAX_TIME_LIMIT_S:g} '
+            f'(0 = the node parameter), got {request.time_limit!r}')
     return algorithm, float(time_limit)
 
 

@@ -84,7 +84,7 @@ from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array, deployment_to_tf,
                                               error_message,
                                               fill_localize_response, fill_placement_response,
-                                              PlacementDefaults, request_data,
+                                              MAX_TIME_LIMIT_S, PlacementDefaults, request_data,
                                               request_options, result_code, result_name,
                                               result_type)
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, LOCALIZE_MODES
@@ -176,8 +176,8 @@ def _int_range(low: int, high: int) -> List[IntegerRange]:
 _PARAMETERS = (
     ('frame_id', 'map', 'Frame of computed placements when a request leaves header.frame_id '
      'empty.', None, False),
-    ('max_uncertainty', 0.0, 'Default U* [gdop: m^2, range: -]; 0 = none (constrained '
-     'model only).', _float_range(0.0, 1e12), False),
+    ('max_uncertainty', 0.0, 'Default U* [gdop: m^2, range: -, at least 1]; 0 = none '
+     '(constrained model only).', _float_range(0.0, 1e12), False),
     ('min_angle', math.pi / 6.0, 'Default alpha* [rad]: a pair is valid when the angle '
      'at the target is in [min_angle, pi - min_angle]; 0 = no angle constraint.',
      _float_range(0.0, math.pi / 2.0), False),
@@ -193,12 +193,14 @@ _PARAMETERS = (
      'constant_factor.', None, False),
     ('solver', 'auto', 'ILP back-end of exact/auto: auto or an installed one (highs, cbc, '
      'cpsat, ...).', None, False),
-    ('time_limit', 30.0, 'Default solver time limit [s].', _float_range(0.01, 86400.0), False),
+    ('time_limit', 30.0, 'Default solver time limit [s].', _float_range(0.01, MAX_TIME_LIMIT_S),
+     False),
     ('solver_threads', 0, 'Threads of the exact tree search; 0 = auto: the cores the solver '
      'process may use, at most 2, from 150 candidates up (the solver process is niced, so '
      'the node answers first).', _int_range(0, MAX_THREADS), False),
-    ('bearing_stddev', 0.01, '1-sigma bearing noise of deployed cameras [rad], used when a '
-     'localize request gives none.', _float_range(1e-9, math.pi), False),
+    ('bearing_stddev', 0.01, '1-sigma bearing noise [rad] given to the cameras of each network '
+     "computed from now on; a deployed network keeps its cameras' own values, which localize "
+     'uses when a request gives none.', _float_range(1e-9, math.pi), False),
     ('max_targets', 20000, 'Requests with more targets are refused with RESULT_TOO_LARGE.',
      _int_range(1, 10_000_000), False),
     ('max_candidates', 5000, 'Requests with more candidates are refused with '
@@ -440,7 +442,24 @@ class PlacementNode(Node):
             reason = self._check_value(parameter.name, parameter.value, pending)
             if reason is not None:
                 return SetParametersResult(successful=False, reason=reason)
+        reason = self._check_constraints(pending)
+        if reason is not None:
+            return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
+
+    def _check_constraints(self, pending: Dict[str, Any]) -> Optional[str]:
+        """Return why the default model would be left without a constraint, None if not."""
+        names = ('model', 'min_angle', 'max_distance', 'max_uncertainty')
+        if not any(name in pending for name in names):
+            return None
+        merged = {name: pending.get(name, self._values.get(name)) for name in names}
+        if any(value is None for value in merged.values()):
+            return None   # still being declared
+        if merged['model'] == 'constrained' and not merged['min_angle'] > 0.0 and \
+                not merged['max_distance'] > 0.0 and not merged['max_uncertainty'] > 0.0:
+            return ('the constrained model needs at least one of min_angle, max_distance or '
+                    'max_uncertainty above 0; this change would leave it none')
+        return None
 
     def _store_parameters(self, parameters: List[Parameter]) -> None:
         for parameter in parameters:

@@ -421,6 +421,9 @@ BAD_COMPUTE = [
      'magic'),
     ('negative time limit', SMALL_INSTANCE, {'time_limit': -1.0}, 'RESULT_INVALID_REQUEST',
      'time_limit'),
+    # The service cannot be cancelled: a limit of years would hold the planner.
+    ('time limit over a day', SMALL_INSTANCE, {'time_limit': 1e9}, 'RESULT_INVALID_REQUEST',
+     'up to 86400'),
     ('NaN threshold', dict(SMALL_INSTANCE, max_uncertainty=math.nan), {},
      'RESULT_INVALID_REQUEST', 'max_uncertainty'),
     ('target grid too fine', dict(SMALL_INSTANCE, target_spacing=0.0005), {},
@@ -601,22 +604,46 @@ def test_out_of_range_parameters_are_refused_with_a_reason(client, name, value, 
     assert result.reason and text in result.reason
 
 
-def test_range_model_with_u_star_below_one_is_refused_atomically(client):
-    # U = 1/|sin| >= 1 for the range model: U* = 0.5 with it can never be met.
-    def double(name, value):
+def _parameter(name, value):
+    if isinstance(value, str):
         return ParameterMessage(name=name, value=ParameterValue(
-            type=ParameterType.PARAMETER_DOUBLE, double_value=value))
+            type=ParameterType.PARAMETER_STRING, string_value=value))
+    return ParameterMessage(name=name, value=ParameterValue(
+        type=ParameterType.PARAMETER_DOUBLE, double_value=value))
 
-    model = ParameterMessage(name='model', value=ParameterValue(
-        type=ParameterType.PARAMETER_STRING, string_value='range'))
+
+@pytest.mark.parametrize('changes, text', [
+    # U = 1/|sin| >= 1 for the range model: U* = 0.5 with it can never be met.
+    ({'max_uncertainty': 0.5, 'model': 'range'}, '>= 1'),
+    # The constrained model (the default) with no constraint left: every request that
+    # leaves them to the node would be refused.
+    ({'min_angle': 0.0, 'max_distance': 0.0}, 'at least one of min_angle'),
+])
+def test_parameter_sets_that_leave_the_model_unusable_are_refused_atomically(client, changes,
+                                                                             text):
+    names = ['model', 'max_uncertainty', 'min_angle', 'max_distance']
+
+    def current():
+        values = client.call(GetParameters, '/placement_node/get_parameters',
+                             GetParameters.Request(names=names)).values
+        return [values[0].string_value] + [value.double_value for value in values[1:]]
+
+    before = current()
     request = SetParametersAtomically.Request(
-        parameters=[double('max_uncertainty', 0.5), model])
+        parameters=[_parameter(name, value) for name, value in changes.items()])
     result = client.call(SetParametersAtomically,
                          '/placement_node/set_parameters_atomically', request).result
-    assert not result.successful and '>= 1' in result.reason
-    values = client.call(GetParameters, '/placement_node/get_parameters',
-                         GetParameters.Request(names=['model', 'max_uncertainty'])).values
-    assert (values[0].string_value, values[1].double_value) == ('constrained', 0.0)
+    assert not result.successful and text in result.reason
+    assert current() == before
+    # One at a time, the last change is the one refused.
+    *first, last = changes.items()
+    for name, value in first:
+        assert _set_parameter(client, name, value).successful
+    refused = _set_parameter(client, *last)
+    assert not refused.successful and text in refused.reason
+    for name, value in zip(names, before):
+        assert _set_parameter(client, name, value).successful
+    assert current() == before
 
 
 def test_valid_parameter_change_applies(client, deployed):

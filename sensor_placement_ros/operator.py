@@ -56,6 +56,8 @@ EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_TIMEOUT = 3
+#: A command other than echo interrupted by Ctrl-C (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
 
 
 class _Timeout(Exception):
@@ -189,8 +191,7 @@ class _Operator:
             raise _Timeout(f'service {full_name} is not available after {timeout_s:g} s '
                            f'(is placement_node running, in this ROS_DOMAIN_ID and namespace?)')
         future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=answer_timeout_s)
-        if not future.done():
+        if not self.spin_until(future, answer_timeout_s):
             future.cancel()
             raise _Timeout(f'service {full_name} gave no answer within '
                            f'{answer_timeout_s:g} s')
@@ -449,6 +450,15 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
     return code
 
 
+def _interrupted(command: str) -> int:
+    """Return the exit code of a Ctrl-C: echo's way to stop (0), else EXIT_INTERRUPTED."""
+    if command == 'echo':
+        return EXIT_OK
+    print(f'placement_operator: {command}: interrupted (Ctrl-C) before an answer came',
+          file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
     from rclpy.utilities import remove_ros_args
@@ -462,8 +472,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     timeout_s = 10.0 if args.timeout is None else args.timeout
     operator = None
     try:
-        operator = _Operator(args.namespace, command_line,
-                             ros_signal_handlers=args.command != 'plan')
+        # Ctrl-C stays Python's (KeyboardInterrupt between the short spins of a wait), so
+        # that a command stops at once and plan can still cancel its goal.
+        operator = _Operator(args.namespace, command_line, ros_signal_handlers=False)
         if args.command == 'compute':
             code = _compute(operator, args, timeout_s)
         elif args.command == 'plan':
@@ -480,13 +491,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f'placement_operator: {error}', file=sys.stderr)
         code = EXIT_TIMEOUT
     except KeyboardInterrupt:
-        code = EXIT_OK
+        code = _interrupted(args.command)
     except RuntimeError as error:
         # A Ctrl-C whose KeyboardInterrupt was lost (see the shutdown module).
         from .shutdown import is_shutdown_error
         if operator is None or not is_shutdown_error(error, operator.context):
             raise
-        code = EXIT_OK
+        code = _interrupted(args.command)
     finally:
         if operator is not None:
             operator.close()

@@ -273,7 +273,8 @@ def test_no_node_in_that_namespace_times_out(node):
     assert '/nowhere/get_assignment is not available' in run.stderr
 
 
-def test_a_wait_that_ctrl_c_cut_short_exits_0_and_a_real_rcl_error_is_raised(monkeypatch):
+def test_a_wait_that_ctrl_c_cut_short_exits_0_or_130_and_a_real_rcl_error_is_raised(
+        monkeypatch):
     """Ctrl-C can shut the context down mid-wait and lose its KeyboardInterrupt (see node)."""
     from rclpy.impl.implementation_singleton import rclpy_implementation
     from sensor_placement_ros import operator as operator_module
@@ -287,6 +288,10 @@ def test_a_wait_that_ctrl_c_cut_short_exits_0_and_a_real_rcl_error_is_raised(mon
     monkeypatch.setattr(operator_module, '_echo', interrupted)
     assert operator_module.main(['--namespace', 'nobody', 'echo']) == \
         operator_module.EXIT_OK
+    # Any other command was cut short before its answer: not a success.
+    monkeypatch.setattr(operator_module, '_assign', interrupted)
+    assert operator_module.main(['--namespace', 'nobody', 'assign', '1', '1']) == \
+        operator_module.EXIT_INTERRUPTED == 130
     monkeypatch.setattr(operator_module, '_echo', failing)
     with pytest.raises(rclpy_implementation.RCLError):
         operator_module.main(['--namespace', 'nobody', 'echo'])

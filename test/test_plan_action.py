@@ -250,3 +250,34 @@ def test_operator_plan_cancels_its_goal_on_ctrl_c(helper, hard_instance, tmp_pat
     (result,) = [document for document in yaml.safe_load_all(out) if document]
     assert result['result'] == Result.RESULT_CANCELED and result['success'] is False
     assert client.first_message(SensorArray, 'deployed_sensors').network_id == before
+
+
+def test_operator_compute_stops_at_ctrl_c_and_exits_130(helper, hard_instance, tmp_path):
+    # compute has no goal to cancel: Ctrl-C must end the wait at once, with a failure code
+    # (it had waited for the node's answer and then exited 0).
+    client, _ = helper
+    planner = f'{NAMESPACE}/placement_node: planner'
+    room = tmp_path / 'hard.yaml'
+    room.write_text(yaml.safe_dump(hard_instance))
+    process = subprocess.Popen(
+        _operator('compute', str(room), '--algorithm', 'exact', '--time-limit', '5',
+                  '--no-deploy'),
+        env=isolated_env(), cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True)
+    try:
+        client.diagnostic_status(planner, timeout_s=60.0,
+                                 accept=lambda status: 'computing' in status.message)
+        process.send_signal(signal.SIGINT)
+        interrupted_at = time.monotonic()
+        out, err = process.communicate(timeout=30.0)
+        waited_s = time.monotonic() - interrupted_at
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130, err
+    assert waited_s < 3.0, err
+    assert err.strip() == 'placement_operator: compute: interrupted (Ctrl-C) before an ' \
+        'answer came' and not out
+    # The node finishes its computation on its own and is idle again.
+    client.diagnostic_status(planner, timeout_s=90.0,
+                             accept=lambda status: status.message.startswith('idle'))

@@ -256,8 +256,7 @@ class PlacementNode(Node):
         self._refusals: Dict[str, tuple] = {}
         self._deployment: Optional[Deployment] = None
         self._values: Dict[str, Any] = {}
-        self._worker = SolverWorker()
-        self._niced_pid: Optional[int] = None
+        self._worker = SolverWorker(on_start=self._lower_priority)
         self._closing = False         # set by destroy_node: a solve cut short is not an error
         self._health = NodeHealth()
         self._diagnostics = DiagnosticsBuilder(self.get_fully_qualified_name())
@@ -301,8 +300,12 @@ class PlacementNode(Node):
         self._publish_diagnostics()
 
     def _start_worker(self) -> None:
+        """Start the solver process if it is not running (see :meth:`_lower_priority`)."""
+        self._worker.start()
+
+    def _lower_priority(self, pid: int) -> None:
         """
-        Start the solver process (if it is not running) at the lowest CPU priority.
+        Give a new solver process (the first, and every replacement) the lowest CPU priority.
 
         A solve keeps a core busy for up to its time limit.  Under Linux's SCHED_IDLE
         policy it runs on CPU time no other process wants and is preempted the moment a
@@ -314,11 +317,6 @@ class PlacementNode(Node):
         time limit still bounds it.
 
         """
-        self._worker.start()
-        pid = self._worker.pid
-        if pid is None or pid == self._niced_pid:
-            return
-        self._niced_pid = pid
         try:
             os.setpriority(os.PRIO_PROCESS, pid, SOLVER_NICENESS)
             os.sched_setscheduler(pid, os.SCHED_IDLE, os.sched_param(0))
@@ -672,7 +670,7 @@ class PlacementNode(Node):
         its file content; this thread only waits for and unpickles the outcome.
 
         """
-        self._start_worker()          # (again after a crash, so it is niced again)
+        self._start_worker()          # (again after a crash; every new one is niced)
         # The child stamps the deployment with the system clock, the node's clock unless it
         # uses simulated time, which the child cannot read: then the deployment (its file,
         # the response, deployed_sensors) takes the node's clock at the start of the job.

@@ -283,7 +283,11 @@ def _worker_main(connection: Connection, warm_up: bool = True) -> None:
     import shapely
     from sensor_placement_ros import conversions  # noqa: F401 - imported once, here
     from sensor_placement_ros.core.placement import solve
-    connection.send(('ready', _warm_up() if warm_up else {}))
+    report = _warm_up() if warm_up else {}
+    try:
+        connection.send(('ready', report))
+    except OSError:     # the parent stopped this child during its warm-up (a cancel)
+        return
     while True:
         try:
             job = connection.recv()
@@ -325,9 +329,13 @@ class SolverWorker:
     node refuses overlapping computations); it is not meant for concurrent use.
     """
 
-    def __init__(self, grace_s: float = DEFAULT_GRACE_S) -> None:
+    def __init__(self, grace_s: float = DEFAULT_GRACE_S,
+                 on_start: Optional[Callable[[int], None]] = None) -> None:
         self._context = multiprocessing.get_context('spawn')
         self._grace_s = float(grace_s)
+        #: Called with the pid of every child started (the first, and each replacement after
+        #: a cancel, a timeout or a crash), for example to lower its priority.
+        self._on_start = on_start
         self._process = None
         self._connection: Optional[Connection] = None
         self._ready = False
@@ -355,6 +363,8 @@ class SolverWorker:
             self._launcher.submit(process.start).result()
             child.close()
             self._process, self._connection, self._ready = process, parent, False
+            if self._on_start is not None:
+                self._on_start(process.pid)
 
     def _receive(self, deadline: float, should_stop: Optional[Callable[[], bool]] = None):
         while True:

@@ -21,6 +21,7 @@ The long computation is the paper-style grid room of 500 targets x 300 candidate
 whose exact proof takes the tree tens of seconds: it is canceled long before it ends.
 """
 
+import os
 import signal
 import subprocess
 import threading
@@ -37,6 +38,7 @@ from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement
 from sensor_placement_ros.conversions import instance_dict_to_request, request_to_goal
 from sensor_placement_ros.core.instance import instance_to_dict
+from sensor_placement_ros.node import SOLVER_NICENESS
 import yaml
 
 pytestmark = pytest.mark.ros_graph
@@ -175,6 +177,10 @@ def test_cancel_stops_the_solve_and_keeps_the_network(node, helper, hard_instanc
     # The solver process is replaced at once, and the new one lives on: goals back to back
     # all run in it (one started from the computation's thread had died with that thread).
     replacement = solver_pid(node.popen.pid)
+    # ... at the solver's lowest priority from its start, as the first one was (it had
+    # run its warm-up and the next solve at normal priority).
+    assert (os.getpriority(os.PRIO_PROCESS, replacement),
+            os.sched_getscheduler(replacement)) == (SOLVER_NICENESS, os.SCHED_IDLE)
     for _ in range(3):
         status, result = Goal(action, small_goal(deploy=False)).result(120.0)
         assert status == SUCCEEDED and result.success, result.message

@@ -314,7 +314,7 @@ class PlacementNode(Node):
         machine the ratio of /localize to an empty service during a solve ranged over
         1.25-1.55 in 6 runs at nice 10, 1.39-1.87 at nice 19, and 1.29-1.46 in 12 runs under
         SCHED_IDLE.  On a machine whose cores are all busy the solve gets little CPU; its
-        time limit still bounds it.
+        time limit still bounds the search.
 
         """
         try:

@@ -175,6 +175,7 @@ def run_compute_job(job: ComputeJob,
 
     result = solve(instance, algorithm=job.algorithm, solver=job.solver,
                    time_limit_s=job.time_limit_s, threads=job.threads, progress=report)
+    progress({'message': f'{result.num_sensors} sensors placed; building the deployment'})
     deployment = Deployment.from_placement(
         instance, result.sensors, result.max_uncertainty,
         bearing_stddev_rad=job.bearing_stddev_rad, frame_id=job.frame_id,
@@ -420,11 +421,15 @@ class SolverWorker:
                 self._ready = True
                 self.warm_up_report = message[1]
             self._connection.send(job)
-            deadline = time.monotonic() + 2.0 * time_limit_s + self._grace_s
+            # A child that reports progress is working (the steps before and after a search
+            # are not bounded by the time limit); one silent this long is stopped.
+            silence_s = 2.0 * time_limit_s + self._grace_s
+            deadline = time.monotonic() + silence_s
             while True:
                 kind, payload = self._receive(deadline, should_stop)
                 if kind != 'progress':
                     break
+                deadline = time.monotonic() + silence_s
                 if progress is not None:
                     try:
                         progress(payload)
@@ -437,8 +442,9 @@ class SolverWorker:
         except TimeoutError:
             self.stop()
             raise SolverError(
-                f'the solver gave no answer within {2.0 * time_limit_s + self._grace_s:.0f} s '
-                f'(time limit {time_limit_s:g} s); it was stopped') from None
+                f'the solver gave no answer and no progress for '
+                f'{2.0 * time_limit_s + self._grace_s:.0f} s (time limit {time_limit_s:g} s); '
+                f'it was stopped') from None
         except (EOFError, OSError, BrokenPipeError):
             code = self._process.exitcode if self._process is not None else None
             if not self._ready:     # it died before it was ready: no warm-up next time

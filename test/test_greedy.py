@@ -340,3 +340,34 @@ def test_section_vi_instances_load_and_are_feasible(name, targets, candidates):
     assert result.check.valid
     two_stage = two_stage_set_cover(instance)
     assert two_stage.details['min_angle_achieved_rad'] >= math.pi / 8 - 1e-9
+
+
+def test_a_pair_table_beyond_its_limit_is_refused_and_auto_runs_the_exact_solver(monkeypatch):
+    # The table grows with the square of the candidates each target sees: a room inside the
+    # request limits could need gigabytes (and minutes) before the first greedy move.
+    from sensor_placement_ros.core.errors import TooLargeError
+    from sensor_placement_ros.core.placement import solve
+    instance = load_instance(str(CONFIG / 'paper_env1.yaml'))
+    table = build_pair_table(build_coverage(instance))
+    with pytest.raises(TooLargeError, match=f'more than {table.num_pairs - 1:,} pairs'):
+        build_pair_table(build_coverage(instance), max_pairs=table.num_pairs - 1)
+    assert build_pair_table(build_coverage(instance),
+                            max_pairs=table.num_pairs).num_pairs == table.num_pairs
+    monkeypatch.setattr(greedy, 'MAX_TABLE_PAIRS', table.num_pairs // 2)
+    with pytest.raises(TooLargeError, match='or algorithm exact'):
+        solve(instance, 'greedy')
+    lines = []
+    result = solve(instance, 'auto', time_limit_s=60.0, progress=lines.append)
+    assert result.status == STATUS_OPTIMAL and result.algorithm == 'auto'
+    assert result.num_sensors == 12 and result.check.valid   # README: env 1 ILP 12
+    assert any(line.startswith('no fast-mode start (the fast mode') for line in lines)
+
+
+def test_the_fast_mode_reports_its_long_steps(monkeypatch):
+    monkeypatch.setattr(greedy, 'PROGRESS_PERIOD_S', 0.0)
+    instance = load_instance(str(CONFIG / 'paper_env1.yaml'))
+    lines = []
+    result = solve_greedy(instance, progress=lines.append)
+    assert any(line.startswith('fast mode: valid pairs of 68 of 68 targets') for line in lines)
+    assert any(line.startswith('fast mode: greedy cover of ') for line in lines)
+    assert lines[-1] == f'fast mode: {result.num_sensors} sensors; checking them'

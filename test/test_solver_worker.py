@@ -119,8 +119,12 @@ def test_a_compute_job_returns_the_deployment_its_messages_and_file(worker, tmp_
     instance = request_to_instance(request, job.defaults)
     local = solve(instance, 'greedy')          # deterministic
     np.testing.assert_array_equal(outcome.result.sensors, local.sensors)
-    assert reports == [{'num_targets': instance.num_targets,
-                        'num_candidates': instance.num_candidates, 'model': 'gdop'}]
+    # The sizes first, then progress lines (which keep the watchdog waiting).
+    assert reports[0] == {'num_targets': instance.num_targets,
+                          'num_candidates': instance.num_candidates, 'model': 'gdop'}
+    assert [list(report) for report in reports[1:]] == [['message']] * (len(reports) - 1)
+    assert reports[-1]['message'] == f'{len(local.sensors)} sensors placed; building the ' \
+        'deployment'
     assert (outcome.num_targets, outcome.num_candidates) == \
         (instance.num_targets, instance.num_candidates)
     deployment = outcome.deployment
@@ -216,7 +220,7 @@ def test_an_overrunning_solve_is_stopped(worker):
     worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)   # warm
     pid = worker.pid
     started = time.monotonic()
-    with pytest.raises(SolverError, match='no answer within'):
+    with pytest.raises(SolverError, match='no answer and no progress for'):
         worker.solve(big, 'constant_factor', 'auto', 0.05)
     assert time.monotonic() - started < 5.0
     assert worker.pid is None or worker.pid != pid

@@ -41,7 +41,7 @@ import numpy as np
 
 from .result import PlacementResult, relative_gap, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, verification_points
-from ..errors import InvalidRequestError, SolverError
+from ..errors import InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance, make_instance, SizeLimits
 from ..values import is_real
 from ..workspace import open_plane_workspace
@@ -61,7 +61,10 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     Place sensors for ``instance`` with ``algorithm`` (see the module table).
 
     ``solver`` names the ILP back-end for ``exact``/``auto`` (``auto``, ``highs``, ``cbc``,
-    ``cpsat``, as installed); ``time_limit_s`` bounds the whole call.  ``cover_disks`` (1..7)
+    ``cpsat``, as installed); ``time_limit_s`` bounds the exact search (``auto``: what is
+    left of it after the fast mode).  The steps before a search (visibility, the fast mode's
+    pair table and greedy cover) and the checker after it run to their end; ``progress``
+    gets their lines during the long ones.  ``cover_disks`` (1..7)
     selects the (α, β) trade-off of the constant-factor algorithm.  ``threads`` is how many
     threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).  For a
     directional instance the result's ``headings_rad`` holds each camera's heading.
@@ -92,11 +95,21 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     started = time.monotonic()
     coverage = build_coverage(instance)
     if algorithm == 'greedy':
-        return greedy.solve_greedy(instance, coverage)
+        return greedy.solve_greedy(instance, coverage, progress=progress)
     if algorithm == 'exact':
         return exact.solve_exact(instance, coverage, solver=solver, time_limit_s=time_limit_s,
                                  progress=progress, threads=threads)
-    fast = greedy.solve_greedy(instance, coverage)
+    try:
+        fast = greedy.solve_greedy(instance, coverage, progress=progress)
+    except TooLargeError as error:
+        if progress is not None:
+            progress(f'no fast-mode start ({error}); the exact solver runs alone')
+        result = exact.solve_exact(instance, coverage, solver=solver,
+                                   time_limit_s=max(0.05, time_limit_s
+                                                    - (time.monotonic() - started)),
+                                   progress=progress, threads=threads)
+        result.algorithm = 'auto'
+        return result
     remaining = time_limit_s - (time.monotonic() - started)
     if remaining <= 0.05:
         return _with_lp_bound(fast, instance, coverage)

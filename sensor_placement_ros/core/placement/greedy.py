@@ -54,13 +54,13 @@ valid placement has at least 2·k sensors.  The dispatcher may replace it with t
 from dataclasses import dataclass, field
 import math
 import time
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
 from .result import PlacementResult, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
-from ..errors import InfeasibleError, InvalidRequestError, SolverError
+from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
 from ..models import pair_geometry, pair_is_valid
 from ..values import is_real
@@ -81,6 +81,12 @@ VARIANTS = ('full_window', 'two_stage_full')
 DEFAULT_SEARCH_TIME_S = 0.3
 #: The local search stops after this many swap steps without a smaller cover.
 DEFAULT_PATIENCE = 3000
+#: The most valid pairs the fast mode's table may hold: three int64 arrays of about 1.2 GB
+#: (and as much again while it is built); an instance with more is refused with
+#: TooLargeError (``auto`` then runs the exact solver without the fast mode's start).
+MAX_TABLE_PAIRS = 50_000_000
+#: Seconds between two progress lines of one long step of the fast mode.
+PROGRESS_PERIOD_S = 2.0
 #: Number of the most promising pairs whose exact gain is evaluated at each greedy step.
 _TOP_PAIRS = 8
 #: Angle tolerance [rad] of the half-window test, the same as pair_is_valid uses.
@@ -149,10 +155,34 @@ def _ranges(starts: np.ndarray, rows: np.ndarray) -> np.ndarray:
     return shift + np.arange(total, dtype=np.int64)
 
 
+class _Reporter:
+    """Progress lines of a long loop, at most one every ``period_s`` (none without a sink)."""
+
+    def __init__(self, progress: Optional[Callable[[str], None]],
+                 period_s: Optional[float] = None) -> None:
+        self._progress = progress
+        self._period_s = PROGRESS_PERIOD_S if period_s is None else period_s
+        self._next = time.monotonic() + self._period_s
+
+    def __call__(self, message: Callable[[], str], now: bool = False) -> None:
+        if self._progress is None:
+            return
+        moment = time.monotonic()
+        if now or moment >= self._next:
+            self._next = moment + self._period_s
+            self._progress(message())
+
+
 def build_pair_table(coverage: Coverage, exact_test: bool = False,
-                     chunk_triples: int = 2_000_000) -> PairTable:
+                     chunk_triples: int = 2_000_000,
+                     progress: Optional[Callable[[str], None]] = None,
+                     max_pairs: Optional[int] = None) -> PairTable:
     """
     List the valid pairs of every target.
+
+    Raises TooLargeError once more than ``max_pairs`` (default :data:`MAX_TABLE_PAIRS`)
+    pairs are valid; ``progress`` gets a line every :data:`PROGRESS_PERIOD_S` while the
+    table is built.
 
     The window is tested the way the checker tests it, sin∠ ≥ sin α* up to a relative
     1e-12 on the target→candidate ray vectors; that implies the angle test of
@@ -175,7 +205,10 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
     ray_y = instance.candidates[cols, 1] - instance.targets[rows, 1]
     ray_length = np.hypot(ray_x, ray_y)
     sin_min = math.sin(alpha) * (1.0 - 1e-12) if alpha > 0.0 else 0.0
+    max_pairs = MAX_TABLE_PAIRS if max_pairs is None else int(max_pairs)
     pieces = []
+    kept = 0
+    report = _Reporter(progress)
     block_start = 0
     while block_start < num_targets:
         # A block of whole targets with at most ``chunk_triples`` candidate pairs (or one).
@@ -194,9 +227,18 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
             keep[keep] = coverage.pair_valid(rows[left[keep]], cols[left[keep]],
                                              cols[right[keep]])
         left, right = left[keep], right[keep]
+        kept += len(left)
+        if kept > max_pairs:
+            raise TooLargeError(
+                f"the fast mode's table of valid pairs would hold more than {max_pairs:,} "
+                f'pairs (the first {block_end:,} of {num_targets:,} targets have {kept:,}); '
+                f'use a coarser candidate_spacing or target_spacing, a smaller max_distance, '
+                f'or algorithm exact')
         pieces.append((rows[left].astype(np.int64), cols[left].astype(np.int64),
                        cols[right].astype(np.int64)))
         block_start = block_end
+        report(lambda: f'fast mode: valid pairs of {block_end:,} of {num_targets:,} targets '
+                       f'({kept:,} so far)')
     if pieces:
         target, first, second = (np.concatenate(part) for part in zip(*pieces))
     else:
@@ -398,7 +440,8 @@ class _Engine:
         return chosen, weights @ alone
 
     # -- greedy ---------------------------------------------------------------------------
-    def greedy(self, solution: _Solution, targets: np.ndarray) -> _Solution:
+    def greedy(self, solution: _Solution, targets: np.ndarray,
+               report: Optional[_Reporter] = None) -> _Solution:
         """
         Add sensors until each of ``targets`` is covered; return the new solution.
 
@@ -423,6 +466,9 @@ class _Engine:
             pending &= ~newly
             if newly.any() and pending.any():
                 pair_count -= self.validity.pair_counts(newly)
+            if report is not None:
+                report(lambda: f'fast mode: greedy cover of {solution.size} sensors, '
+                               f'{int(pending.sum()):,} targets to go')
         return solution
 
     def _best_move(self, solution: _Solution, pending: np.ndarray, closed: np.ndarray,
@@ -582,13 +628,14 @@ class _Plan:
 
 
 def _plan(table: PairTable, coverage: Coverage, variant: str, local_search: bool,
-          budget_s: float, seed: int, patience: int) -> _Plan:
+          budget_s: float, seed: int, patience: int,
+          report: Optional[_Reporter] = None) -> _Plan:
     instance = coverage.instance
     engine = _Engine(table, np.random.default_rng(seed))
     selected = np.zeros(instance.num_candidates, dtype=bool)
     if variant == 'two_stage_full':
         selected[_visibility_cover(coverage.visible)[0]] = True
-    solution = engine.greedy(engine.start(selected), np.arange(instance.num_targets))
+    solution = engine.greedy(engine.start(selected), np.arange(instance.num_targets), report)
     greedy_count = pruned_count = solution.size
     rounds = 0
     if local_search:
@@ -609,10 +656,9 @@ def _satisfy_checker(instance: Instance, table: PairTable,
     Run the checker; add sensors for any target it rejects although the table covers it.
 
     The table and the checker can disagree on an angle within ~1e-9 rad of the window's
-    edge, and the checker's verdict is conservative when many sensors see a point (it looks
-    at the nearest ones).  For each rejected target the valid pair whose farther sensor is
-    nearest is added, which the checker then sees first.  Returns (indices, check, number
-    of repair rounds); raises SolverError if the checker still disagrees.
+    edge.  For each rejected target the valid pair whose farther sensor is nearest is added
+    (in later rounds the next nearest).  Returns (indices, check, number of repair rounds);
+    raises SolverError if the checker still disagrees.
 
     """
     check = check_placement(instance, instance.candidates[indices],
@@ -641,7 +687,8 @@ def _satisfy_checker(instance: Instance, table: PairTable,
 def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
                  variant: str = 'full_window', local_search: bool = True,
                  time_limit_s: Optional[float] = None, seed: int = 0,
-                 patience: int = DEFAULT_PATIENCE) -> PlacementResult:
+                 patience: int = DEFAULT_PATIENCE,
+                 progress: Optional[Callable[[str], None]] = None) -> PlacementResult:
     """
     Run the fast mode: a full-window greedy cover, then local search (see the module doc).
 
@@ -652,7 +699,9 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
     the pair table and runs the checker); the search also stops after ``patience`` swap
     steps without a smaller cover.  Deterministic for a given ``seed`` unless the time limit
     cuts the search short, which it usually does on large instances.  Raises
-    InfeasibleError listing the targets no pair of candidates can cover.
+    InfeasibleError listing the targets no pair of candidates can cover, TooLargeError when
+    the table of valid pairs would exceed :data:`MAX_TABLE_PAIRS`.  ``progress`` gets a line
+    at least every :data:`PROGRESS_PERIOD_S` of the table's and the greedy's long loops.
 
     """
     if variant not in VARIANTS:
@@ -665,9 +714,11 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
     started = time.monotonic()
     budget = DEFAULT_SEARCH_TIME_S if time_limit_s is None else float(time_limit_s)
     coverage = build_coverage(instance) if coverage is None else coverage
-    table = build_pair_table(coverage)
+    table = build_pair_table(coverage, progress=progress)
     _raise_if_infeasible(instance, table.coverable())
-    plan = _plan(table, coverage, variant, local_search, budget, seed, patience)
+    report = _Reporter(progress)
+    plan = _plan(table, coverage, variant, local_search, budget, seed, patience, report)
+    report(lambda: f'fast mode: {len(plan.indices)} sensors; checking them', now=True)
     indices, check, repairs = _satisfy_checker(instance, table, plan.indices)
     plan.indices = indices
     count = len(plan.indices)

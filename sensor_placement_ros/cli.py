@@ -22,7 +22,7 @@ Usage::
                            [--output PLACEMENT.json] [--plot OUT.png] [--quiet]
     sensor-placement evaluate INSTANCE PLACEMENT [--json] [--plot OUT.png] [--quiet]
     sensor-placement deploy INSTANCE PLACEMENT --output DEPLOYMENT.json [--frame-id FRAME]
-                            [--bearing-stddev 0.01] [--allow-uncovered] [--json] [--quiet]
+                            [--bearing-stddev RAD] [--allow-uncovered] [--json] [--quiet]
 
 ``INSTANCE`` is a JSON/YAML instance file (format: :mod:`sensor_placement_ros.core.instance`).
 ``solve`` runs :func:`sensor_placement_ros.core.placement.solve` and prints a summary (or, with
@@ -37,7 +37,8 @@ at start-up with its ``deployment_file`` parameter, so robots can localize again
 a ``compute_placement``.  It checks the placement as ``evaluate`` does and refuses one that
 leaves targets uncovered (exit 5) unless ``--allow-uncovered``, and a ``constant_factor``
 placement (planned in the open plane, exit 2).  Ids from the file are kept (``cam_NN`` where a
-row has none); ``--bearing-stddev`` is the 1-sigma bearing noise of every camera [rad].
+row has none); ``--bearing-stddev`` is the 1-sigma bearing noise of every camera [rad]
+(default: the one value the file's cameras carry, as a SensorArray echo does, else 0.01).
 
 Progress messages go to stderr unless ``--quiet``.  Every failure prints one line on stderr
 and exits non-zero:
@@ -195,9 +196,10 @@ def build_parser() -> argparse.ArgumentParser:
     deploy_parser.add_argument('--frame-id', type=_frame_id, default=None, metavar='FRAME',
                                help='tf2 frame of the positions (default: the header.frame_id '
                                'of a SensorArray file, else map)')
-    deploy_parser.add_argument('--bearing-stddev', type=_radians, default=0.01,
+    deploy_parser.add_argument('--bearing-stddev', type=_radians, default=None,
                                metavar='RAD', help='1-sigma bearing noise of every camera '
-                               '[rad] (default: 0.01)')
+                               '[rad] (default: the bearing_stddev the file gives its cameras, '
+                               'as a SensorArray echo does, else 0.01)')
     deploy_parser.add_argument('--allow-uncovered', action='store_true',
                                help='deploy even when targets have no valid pair (warns)')
     _add_common(deploy_parser, plot=False)
@@ -310,6 +312,12 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, floa
     heading = field_of_view = math.nan
     if isinstance(entry, Mapping):
         name = entry.get('id')
+        if name is not None and not isinstance(name, str):
+            # YAML reads 01 as 1, 010 as 8 (octal), yes as True and 1:30 as 90: a
+            # renamed camera would answer robots under another id.
+            raise InvalidRequestError(
+                f'sensor {index}: id must be a string, got {name!r} '
+                f'({type(name).__name__}); quote it in YAML (id: "01")')
         heading = _angle(entry, 'heading', index)
         field_of_view = _angle(entry, 'field_of_view', index)
         point = entry.get('position', entry)
@@ -324,7 +332,7 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, floa
     x, y = (real_number(v, InvalidRequestError, message) for v in values)
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidRequestError(f'sensor {index}: coordinates must be finite')
-    return (None if name is None else str(name)), x, y, heading, field_of_view
+    return name, x, y, heading, field_of_view
 
 
 def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, Any],
@@ -340,7 +348,9 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
     Accepts the JSON of ``solve --output``, a list of ``[x, y]``, a list of ``{x, y}`` or
     ``{id, x, y}`` / ``{id, position: {x, y}}``, or a mapping with such a ``sensors`` list,
     such as a SensorArray as ``ros2 topic echo`` prints it (with its ``---`` line: a YAML
-    stream of one message).  Missing ids are generated (``cam_00``, ...).
+    stream of one message).  Missing ids are generated (``cam_00``, ...).  When an entry has
+    a ``bearing_stddev`` [rad], the other keys hold ``sensor_bearing_stddevs`` (one per entry,
+    None where absent).
 
     """
     path = Path(path)
@@ -358,6 +368,13 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
         raise TooLargeError(f'{path}: {len(data)} sensors are more than the '
                             f'{MAX_PLACEMENT_SENSORS} a placement may have')
     rows = [_position(entry, index) for index, entry in enumerate(data)]
+    noise = [entry.get('bearing_stddev') if isinstance(entry, Mapping) else None
+             for entry in data]
+    if any(value is not None for value in noise):
+        extra['sensor_bearing_stddevs'] = [
+            None if value is None else real_number(
+                value, InvalidRequestError, f'sensor {index}: bearing_stddev must be a number')
+            for index, value in enumerate(noise)]
     ids = [name if name is not None else sensor_id(k) for k, (name, *_) in enumerate(rows)]
     if len(set(ids)) != len(ids):
         raise InvalidRequestError(f'{path}: sensor ids must be unique')
@@ -645,6 +662,7 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
             'sensors_outside_free_space': [ids[k] for k in outside]}
     data.update(check_to_dict(check, instance))
     data['frame_id'] = _file_frame_id(extra)
+    data['sensor_bearing_stddevs'] = extra.get('sensor_bearing_stddevs')
     return instance, sensors, ids, (model_instance if open_plane else None), data, headings
 
 
@@ -725,6 +743,7 @@ def _evaluation_lines(placement: str, instance: Instance, data: Mapping[str, Any
 def _run_evaluate(args: argparse.Namespace) -> int:
     progress = _progress(args.quiet)
     instance, sensors, ids, open_plane, data, headings = _check_placement_file(args, progress)
+    data.pop('sensor_bearing_stddevs')      # deploy's business
     if args.plot:
         _plot(args.plot, instance, sensors, ids, open_plane, progress, headings)
     if args.json:
@@ -757,6 +776,40 @@ class _Held:
         self.lines = []
 
 
+#: deploy's bearing noise [rad] when neither --bearing-stddev nor the file gives one.
+DEFAULT_BEARING_STDDEV_RAD = 0.01
+
+
+def _deploy_bearing_stddev(args: argparse.Namespace,
+                           in_file: Optional[Sequence[Optional[float]]]) -> float:
+    """
+    Return the one bearing noise [rad] deploy gives every camera.
+
+    ``--bearing-stddev``, else the value the file's cameras carry (a SensorArray echo), else
+    the default; refused when the file's cameras carry several values or another value than
+    the option (a deployment has one per network here, and re-deploying an echo must not
+    change its noise silently).
+
+    """
+    values = sorted({value for value in in_file or () if value is not None})
+    if any(not (math.isfinite(value) and value > 0.0) for value in values):
+        raise InvalidRequestError('bearing_stddev values in the placement file must be > 0 '
+                                  'rad and finite')
+    if len(values) > 1:
+        raise InvalidRequestError(
+            f'the placement file gives its cameras {len(values)} different bearing_stddev '
+            f'values ({values[0]:g} ... {values[-1]:g} rad); deploy gives every camera one: '
+            f'edit the file or pass --bearing-stddev')
+    if args.bearing_stddev is None:
+        return float(values[0]) if values else DEFAULT_BEARING_STDDEV_RAD
+    if values and abs(values[0] - args.bearing_stddev) > 1e-12 * values[0]:
+        raise InvalidRequestError(
+            f'the placement file gives its cameras bearing_stddev {values[0]:g} rad, '
+            f'--bearing-stddev is {args.bearing_stddev:g}; drop the option to keep the '
+            f"file's value")
+    return float(args.bearing_stddev)
+
+
 def _run_deploy(args: argparse.Namespace) -> int:
     held = _Held(_progress(args.quiet))
     _refuse_directories(args.output)
@@ -769,10 +822,11 @@ def _run_deploy(args: argparse.Namespace) -> int:
             f'{uncovered} of {instance.num_targets} targets are uncovered (no valid pair of '
             f'sensors); {args.output} not written; --allow-uncovered deploys anyway')
     achieved = data['max_uncertainty']
+    stddev = _deploy_bearing_stddev(args, data.pop('sensor_bearing_stddevs', None))
     deployment = Deployment.from_placement(
         instance, sensors,
         max_uncertainty=achieved if achieved is not None else instance.max_uncertainty,
-        bearing_stddev_rad=args.bearing_stddev, frame_id=frame_id, stamp_s=time.time(),
+        bearing_stddev_rad=stddev, frame_id=frame_id, stamp_s=time.time(),
         algorithm='surveyed', status='surveyed', ids=ids, headings_rad=headings)
     try:
         warning = deployment.save(args.output)
@@ -785,13 +839,13 @@ def _run_deploy(args: argparse.Namespace) -> int:
         held(f'warning: {warning}')
     held.flush(f'deployment written to {args.output} (network_id {deployment.network_id})')
     data.update({'network_id': deployment.network_id, 'output': str(args.output),
-                 'frame_id': deployment.frame_id, 'bearing_stddev': float(args.bearing_stddev)})
+                 'frame_id': deployment.frame_id, 'bearing_stddev': stddev})
     if args.json:
         print(json.dumps(data, indent=2))
     else:
         lines = _evaluation_lines(args.placement, instance, data)
         lines += [f'Network      network_id {deployment.network_id}, frame {deployment.frame_id}, '
-                  f'bearing stddev {args.bearing_stddev:g} rad']
+                  f'bearing stddev {stddev:g} rad']
         lines += _sensor_table(data['sensors'])
         lines.append(f'Written      {args.output} (start the node with -p '
                      f'deployment_file:={Path(args.output).resolve()})')

@@ -138,6 +138,11 @@ def request_data(request: ComputePlacement.Request,
 def instance_from_request_data(data: Mapping[str, Any],
                                defaults: PlacementDefaults) -> Instance:
     """Build and validate the Instance of :func:`request_data`'s output, with the defaults."""
+    for name in ('max_uncertainty', 'min_angle', 'max_distance', 'target_spacing',
+                 'candidate_spacing'):
+        if math.isinf(data[name]):      # inf would read as no limit at all
+            raise InvalidRequestError(f"{name} must be finite (0: none or the node's), got "
+                                      f'{data[name]!r}')
     model = data['model'].strip()
     max_uncertainty = data['max_uncertainty']
     min_angle = data['min_angle']

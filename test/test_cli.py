@@ -635,6 +635,12 @@ def test_deploy_bad_options_exit_2_with_one_line(tmp_path, capsys, option, value
 @pytest.mark.parametrize('name, fragment', [
     ('door left', "'door left' holds white space"),
     ('x' * 65, 'longer than 64 characters'),
+    # What YAML makes of unquoted 01 / 010 / yes / 1:30 / [door]: never a renamed camera.
+    (1, 'id must be a string, got 1 (int)'),
+    (8, 'id must be a string, got 8 (int)'),
+    (True, 'id must be a string, got True (bool)'),
+    (90, 'quote it in YAML'),
+    (['door'], "id must be a string, got ['door'] (list)"),
 ])
 def test_deploy_refuses_bad_sensor_ids_with_one_line(tmp_path, capsys, name, fragment):
     square = _write(tmp_path / 'square.yaml', _square())
@@ -645,6 +651,72 @@ def test_deploy_refuses_bad_sensor_ids_with_one_line(tmp_path, capsys, name, fra
     assert code == cli.EXIT_INVALID
     _assert_one_error_line(err, fragment)
     assert out == '' and not output.exists()
+
+
+def test_unquoted_numeric_ids_in_yaml_are_refused_by_evaluate_and_deploy(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    survey = tmp_path / 'ids.yaml'
+    survey.write_text('sensors:\n- {id: 01, x: 0, y: 0}\n- {id: "02", x: 10, y: 0}\n'
+                      '- {id: c3, x: 10, y: 10}\n- {id: c4, x: 0, y: 10}\n')
+    for command in (['evaluate', square, survey], ['deploy', square, survey, '--output',
+                                                   tmp_path / 'd.json']):
+        code, out, err = _run(capsys, *command)
+        assert code == cli.EXIT_INVALID
+        _assert_one_error_line(err, 'sensor 0: id must be a string, got 1 (int)')
+
+
+def test_deploy_keeps_the_bearing_noise_of_an_echoed_network(tmp_path, capsys):
+    square = _write(tmp_path / 'square.yaml', _square())
+    echoed = _write(tmp_path / 'echo.yaml', {
+        'header': {'frame_id': 'world'},
+        'sensors': [dict(row, bearing_stddev=0.02) for row in SURVEY]})
+    output = tmp_path / 'deployment.json'
+    code, _, err = _run(capsys, 'deploy', square, echoed, '--output', output, '--quiet')
+    assert code == cli.EXIT_OK, err
+    assert load_deployment(output).stddevs.tolist() == [0.02] * 4   # not the 0.01 default
+    code, _, err = _run(capsys, 'deploy', square, echoed, '--output', output,
+                        '--bearing-stddev', '0.02', '--quiet')
+    assert code == cli.EXIT_OK, err
+    code, _, err = _run(capsys, 'deploy', square, echoed, '--output', output,
+                        '--bearing-stddev', '0.05')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'bearing_stddev 0.02 rad, --bearing-stddev is 0.05')
+    mixed = _write(tmp_path / 'mixed.yaml', {'sensors': [dict(SURVEY[0], bearing_stddev=0.03)]
+                                             + SURVEY[1:]})
+    code, _, err = _run(capsys, 'deploy', square, mixed, '--output', output, '--quiet')
+    assert code == cli.EXIT_OK, err          # one camera gives it: the value for all
+    assert load_deployment(output).stddevs.tolist() == [0.03] * 4
+    several = _write(tmp_path / 'several.yaml', {
+        'sensors': [dict(row, bearing_stddev=0.01 * (k + 1)) for k, row in enumerate(SURVEY)]})
+    code, _, err = _run(capsys, 'deploy', square, several, '--output', output)
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, '4 different bearing_stddev values')
+
+
+def test_thresholds_too_large_for_a_float_are_refused_not_read_as_unlimited(tmp_path, capsys):
+    for text in ('max_distance: 1e400\n', 'max_uncertainty: 1e400\n'):
+        room = tmp_path / 'room.yaml'
+        room.write_text('boundary: [[0, 0], [10, 0], [10, 10], [0, 10]]\nmodel: constrained\n'
+                        'min_angle: 0.5\n' + text)
+        code, _, err = _run(capsys, 'solve', room, '--quiet')
+        assert code == cli.EXIT_INVALID
+        _assert_one_error_line(err, 'must be finite')
+    room = tmp_path / 'room.json'
+    room.write_text('{"boundary": [[0, 0], [10, 0], [10, 10], [0, 10]], "model": "gdop", '
+                    '"max_uncertainty": 200, "max_distance": 1e400}')
+    code, _, err = _run(capsys, 'solve', room, '--quiet')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'max_distance must be finite')
+
+
+def test_auto_ending_on_the_fast_mode_names_the_bound_it_reports(tmp_path, capsys):
+    code, out, err = _run(capsys, 'solve', str(REPO / 'config' / 'paper_env1.yaml'),
+                          '--time-limit', '0.001', '--json', '--quiet')
+    assert code == cli.EXIT_OK, err
+    data = json.loads(out)
+    assert data['lower_bound'] == 12
+    assert data['message'].endswith('the LP relaxation of the exact model raises the lower '
+                                    'bound to 12')
 
 
 def test_deploy_refuses_outputs_it_cannot_write(tmp_path, capsys):

@@ -424,6 +424,9 @@ BAD_COMPUTE = [
     # The service cannot be cancelled: a limit of years would hold the planner.
     ('time limit over a day', SMALL_INSTANCE, {'time_limit': 1e9}, 'RESULT_INVALID_REQUEST',
      'up to 86400'),
+    # inf would read as no limit at all (0 is how a request says none).
+    ('infinite max_distance', SMALL_INSTANCE, {'max_distance': math.inf},
+     'RESULT_INVALID_REQUEST', 'max_distance must be finite'),
     ('NaN threshold', dict(SMALL_INSTANCE, max_uncertainty=math.nan), {},
      'RESULT_INVALID_REQUEST', 'max_uncertainty'),
     ('target grid too fine', dict(SMALL_INSTANCE, target_spacing=0.0005), {},

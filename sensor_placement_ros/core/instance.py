@@ -515,7 +515,11 @@ def check_instance_format(data: Any) -> None:
         if data.get(key) is not None:
             _points(data[key], key)
     for key in _NUMBER_KEYS:
-        _threshold(data.get(key), key, zero_means_none=True)
+        if math.isinf(_threshold(data.get(key), key, zero_means_none=False)) and \
+                data.get(key) is not None:
+            # 1e400 is read as inf, which would mean no limit at all.
+            raise InvalidRequestError(f'{key} must be finite (0 or null: none), got '
+                                      f'{shown(data[key])}')
     _flag(data.get('include_boundary_vertices', True), 'include_boundary_vertices')
     field_of_view, _ = _directions(data.get('field_of_view'), data.get('num_headings'))
     candidates = None if data.get('candidates') is None else \

@@ -124,7 +124,10 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     if result.status == STATUS_OPTIMAL or result.num_sensors <= fast.num_sensors:
         result.algorithm = 'auto'
         return result
-    fast.lower_bound = max(fast.lower_bound, result.lower_bound)
+    if result.lower_bound > fast.lower_bound:
+        fast.lower_bound = result.lower_bound
+        fast.message += f'; the exact solver proved the lower bound {result.lower_bound}'
+        fast.details['lower_bound_kind'] = 'exact'
     fast.algorithm = 'auto'
     fast.status = STATUS_OPTIMAL if fast.lower_bound >= fast.num_sensors else STATUS_FEASIBLE
     return fast
@@ -137,7 +140,12 @@ def _with_lp_bound(result: PlacementResult, instance: Instance, coverage) -> Pla
         bound = exact.lp_lower_bound(instance, coverage)
     except SolverError:
         return result
-    result.lower_bound = max(result.lower_bound, int(math.ceil(bound - 1e-6)))
+    relaxed = int(math.ceil(bound - 1e-6))
+    if relaxed > result.lower_bound:
+        result.lower_bound = relaxed
+        result.message += f'; the LP relaxation of the exact model raises the lower bound to ' \
+                          f'{relaxed}'
+        result.details['lower_bound_kind'] = 'lp'
     result.algorithm = 'auto'
     if result.lower_bound >= result.num_sensors:
         result.status = STATUS_OPTIMAL

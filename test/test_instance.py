@@ -455,3 +455,13 @@ def test_the_format_check_leaves_the_model_set_up_to_the_node():
                           ({'obstacles': []}, 'needs a boundary')]:
         with pytest.raises(InvalidRequestError, match=pattern):
             check_instance_format(data)
+
+
+def test_an_instance_name_must_be_a_string_and_null_means_none():
+    base = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 1.0,
+            'model': 'gdop', 'max_uncertainty': 2.0}
+    for bad in ([1, 2], {'a': 1}, 3, True):
+        with pytest.raises(InvalidRequestError, match='name must be a string'):
+            instance_from_dict(dict(base, name=bad))
+    assert instance_from_dict(dict(base, name=None)).name == ''   # not 'None'
+    assert instance_from_dict(dict(base, name='office')).name == 'office'

@@ -508,6 +508,8 @@ def check_instance_format(data: Any) -> None:
     unknown = sorted(set(data) - _KEYS)
     if unknown:
         raise InvalidRequestError(f'unknown instance keys: {", ".join(unknown)}')
+    if data.get('name') is not None and not isinstance(data['name'], str):
+        raise InvalidRequestError(f'name must be a string, got {shown(data["name"])}')
     if 'boundary' not in data:
         raise InvalidRequestError('an instance needs a boundary: [[x, y], ...]')
     Workspace.from_coordinates(data['boundary'], _given(data, 'obstacles', ()))
@@ -546,7 +548,7 @@ def instance_from_dict(data: Mapping[str, Any],
         max_distance_m=data.get('max_distance'),
         include_boundary_vertices=_flag(data.get('include_boundary_vertices', True),
                                         'include_boundary_vertices'),
-        name=data.get('name', ''), limits=limits,
+        name=data.get('name') or '', limits=limits,
         field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'),
         candidate_headings_rad=data.get('candidate_headings'))
     return instance

@@ -492,9 +492,9 @@ def check_instance_format(data: Any) -> None:
     """
     Check an instance mapping's format without building it; InvalidRequestError if bad.
 
-    The documented keys only, a valid boundary and obstacles (see
-    :meth:`Workspace.from_coordinates`), [x, y] point lists, numbers (no booleans) >= 0 for
-    the spacings and thresholds, a true/false include_boundary_vertices, explicit
+    The documented keys only, a string name (or null), a valid boundary and obstacles (see
+    :meth:`Workspace.from_coordinates`), [x, y] point lists, finite numbers (no booleans)
+    >= 0 for the spacings and thresholds, a true/false include_boundary_vertices, explicit
     candidates listed once each (with candidate_headings: each location and heading once),
     and candidate_headings that fit them.  What depends on the model set-up (a threshold the model
     needs) is left to :func:`make_instance`, so a client can check a file whose model the

@@ -91,7 +91,8 @@ from sensor_placement_ros.core.deployment import Deployment, load_deployment, LO
 from sensor_placement_ros.core.errors import (CanceledError, DeploymentFileError,
                                               InvalidRequestError, NetworkChangedError,
                                               NoDeploymentError, SensorPlacementError)
-from sensor_placement_ros.core.instance import instance_to_dict, load_instance, SizeLimits
+from sensor_placement_ros.core.instance import (instance_to_dict, load_instance,
+                                                model_settings_problem, SizeLimits)
 from sensor_placement_ros.core.models import MODELS
 from sensor_placement_ros.core.naming import camera_frame_id, frame_id_problem
 from sensor_placement_ros.core.placement import ALGORITHMS
@@ -233,6 +234,8 @@ _PARAMETERS = (
      'root namespace.', None, True),
 )
 _NAMES = frozenset(entry[0] for entry in _PARAMETERS)
+#: The parameters that together set up the default model (see model_settings_problem).
+_MODEL_SETTINGS = ('model', 'max_uncertainty', 'min_angle', 'max_distance')
 
 #: Query answers that say the network cannot serve that position (robots drive there), not
 #: that the request was wrong; /diagnostics counts them apart from refusals.
@@ -263,7 +266,10 @@ class PlacementNode(Node):
         self._diagnostics_lock = threading.Lock()
         self._diagnostics_timer = None
         self.add_on_set_parameters_callback(self._validate_parameters)
+        self._declaring = True      # each configured value is checked alone, then together
         self._declare_all()
+        self._declaring = False
+        self._check_model_settings_at_start()
         self._values['use_sim_time'] = bool(self.get_parameter('use_sim_time').value)
         self.add_post_set_parameters_callback(self._store_parameters)
 
@@ -394,20 +400,6 @@ class PlacementNode(Node):
         if name == 'model':
             if value not in MODELS:
                 return f'model must be one of {", ".join(sorted(MODELS))}, got {value!r}'
-            u_star = pending.get('max_uncertainty', self._values.get('max_uncertainty', 0.0))
-            if MODELS[value].uses_threshold and not u_star > 0.0:
-                return (f'model {value} needs max_uncertainty > 0 (U*); set max_uncertainty '
-                        f'first')
-            if MODELS[value].angle_only and u_star < 1.0:
-                return (f'model {value} needs max_uncertainty >= 1 (U = 1/|sin angle| >= 1), '
-                        f'max_uncertainty is {u_star!r}')
-        elif name == 'max_uncertainty':
-            model = pending.get('model', self._values.get('model', 'constrained'))
-            if model in MODELS and MODELS[model].uses_threshold and not value > 0.0:
-                return f'max_uncertainty must be > 0 for the {model} model'
-            if model in MODELS and MODELS[model].angle_only and value < 1.0:
-                return (f'max_uncertainty must be >= 1 for the {model} model '
-                        f'(U = 1/|sin angle| >= 1)')
         elif name == 'min_angle' and not 0.0 <= value < math.pi / 2.0:
             return f'min_angle must be in [0, pi/2) rad, got {value!r}'
         elif name == 'algorithm' and value not in ALGORITHMS:
@@ -440,24 +432,44 @@ class PlacementNode(Node):
             reason = self._check_value(parameter.name, parameter.value, pending)
             if reason is not None:
                 return SetParametersResult(successful=False, reason=reason)
-        reason = self._check_constraints(pending)
-        if reason is not None:
-            return SetParametersResult(successful=False, reason=reason)
+        if any(name in pending for name in _MODEL_SETTINGS):
+            reason = self._model_settings_problem(pending)
+            if reason is not None:
+                return SetParametersResult(
+                    successful=False, reason=f'{reason}; this change would leave the '
+                    f'default model unusable')
         return SetParametersResult(successful=True)
 
-    def _check_constraints(self, pending: Dict[str, Any]) -> Optional[str]:
-        """Return why the default model would be left without a constraint, None if not."""
-        names = ('model', 'min_angle', 'max_distance', 'max_uncertainty')
-        if not any(name in pending for name in names):
+    def _model_settings_problem(self, pending: Dict[str, Any]) -> Optional[str]:
+        """
+        Return why the default model and thresholds, with ``pending``, are unusable.
+
+        The rule of :func:`model_settings_problem`; None while the parameters are being
+        declared (:meth:`_check_model_settings_at_start` checks them together after).
+        """
+        if self._declaring:
             return None
-        merged = {name: pending.get(name, self._values.get(name)) for name in names}
-        if any(value is None for value in merged.values()):
-            return None   # still being declared
-        if merged['model'] == 'constrained' and not merged['min_angle'] > 0.0 and \
-                not merged['max_distance'] > 0.0 and not merged['max_uncertainty'] > 0.0:
-            return ('the constrained model needs at least one of min_angle, max_distance or '
-                    'max_uncertainty above 0; this change would leave it none')
-        return None
+        merged = {name: pending.get(name, self._values.get(name)) for name in _MODEL_SETTINGS}
+        if merged['model'] not in MODELS:
+            return None
+        return model_settings_problem(MODELS[merged['model']],
+                                      merged['max_uncertainty'] or math.inf,
+                                      merged['min_angle'], merged['max_distance'] or math.inf)
+
+    def _check_model_settings_at_start(self) -> None:
+        """Fall back to the default model and thresholds when the configured ones clash."""
+        reason = self._model_settings_problem({})
+        if reason is None:
+            return
+        defaults = [Parameter(name, value=default) for name, default, *_ in _PARAMETERS
+                    if name in _MODEL_SETTINGS]
+        self._health.parameter_errors = {
+            **self._health.parameter_errors,
+            'model': f'the configured model settings are refused ({reason}); the defaults of '
+                     f'{", ".join(_MODEL_SETTINGS)} are in use'}
+        self.get_logger().error(f'parameters {", ".join(_MODEL_SETTINGS)}: the configured '
+                                f'values are refused ({reason}); using their defaults')
+        self.set_parameters_atomically(defaults)
 
     def _store_parameters(self, parameters: List[Parameter]) -> None:
         for parameter in parameters:

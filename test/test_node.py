@@ -1103,6 +1103,29 @@ def test_without_publish_tf_the_node_publishes_no_frames_and_a_bad_prefix_is_ref
     assert '/notf' not in publishers
 
 
+@pytest.mark.parametrize('configured, reason', [
+    (('min_angle:=0.0', 'max_distance:=0.0'), 'the constrained model needs at least one of'),
+    (('model:=range', 'max_uncertainty:=0.5'), 'at least 1 for the range model'),
+])
+def test_configured_model_settings_that_clash_fall_back_to_the_defaults(tmp_path, configured,
+                                                                        reason):
+    # Each value is fine alone; together they leave the default model unusable.  The node
+    # had refused the model's default too and died at start-up.
+    names = ['model', 'max_uncertainty', 'min_angle', 'max_distance']
+    with placement_node(str(tmp_path / 'deployment.json'), *configured, namespace='/clash'):
+        helper = NodeClient('clash_client', namespace='clash')
+        try:
+            values = helper.call(GetParameters, 'placement_node/get_parameters',
+                                 GetParameters.Request(names=names)).values
+            status = helper.diagnostic_status('clash/placement_node: parameters')
+        finally:
+            helper.close()
+    assert [values[0].string_value] + [value.double_value for value in values[1:]] == \
+        ['constrained', 0.0, pytest.approx(math.pi / 6.0), 8.0]
+    assert status.level == DiagnosticStatus.ERROR
+    assert reason in status_values(status)['model']
+
+
 def test_a_placement_of_directional_cameras_carries_their_headings(tmp_path):
     request = compute_request(algorithm='exact', time_limit=60.0)
     request.field_of_view = math.pi / 2.0          # 90 deg cameras, 8 headings per location

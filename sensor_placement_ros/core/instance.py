@@ -72,7 +72,7 @@ from .workspace import estimate_grid_size, Workspace
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'check_instance_format',
            'instance_to_dict', 'default_num_headings', 'MAX_NUM_HEADINGS',
            'load_instance', 'read_document', 'save_instance',
-           'DEFAULT_LIMITS', 'SizeLimits']
+           'model_settings_problem', 'DEFAULT_LIMITS', 'SizeLimits']
 
 
 @dataclass(frozen=True)
@@ -213,6 +213,27 @@ def _threshold(value: Optional[float], what: str, zero_means_none: bool) -> floa
     return number
 
 
+def model_settings_problem(model: UncertaintyModel, max_uncertainty: float,
+                           min_angle_rad: float, max_distance_m: float) -> Optional[str]:
+    """
+    Return why these thresholds leave ``model`` unusable, None when they do not.
+
+    ``max_uncertainty`` and ``max_distance_m`` are inf for none, ``min_angle_rad`` 0.  The
+    one rule :func:`make_instance` and the node's parameter checks share.
+    """
+    if model.uses_threshold and not math.isfinite(max_uncertainty):
+        return f'model {model.name!r} needs a positive finite max_uncertainty (U*)'
+    if model.angle_only and max_uncertainty < 1.0:
+        return (f'max_uncertainty must be at least 1 for the {model.name} model '
+                f'(U = 1/|sin angle| >= 1; 1 allows right angles only), got '
+                f'{max_uncertainty:g}')
+    if model.name == 'constrained' and min_angle_rad == 0.0 and \
+            not math.isfinite(max_distance_m) and not math.isfinite(max_uncertainty):
+        return ('the constrained model needs at least one of min_angle, max_distance or '
+                'max_uncertainty')
+    return None
+
+
 def make_instance(boundary: Sequence[Sequence[float]],
                   obstacles: Sequence[Sequence[Sequence[float]]] = (),
                   targets: Optional[Sequence[Sequence[float]]] = None,
@@ -245,13 +266,6 @@ def make_instance(boundary: Sequence[Sequence[float]],
     workspace = Workspace.from_coordinates(boundary, obstacles)
     uncertainty_model = model if isinstance(model, UncertaintyModel) else get_model(model)
     u_star = _threshold(max_uncertainty, 'max_uncertainty', zero_means_none=True)
-    if uncertainty_model.uses_threshold and not math.isfinite(u_star):
-        raise InvalidRequestError(
-            f'model {uncertainty_model.name!r} needs a positive finite max_uncertainty (U*)')
-    if uncertainty_model.angle_only and u_star < 1.0:
-        raise InvalidRequestError(
-            f'max_uncertainty must be at least 1 for the {uncertainty_model.name} model '
-            f'(U = 1/|sin angle| >= 1; 1 allows right angles only), got {shown(max_uncertainty)}')
     alpha = real_number(min_angle_rad, InvalidRequestError,
                         f'min_angle must be a number, got {shown(min_angle_rad)}')
     if not (0.0 <= alpha < 0.5 * math.pi):
@@ -259,11 +273,9 @@ def make_instance(boundary: Sequence[Sequence[float]],
             f'min_angle must be in [0, pi/2) rad so that [min_angle, pi - min_angle] is a '
             f'non-empty window, got {shown(min_angle_rad)}')
     d_star = _threshold(max_distance_m, 'max_distance', zero_means_none=True)
-    if uncertainty_model.name == 'constrained' and alpha == 0.0 and not math.isfinite(d_star) \
-            and not math.isfinite(u_star):
-        raise InvalidRequestError(
-            'the constrained model needs at least one of min_angle, max_distance or '
-            'max_uncertainty')
+    problem = model_settings_problem(uncertainty_model, u_star, alpha, d_star)
+    if problem is not None:
+        raise InvalidRequestError(problem)
 
     def generated(spacing: Optional[float], what: str, limit: int,
                   headings: int = 1) -> np.ndarray:

@@ -76,6 +76,30 @@ def test_from_placement_fields():
     assert limited.sensors[0].max_range_m == 7.0
 
 
+@pytest.mark.parametrize('max_range, message', [
+    (3.0, "cam_01 has max_range 3 m but the network's max_distance is 7 m"),
+    (0.0, "cam_01 has max_range 0 m but the network's max_distance is 7 m"),
+    (-1.0, 'the max_range of cam_01 must be a finite number >= 0 m'),
+    (math.nan, 'the max_range of cam_01 must be a finite number >= 0 m'),
+])
+def test_a_camera_range_other_than_the_networks_is_refused(max_range, message):
+    # assign limits pairs by the network's D* alone: a file edited to give a camera a
+    # shorter max_range had that range published while assign handed the camera out for
+    # points 7 m away.
+    data = make_deployment(model='constrained', max_uncertainty=0.0,
+                           max_distance_m=7.0).to_dict()
+    assert [s['max_range'] for s in data['sensors']] == [7.0] * 4
+    Deployment.from_dict(data)
+    data['sensors'][1]['max_range'] = max_range
+    with pytest.raises(InvalidRequestError, match=message):
+        Deployment.from_dict(data)
+    unlimited = make_deployment().to_dict()
+    unlimited['sensors'][0]['max_range'] = 7.0
+    with pytest.raises(InvalidRequestError,
+                       match="cam_00 has max_range 7 m but the network's max_distance is 0 m"):
+        Deployment.from_dict(unlimited)
+
+
 def test_network_id_names_the_sensors_and_frame_not_the_stamp_or_the_plan():
     deployment = make_deployment()
     assert len(deployment.network_id) == 16 and int(deployment.network_id, 16) >= 0

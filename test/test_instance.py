@@ -112,10 +112,34 @@ def test_threshold_conventions():
                  min_angle_rad=0.5).max_uncertainty == math.inf
 
 
+def _sum_of_distances(sensor_a, sensor_b, targets):
+    return (np.hypot(*np.moveaxis(sensor_a - targets, -1, 0))
+            + np.hypot(*np.moveaxis(sensor_b - targets, -1, 0)))
+
+
 def test_custom_model_object_accepted():
-    model = make_model('sum', lambda a, b, w: np.hypot(*(a - w).T) + np.hypot(*(b - w).T))
+    model = make_model('sum', _sum_of_distances)
     instance = _make(model=model, max_uncertainty=1.5)
     assert instance.model is model
+
+
+def test_an_instance_with_a_custom_model_is_not_written_as_a_built_in_one(tmp_path):
+    # Only the model's name is written; a custom model named like a built-in one (possible
+    # through UncertaintyModel itself) came back from the file as the built-in model.
+    from sensor_placement_ros.core.deployment import Deployment
+    from sensor_placement_ros.core.models import UncertaintyModel
+    for model in (make_model('sum', _sum_of_distances),
+                  UncertaintyModel('gdop', _sum_of_distances)):
+        instance = _make(model=model, max_uncertainty=1.5)
+        with pytest.raises(InvalidRequestError, match=f'custom uncertainty model '
+                                                      f"'{model.name}' cannot be written"):
+            instance_to_dict(instance)
+        with pytest.raises(InvalidRequestError, match='cannot be written'):
+            save_instance(instance, tmp_path / 'room.yaml')
+        with pytest.raises(InvalidRequestError, match='cannot be written to a file or deployed'):
+            Deployment.from_placement(instance, [[0.1, 0.1], [0.9, 0.1]], 1.0, 0.01)
+    assert not (tmp_path / 'room.yaml').exists()
+    assert instance_to_dict(_make())['model'] == 'gdop'
 
 
 def test_errors_are_typed():

@@ -315,3 +315,65 @@ def test_custom_model_nan_becomes_inf():
 def test_custom_model_must_be_callable():
     with pytest.raises(InvalidRequestError, match='callable'):
         make_model('broken', 3.0)
+
+
+def _gdop_shape(sensor_a, sensor_b, targets):
+    return np.broadcast_shapes(np.shape(sensor_a)[:-1], np.shape(sensor_b)[:-1],
+                               np.shape(targets)[:-1])
+
+
+@pytest.mark.parametrize('answer, message', [
+    (lambda a, b, w: -gdop_uncertainty(a, b, w), r'negative U \(-9\)'),
+    (lambda a, b, w: None, 'got None'),
+    (lambda a, b, w: 3.0, r'shape \(\), expected \(3,\)'),
+    (lambda a, b, w: gdop_uncertainty(a, b, w)[:, None], r'shape \(3, 1\)'),
+    (lambda a, b, w: np.ones(_gdop_shape(a, b, w), dtype=complex), 'complex128 values'),
+    (lambda a, b, w: np.ones(_gdop_shape(a, b, w), dtype=bool), 'bool values'),
+    (lambda a, b, w: ['1.0'] * 3, '<U3 values'),
+    (lambda a, b, w: [[1.0], [1.0, 2.0], 3.0], 'must return an array of real numbers'),
+    (lambda a, b, w: 1.0 / 0, 'raised ZeroDivisionError: .*division by zero'),
+])
+def test_a_user_model_breaking_its_contract_gets_a_typed_error_naming_it(answer, message):
+    # Before, a negative U was taken (a solve reported 'worst U = -7.8' and assign chose the
+    # most negative pair), None silently made every target uncovered, a scalar was spread
+    # over every pair, bool and complex were cast, and the rest escaped as raw numpy errors.
+    model = make_model('mine', answer)
+    sensors_a = np.array([[1.0, 0.0], [2.0, 0.0], [0.0, 3.0]])
+    sensors_b = np.array([[0.0, 1.0], [0.0, 2.0], [3.0, 0.0]])
+    with pytest.raises(InvalidRequestError, match=message) as caught:
+        model(sensors_a, sensors_b, np.zeros(2))
+    assert "uncertainty model 'mine'" in str(caught.value)
+    with pytest.raises(InvalidRequestError, match="'mine'"):
+        pair_is_valid(sensors_a, sensors_b, np.zeros(2), model, max_uncertainty=10.0)
+
+
+def test_a_user_model_may_answer_in_ints_and_mark_pairs_with_nan_or_inf():
+    model = make_model('ints', lambda a, b, w: np.array([2, 0, 7]))
+    assert model(np.zeros((3, 2)), np.ones((3, 2)), np.array([0.0, 1.0])).tolist() == [2, 0, 7]
+    marks = make_model('marks', lambda a, b, w: np.array([np.nan, np.inf, 1.5]))
+    assert marks(np.zeros((3, 2)), np.ones((3, 2)), np.zeros(2)).tolist() == \
+        [math.inf, math.inf, 1.5]
+
+
+def test_a_user_model_in_a_solve_that_raises_is_reported_as_the_models_error():
+    from sensor_placement_ros.core.instance import make_instance
+    from sensor_placement_ros.core.placement import solve
+
+    def broken(sensor_a, sensor_b, targets):
+        raise RuntimeError('lookup table not loaded')
+
+    instance = make_instance([[0, 0], [4, 0], [4, 4], [0, 4]], target_spacing_m=1.0,
+                             candidate_spacing_m=2.0, model=make_model('table', broken),
+                             max_uncertainty=10.0)
+    for algorithm in ('exact', 'greedy'):
+        with pytest.raises(InvalidRequestError,
+                           match="'table' raised RuntimeError: lookup table not loaded"):
+            solve(instance, algorithm=algorithm)
+
+
+@pytest.mark.parametrize('name', ['gdop', 'range', 'constrained', '', None])
+def test_a_custom_model_cannot_take_a_built_in_name(name):
+    # A custom model named gdop was stored by its name and came back as the built-in GDOP
+    # from a file or a deployment (assign answered 34.8 where the model gave 2.15).
+    with pytest.raises(InvalidRequestError, match='built-in model|needs a name'):
+        make_model(name, gdop_uncertainty)

@@ -283,6 +283,7 @@ class Deployment:
         u_star = factor * _positive_or_inf(float(data.get('max_uncertainty') or 0.0))
         alpha = float(data.get('min_angle') or 0.0)
         d_star = _positive_or_inf(float(data.get('max_distance') or 0.0))
+        self._check_ranges(d_star)
         #: The instance used to evaluate pairs: no targets, the sensors as candidates.
         self.instance = Instance(workspace=evaluation_workspace, targets=np.zeros((0, 2)),
                                  candidates=self.positions, model=model,
@@ -301,6 +302,29 @@ class Deployment:
         #: their SHA-256, the same for the same network whenever it is deployed or loaded.
         self.network_id = hashlib.sha256(_canonical(
             {'sensors': self.to_dict()['sensors'], 'frame_id': self.frame_id})).hexdigest()[:16]
+
+    def _check_ranges(self, max_distance_m: float) -> None:
+        """
+        Refuse sensor ranges other than the network's D* (``max_range`` 0: unlimited).
+
+        Pairs are valid within the instance's D* (``max_distance``), which is what every
+        camera's ``max_range`` says; a file edited to give one camera another range would be
+        published with it while assign ignored it, so it is refused instead.
+
+        """
+        network = _finite_or_zero(max_distance_m)
+        for sensor in self.sensors:
+            value = sensor.max_range_m
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value < 0.0:
+                raise InvalidRequestError(f'the max_range of {sensor.sensor_id} must be a '
+                                          f'finite number >= 0 m (0: unlimited), got {value!r}')
+            if abs(value - network) > 1e-9 * max(1.0, network):
+                raise InvalidRequestError(
+                    f"{sensor.sensor_id} has max_range {value:g} m but the network's "
+                    f'max_distance is {network:g} m (0: unlimited): every camera of a '
+                    f'deployment has the range the network was planned with; per-camera '
+                    f'ranges are not supported')
 
     def __getstate__(self) -> Dict[str, Any]:
         """Return the state to pickle (the solver process sends deployments): all but the lock."""

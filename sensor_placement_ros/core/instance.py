@@ -68,7 +68,7 @@ import numpy as np
 import yaml
 
 from .errors import InvalidRequestError, TooLargeError
-from .models import get_model, UncertaintyModel
+from .models import get_model, MODELS, UncertaintyModel
 from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
 
@@ -617,7 +617,18 @@ def _finite_or_zero(value: float) -> float:
 
 
 def instance_to_dict(instance: Instance, with_points: bool = False) -> Dict[str, Any]:
-    """Return the file-format mapping; points are written when explicit or ``with_points``."""
+    """
+    Return the file-format mapping; points are written when explicit or ``with_points``.
+
+    Raises InvalidRequestError for an instance with a custom model: a file names its model,
+    and only the built-in ones can be rebuilt from a name.
+
+    """
+    if MODELS.get(instance.model.name) != instance.model:
+        raise InvalidRequestError(
+            f'the custom uncertainty model {instance.model.name!r} cannot be written to a file '
+            f'or deployed: files and deployments name one of the built-in models '
+            f'({", ".join(sorted(MODELS))})')
     data: Dict[str, Any] = {
         'name': instance.name,
         'boundary': np.asarray(instance.workspace.boundary.exterior.coords)[:-1].tolist(),

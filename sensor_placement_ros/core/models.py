@@ -38,7 +38,7 @@ from typing import Callable, Dict, Tuple
 
 import numpy as np
 
-from .errors import InvalidRequestError
+from .errors import InvalidRequestError, SensorPlacementError
 
 __all__ = [
     'UncertaintyModel', 'MODELS', 'get_model', 'make_model', 'pair_geometry',
@@ -107,9 +107,51 @@ class UncertaintyModel:
 
     def __call__(self, sensor_a: np.ndarray, sensor_b: np.ndarray,
                  targets: np.ndarray) -> np.ndarray:
-        """Evaluate U for broadcast (..., 2) arrays; inf marks an unusable pair."""
-        value = np.asarray(self.function(sensor_a, sensor_b, targets), dtype=float)
+        """
+        Evaluate U for broadcast (..., 2) arrays; inf marks an unusable pair.
+
+        A user's function is held to the contract (see :func:`make_model`): its answer must
+        be real numbers >= 0 (NaN counts as unusable), one per broadcast triple; anything
+        else, and any exception it raises, is an InvalidRequestError that names the model.
+
+        """
+        if self.function is gdop_uncertainty or self.function is range_uncertainty:
+            value = np.asarray(self.function(sensor_a, sensor_b, targets), dtype=float)
+        else:
+            value = _checked_user_value(self.name, self.function, sensor_a, sensor_b, targets)
         return np.where(np.isnan(value), np.inf, value)
+
+
+def _checked_user_value(name: str, function: UncertaintyFunction, sensor_a: np.ndarray,
+                        sensor_b: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Call a user's model and check its answer (shape, real dtype, no negative U)."""
+    expected = np.broadcast_shapes(np.shape(sensor_a)[:-1], np.shape(sensor_b)[:-1],
+                                   np.shape(targets)[:-1])
+    try:
+        raw = function(sensor_a, sensor_b, targets)
+    except SensorPlacementError:
+        raise
+    except Exception as error:  # noqa: B902 - any failure of user code is reported as such
+        raise InvalidRequestError(f'uncertainty model {name!r} raised {type(error).__name__}: '
+                                  f'{error}') from error
+    try:
+        value = np.asarray(raw)
+    except (TypeError, ValueError) as error:     # ragged sequences, odd objects
+        raise InvalidRequestError(f'uncertainty model {name!r} must return an array of real '
+                                  f'numbers: {error}') from None
+    if value.dtype.kind not in 'iuf':
+        got = 'None' if raw is None else f'{value.dtype} values'
+        raise InvalidRequestError(f'uncertainty model {name!r} must return real numbers '
+                                  f'(float or int, not bool or complex), got {got}')
+    if value.shape != expected:
+        raise InvalidRequestError(f'uncertainty model {name!r} returned shape {value.shape}, '
+                                  f'expected {expected} (one U per sensor pair and target)')
+    value = value.astype(float, copy=False)
+    negative = value < 0.0
+    if negative.any():
+        raise InvalidRequestError(f'uncertainty model {name!r} returned a negative U '
+                                  f'({float(value[negative].min()):g}); U must be >= 0')
+    return value
 
 
 MODELS: Dict[str, UncertaintyModel] = {
@@ -132,12 +174,23 @@ def make_model(name: str, function: UncertaintyFunction) -> UncertaintyModel:
     """
     Wrap a user's vectorised ``function(sensor_a, sensor_b, targets) -> U`` as a model.
 
-    Whatever ``function`` returns there, a pair whose sensors are collinear with the target
-    (or one of which sits on it) is never valid: bearings cannot triangulate there, and the
-    checker and every planner test it the same way.
+    ``function`` gets (..., 2) arrays [m] that broadcast against each other and must return
+    one real U >= 0 per broadcast triple (an array of the broadcast shape; NaN or inf marks
+    a pair that cannot be used); another shape, a bool, complex or non-numeric answer, a
+    negative U, or an exception it raises is an InvalidRequestError naming the model when it
+    is evaluated.  Whatever ``function`` returns, a pair whose sensors are collinear with the
+    target (or one of which sits on it) is never valid: bearings cannot triangulate there,
+    and the checker and every planner test it the same way.  ``name`` must not be a built-in
+    model's: files and deployments store a model by its name, and a custom model stored as
+    ``gdop`` would come back as the built-in one.
     """
     if not callable(function):
         raise InvalidRequestError('a custom uncertainty model must be callable')
+    if not isinstance(name, str) or not name:
+        raise InvalidRequestError(f'a custom uncertainty model needs a name, got {name!r}')
+    if name in MODELS:
+        raise InvalidRequestError(f'{name!r} is a built-in model (get_model({name!r})); give a '
+                                  f'custom model another name')
     return UncertaintyModel(name, function)
 
 

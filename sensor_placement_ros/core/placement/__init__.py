@@ -27,7 +27,9 @@ algorithm          what it does and what it guarantees
                    explicit targets, larger on a target grid, whose disks grow by half a
                    grid diagonal (α = 6·(1 + m/2R)², reported in the result)
 ``auto``           the exact solver within the time limit, warm-started from the fast mode;
-                   when the limit is hit, the better of the two with the exact solver's bound
+                   when the limit is hit, the better of the two placements with the better
+                   of the two bounds; a fast-mode refusal (too large, infeasible) leaves
+                   the verdict to the exact solver
 =================  ==========================================================================
 
 Every result has passed :func:`~sensor_placement_ros.core.coverage.check_placement`.
@@ -41,7 +43,7 @@ import numpy as np
 
 from .result import PlacementResult, relative_gap, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, verification_points
-from ..errors import InvalidRequestError, SolverError, TooLargeError
+from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance, make_instance, SizeLimits
 from ..values import is_real
 from ..workspace import open_plane_workspace
@@ -62,9 +64,11 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
 
     ``solver`` names the ILP back-end for ``exact``/``auto`` (``auto``, ``highs``, ``cbc``,
     ``cpsat``, as installed); ``time_limit_s`` bounds the exact search (``auto``: what is
-    left of it after the fast mode).  The steps before a search (visibility, the fast mode's
-    pair table and greedy cover) and the checker after it run to their end; ``progress``
-    gets their lines during the long ones.  ``cover_disks`` (1..7)
+    left of it after the fast mode) and the fast mode's local search (at most
+    :data:`.greedy.DEFAULT_SEARCH_TIME_S`, in ``auto`` at most a quarter of the limit).
+    The steps before a search (visibility, the fast mode's pair table and greedy cover) and
+    the checker after it run to their end; ``progress`` gets their lines during the long
+    ones.  ``cover_disks`` (1..7)
     selects the (α, β) trade-off of the constant-factor algorithm.  ``threads`` is how many
     threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).  For a
     directional instance the result's ``headings_rad`` holds each camera's heading.
@@ -95,13 +99,19 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     started = time.monotonic()
     coverage = build_coverage(instance)
     if algorithm == 'greedy':
-        return greedy.solve_greedy(instance, coverage, progress=progress)
+        return greedy.solve_greedy(instance, coverage, progress=progress,
+                                   time_limit_s=_search_budget(time_limit_s, started))
     if algorithm == 'exact':
         return exact.solve_exact(instance, coverage, solver=solver, time_limit_s=time_limit_s,
                                  progress=progress, threads=threads)
     try:
-        fast = greedy.solve_greedy(instance, coverage, progress=progress)
-    except TooLargeError as error:
+        # At most a quarter of the limit for the fast mode's local search: the rest is the
+        # exact search's.
+        fast = greedy.solve_greedy(instance, coverage, progress=progress,
+                                   time_limit_s=_search_budget(0.25 * time_limit_s, started))
+    except (TooLargeError, InfeasibleError) as error:
+        # The exact solver gives its own verdict on infeasibility (the same pair test, and
+        # it names the targets); a fast-mode refusal is never the last word.
         if progress is not None:
             progress(f'no fast-mode start ({error}); the exact solver runs alone')
         result = exact.solve_exact(instance, coverage, solver=solver,
@@ -123,6 +133,14 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
         return _with_lp_bound(fast, instance, coverage)
     if result.status == STATUS_OPTIMAL or result.num_sensors <= fast.num_sensors:
         result.algorithm = 'auto'
+        if fast.lower_bound > result.lower_bound:   # a short exact run can prove less
+            kind = fast.details.get('lower_bound_kind', 'fast mode')
+            result.lower_bound = fast.lower_bound
+            result.message += (f"; the fast mode's {kind} bound raises the lower bound to "
+                               f'{fast.lower_bound}')
+            result.details['lower_bound_kind'] = kind
+            if result.lower_bound >= result.num_sensors:
+                result.status = STATUS_OPTIMAL
         return result
     if result.lower_bound > fast.lower_bound:
         fast.lower_bound = result.lower_bound
@@ -131,6 +149,12 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     fast.algorithm = 'auto'
     fast.status = STATUS_OPTIMAL if fast.lower_bound >= fast.num_sensors else STATUS_FEASIBLE
     return fast
+
+
+def _search_budget(limit_s: float, started: float) -> float:
+    """Return the fast mode's local-search budget [s]: its default, within ``limit_s``."""
+    from .greedy import DEFAULT_SEARCH_TIME_S
+    return max(0.0, min(DEFAULT_SEARCH_TIME_S, limit_s - (time.monotonic() - started)))
 
 
 def _with_lp_bound(result: PlacementResult, instance: Instance, coverage) -> PlacementResult:

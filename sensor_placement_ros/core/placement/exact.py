@@ -282,10 +282,11 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
     back-ends ignore it).  Raises InfeasibleError (naming the targets) before any solver
     runs when some target has no valid pair among all candidates, and SolverError when a
     solver fails or nothing valid was found in time.  The time limit holds for every
-    formulation and solver except ``formulation='paper'`` with ``solver='cbc'``: CBC solves
-    the root LP before it looks at its limit, which on paper models of some 25,000
-    variables took 20–56 s against a 2 s limit (the paper formulation is a reference for
-    the benchmarks; nothing else runs it).
+    formulation and solver except with ``solver='cbc'``: CBC solves the root LP before it
+    looks at its limit, which on paper models of some 25,000 variables took 20–56 s against
+    a 2 s limit (the paper formulation is a reference for the benchmarks; nothing else runs
+    it), and its process start and file transfer add some 0.5–1 s to a short limit (0.5 s
+    took 1.2 s at 250 x 150).
 
     """
     started = time.monotonic()
@@ -745,7 +746,7 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
         handle, log_path = tempfile.mkstemp(prefix='cbc_', suffix='.log')
         os.close(handle)
         budget = time_limit_s - CBC_TRANSFER_S_PER_NONZERO * nonzeros
-        backend = pulp.PULP_CBC_CMD(msg=False, timeLimit=max(1, int(math.floor(budget))),
+        backend = pulp.PULP_CBC_CMD(msg=False, timeLimit=round(max(0.05, budget), 2),
                                     warmStart=start_values is not None, logPath=log_path,
                                     gapRel=mip_gap if mip_gap > 0.0 else None)
     try:

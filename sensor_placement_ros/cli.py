@@ -68,7 +68,7 @@ from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Seque
 
 import numpy as np
 
-from .core.coverage import check_placement, PlacementCheck, verification_points
+from .core.coverage import check_placement, PlacementCheck, verification_grid
 from .core.deployment import Deployment
 from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
 from .core.errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
@@ -245,8 +245,15 @@ def check_to_dict(check: PlacementCheck, instance: Instance) -> Dict[str, Any]:
         'valid': bool(check.valid),
         'max_uncertainty': _finite_or_none(check.max_uncertainty),
         'verification_max_uncertainty': _finite_or_none(check.verification_max_uncertainty),
+        'verification_worst_uncertainty': _finite_or_none(check.verification_worst_uncertainty),
         'verification_points': int(check.verification_points),
         'verification_uncovered': int(check.verification_uncovered),
+        'verification_no_pair': int(check.verification_no_pair),
+        'verification_above_threshold': int(check.verification_above_threshold),
+        'verification_spacing': _finite_or_none(check.verification_spacing_m),
+        'verification_planning_spacing': _finite_or_none(
+            check.verification_planning_spacing_m),
+        'verification_coarsened': bool(check.verification_coarsened),
         'min_angle_achieved': float(check.min_angle_achieved_rad),
         'num_uncovered_targets': int(len(uncovered)),
         'uncovered_targets': [{'index': int(k), 'x': float(instance.targets[k, 0]),
@@ -261,8 +268,13 @@ def result_to_dict(instance: Instance, result: PlacementResult) -> Dict[str, Any
     Keys: ``status``, ``algorithm``, ``solver``, ``sensors`` ([{id, x, y}], plus ``heading``
     [rad] and the top-level ``field_of_view`` for directional cameras), ``num_sensors``,
     ``lower_bound``, ``gap`` (fraction), ``max_uncertainty`` (U on the targets, model units),
-    ``verification_max_uncertainty``, ``min_angle_achieved`` [rad], ``solve_time`` [s] and
-    the instance's size and model.  Non-finite numbers are written as null.
+    ``verification_worst_uncertainty`` (the worst U on the verification grid where a pair
+    exists, above U* too), ``verification_max_uncertainty`` (the same over the grid points
+    covered under U*), ``verification_points``, ``verification_uncovered`` (=
+    ``verification_no_pair`` + ``verification_above_threshold``), ``verification_spacing``
+    and ``verification_planning_spacing`` [m], ``verification_coarsened``,
+    ``min_angle_achieved`` [rad], ``solve_time`` [s] and the instance's size and model.
+    Non-finite numbers are written as null.
 
     """
     data: Dict[str, Any] = {
@@ -434,11 +446,22 @@ def _instance_lines(instance: Instance) -> List[str]:
 
 
 def _check_lines(data: Mapping[str, Any], instance: Instance) -> List[str]:
+    worst = data['verification_worst_uncertainty']
+    worst = 'n/a (no point has a valid pair)' if worst is None else _format_u(worst, instance)
+    spacing = data.get('verification_spacing')
+    grid = '' if spacing is None else f'{spacing:.4g} m, '
     lines = [f'Worst-case U  on the {instance.num_targets} targets: '
              f'{_format_u(data["max_uncertainty"], instance)}',
-             f'              on the verification grid ({data["verification_points"]} points, '
-             f'{data["verification_uncovered"]} uncovered): '
-             f'{_format_u(data["verification_max_uncertainty"], instance)}']
+             f'              on the verification grid ({grid}{data["verification_points"]} '
+             f'points) where a pair exists: {worst}',
+             f'              {data["verification_uncovered"]} grid points uncovered: '
+             f'{data["verification_no_pair"]} without a valid pair, '
+             f'{data["verification_above_threshold"]} above U*']
+    if data.get('verification_coarsened'):
+        factor = data['verification_planning_spacing'] / spacing
+        lines.append(f'              (the grid is only {factor:.3g}x finer than the planning '
+                     f'grid of {data["verification_planning_spacing"]:.4g} m: its point '
+                     f'limit capped it)')
     if data['num_uncovered_targets'] == 0:
         lines.append(f'Min angle     {math.degrees(data["min_angle_achieved"]):.4g} deg achieved '
                      f'by the best pairs')
@@ -654,7 +677,7 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
         progress(f'{len(outside)} sensors lie outside the free space and see nothing: '
                  f'{", ".join(ids[k] for k in outside[:10])}')
     check = check_placement(model_instance, sensors,
-                            fine_points=verification_points(instance), headings_rad=headings)
+                            fine_points=verification_grid(instance), headings_rad=headings)
     data = {'instance': instance.name, 'model': instance.model.name,
             'num_targets': int(instance.num_targets),
             'sensors': _sensor_rows(sensors, ids, headings_rad=headings),

@@ -101,6 +101,8 @@ def test_solve_json_schema_on_the_default_workspace(solved):
     for key, kind in (('status', str), ('algorithm', str), ('solver', str), ('sensors', list),
                       ('num_sensors', int), ('lower_bound', int), ('gap', float),
                       ('max_uncertainty', float), ('verification_max_uncertainty', float),
+                      ('verification_worst_uncertainty', float), ('verification_no_pair', int),
+                      ('verification_above_threshold', int), ('verification_spacing', float),
                       ('solve_time', float), ('min_angle_achieved', float), ('valid', bool),
                       ('num_targets', int), ('num_candidates', int), ('model', str)):
         assert isinstance(data[key], kind), key
@@ -729,3 +731,42 @@ def test_deploy_refuses_outputs_it_cannot_write(tmp_path, capsys):
     code, _, err = _run(capsys, 'deploy', square, survey, '--output', blocker / 'd.json')
     assert code == cli.EXIT_INVALID
     _assert_one_error_line(err, 'cannot write deployment file')
+
+
+def test_evaluate_states_the_worst_u_between_samples_and_both_counts(tmp_path, capsys):
+    # Cameras at (0, 5) and (10, 5), planning grid 2.5 m, U* the worst target's 50.78125
+    # (at (3.75, 3.75): 15.625 · 40.625 / 12.5).  Between the samples, at (4.6875, 4.6875)
+    # on the 0.625 m grid, U = 22.0703125 · 28.3203125 / 3.125 = 200.0122 m^2, about 4 U*.
+    instance = _write(tmp_path / 'between.yaml', {
+        'boundary': [[0, 0], [10, 0], [10, 10], [0, 10]], 'target_spacing': 2.5,
+        'candidates': [[0, 5], [10, 5]], 'include_boundary_vertices': False,
+        'model': 'gdop', 'max_uncertainty': 50.78125})
+    placement = _write(tmp_path / 'placement.json', [[0, 5], [10, 5]])
+    code, out, err = _run(capsys, 'evaluate', instance, placement, '--json', '--quiet')
+    assert code == cli.EXIT_OK, err
+    data = json.loads(out)
+    assert data['verification_worst_uncertainty'] == pytest.approx(200.01220703125, rel=1e-12)
+    assert data['verification_max_uncertainty'] <= 50.78125
+    assert data['verification_points'] == 256 and data['verification_uncovered'] == 40
+    assert data['verification_no_pair'] == 0 and data['verification_above_threshold'] == 40
+    assert data['verification_spacing'] == pytest.approx(0.625)
+    assert data['verification_planning_spacing'] == pytest.approx(2.5)
+    assert data['verification_coarsened'] is False
+    code, out, err = _run(capsys, 'evaluate', instance, placement, '--quiet')
+    assert code == cli.EXIT_OK, err
+    assert 'on the verification grid (0.625 m, 256 points) where a pair exists: 200 m^2' in out
+    assert '40 grid points uncovered: 0 without a valid pair, 40 above U*' in out
+
+
+def test_the_summary_says_when_the_verification_grid_was_coarsened(capsys):
+    # The text of a grid the point limit made coarser than the requested factor.
+    instance = load_instance(DEFAULT_WORKSPACE)
+    data = {'max_uncertainty': 59.4, 'verification_worst_uncertainty': 70.0,
+            'verification_points': 1000, 'verification_uncovered': 3,
+            'verification_no_pair': 1, 'verification_above_threshold': 2,
+            'verification_spacing': 0.4, 'verification_planning_spacing': 1.0,
+            'verification_coarsened': True, 'num_uncovered_targets': 1}
+    lines = cli._check_lines(data, instance)
+    assert lines[1].endswith('(0.4 m, 1000 points) where a pair exists: 70 m^2')
+    assert lines[2].strip() == '3 grid points uncovered: 1 without a valid pair, 2 above U*'
+    assert 'only 2.5x finer than the planning grid of 1 m' in lines[3]

@@ -396,3 +396,266 @@ def test_coverage_arguments_out_of_range_are_refused():
     # The documented forms still work: (2,) and (1, 2) points, an empty placement.
     assert assign(instance, SENSORS, [0.0, 0.0]) == assign(instance, SENSORS, [[0.0, 0.0]])
     assert not check_placement(instance, np.zeros((0, 2))).valid
+
+
+# Two cameras at the middles of the left and right walls of a 10 m room, planning grid 2.5 m
+# (targets 1.25 … 8.75), no corners.  With a = (−x, 5 − y), b = (10 − x, 5 − y) from
+# w = (x, y): |a × b| = 10 |5 − y| and U = (x² + (5−y)²)((10−x)² + (5−y)²) / (10 |5 − y|).
+# Worst target (3.75, 3.75): 15.625 · 40.625 / 12.5 = 50.78125 = U*.  The 4x finer grid
+# (0.625 m, 16 x 16 points at 0.3125 + 0.625 k) comes within 0.3125 of the baseline y = 5:
+# at (4.6875, 4.6875) U = 22.0703125 · 28.3203125 / 3.125 = 200.01220703125, about 4 U*.
+BETWEEN_ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+BETWEEN = np.array([[0.0, 5.0], [10.0, 5.0]])
+
+
+def _between(**thresholds):
+    thresholds.setdefault('max_uncertainty', 50.78125)
+    return make_instance(BETWEEN_ROOM, target_spacing_m=2.5, candidates=BETWEEN,
+                         include_boundary_vertices=False, **thresholds)
+
+
+def _between_u(points):
+    dy = np.abs(5.0 - points[:, 1])
+    return (points[:, 0] ** 2 + dy ** 2) * ((10.0 - points[:, 0]) ** 2 + dy ** 2) / (10.0 * dy)
+
+
+def test_the_verification_states_the_worst_u_between_samples_above_u_star():
+    instance = _between()
+    check = check_placement(instance, BETWEEN)
+    assert check.valid and check.max_uncertainty == pytest.approx(50.78125, rel=1e-12)
+    assert check.verification_points == 256
+    fine = verification_points(instance)
+    values = _between_u(fine)
+    above = int(np.sum(values > 50.78125))
+    assert above == 40          # (the reviewer's count)
+    assert check.verification_worst_uncertainty == pytest.approx(200.01220703125, rel=1e-12)
+    assert check.verification_uncovered == 40
+    assert check.verification_above_threshold == 40 and check.verification_no_pair == 0
+    # The capped figure stays what it was: the worst over the points covered under U*.
+    assert check.verification_max_uncertainty == pytest.approx(
+        values[values <= 50.78125].max(), rel=1e-12)
+    assert check.verification_max_uncertainty <= 50.78125
+    assert check.verification_spacing_m == pytest.approx(0.625)
+    assert check.verification_planning_spacing_m == pytest.approx(2.5)
+    assert not check.verification_coarsened
+    assert '40 of 256 points uncovered (0 without a valid pair, 40 above U*)' in check.message
+    assert 'worst U where a pair exists = 200' in check.message
+
+
+def test_the_verification_counts_points_without_a_pair_apart_from_those_above_u_star():
+    # D* = 8 m: a fine point farther than 8 m from either camera has no valid pair at all.
+    instance = _between(max_distance_m=8.0)
+    check = check_placement(instance, BETWEEN)
+    fine = verification_points(instance)
+    dy = 5.0 - fine[:, 1]
+    near = (fine[:, 0] ** 2 + dy ** 2 <= 64.0) & ((10.0 - fine[:, 0]) ** 2 + dy ** 2 <= 64.0)
+    values = _between_u(fine)
+    assert check.verification_no_pair == int(np.sum(~near)) > 0
+    assert check.verification_above_threshold == int(np.sum(near & (values > 50.78125))) > 0
+    assert check.verification_uncovered == \
+        check.verification_no_pair + check.verification_above_threshold
+    # (4.6875, 4.6875) lies within 8 m of both cameras: the worst U is still there.
+    assert check.verification_worst_uncertainty == pytest.approx(200.01220703125, rel=1e-12)
+    # Nothing has a pair: the worst U where one exists is undefined (inf).
+    blind = check_placement(instance, BETWEEN[:1])
+    assert blind.verification_no_pair == blind.verification_points
+    assert blind.verification_above_threshold == 0
+    assert blind.verification_worst_uncertainty == math.inf
+
+
+def test_the_one_pass_check_equals_separate_evaluations_with_and_without_u_star():
+    # The fine grid is evaluated once with U* lifted; the capped coverage of that pass must
+    # be exactly evaluate_placement's, the uncapped one that of the instance without U*.
+    from dataclasses import replace
+    from sensor_placement_ros.core.coverage import _evaluate
+    for seed in range(6):
+        for model, u_star in (('gdop', 5.0), ('range', math.sqrt(2.0)), ('range', 1.5)):
+            instance, _ = _random_instance(seed, model=model, max_uncertainty=u_star,
+                                           min_angle_rad=math.pi / 6)
+            rng = np.random.default_rng(seed)
+            sensors = np.unique(rng.integers(0, 9, size=(12, 2)) * 0.5, axis=0)
+            points = np.unique(rng.integers(0, 9, size=(60, 2)) * 0.5, axis=0)
+            points = points[instance.workspace.contains(points)]
+            capped, loose = _evaluate(instance, sensors, points, 4_000_000, 3, None, True)
+            alone = evaluate_placement(instance, sensors, points, max_sensors_per_point=3)
+            assert capped.uncertainty.tolist() == alone.uncertainty.tolist()
+            assert capped.best_pair.tolist() == alone.best_pair.tolist()
+            lifted = evaluate_placement(replace(instance, max_uncertainty=math.inf),
+                                        sensors, points)
+            assert loose.uncertainty.tolist() == lifted.uncertainty.tolist()
+            assert loose.best_pair.tolist() == lifted.best_pair.tolist()
+
+
+def _index_order_best(instance, sensors, point, headings=None):
+    """Brute force: the first pair (i < j) in index order with the least valid U."""
+    kwargs = {}
+    if headings is not None:
+        kwargs = {'headings_rad': np.asarray(headings, dtype=float),
+                  'field_of_view_rad': np.full(len(sensors), instance.field_of_view_rad)}
+    seen = visibility_matrix(instance.workspace, point[None, :], sensors,
+                             max_range_m=instance.max_distance_m, **kwargs)[0]
+    best, best_pair = math.inf, None
+    for i, j in itertools.combinations(range(len(sensors)), 2):
+        if not (seen[i] and seen[j]):
+            continue
+        valid, value = pair_is_valid(sensors[i], sensors[j], point, instance.model,
+                                     instance.max_uncertainty, instance.min_angle_rad,
+                                     instance.max_distance_m)
+        if bool(valid) and float(value) < best:
+            best, best_pair = float(value), (i, j)
+    return best_pair, best
+
+
+FAR = [[x, y] for x in (-4.0, -3.0, 3.0, 4.0) for y in (-4.0, -3.0, 3.0, 4.0)]
+CLOSE = [[0.0, -1.0], [-1.0, 0.0], [0.0, 1.0], [1.0, 0.0]]
+
+
+def test_ties_resolve_to_the_first_pair_in_index_order():
+    # Four unit-distance sensors round (0, 0), every two at a right angle tied at U = 1·1/1;
+    # sixteen far ones (U ≥ 3 · 1).  The first tied pair in index order wins, whatever the
+    # order of the sensors.
+    for order, pair in ((FAR + CLOSE, (16, 17)), (CLOSE + FAR, (0, 1)),
+                        (CLOSE[::-1] + FAR, (0, 1)),
+                        (FAR[:8] + CLOSE[2:] + FAR[8:] + CLOSE[:2], (8, 9))):
+        _check_tie(order, pair)
+
+
+def _check_tie(order, pair):
+    """Check every path picks ``pair`` with U = 1 for the sensors ``order``."""
+    from sensor_placement_ros.core.deployment import Deployment
+    sensors = np.array(order)
+    instance = make_instance(ROOM, targets=[[0.0, 0.0]], candidates=sensors,
+                             max_uncertainty=1e9)
+    point = np.zeros(2)
+    assert _index_order_best(instance, sensors, point) == (pair, 1.0)
+    for width in (2, 3, 16, 20):
+        evaluation = evaluate_placement(instance, sensors, point[None, :],
+                                        max_sensors_per_point=width)
+        assert tuple(evaluation.best_pair[0]) == pair and evaluation.uncertainty[0] == 1.0
+    assert assign(instance, sensors, point) == (pair, 1.0)
+    deployment = Deployment.from_placement(instance, sensors, 1e9, 0.01)
+    assert deployment._assign_at(point) == (*pair, 1.0)
+
+
+@pytest.mark.parametrize('model, thresholds', [
+    ('gdop', {'max_uncertainty': 8.0}), ('gdop', {'max_uncertainty': 1e6}),
+    ('range', {'max_uncertainty': math.sqrt(2.0)}),
+    ('constrained', {'max_uncertainty': None, 'min_angle_rad': math.pi / 4}),
+])
+def test_best_pairs_match_an_index_order_brute_force_on_lattice_ties(model, thresholds):
+    # Lattice sensors and points tie often (right angles, mirror images); every width of
+    # the nearest-sensor passes must pick the pair Deployment.assign picks.
+    rng = np.random.default_rng(7)
+    room = [[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]]
+    for _ in range(3):
+        sensors = np.unique(rng.integers(0, 13, size=(22, 2)) * 0.5, axis=0)
+        rng.shuffle(sensors)
+        points = np.unique(rng.integers(0, 13, size=(25, 2)) * 0.5, axis=0)
+        instance = make_instance(room, targets=points, candidates=sensors, model=model,
+                                 **thresholds)
+        expected = [_index_order_best(instance, sensors, point) for point in points]
+        for width in (2, 3, 16):
+            evaluation = evaluate_placement(instance, sensors, points,
+                                            max_sensors_per_point=width)
+            got = [(None if i < 0 else (int(i), int(j)), float(u))
+                   for (i, j), u in zip(evaluation.best_pair, evaluation.uncertainty)]
+            assert got == expected
+
+
+def test_explicit_targets_are_verified_near_them_on_a_finer_grid():
+    # 25 targets on a 0.5 m lattice (0.5 … 2.5) in the corner of a 10 m room: the planning
+    # spacing is 0.5 m (the median distance to the nearest other target), so the grid is
+    # 0.125 m, and only its points within 0.5 m of a target are kept: the square
+    # [0.5, 2.5]² and a margin of 0.5 m round it, none in the rest of the room.
+    room = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+    lattice = np.arange(0.5, 3.0, 0.5)
+    targets = np.array([[x, y] for x in lattice for y in lattice])
+    instance = make_instance(room, targets=targets, candidates=[[0, 0], [3, 0], [0, 3]],
+                             max_uncertainty=1e6)
+    fine = verification_points(instance)
+    assert np.diff(np.unique(fine[:, 0])) == pytest.approx(0.125)
+    distance = np.hypot(*(fine[:, None, :] - targets[None, :, :]).transpose(2, 0, 1)).min(1)
+    assert distance.max() <= 0.5 + 1e-9
+    assert fine.min() == pytest.approx(0.0625) and fine.max() == pytest.approx(2.9375)
+    # Every point of [0.5, 2.5]² on the grid (16 x 16 cell centres) is among them.
+    inner = np.all((fine >= 0.5) & (fine <= 2.5), axis=1)
+    assert int(inner.sum()) == 16 * 16
+    check = check_placement(instance, instance.candidates)
+    assert check.verification_planning_spacing_m == pytest.approx(0.5)
+    assert check.verification_spacing_m == pytest.approx(0.125)
+    assert check.verification_points == len(fine)
+
+
+def test_the_planning_spacing_of_explicit_targets_is_the_median_nearest_distance():
+    from sensor_placement_ros.core.coverage import verification_grid
+    room = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+    # Nearest distances 1, 1, 2, 2 (lower median 1); sqrt(area / |W|) would say 5 m.
+    irregular = make_instance(room, targets=[[1, 1], [2, 1], [4, 1], [4, 3]],
+                              candidates=CORNERS, max_uncertainty=1e6)
+    assert verification_grid(irregular).planning_spacing_m == pytest.approx(1.0)
+    assert verification_grid(irregular).spacing_m == pytest.approx(0.25)
+    # Random targets: the same as a brute force over all pairs.
+    targets = np.random.default_rng(3).uniform(0.0, 10.0, size=(400, 2))
+    spread = make_instance(room, targets=targets, candidates=CORNERS, max_uncertainty=1e6)
+    distance = np.hypot(*(targets[:, None, :] - targets[None, :, :]).transpose(2, 0, 1))
+    np.fill_diagonal(distance, np.inf)
+    nearest = np.sort(distance.min(axis=1))
+    assert verification_grid(spread).planning_spacing_m == pytest.approx(nearest[199],
+                                                                         rel=1e-12)
+
+
+def test_a_grid_coarsened_by_its_point_limit_says_so():
+    from sensor_placement_ros.core.coverage import verification_grid
+    instance = _corner_instance(1000.0)
+    # 4 m room, planning 1 m, 4x: 0.25 m, but 100 points allow sqrt(16 / 100) = 0.4 m.
+    grid = verification_grid(instance, 4, max_points=100)
+    assert grid.spacing_m == pytest.approx(0.4) and grid.planning_spacing_m == 1.0
+    assert grid.coarsened and grid.effective_factor == pytest.approx(2.5)
+    check = check_placement(instance, CORNERS, fine_points=grid)
+    assert check.verification_coarsened
+    assert check.verification_spacing_m == pytest.approx(0.4)
+    assert 'only 2.5x finer than the planning grid' in check.message
+    full = check_placement(instance, CORNERS)
+    assert not full.verification_coarsened and 'only' not in full.message
+    # Plain points carry no spacing.
+    plain = check_placement(instance, CORNERS, fine_points=grid.points)
+    assert plain.verification_spacing_m is None and not plain.verification_coarsened
+
+
+def _directional():
+    room = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+    return make_instance(room, target_spacing_m=2.5, candidate_spacing_m=5.0,
+                         field_of_view_rad=math.pi, max_uncertainty=1e6)
+
+
+@pytest.mark.parametrize('headings', [
+    [math.inf, 2.356], [0.785, -math.inf], [True, 2.0], [0.785, np.bool_(False)],
+    ['0.5', '2.0'], [0.785, b'2'], np.array(['0.5', '2.0']), [1 + 0j, 2.0],
+    np.array([0.785, 2.356], dtype=complex),
+])
+def test_bad_headings_are_refused(headings):
+    from sensor_placement_ros.core.errors import InvalidRequestError
+    instance = _directional()
+    sensors = np.array([[0.0, 0.0], [10.0, 0.0]])
+    with pytest.raises(InvalidRequestError, match='headings_rad'):
+        assign(instance, sensors, [5.0, 5.0], headings_rad=headings)
+    with pytest.raises(InvalidRequestError, match='headings_rad'):
+        check_placement(instance, sensors, headings_rad=headings)
+
+
+def test_headings_refuse_what_is_not_a_finite_angle_but_nan_stays_omnidirectional():
+    from sensor_placement_ros.core.errors import InvalidRequestError
+    instance = _directional()
+    sensors = np.array([[0.0, 0.0], [10.0, 0.0]])
+    with pytest.raises(InvalidRequestError, match='headings_rad: headings must be finite'):
+        assign(instance, sensors, [5.0, 5.0], headings_rad=[math.inf, 2.356])
+    instance = _directional()
+    sensors = np.array([[0.0, 0.0], [10.0, 0.0]])
+    # At (5, 5): a = (−5, −5), b = (5, −5): U = 50 · 50 / |25 + 25| = 50.
+    for headings in ([math.nan, math.nan], [math.pi / 4, 3 * math.pi / 4],
+                     np.array([math.pi / 4 + 2 * math.pi, 3 * math.pi / 4])):
+        pair, value = assign(instance, sensors, [5.0, 5.0], headings_rad=headings)
+        assert pair == (0, 1) and value == pytest.approx(50.0, rel=1e-12)
+    # Looking away (heading −π/2 sees y ≤ 0 only): no pair.
+    assert assign(instance, sensors, [5.0, 5.0],
+                  headings_rad=[-math.pi / 2, 3 * math.pi / 4]) == (None, math.inf)

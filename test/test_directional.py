@@ -435,7 +435,7 @@ def test_fixed_candidate_headings_keep_each_camera_at_its_own_heading():
         if algorithm == 'exact':
             assert result.status == STATUS_OPTIMAL and result.num_sensors == optimum
     # Only the cameras facing away: no target is coverable, said before any solve.
-    with pytest.raises(InfeasibleError, match='9 targets cannot be covered'):
+    with pytest.raises(InfeasibleError, match='9 of 9 targets have no valid pair'):
         solve(fixed_room(candidates=CORNERS,
                          candidate_headings_rad=[h + math.pi for h in INWARD]),
               algorithm='exact')

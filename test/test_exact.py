@@ -170,7 +170,8 @@ def test_infeasible_names_targets_before_any_solver(monkeypatch):
             solve_exact(instance, solver=solver, formulation=formulation)
         assert caught.value.uncovered_targets.tolist() == [1]
         np.testing.assert_allclose(caught.value.uncovered_points, [[0.9, 0.1]])
-        assert '(0.9, 0.1) (index 1)' in str(caught.value)
+        assert '1 of 3 targets have no valid pair of candidates (first: index 1 at (0.9, 0.1))' \
+            in str(caught.value)
 
 
 def _hard_instance():

@@ -31,15 +31,18 @@ import math
 from typing import Any, Optional
 
 import numpy as np
+import shapely
 
 from .errors import InvalidRequestError
 from .instance import Instance
 from .models import effective_min_angle, gdop_uncertainty, pair_is_valid, range_uncertainty
-from .values import float_array, xy_rows
+from .values import float_array, NOT_A_NUMBER, shown, xy_rows
 from .visibility import visibility_matrix
+from .workspace import grid_points, unique_rows
 
 __all__ = ['Coverage', 'build_coverage', 'Evaluation', 'evaluate_placement', 'assign',
-           'PlacementCheck', 'check_placement', 'verification_points']
+           'PlacementCheck', 'check_placement', 'VerificationGrid', 'verification_grid',
+           'verification_points']
 
 
 @dataclass
@@ -169,11 +172,33 @@ def _field_of_view(instance: Instance, headings_rad: Optional[np.ndarray],
     """Return visibility_matrix's heading arguments for ``count`` sensors (none: omni)."""
     if headings_rad is None or not instance.directional:
         return {}
-    headings = np.asarray(headings_rad, dtype=float).reshape(-1)
+    headings = _headings(headings_rad)
     if len(headings) != count:
         raise InvalidRequestError(f'{len(headings)} headings for {count} sensors')
     return {'headings_rad': headings,
             'field_of_view_rad': np.full(count, instance.field_of_view_rad)}
+
+
+def _headings(value: Any) -> np.ndarray:
+    """
+    Return ``value`` as a flat float array of headings [rad], or raise InvalidRequestError.
+
+    Booleans, complex numbers, strings and ±inf are refused; NaN stays the documented
+    "omnidirectional".
+    """
+    try:
+        raw = np.asarray(value)
+    except NOT_A_NUMBER:
+        raw = None
+    if raw is None or raw.dtype.kind in 'USV' or (raw.dtype == object and any(
+            isinstance(leaf, (str, bytes)) for leaf in raw.flat)):
+        raise InvalidRequestError(f'headings_rad: expected numbers [rad], got {shown(value)}')
+    headings = float_array(value, InvalidRequestError,
+                           'headings_rad: expected numbers [rad] ({reason})').reshape(-1)
+    if np.any(np.isinf(headings)):
+        raise InvalidRequestError('headings_rad: headings must be finite, or NaN for an '
+                                  'omnidirectional camera (found inf)')
+    return headings
 
 
 def _xy_rows(value: Any, what: str) -> np.ndarray:
@@ -193,12 +218,29 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     (visibility, D*, angle window, U*); points without one get U = inf.  The result is exact:
     the pairs among the nearest ``max_sensors_per_point`` sensors a point sees are tried
     first, and a point that sees more sensors is tried again with twice as many until
-    no pair with a farther sensor can do better (for the camera GDOP, U ≥ d_a·d_b ≥ the
+    no pair with a farther sensor can do as well (for the camera GDOP, U ≥ d_a·d_b ≥ the
     nearest distance times the nearest left-out one; for the range model U ≥ 1; a user model
     goes on to every sensor the point sees) or, for a point still without a valid pair, be
-    valid at all under U*.  ``headings_rad`` (one per sensor, NaN = omnidirectional)
-    restricts what each sees to the instance's field of view around it; a directional
-    instance needs them (ignored for an omnidirectional one).
+    valid at all under U*.  Equal U resolve to the pair (i, j), i < j, that comes first in
+    sensor index order, as in :meth:`~.deployment.Deployment.assign`.  ``headings_rad``
+    (one per sensor, NaN = omnidirectional) restricts what each sees to the instance's field
+    of view around it; a directional instance needs them (ignored for an omnidirectional
+    one).
+
+    """
+    return _evaluate(instance, sensors, points, chunk_elements, max_sensors_per_point,
+                     headings_rad, False)[0]
+
+
+def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarray],
+              chunk_elements: int, max_sensors_per_point: int,
+              headings_rad: Optional[np.ndarray],
+              uncapped: bool) -> tuple[Evaluation, Optional[Evaluation]]:
+    """
+    Return :func:`evaluate_placement`'s result and, with ``uncapped``, the same without U*.
+
+    The second evaluation applies every test but U* (visibility, D*, α*, field of view, a
+    finite U) and comes from the same pass over the pairs as the first.
 
     """
     sensors = _xy_rows(sensors, 'sensors')
@@ -210,14 +252,13 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
             or max_sensors_per_point < 2:
         raise InvalidRequestError(f'max_sensors_per_point must be an integer >= 2, got '
                                   f'{max_sensors_per_point!r}')
+    view = _field_of_view(instance, headings_rad, len(sensors))
     count = len(points)
-    best_value = np.full(count, np.inf)
-    best_pair = np.full((count, 2), -1, dtype=np.int64)
+    results = [_Best(count) for _ in range(2 if uncapped else 1)]
     if len(sensors) < 2 or count == 0:
-        return Evaluation(points, best_value, best_pair)
+        return _evaluations(points, results, uncapped)
     visible = visibility_matrix(instance.workspace, points, sensors,
-                                max_range_m=instance.max_distance_m,
-                                **_field_of_view(instance, headings_rad, len(sensors)))
+                                max_range_m=instance.max_distance_m, **view)
     pairs = _PairRule(instance)
     seen_count = visible.sum(axis=1)
     pending = np.arange(count)
@@ -229,19 +270,43 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
         bound = np.full(len(pending), np.inf)
         for start in range(0, len(pending), step):
             rows = pending[start:start + step]
-            value, pair, bound[start:start + step] = pairs.best(
-                sensors, points[rows], visible[rows], width)
-            better = value < best_value[rows]
-            best_value[rows[better]] = value[better]
-            best_pair[rows[better]] = pair[better]
+            found, bound[start:start + step] = pairs.best(
+                sensors, points[rows], visible[rows], width, uncapped)
+            for result, (value, pair) in zip(results, found):
+                result.merge(rows, value, pair)
         # Points that see more sensors than were tried, and whose best could still be
-        # beaten (or, uncovered, be covered) by a pair with a left-out sensor.
-        open_ = (seen_count[pending] > width) & (best_value[pending] > bound) & \
-            (bound <= pairs.limit)
+        # beaten or tied (or, uncovered, be covered) by a pair with a left-out sensor.
+        more = seen_count[pending] > width
+        open_ = more & (results[0].value[pending] >= bound) & (bound <= pairs.limit)
+        if uncapped:
+            open_ |= more & (results[1].value[pending] >= bound)
         pending = pending[open_]
         if len(pending):
             width = min(2 * width, int(seen_count[pending].max()))
-    return Evaluation(points, best_value, best_pair)
+    return _evaluations(points, results, uncapped)
+
+
+class _Best:
+    """The best U and pair found so far at each point; ties go to the smaller (i, j)."""
+
+    def __init__(self, count: int) -> None:
+        self.value = np.full(count, np.inf)
+        self.pair = np.full((count, 2), -1, dtype=np.int64)
+
+    def merge(self, rows: np.ndarray, value: np.ndarray, pair: np.ndarray) -> None:
+        """Keep, at ``rows``, the pair with the smaller U, on a tie the smaller (i, j)."""
+        held, held_pair = self.value[rows], self.pair[rows]
+        smaller = (pair[:, 0] < held_pair[:, 0]) | \
+            ((pair[:, 0] == held_pair[:, 0]) & (pair[:, 1] < held_pair[:, 1]))
+        better = (value < held) | ((value == held) & np.isfinite(value) & smaller)
+        self.value[rows[better]] = value[better]
+        self.pair[rows[better]] = pair[better]
+
+
+def _evaluations(points: np.ndarray, results: list, uncapped: bool
+                 ) -> tuple[Evaluation, Optional[Evaluation]]:
+    found = [Evaluation(points, result.value, result.pair) for result in results]
+    return found[0], (found[1] if uncapped else None)
 
 
 class _PairRule:
@@ -249,26 +314,28 @@ class _PairRule:
 
     def __init__(self, instance: Instance) -> None:
         self.instance = instance
-        min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
-                                        instance.min_angle_rad)
         # The same 1e-9 rad angle tolerance as models.pair_is_valid, and at least the
         # relative 1e-12 of Coverage.pair_valid (near a right angle 1e-9 rad moves sin∠ by
-        # less than the rounding of |cross| / (d_a d_b)).
-        self.sin_min = min(math.sin(min_angle - 1e-9), math.sin(min_angle) * (1.0 - 1e-12)) \
-            if min_angle > 1e-9 else 0.0
+        # less than the rounding of |cross| / (d_a d_b)).  Without U* (``uncapped``) the
+        # window is α*'s alone: for the range model U* is an angle window too.
+        self.sin_min = _sin_min(effective_min_angle(instance.model, instance.max_uncertainty,
+                                                    instance.min_angle_rad))
+        self.sin_min_uncapped = _sin_min(instance.min_angle_rad)
         self.limit = instance.max_uncertainty * (1.0 + 1e-12)
         self.d_limit = instance.max_distance_m * (1.0 + 1e-12)
         function = instance.model.function
         self.gdop = function is gdop_uncertainty
         self.builtin = self.gdop or function is range_uncertainty
 
-    def best(self, sensors: np.ndarray, chunk: np.ndarray, seen: np.ndarray,
-             width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def best(self, sensors: np.ndarray, chunk: np.ndarray, seen: np.ndarray, width: int,
+             uncapped: bool = False) -> tuple[list, np.ndarray]:
         """
-        Return (best U, its pair, a lower bound on U of pairs left out) per point of ``chunk``.
+        Return ([(best U, its pair)], a lower bound on U of pairs left out) per point.
 
-        Only pairs among the ``width`` nearest sensors each point sees are tried; the bound
-        is inf where no seen sensor was left out.
+        The list holds the result under every threshold and, with ``uncapped``, a second
+        one without U*.  Only pairs among the ``width`` nearest sensors each point sees are
+        tried, in sensor index order (so that the first of equal U is the smallest (i, j));
+        the bound is inf where no seen sensor was left out.
 
         """
         instance = self.instance
@@ -277,14 +344,15 @@ class _PairRule:
             offset = sensors[None, :, :] - chunk[:, None, :]
             distance = np.where(seen, np.hypot(offset[..., 0], offset[..., 1]), np.inf)
             order = np.argpartition(distance, width, axis=1)
-            nearest = order[:, :width]
+            nearest = np.sort(order[:, :width], axis=1)
             left_out = np.take_along_axis(distance, order[:, width:width + 1], axis=1)[:, 0]
             left = np.isfinite(left_out)  # a seen sensor was left out
+            # (Less 1e-12 relative: the rounded U of a right angle may fall just below.)
             if self.gdop:
                 bound = np.full(count, np.inf)  # U = d_a d_b / sin ≥ d_a d_b
-                bound[left] = distance[left].min(axis=1) * left_out[left]
-            else:
-                bound = np.where(left, 1.0 if self.builtin else -np.inf, np.inf)  # 1/sin ≥ 1
+                bound[left] = distance[left].min(axis=1) * left_out[left] * (1.0 - 1e-12)
+            else:  # 1/sin ≥ 1
+                bound = np.where(left, (1.0 - 1e-12) if self.builtin else -np.inf, np.inf)
         else:
             nearest = np.broadcast_to(np.arange(width), (count, width))
             bound = np.full(count, np.inf)
@@ -297,25 +365,42 @@ class _PairRule:
         cross = np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
         product = length[:, local_i] * length[:, local_j]
         valid = usable[:, local_i] & usable[:, local_j] & (cross > 0.0)
-        # sin∠ = |cross| / (d_a d_b); the window [α, π − α] is sin∠ ≥ sin α.
-        valid &= cross >= self.sin_min * product
         if self.builtin:
+            # The formulas of models.gdop_uncertainty / range_uncertainty to the last bit, so
+            # that equal U tie here as in Deployment.assign.
+            if self.gdop:
+                squared = vectors[..., 0] ** 2 + vectors[..., 1] ** 2
+                product_u = squared[:, local_i] * squared[:, local_j]
             with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
-                value = product * product / cross if self.gdop else product / cross
+                value = product_u / cross if self.gdop else product / cross
         else:
             value = instance.model(sensors[nearest[:, local_i]], sensors[nearest[:, local_j]],
                                    chunk[:, None, :])
         valid &= np.isfinite(value)
+        # sin∠ = |cross| / (d_a d_b); the window [α, π − α] is sin∠ ≥ sin α.
+        masks = []
+        if uncapped:
+            masks.append(valid & (cross >= self.sin_min_uncapped * product))
+        valid &= cross >= self.sin_min * product
         if math.isfinite(instance.max_uncertainty):
             valid &= value <= self.limit
-        value = np.where(valid, value, np.inf)
-        best = np.argmin(value, axis=1)
+        masks.insert(0, valid)
         index = np.arange(count)
-        chosen = value[index, best]
-        pair = np.sort(np.column_stack([nearest[index, local_i[best]],
-                                        nearest[index, local_j[best]]]), axis=1)
-        pair = np.where(np.isfinite(chosen)[:, None], pair, -1)
-        return chosen, pair, bound
+        found = []
+        for mask in masks:
+            masked = np.where(mask, value, np.inf)
+            best = np.argmin(masked, axis=1)
+            chosen = masked[index, best]
+            pair = np.column_stack([nearest[index, local_i[best]],
+                                    nearest[index, local_j[best]]])
+            found.append((chosen, np.where(np.isfinite(chosen)[:, None], pair, -1)))
+        return found, bound
+
+
+def _sin_min(angle_rad: float) -> float:
+    """Return the smallest sin∠ the window [angle, π − angle] accepts, with the tolerances."""
+    return min(math.sin(angle_rad - 1e-9), math.sin(angle_rad) * (1.0 - 1e-12)) \
+        if angle_rad > 1e-9 else 0.0
 
 
 def assign(instance: Instance, sensors: np.ndarray, point: np.ndarray,
@@ -333,23 +418,157 @@ def assign(instance: Instance, sensors: np.ndarray, point: np.ndarray,
     return (int(i), int(j)), float(evaluation.uncertainty[0])
 
 
-def verification_points(instance: Instance, factor: int = 4,
-                        max_points: int = 200_000) -> np.ndarray:
+@dataclass
+class VerificationGrid:
+    """
+    The checker's verification grid and how fine it is.
+
+    ``spacing_m`` is the grid's spacing, ``planning_spacing_m`` the planning grid's (for
+    explicit targets the median distance from a target to its nearest other target) and
+    ``factor`` the requested refinement; ``effective_factor`` falls below ``factor`` when
+    the grid had to be coarsened to stay within its point limit.
+    """
+
+    points: np.ndarray = field(repr=False)
+    spacing_m: float
+    planning_spacing_m: float
+    factor: int
+
+    @property
+    def effective_factor(self) -> float:
+        """Return how many times finer than the planning grid the grid is."""
+        return self.planning_spacing_m / self.spacing_m
+
+    @property
+    def coarsened(self) -> bool:
+        """Return whether the point limit made the grid coarser than the requested factor."""
+        return self.effective_factor < self.factor * (1.0 - 1e-9)
+
+
+def verification_grid(instance: Instance, factor: int = 4,
+                      max_points: int = 200_000) -> VerificationGrid:
     """
     Return a grid ``factor`` times finer than the planning grid, over the free space.
 
-    With explicit targets the planning spacing is estimated as sqrt(area / |W|).
+    With explicit targets the planning spacing h is the median distance from a target to the
+    nearest other target (sqrt(area / |W|) for a single one) and the grid keeps only the
+    points within h of some target: the region between the targets and a margin of one
+    spacing round them, not parts of the workspace nobody asked about.  The spacing is at
+    least sqrt(area / ``max_points``) of the region sampled; when that makes the grid
+    coarser than h / ``factor`` the result says so (``coarsened``).
 
     """
     if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
         raise InvalidRequestError(f'the verification factor must be an integer >= 1, got '
                                   f'{factor!r}')
-    spacing = instance.target_spacing_m
-    if spacing is None:
-        spacing = math.sqrt(instance.workspace.area_m2 / max(1, instance.num_targets))
-    spacing = max(spacing / factor, math.sqrt(instance.workspace.area_m2 / max_points))
-    return instance.workspace.sample_grid(spacing, instance.include_boundary_vertices,
-                                          max_points=4 * max_points)
+    workspace = instance.workspace
+    planning = instance.target_spacing_m
+    if planning is not None:
+        spacing = max(planning / factor, math.sqrt(workspace.area_m2 / max_points))
+        points = workspace.sample_grid(spacing, instance.include_boundary_vertices,
+                                       max_points=4 * max_points)
+        return VerificationGrid(points, spacing, float(planning), int(factor))
+    targets = unique_rows(instance.targets)
+    planning = _median_nearest_distance(targets)
+    if planning is None:
+        planning = math.sqrt(workspace.area_m2 / max(1, len(targets)))
+    low, high = targets.min(axis=0) - planning, targets.max(axis=0) + planning
+    region = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
+    spacing = max(planning / factor, math.sqrt(max(region.area, 0.0) / max_points))
+    points = grid_points(region, spacing, max_points=4 * max_points) if region.area > 0.0 \
+        else np.zeros((0, 2))
+    if instance.include_boundary_vertices:
+        points = unique_rows(np.vstack([points, workspace.boundary_vertices()]))
+    near = np.isfinite(_nearest_within(points, targets, planning * (1.0 + 1e-9)))
+    return VerificationGrid(points[near], spacing, float(planning), int(factor))
+
+
+def verification_points(instance: Instance, factor: int = 4,
+                        max_points: int = 200_000) -> np.ndarray:
+    """Return the points of :func:`verification_grid`."""
+    return verification_grid(instance, factor, max_points).points
+
+
+def _median_nearest_distance(points: np.ndarray) -> Optional[float]:
+    """
+    Return the (lower) median distance from each of distinct points to its nearest other.
+
+    Exact: the distances to the neighbours in x-then-y and y-then-x order bound each
+    point's nearest distance from above, so at least half the points have their nearest
+    within the median r of those bounds.  A search within a radius (doubled up to r) finds
+    every nearest distance up to it exactly; once that holds for more than half the points
+    it settles the lower median.  None for fewer than two points.
+
+    """
+    count = len(points)
+    if count < 2:
+        return None
+    upper = np.full(count, np.inf)
+    for keys in ((points[:, 1], points[:, 0]), (points[:, 0], points[:, 1])):
+        order = np.lexsort(keys)
+        step = np.hypot(*np.diff(points[order], axis=0).T)
+        upper[order[:-1]] = np.minimum(upper[order[:-1]], step)
+        upper[order[1:]] = np.minimum(upper[order[1:]], step)
+    middle = (count - 1) // 2
+    enough = float(np.partition(upper, middle)[middle])
+    # Start at the spacing of as many points spread evenly over their bounding box (the
+    # search is cheap while the radius is small) and double up to ``enough``.
+    extent = points.max(axis=0) - points.min(axis=0)
+    radius = min(enough, math.sqrt(float(extent[0] * extent[1]) / count) or enough)
+    while True:
+        nearest = _nearest_within(points, points, radius, positive=True)
+        if np.count_nonzero(np.isfinite(nearest)) > middle or radius >= enough:
+            return float(np.partition(nearest, middle)[middle])
+        radius = min(2.0 * radius, enough)
+
+
+def _nearest_within(queries: np.ndarray, sites: np.ndarray, radius: float,
+                    positive: bool = False, max_pairs: int = 4_000_000) -> np.ndarray:
+    """
+    Return each query's distance to its nearest site within ``radius`` (inf: none) [m].
+
+    The sites are bucketed in square cells of ``radius``; each query looks at its own and
+    the eight neighbouring cells.  ``positive``: a site at distance 0 does not count.
+
+    """
+    result = np.full(len(queries), np.inf)
+    if len(queries) == 0 or len(sites) == 0 or not radius > 0.0 or not math.isfinite(radius):
+        return result
+    origin = sites.min(axis=0)
+    site_cells = np.floor((sites - origin) / radius).astype(np.int64)
+    rows = int(site_cells[:, 1].max()) + 1
+    columns = int(site_cells[:, 0].max()) + 1
+    site_keys = site_cells[:, 0] * rows + site_cells[:, 1]
+    order = np.argsort(site_keys, kind='stable')
+    site_keys, sites = site_keys[order], sites[order]
+    query_cells = np.floor(np.clip((queries - origin) / radius, -2.0,
+                                   np.array([columns, rows]) + 1.0)).astype(np.int64)
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            cell_x, cell_y = query_cells[:, 0] + dx, query_cells[:, 1] + dy
+            inside = (cell_x >= 0) & (cell_x < columns) & (cell_y >= 0) & (cell_y < rows)
+            key = np.where(inside, cell_x * rows + cell_y, -1)
+            low = np.searchsorted(site_keys, key, 'left')
+            counts = np.where(inside, np.searchsorted(site_keys, key, 'right') - low, 0)
+            ends = np.cumsum(counts)
+            start = 0
+            while start < len(queries):
+                base = int(ends[start - 1]) if start else 0
+                stop = max(start + 1, int(np.searchsorted(ends, base + max_pairs, 'right')))
+                taken = counts[start:stop]
+                total = int(taken.sum())
+                if total:
+                    query = np.repeat(np.arange(start, stop), taken)
+                    site = np.repeat(low[start:stop] - (np.cumsum(taken) - taken), taken) + \
+                        np.arange(total)
+                    offset = sites[site] - queries[query]
+                    distance = np.hypot(offset[:, 0], offset[:, 1])
+                    distance[distance > radius] = np.inf
+                    if positive:
+                        distance[distance <= 0.0] = np.inf
+                    np.minimum.at(result, query, distance)
+                start = stop
+    return result
 
 
 @dataclass
@@ -359,7 +578,21 @@ class PlacementCheck:
 
     ``valid`` is true when every planning target has a valid pair.  The verification grid is
     finer than the planning grid; points between planning samples may be uncovered there, and
-    that is reported, not hidden.
+    that is reported, not hidden:
+
+    - ``verification_uncovered``: fine points without a valid pair under the instance's
+      thresholds, i.e. ``verification_no_pair + verification_above_threshold``;
+    - ``verification_no_pair``: fine points where no pair is valid even without U*
+      (visibility, D*, angle window, field of view);
+    - ``verification_above_threshold``: fine points whose best pair exceeds U*;
+    - ``verification_worst_uncertainty``: the worst best-pair U over the fine points that
+      have a valid pair apart from U* (it exceeds U* when some point is above it; inf when
+      no point has a pair);
+    - ``verification_max_uncertainty``: the same over the points covered under U* only
+      (never above U*);
+    - ``verification_spacing_m`` / ``verification_planning_spacing_m``: the grid's spacing
+      and the planning grid's it refines (None when the caller gave the points), and
+      ``verification_coarsened``: the point limit made the grid coarser than requested.
     """
 
     valid: bool
@@ -370,6 +603,12 @@ class PlacementCheck:
     verification_uncovered: int
     verification_max_uncertainty: float
     min_angle_achieved_rad: float
+    verification_no_pair: int = 0
+    verification_above_threshold: int = 0
+    verification_worst_uncertainty: float = math.inf
+    verification_spacing_m: Optional[float] = None
+    verification_planning_spacing_m: Optional[float] = None
+    verification_coarsened: bool = False
 
     @property
     def message(self) -> str:
@@ -380,9 +619,20 @@ class PlacementCheck:
         else:
             text = (f'{len(self.uncovered_targets)} targets have no valid pair '
                     f'(first indices: {self.uncovered_targets[:10].tolist()})')
-        return (f'{text}; verification grid: {self.verification_uncovered} of '
-                f'{self.verification_points} points uncovered, worst covered U = '
-                f'{self.verification_max_uncertainty:.4g}')
+        worst = (f'{self.verification_worst_uncertainty:.4g}'
+                 if math.isfinite(self.verification_worst_uncertainty) else 'n/a')
+        grid = ''
+        if self.verification_spacing_m is not None:
+            grid = f' ({self.verification_spacing_m:.4g} m'
+            if self.verification_coarsened:
+                factor = self.verification_planning_spacing_m / self.verification_spacing_m
+                grid += (f', only {factor:.3g}x finer than the planning grid: capped by its '
+                         f'point limit')
+            grid += ')'
+        return (f'{text}; verification grid{grid}: {self.verification_uncovered} of '
+                f'{self.verification_points} points uncovered ({self.verification_no_pair} '
+                f'without a valid pair, {self.verification_above_threshold} above U*), worst '
+                f'U where a pair exists = {worst}')
 
 
 def _min_angle_of_pairs(instance: Instance, sensors: np.ndarray, evaluation: Evaluation) -> float:
@@ -399,27 +649,39 @@ def _min_angle_of_pairs(instance: Instance, sensors: np.ndarray, evaluation: Eva
 
 
 def check_placement(instance: Instance, sensors: np.ndarray, verification_factor: int = 4,
-                    fine_points: Optional[np.ndarray] = None,
+                    fine_points: Optional[np.ndarray | VerificationGrid] = None,
                     headings_rad: Optional[np.ndarray] = None) -> PlacementCheck:
     """
     Check a placement on the planning targets and on a finer verification grid.
 
-    ``fine_points`` overrides the verification grid (default: :func:`verification_points`);
+    ``fine_points`` overrides the verification grid (default: :func:`verification_grid`;
+    a :class:`VerificationGrid` keeps its spacing in the report, plain points do not);
     ``headings_rad``: the sensors' headings for a directional instance (see
-    :func:`evaluate_placement`; a directional instance needs them).
+    :func:`evaluate_placement`; a directional instance needs them).  The fine grid is
+    evaluated once, without U*: the worst U there is stated even where it exceeds U*.
 
     """
     sensors = _xy_rows(sensors, 'sensors')
     on_targets = evaluate_placement(instance, sensors, headings_rad=headings_rad)
     uncovered = np.flatnonzero(~on_targets.covered)
-    if fine_points is None:
-        fine_points = verification_points(instance, verification_factor)
-    fine = evaluate_placement(instance, sensors, fine_points, headings_rad=headings_rad)
+    grid = verification_grid(instance, verification_factor) if fine_points is None \
+        else fine_points
+    points = grid.points if isinstance(grid, VerificationGrid) else grid
+    fine, loose = _evaluate(instance, sensors, points, 4_000_000, 16, headings_rad, True)
     fine_covered = fine.uncertainty[fine.covered]
+    with_pair = loose.uncertainty[loose.covered]
+    no_pair = int((~loose.covered).sum())
+    spaced = isinstance(grid, VerificationGrid)
     return PlacementCheck(
         valid=len(uncovered) == 0, num_sensors=len(sensors), uncovered_targets=uncovered,
         max_uncertainty=on_targets.max_uncertainty,
-        verification_points=len(fine_points),
+        verification_points=len(fine.points),
         verification_uncovered=int((~fine.covered).sum()),
         verification_max_uncertainty=float(fine_covered.max()) if len(fine_covered) else math.inf,
-        min_angle_achieved_rad=_min_angle_of_pairs(instance, sensors, on_targets))
+        min_angle_achieved_rad=_min_angle_of_pairs(instance, sensors, on_targets),
+        verification_no_pair=no_pair,
+        verification_above_threshold=int((~fine.covered).sum()) - no_pair,
+        verification_worst_uncertainty=float(with_pair.max()) if len(with_pair) else math.inf,
+        verification_spacing_m=float(grid.spacing_m) if spaced else None,
+        verification_planning_spacing_m=float(grid.planning_spacing_m) if spaced else None,
+        verification_coarsened=bool(grid.coarsened) if spaced else False)

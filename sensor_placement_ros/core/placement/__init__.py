@@ -112,7 +112,7 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     except (TooLargeError, InfeasibleError) as error:
         # The exact solver gives its own verdict on infeasibility (the same pair test, and
         # it names the targets); a fast-mode refusal is never the last word.
-        if progress is not None:
+        if progress is not None and isinstance(error, TooLargeError):
             progress(f'no fast-mode start ({error}); the exact solver runs alone')
         result = exact.solve_exact(instance, coverage, solver=solver,
                                    time_limit_s=max(0.05, time_limit_s

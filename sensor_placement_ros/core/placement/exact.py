@@ -171,8 +171,9 @@ def _check_coverable(instance: Instance, coverage: Coverage) -> None:
     missing = np.flatnonzero(~coverable)
     first = instance.targets[missing[0]]
     raise InfeasibleError(
-        f'{len(missing)} targets cannot be covered by any pair of candidates, the first at '
-        f'({first[0]:g}, {first[1]:g}) (index {missing[0]}); {instance.coverage_hint}',
+        f'{len(missing)} of {instance.num_targets} targets have no valid pair of candidates '
+        f'(first: index {missing[0]} at ({first[0]:g}, {first[1]:g})); '
+        f'{instance.coverage_hint}',
         missing, instance.targets[missing])
 
 

@@ -604,6 +604,25 @@ def test_the_planning_spacing_of_explicit_targets_is_the_median_nearest_distance
                                                                          rel=1e-12)
 
 
+@pytest.mark.parametrize('targets, spacing', [
+    ([[0.0, 0.0], [0.5, 3.27211593e-271]], 0.5),                 # hypothesis found it
+    ([[0.0, 0.0], [0.5, 0.0], [0.25, 1e-200], [0.75, 1e-200]], 0.25),
+    ([[0.0, 0.0], [1e-12, 0.0], [1.0, 1.0 - 1e-12], [1.0, 1.0]], 1e-12)])
+def test_the_nearest_distance_search_holds_in_flat_or_tiny_geometry(targets, spacing):
+    # A flat bounding box had made the search radius 1e-136 m, its cell keys wrapped round
+    # in int64 ('invalid value encountered in cast') and it doubled 450 times.
+    import warnings
+    from sensor_placement_ros.core.coverage import verification_grid
+    instance = make_instance([[0, 0], [1, 0], [1, 1], [0, 1]], targets=targets,
+                             candidates=[[0, 1], [1, 0]],
+                             model='constrained', min_angle_rad=1.0, max_distance_m=1.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        grid = verification_grid(instance)
+        check_placement(instance, instance.candidates)
+    assert grid.planning_spacing_m == pytest.approx(spacing, rel=1e-9)
+
+
 def test_a_grid_coarsened_by_its_point_limit_says_so():
     from sensor_placement_ros.core.coverage import verification_grid
     instance = _corner_instance(1000.0)

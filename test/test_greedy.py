@@ -255,6 +255,81 @@ def test_sparse_validity_answers_as_the_dense_one(instance, seed):
         assert np.array_equal(by_sparse, by_dense)
 
 
+def test_pair_table_holds_narrow_indices():
+    # Two bytes an index below 32,768 targets and candidates, not eight: the table of a
+    # 2,000 x 800 instance holds about 30 M pairs.
+    instance = make_instance(SQUARE, [OBSTACLE], target_spacing_m=0.25,
+                             candidate_spacing_m=0.3, model='constrained',
+                             min_angle_rad=math.pi / 4, max_distance_m=0.6)
+    table = build_pair_table(build_coverage(instance))
+    assert table.num_pairs > 0
+    assert table.target.dtype == table.first.dtype == table.second.dtype == np.int16
+    sparse = greedy._SparseValidity(table)
+    assert sparse.target.dtype == sparse.partner.dtype == np.int16
+    for count in (1, 2 ** 15 - 1, 2 ** 15, 2 ** 31 - 1, 2 ** 31):
+        index_type = greedy._index_type(count)
+        assert np.iinfo(index_type).max >= count - 1
+        assert np.dtype(index_type).itemsize <= (2 if count < 2 ** 15 else 4 if count < 2 ** 31
+                                                 else 8)
+
+
+def test_flat_keys_of_narrow_indices_do_not_wrap_around():
+    # Each index fits its narrow type, but row * num_cols + col does not: 16 bits wrap at
+    # 32,767, 32 bits at 2**31 - 1 (here 70,000 targets x 40,000 candidates).
+    cases = [(np.int16, 32_766, 32_766, 32_767), (np.int16, 200, 150, 300),
+             (np.int32, 69_999, 39_999, 40_000), (np.int32, 2 ** 31 - 2, 2 ** 31 - 2, 2 ** 31 - 1)]
+    types = set()
+    for index_type, row, col, num_cols in cases:
+        rows = np.array([0, row // 2, row], dtype=index_type)
+        cols = np.array([col, 0, col], dtype=index_type)
+        flat = greedy._flat_index(rows, cols, num_cols)
+        expected = [int(r) * num_cols + int(c) for r, c in zip(rows, cols)]
+        assert flat.tolist() == expected
+        types.add(flat.dtype)
+    assert max(expected) > 2 ** 32 and types == {np.dtype(np.int64)}
+
+
+def _random_pair_table(num_targets, num_candidates, pairs_per_target, seed, index_type):
+    """Return a PairTable of random distinct valid pairs, with indices of ``index_type``."""
+    rng = np.random.default_rng(seed)
+    size = num_targets * pairs_per_target
+    target = rng.integers(0, num_targets, size)
+    ends = np.sort(rng.choice(num_candidates, (size, 2), replace=True), axis=1)
+    keep = ends[:, 0] < ends[:, 1]
+    key = np.unique((target[keep] * num_candidates + ends[keep, 0]) * num_candidates
+                    + ends[keep, 1])
+    target, rest = np.divmod(key, num_candidates ** 2)
+    first, second = np.divmod(rest, num_candidates)
+    return greedy.PairTable(num_targets, num_candidates, target.astype(index_type),
+                            first.astype(index_type), second.astype(index_type),
+                            greedy._starts(target, num_targets))
+
+
+def test_a_narrow_table_answers_as_an_int64_one(monkeypatch):
+    # 300 candidates and 150 targets: target * 300 and first * 300 wrap around in int16, so
+    # every expression that combines indices must widen them first.
+    num_t, num_c = 150, 300
+    narrow = _random_pair_table(num_t, num_c, 6, seed=3, index_type=np.int16)
+    wide = _random_pair_table(num_t, num_c, 6, seed=3, index_type=np.int64)
+    assert int(narrow.target.max()) * num_c > 2 ** 15 < int(narrow.first.max()) * num_c
+    assert packing_lower_bound(narrow) == packing_lower_bound(wide) > 2
+    mask = np.random.default_rng(4).random(num_t) < 0.5
+    expected = np.zeros((num_c, num_c), dtype=np.int64)
+    in_mask = mask[wide.target]
+    np.add.at(expected, (wide.first[in_mask], wide.second[in_mask]), 1)
+    assert np.array_equal(greedy._SparseValidity(narrow).pair_counts(mask),
+                          expected + expected.T)
+    monkeypatch.setattr(greedy, 'DENSE_LIMIT_BYTES', 0)
+    solutions = []
+    for table in (narrow, wide):
+        engine = greedy._Engine(table, np.random.default_rng(0))
+        assert isinstance(engine.validity, greedy._SparseValidity)
+        solution = engine.greedy(engine.start(np.zeros(num_c, dtype=bool)), np.arange(num_t))
+        solutions.append(engine.prune(solution))
+    assert np.array_equal(solutions[0].selected, solutions[1].selected)
+    assert np.array_equal(solutions[0].partners, solutions[1].partners)
+
+
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_instances(max_candidates=8))
 def test_counts_between_brute_force_optimum_and_a_sane_factor(instance):

@@ -28,8 +28,8 @@ import pytest
 
 from sensor_placement_ros.core.errors import InvalidRequestError, SensorPlacementError
 from sensor_placement_ros.core.models import (
-    effective_min_angle, gdop_uncertainty, get_model, make_model, MODELS, pair_geometry,
-    pair_is_valid, range_uncertainty)
+    angle_window_mask, effective_min_angle, gdop_uncertainty, get_model, make_model, MODELS,
+    pair_geometry, pair_is_valid, range_uncertainty)
 
 GDOP = get_model('gdop')
 RANGE = get_model('range')
@@ -377,3 +377,23 @@ def test_a_custom_model_cannot_take_a_built_in_name(name):
     # from a file or a deployment (assign answered 34.8 where the model gave 2.15).
     with pytest.raises(InvalidRequestError, match='built-in model|needs a name'):
         make_model(name, gdop_uncertainty)
+
+
+@pytest.mark.parametrize('alpha', [math.pi / 4, 1.2, 1.5707, math.pi / 2 - 1e-7])
+def test_the_angle_window_resolves_its_1e_9_rad_tolerance_at_every_alpha(alpha):
+    # sin(α* - 1e-9) rounds to sin α* near π/2: the checker's relative slack there had let
+    # through angles 1.4e-6 rad below α*, which pair_is_valid refused (exact then claimed
+    # 'optimal' for 4 sensors where 2 passed the checker).
+    for offset, inside in ((0.0, True), (-0.5e-9, True), (-5e-9, False), (-1e-6, False)):
+        theta = alpha + offset
+        a, b = np.array([1.0, 0.0]), np.array([math.cos(theta), math.sin(theta)])
+        cross, dot = abs(a[0] * b[1] - a[1] * b[0]), a @ b
+        assert bool(angle_window_mask(np.array(cross), np.array(dot), np.array(1.0),
+                                      alpha)) is inside, (alpha, offset)
+        valid, _ = pair_is_valid(a, b, np.zeros(2), MODELS['constrained'],
+                                 min_angle_rad=alpha)
+        assert bool(valid) is inside, (alpha, offset)
+        mirrored = np.array([math.cos(math.pi - theta), math.sin(math.pi - theta)])
+        assert bool(pair_is_valid(a, mirrored, np.zeros(2), MODELS['constrained'],
+                                  min_angle_rad=alpha)[0]) is inside
+    assert not angle_window_mask(np.array(0.0), np.array(-1.0), np.array(1.0), 0.0)

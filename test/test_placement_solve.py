@@ -14,7 +14,13 @@
 
 """How :func:`placement.solve` combines the fast mode and the exact solver (auto)."""
 
+import itertools
+import math
+from typing import Optional
+
+import numpy as np
 import pytest
+from sensor_placement_ros.core.coverage import check_placement
 from sensor_placement_ros.core.errors import InfeasibleError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import exact, greedy, solve, STATUS_FEASIBLE
@@ -78,3 +84,62 @@ def test_auto_keeps_the_better_of_the_two_lower_bounds(monkeypatch):
     assert f'raises the lower bound to {fast.lower_bound}' in result.message
     assert result.status == (STATUS_OPTIMAL if fast.lower_bound >= result.num_sensors
                              else STATUS_FEASIBLE)
+
+
+def _alpha_near_right_angle_room(num_targets: int):
+    """Two targets that see the pair (a, b) at α* - 5e-9 rad, each with its own right pair."""
+    alpha = 1.5707
+    theta = alpha - 5e-9
+    a, b = np.array([-1.0, 0.0]), np.array([1.0, 0.0])
+    radius, height = 1.0 / math.sin(theta), math.cos(theta) / math.sin(theta)
+    targets = [np.array([radius * math.cos(t), height + radius * math.sin(t)])
+               for t in (1.2, 1.9)][:num_targets]
+    candidates = [a, b]
+    for target, side in zip(targets, (5.0, -5.0)):
+        candidates += [target + [0.0, 5.0], target + [side, 0.0]]
+    return make_instance([[-10, -10], [10, -10], [10, 10], [-10, 10]], (), targets=targets,
+                         candidates=candidates, model='constrained', min_angle_rad=alpha)
+
+
+def _rounded_quarter_pi_rooms():
+    """π/4 typed as 0.7853981637 (3e-10 rad above it) with exact 45-degree pairs."""
+    one = make_instance([[-5, -5], [5, -5], [5, 5], [-5, 5]], (), targets=[[0, 0]],
+                        candidates=[[2, 0], [1, 1], [3, 0]], model='constrained',
+                        min_angle_rad=0.7853981637)
+    two = make_instance([[0, 0], [6, 0], [6, 6], [0, 6]], (),
+                        targets=[[1.0, 0.0], [3.0, 4.0]],
+                        candidates=[[5.0, 2.0], [2.0, 6.0], [4.0, 5.0], [2.0, 1.0], [0.0, 1.0],
+                                    [0.0, 6.0], [0.0, 4.0], [4.0, 2.0], [1.0, 2.0]],
+                        model='constrained', min_angle_rad=0.7853981637, max_distance_m=3.0)
+    return [one, two]
+
+
+def _smallest_checked_cover(instance) -> Optional[int]:
+    """Return the size of the smallest candidate subset the checker accepts (brute force)."""
+    for size in range(2, instance.num_candidates + 1):
+        for subset in itertools.combinations(range(instance.num_candidates), size):
+            if check_placement(instance, instance.candidates[list(subset)],
+                               fine_points=instance.targets).valid:
+                return size
+    return None
+
+
+@pytest.mark.parametrize('instance', [_alpha_near_right_angle_room(1),
+                                      _alpha_near_right_angle_room(2),
+                                      *_rounded_quarter_pi_rooms()])
+def test_every_algorithm_and_the_checker_share_one_angle_test(instance):
+    # The fast mode's table (sin ≥ sin α*·(1 - 1e-12)), the checker (with a relative slack
+    # that reached 1.4e-6 rad near π/2) and pair_is_valid (the exact model: ∠ ≥ α* - 1e-9)
+    # had each tested the angle window their own way: greedy claimed 'optimal' with a
+    # bound above the optimum, greedy and auto called a feasible room infeasible, exact
+    # claimed 'optimal' for 4 where 2 passed the checker.
+    optimum = _smallest_checked_cover(instance)
+    for algorithm in ('exact', 'greedy', 'auto'):
+        if optimum is None:
+            with pytest.raises(InfeasibleError):
+                solve(instance, algorithm=algorithm, time_limit_s=10.0)
+            continue
+        result = solve(instance, algorithm=algorithm, time_limit_s=10.0)
+        assert result.check.valid and result.lower_bound <= optimum <= result.num_sensors
+        if algorithm != 'greedy' or result.status == STATUS_OPTIMAL:
+            assert (result.status, result.num_sensors) == (STATUS_OPTIMAL, optimum), algorithm

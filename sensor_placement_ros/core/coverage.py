@@ -35,7 +35,8 @@ import shapely
 
 from .errors import InvalidRequestError
 from .instance import Instance
-from .models import effective_min_angle, gdop_uncertainty, pair_is_valid, range_uncertainty
+from .models import (angle_window_mask, effective_min_angle, gdop_uncertainty, pair_is_valid,
+                     range_uncertainty)
 from .values import float_array, NOT_A_NUMBER, shown, xy_rows
 from .visibility import visibility_matrix
 from .workspace import grid_points, unique_rows
@@ -314,13 +315,11 @@ class _PairRule:
 
     def __init__(self, instance: Instance) -> None:
         self.instance = instance
-        # The same 1e-9 rad angle tolerance as models.pair_is_valid, and at least the
-        # relative 1e-12 of Coverage.pair_valid (near a right angle 1e-9 rad moves sin∠ by
-        # less than the rounding of |cross| / (d_a d_b)).  Without U* (``uncapped``) the
-        # window is α*'s alone: for the range model U* is an angle window too.
-        self.sin_min = _sin_min(effective_min_angle(instance.model, instance.max_uncertainty,
-                                                    instance.min_angle_rad))
-        self.sin_min_uncapped = _sin_min(instance.min_angle_rad)
+        # The angle test is models.angle_window_mask, as in pair_is_valid.  Without U*
+        # (``uncapped``) the window is α*'s alone: for the range model U* is an angle window
+        # too.
+        self.min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
+                                             instance.min_angle_rad)
         self.limit = instance.max_uncertainty * (1.0 + 1e-12)
         self.d_limit = instance.max_distance_m * (1.0 + 1e-12)
         function = instance.model.function
@@ -377,11 +376,12 @@ class _PairRule:
             value = instance.model(sensors[nearest[:, local_i]], sensors[nearest[:, local_j]],
                                    chunk[:, None, :])
         valid &= np.isfinite(value)
-        # sin∠ = |cross| / (d_a d_b); the window [α, π − α] is sin∠ ≥ sin α.
+        dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
         masks = []
         if uncapped:
-            masks.append(valid & (cross >= self.sin_min_uncapped * product))
-        valid &= cross >= self.sin_min * product
+            masks.append(valid & angle_window_mask(cross, dot, product,
+                                                   self.instance.min_angle_rad))
+        valid &= angle_window_mask(cross, dot, product, self.min_angle)
         if math.isfinite(instance.max_uncertainty):
             valid &= value <= self.limit
         masks.insert(0, valid)
@@ -395,12 +395,6 @@ class _PairRule:
                                     nearest[index, local_j[best]]])
             found.append((chosen, np.where(np.isfinite(chosen)[:, None], pair, -1)))
         return found, bound
-
-
-def _sin_min(angle_rad: float) -> float:
-    """Return the smallest sin∠ the window [angle, π − angle] accepts, with the tolerances."""
-    return min(math.sin(angle_rad - 1e-9), math.sin(angle_rad) * (1.0 - 1e-12)) \
-        if angle_rad > 1e-9 else 0.0
 
 
 def assign(instance: Instance, sensors: np.ndarray, point: np.ndarray,
@@ -512,9 +506,11 @@ def _median_nearest_distance(points: np.ndarray) -> Optional[float]:
     middle = (count - 1) // 2
     enough = float(np.partition(upper, middle)[middle])
     # Start at the spacing of as many points spread evenly over their bounding box (the
-    # search is cheap while the radius is small) and double up to ``enough``.
+    # search is cheap while the radius is small), but no lower than 2^-10 of ``enough``
+    # (a flat box had started it at 1e-136 m: 450 doublings), and double up to ``enough``.
     extent = points.max(axis=0) - points.min(axis=0)
     radius = min(enough, math.sqrt(float(extent[0] * extent[1]) / count) or enough)
+    radius = max(radius, enough * 2.0 ** -10)
     while True:
         nearest = _nearest_within(points, points, radius, positive=True)
         if np.count_nonzero(np.isfinite(nearest)) > middle or radius >= enough:
@@ -527,21 +523,24 @@ def _nearest_within(queries: np.ndarray, sites: np.ndarray, radius: float,
     """
     Return each query's distance to its nearest site within ``radius`` (inf: none) [m].
 
-    The sites are bucketed in square cells of ``radius``; each query looks at its own and
-    the eight neighbouring cells.  ``positive``: a site at distance 0 does not count.
+    The sites are bucketed in square cells of at least ``radius``; each query looks at its
+    own and the eight neighbouring cells.  The cells are at least 2^-30 of the sites'
+    extent, so that their keys fit 64 bits whatever the radius (a radius of 1e-136 m over
+    0.5 m had wrapped them round).  ``positive``: a site at distance 0 does not count.
 
     """
     result = np.full(len(queries), np.inf)
     if len(queries) == 0 or len(sites) == 0 or not radius > 0.0 or not math.isfinite(radius):
         return result
     origin = sites.min(axis=0)
-    site_cells = np.floor((sites - origin) / radius).astype(np.int64)
+    cell = max(radius, float(np.max(sites.max(axis=0) - origin)) * 2.0 ** -30)
+    site_cells = np.floor((sites - origin) / cell).astype(np.int64)
     rows = int(site_cells[:, 1].max()) + 1
     columns = int(site_cells[:, 0].max()) + 1
     site_keys = site_cells[:, 0] * rows + site_cells[:, 1]
     order = np.argsort(site_keys, kind='stable')
     site_keys, sites = site_keys[order], sites[order]
-    query_cells = np.floor(np.clip((queries - origin) / radius, -2.0,
+    query_cells = np.floor(np.clip((queries - origin) / cell, -2.0,
                                    np.array([columns, rows]) + 1.0)).astype(np.int64)
     for dx in (-1, 0, 1):
         for dy in (-1, 0, 1):

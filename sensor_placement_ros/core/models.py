@@ -34,6 +34,7 @@ signature through :func:`make_model`.
 """
 
 from dataclasses import dataclass
+import math
 from typing import Callable, Dict, Tuple
 
 import numpy as np
@@ -43,6 +44,7 @@ from .errors import InvalidRequestError, SensorPlacementError
 __all__ = [
     'UncertaintyModel', 'MODELS', 'get_model', 'make_model', 'pair_geometry',
     'gdop_uncertainty', 'range_uncertainty', 'pair_is_valid', 'effective_min_angle',
+    'angle_window_mask', 'ANGLE_TOLERANCE_RAD',
 ]
 
 UncertaintyFunction = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -207,27 +209,58 @@ def effective_min_angle(model: UncertaintyModel, max_uncertainty: float,
     return min_angle_rad
 
 
+#: Angles within this of the window [α*, π − α*] count as inside it [rad].
+ANGLE_TOLERANCE_RAD = 1e-9
+
+
+def angle_window_mask(cross: np.ndarray, dot: np.ndarray, product: np.ndarray,
+                      min_angle_rad: float,
+                      tolerance_rad: float = ANGLE_TOLERANCE_RAD) -> np.ndarray:
+    """
+    Return where ∠ s_a w s_b lies strictly inside (0, π) and in [α* − tol, π − α* + tol].
+
+    ``cross`` = |a × b|, ``dot`` = a · b and ``product`` = |a|·|b| of the vectors a, b from
+    the target to the two sensors [m^2].  The one angle test of the package: the checker,
+    the planners and the deployment all call it on the same arithmetic, so that they agree
+    to the last bit.  Up to π/4 it tests sin∠ ≥ sin(α* − tol), beyond it |cos∠| ≤
+    cos(α* − tol): each where the function moves fastest, so that the tolerance is resolved
+    (near π/2, sin(α* − 1e-9) rounds to sin α*).
+
+    """
+    valid = cross > 0.0
+    low = min_angle_rad - tolerance_rad
+    if low <= 0.0:
+        return valid
+    if low <= math.pi / 4.0:
+        return valid & (cross >= math.sin(low) * product)
+    return valid & (np.abs(dot) <= math.cos(low) * product)
+
+
 def pair_is_valid(sensor_a: np.ndarray, sensor_b: np.ndarray, targets: np.ndarray,
                   model: UncertaintyModel, max_uncertainty: float = np.inf,
                   min_angle_rad: float = 0.0, max_distance_m: float = np.inf,
-                  angle_tolerance_rad: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
+                  angle_tolerance_rad: float = ANGLE_TOLERANCE_RAD
+                  ) -> Tuple[np.ndarray, np.ndarray]:
     """
     Return (valid, U) for broadcast triples; visibility is the caller's business.
 
     A pair is valid when the angle lies strictly between 0 and π (the target is not collinear
     with both sensors, for every model, user models too), U is finite, U ≤ U* (whenever U* is
     finite; callers pass inf for a constrained model without one), both distances are ≤ D*
-    and the angle lies in [α*, π − α*].
+    and the angle lies in [α*, π − α*] (:func:`angle_window_mask`).
 
     """
-    distance_a, distance_b, angle = pair_geometry(sensor_a, sensor_b, targets)
+    to_a = np.asarray(sensor_a, dtype=float) - np.asarray(targets, dtype=float)
+    to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
+    distance_a = np.hypot(to_a[..., 0], to_a[..., 1])
+    distance_b = np.hypot(to_b[..., 0], to_b[..., 1])
+    cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
+    dot = to_a[..., 0] * to_b[..., 0] + to_a[..., 1] * to_b[..., 1]
     value = model(sensor_a, sensor_b, targets)
-    valid = np.isfinite(value) & (angle > 0.0) & (angle < np.pi)
+    valid = np.isfinite(value) & angle_window_mask(cross, dot, distance_a * distance_b,
+                                                   min_angle_rad, angle_tolerance_rad)
     if np.isfinite(max_uncertainty) and max_uncertainty > 0.0:
         valid &= value <= max_uncertainty * (1.0 + 1e-12)
-    if min_angle_rad > 0.0:
-        valid &= (angle >= min_angle_rad - angle_tolerance_rad) & \
-            (angle <= np.pi - min_angle_rad + angle_tolerance_rad)
     if np.isfinite(max_distance_m):
         limit = max_distance_m * (1.0 + 1e-12)
         valid &= (distance_a <= limit) & (distance_b <= limit)

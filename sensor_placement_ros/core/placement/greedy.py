@@ -62,7 +62,7 @@ from .result import PlacementResult, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
-from ..models import pair_geometry, pair_is_valid
+from ..models import ANGLE_TOLERANCE_RAD, angle_window_mask, pair_geometry, pair_is_valid
 from ..values import is_real
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
@@ -81,16 +81,15 @@ VARIANTS = ('full_window', 'two_stage_full')
 DEFAULT_SEARCH_TIME_S = 0.3
 #: The local search stops after this many swap steps without a smaller cover.
 DEFAULT_PATIENCE = 3000
-#: The most valid pairs the fast mode's table may hold: three int64 arrays of about 1.2 GB
-#: (and as much again while it is built); an instance with more is refused with
-#: TooLargeError (``auto`` then runs the exact solver without the fast mode's start).
+#: The most valid pairs the fast mode's table may hold; an instance with more is refused with
+#: TooLargeError (``auto`` then runs the exact solver without the fast mode's start).  Below
+#: 32,768 targets and candidates the table takes 6 bytes a pair (300 MB at this limit, and
+#: as much again while it is built) and the sparse validity 8 more, plus 16 while it is built.
 MAX_TABLE_PAIRS = 50_000_000
 #: Seconds between two progress lines of one long step of the fast mode.
 PROGRESS_PERIOD_S = 2.0
 #: Number of the most promising pairs whose exact gain is evaluated at each greedy step.
 _TOP_PAIRS = 8
-#: Angle tolerance [rad] of the half-window test, the same as pair_is_valid uses.
-_ANGLE_TOLERANCE_RAD = 1e-9
 
 
 @dataclass
@@ -99,7 +98,10 @@ class PairTable:
     Every valid pair of every target, sorted by target (a CSR layout).
 
     Pair p is valid for target ``target[p]`` and joins candidates ``first[p] < second[p]``;
-    the pairs of target t are ``target_start[t]:target_start[t + 1]``.
+    the pairs of target t are ``target_start[t]:target_start[t + 1]``.  ``target`` and
+    ``first`` / ``second`` hold indices in the narrowest type that fits (see
+    :func:`_index_type`; int16 below 32,768), so an expression combining them must widen
+    first (:func:`_flat_index`): ``target * num_candidates`` would wrap around.
     """
 
     num_targets: int
@@ -129,6 +131,21 @@ class PairTable:
     def live_pairs(self, selected: np.ndarray) -> np.ndarray:
         """Return the indices of the pairs whose both candidates are ``selected``."""
         return np.flatnonzero(selected[self.first] & selected[self.second])
+
+
+def _index_type(count: int) -> type:
+    """Return the narrowest signed integer type holding the indices 0, ..., count − 1."""
+    if count < 2 ** 15:
+        return np.int16
+    return np.int32 if count < 2 ** 31 else np.int64
+
+
+def _flat_index(rows: np.ndarray, cols: np.ndarray, num_cols: int) -> np.ndarray:
+    """Return ``rows * num_cols + cols`` computed in int64, whatever the inputs' types."""
+    flat = np.asarray(rows).astype(np.int64)
+    flat *= num_cols
+    flat += cols
+    return flat
 
 
 def _ranges(starts: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -172,12 +189,13 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
     pairs are valid; ``progress`` gets a line every :data:`PROGRESS_PERIOD_S` while the
     table is built.
 
-    The window is tested the way the checker tests it, sin∠ ≥ sin α* up to a relative
-    1e-12 on the target→candidate ray vectors; that implies the angle test of
-    :func:`~sensor_placement_ros.core.models.pair_is_valid` (∠ within [α*, π − α*] up to
-    1e-9 rad), so a pair here is valid for either.  For angle-window models (no
-    distance-dependent U*) that is the whole test; otherwise, or with ``exact_test``,
-    :meth:`Coverage.pair_valid` also decides.
+    The window is tested by :func:`~sensor_placement_ros.core.models.angle_window_mask` on
+    the target→candidate ray vectors, the arithmetic of
+    :func:`~sensor_placement_ros.core.models.pair_is_valid` and of the checker, so that the
+    three agree to the last bit (a stricter test here had dropped pairs the others accept:
+    false 'infeasible' verdicts and a packing bound above the optimum).  For angle-window
+    models (no distance-dependent U*) that is the whole test; otherwise, or with
+    ``exact_test``, :meth:`Coverage.pair_valid` also decides.
 
     """
     visible = coverage.visible
@@ -192,8 +210,10 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
     ray_x = instance.candidates[cols, 0] - instance.targets[rows, 0]
     ray_y = instance.candidates[cols, 1] - instance.targets[rows, 1]
     ray_length = np.hypot(ray_x, ray_y)
-    sin_min = math.sin(alpha) * (1.0 - 1e-12) if alpha > 0.0 else 0.0
     max_pairs = MAX_TABLE_PAIRS if max_pairs is None else int(max_pairs)
+    # The table's pieces are gathered from narrow copies of the (target, candidate) indices.
+    narrow_rows = rows.astype(_index_type(num_targets))
+    narrow_cols = cols.astype(_index_type(num_candidates))
     pieces = []
     kept = 0
     report = _Reporter(progress)
@@ -210,7 +230,8 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
         within = np.arange(len(left), dtype=np.int64) - np.repeat(block_offsets, partners)
         right = left + 1 + within
         cross = np.abs(ray_x[left] * ray_y[right] - ray_y[left] * ray_x[right])
-        keep = (cross > 0.0) & (cross >= sin_min * (ray_length[left] * ray_length[right]))
+        dot = ray_x[left] * ray_x[right] + ray_y[left] * ray_y[right]
+        keep = angle_window_mask(cross, dot, ray_length[left] * ray_length[right], alpha)
         if not by_vectors:
             keep[keep] = coverage.pair_valid(rows[left[keep]], cols[left[keep]],
                                              cols[right[keep]])
@@ -222,15 +243,16 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
                 f'pairs (the first {block_end:,} of {num_targets:,} targets have {kept:,}); '
                 f'use a coarser candidate_spacing or target_spacing, a smaller max_distance, '
                 f'or algorithm exact')
-        pieces.append((rows[left].astype(np.int64), cols[left].astype(np.int64),
-                       cols[right].astype(np.int64)))
+        pieces.append((narrow_rows[left], narrow_cols[left], narrow_cols[right]))
         block_start = block_end
         report(lambda: f'fast mode: valid pairs of {block_end:,} of {num_targets:,} targets '
                        f'({kept:,} so far)')
     if pieces:
         target, first, second = (np.concatenate(part) for part in zip(*pieces))
     else:
-        target = first = second = np.zeros(0, dtype=np.int64)
+        target = np.zeros(0, narrow_rows.dtype)
+        first = second = np.zeros(0, narrow_cols.dtype)
+    del pieces
     return PairTable(num_targets, num_candidates, target, first, second,
                      _starts(target, num_targets))
 
@@ -248,8 +270,8 @@ def packing_lower_bound(table: PairTable) -> int:
     if len(coverable) == 0:
         return 0
     useful = np.zeros(table.num_targets * table.num_candidates, dtype=bool)
-    useful[table.target * table.num_candidates + table.first] = True
-    useful[table.target * table.num_candidates + table.second] = True
+    useful[_flat_index(table.target, table.first, table.num_candidates)] = True
+    useful[_flat_index(table.target, table.second, table.num_candidates)] = True
     useful = useful.reshape(table.num_targets, table.num_candidates)
     sizes = useful.sum(axis=1)
     used = np.zeros(table.num_candidates, dtype=bool)
@@ -302,17 +324,19 @@ class _SparseValidity:
     def __init__(self, table: PairTable) -> None:
         self.table = table
         # Per candidate, the (target, partner) of each of its pairs, grouped by candidate:
-        # one stable sort of the pairs' ends (a radix sort for 16-bit keys), in 32 bits
-        # where the numbers fit, since these arrays hold two entries per pair.
-        narrow = np.int32 if max(table.num_targets, table.num_candidates) < 2 ** 31 \
-            else np.int64
-        key = np.uint16 if table.num_candidates < 2 ** 16 else narrow
-        first, second = table.first.astype(narrow), table.second.astype(narrow)
+        # one stable sort of the pairs' ends (a radix sort for 16-bit keys), in the narrow
+        # index types of _index_type, since these arrays hold two entries per pair.
+        num_c = table.num_candidates
+        target = table.target.astype(_index_type(table.num_targets), copy=False)
+        first = table.first.astype(_index_type(num_c), copy=False)
+        second = table.second.astype(_index_type(num_c), copy=False)
         ends = np.concatenate([first, second])
-        order = np.argsort(ends.astype(key), kind='stable')
-        self.start = _starts(ends, table.num_candidates)
-        del ends
-        target = table.target.astype(narrow)
+        key = ends.astype(np.uint16) if ends.itemsize > 2 and num_c < 2 ** 16 else ends
+        order = np.argsort(key, kind='stable')
+        del key, ends
+        self.start = np.concatenate(
+            [[0], np.cumsum(np.bincount(first, minlength=num_c)
+                            + np.bincount(second, minlength=num_c))]).astype(np.int64)
         self.target = np.concatenate([target, target])[order]
         self.partner = np.concatenate([second, first])[order]
 
@@ -326,7 +350,7 @@ class _SparseValidity:
         table = self.table
         num_c = table.num_candidates
         pairs = table.pairs_of(np.flatnonzero(targets))
-        counts = np.bincount(table.first[pairs] * num_c + table.second[pairs],
+        counts = np.bincount(_flat_index(table.first[pairs], table.second[pairs], num_c),
                              minlength=num_c * num_c).reshape(num_c, num_c)
         return counts + counts.T
 
@@ -648,10 +672,12 @@ def _satisfy_checker(instance: Instance, table: PairTable,
     """
     Run the checker; add sensors for any target it rejects although the table covers it.
 
-    The table and the checker can disagree on an angle within ~1e-9 rad of the window's
-    edge.  For each rejected target the valid pair whose farther sensor is nearest is added
-    (in later rounds the next nearest).  Returns (indices, check, number of repair rounds);
-    raises SolverError if the checker still disagrees.
+    The table and the checker share one angle test and U formula, so they should not
+    disagree; this is the safety net should they ever do (a user model that answers
+    differently for the same pair in two calls, say).  For each rejected target the valid
+    pair whose farther sensor is nearest is added (in later rounds the next nearest).
+    Returns (indices, check, number of repair rounds); raises SolverError if the checker
+    still disagrees.
 
     """
     check = check_placement(instance, instance.candidates[indices],
@@ -787,7 +813,7 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     # R''(s) of the paper: s sees w within D* and makes the half window with s1(w).
     guard, _ = pair_is_valid(candidates[s1][:, None, :], candidates[None, :, :],
                              targets[:, None, :], instance.model, math.inf, half_angle,
-                             instance.max_distance_m, _ANGLE_TOLERANCE_RAD)
+                             instance.max_distance_m, ANGLE_TOLERANCE_RAD)
     guard &= coverage.visible & (np.arange(instance.num_candidates)[None, :] != s1[:, None])
     placed = _mask(c1, instance.num_candidates)
     pending = ~(guard & placed[None, :]).any(axis=1) if first_stage_free \

@@ -69,3 +69,13 @@ def test_fast_mode_and_auto_bounds_agree_with_the_optimum(name):
     assert fast.lower_bound <= optimum.num_sensors
     assert auto.num_sensors == optimum.num_sensors
     assert fast.check.valid and auto.check.valid and optimum.check.valid
+
+
+def test_the_constant_factor_result_reports_its_verification_grid():
+    # Its checker had been given plain points: the report named no spacing, so a grid the
+    # point limit had coarsened would not have said so.
+    result = solve(_open_room(6.0, 4.0, 4.0, seed=0), algorithm='constant_factor')
+    assert result.check.verification_planning_spacing_m == 1.0
+    assert result.check.verification_spacing_m == pytest.approx(0.25)
+    assert not result.check.verification_coarsened
+    assert 'verification grid (0.25 m)' in result.check.message

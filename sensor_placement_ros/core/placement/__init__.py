@@ -42,7 +42,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .result import PlacementResult, relative_gap, STATUS_FEASIBLE, STATUS_OPTIMAL
-from ..coverage import build_coverage, check_placement, verification_points
+from ..coverage import build_coverage, check_placement, verification_grid
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance, make_instance, SizeLimits
 from ..values import is_real
@@ -228,7 +228,7 @@ def _solve_constant_factor(instance: Instance, cover_disks: int) -> PlacementRes
     open_plane = open_plane_instance(instance, placement.sensors,
                                      placement.guaranteed_uncertainty)
     check = check_placement(open_plane, placement.sensors,
-                            fine_points=verification_points(instance))
+                            fine_points=verification_grid(instance))
     count = len(placement.sensors)
     return PlacementResult(
         status=STATUS_OPTIMAL if placement.lower_bound >= count else STATUS_FEASIBLE,

@@ -565,50 +565,78 @@ def test_best_pairs_match_an_index_order_brute_force_on_lattice_ties(model, thre
 def test_explicit_targets_are_verified_near_them_on_a_finer_grid():
     # 25 targets on a 0.5 m lattice (0.5 … 2.5) in the corner of a 10 m room: the planning
     # spacing is 0.5 m (the median distance to the nearest other target), so the grid is
-    # 0.125 m, and only its points within 0.5 m of a target are kept: the square
-    # [0.5, 2.5]² and a margin of 0.5 m round it, none in the rest of the room.
+    # 0.125 m, and only its points within 2 x 0.5 m of a target are kept: the square
+    # [0.5, 2.5]² and a margin of 1 m round it, none in the rest of the room.
     room = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
     lattice = np.arange(0.5, 3.0, 0.5)
     targets = np.array([[x, y] for x in lattice for y in lattice])
     instance = make_instance(room, targets=targets, candidates=[[0, 0], [3, 0], [0, 3]],
                              max_uncertainty=1e6)
     fine = verification_points(instance)
-    assert np.diff(np.unique(fine[:, 0])) == pytest.approx(0.125)
     distance = np.hypot(*(fine[:, None, :] - targets[None, :, :]).transpose(2, 0, 1)).min(1)
-    assert distance.max() <= 0.5 + 1e-9
-    assert fine.min() == pytest.approx(0.0625) and fine.max() == pytest.approx(2.9375)
+    assert distance.max() <= 1.0 + 1e-9
+    # The room's corner (0, 0) is within 1 m of (0.5, 0.5), so it is verified too.
+    assert [0.0, 0.0] in fine.tolist()
+    fine = fine[np.any(fine != 0.0, axis=1)]
+    assert np.diff(np.unique(fine[:, 0])) == pytest.approx(0.125)
+    assert fine.min() == pytest.approx(0.0625) and fine.max() == pytest.approx(3.4375)
     # Every point of [0.5, 2.5]² on the grid (16 x 16 cell centres) is among them.
     inner = np.all((fine >= 0.5) & (fine <= 2.5), axis=1)
     assert int(inner.sum()) == 16 * 16
     check = check_placement(instance, instance.candidates)
     assert check.verification_planning_spacing_m == pytest.approx(0.5)
     assert check.verification_spacing_m == pytest.approx(0.125)
-    assert check.verification_points == len(fine)
+    assert check.verification_points == len(verification_points(instance))
+
+
+def test_the_grid_of_random_targets_covers_the_gaps_between_them():
+    # Within one median nearest-neighbour distance of a target, the grid had left out half
+    # of a room of uniformly random targets: the gaps between them, where the worst U lies.
+    from sensor_placement_ros.core.coverage import verification_grid
+    room = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    targets = np.random.default_rng(5).uniform(0.0, 1.0, size=(65, 2))
+    grid = verification_grid(make_instance(room, targets=targets, candidates=[[0, 0], [1, 0]],
+                                           max_uncertainty=1e6))
+    full = (1.0 / grid.spacing_m) ** 2
+    assert 0.85 * full <= len(grid.points) <= 1.1 * full + 4
 
 
 def test_the_planning_spacing_of_explicit_targets_is_the_median_nearest_distance():
     from sensor_placement_ros.core.coverage import verification_grid
     room = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
-    # Nearest distances 1, 1, 2, 2 (lower median 1); sqrt(area / |W|) would say 5 m.
+    # Nearest distances 1, 1, 2, 2 (lower median d = 1); their box grown by d / 2 is 4 m x 3 m,
+    # sqrt(12 / 4) = 1.73 m (sqrt(room area / |W|) would say 5 m); 2d = 2 m does not bind.
     irregular = make_instance(room, targets=[[1, 1], [2, 1], [4, 1], [4, 3]],
                               candidates=CORNERS, max_uncertainty=1e6)
-    assert verification_grid(irregular).planning_spacing_m == pytest.approx(1.0)
-    assert verification_grid(irregular).spacing_m == pytest.approx(0.25)
+    assert verification_grid(irregular).planning_spacing_m == pytest.approx(math.sqrt(3.0))
+    assert verification_grid(irregular).spacing_m == pytest.approx(math.sqrt(3.0) / 4)
+    # Two tight clusters far apart: the box is mostly empty, 2d binds.
+    clusters = make_instance(room, targets=[[1, 1], [1.1, 1], [1, 1.1], [9, 9], [9.1, 9],
+                                            [9, 9.1]], candidates=CORNERS, max_uncertainty=1e6)
+    assert verification_grid(clusters).planning_spacing_m == pytest.approx(0.2)
+    # A line of targets 0.4 m apart: their spacing along it.
+    line = make_instance(room, targets=[[1 + 0.4 * k, 5] for k in range(20)],
+                         candidates=CORNERS, max_uncertainty=1e6)
+    assert verification_grid(line).planning_spacing_m == pytest.approx(0.4)
     # Random targets: the same as a brute force over all pairs.
     targets = np.random.default_rng(3).uniform(0.0, 10.0, size=(400, 2))
     spread = make_instance(room, targets=targets, candidates=CORNERS, max_uncertainty=1e6)
     distance = np.hypot(*(targets[:, None, :] - targets[None, :, :]).transpose(2, 0, 1))
     np.fill_diagonal(distance, np.inf)
     nearest = np.sort(distance.min(axis=1))
-    assert verification_grid(spread).planning_spacing_m == pytest.approx(nearest[199],
-                                                                         rel=1e-12)
+    from sensor_placement_ros.core.coverage import _median_nearest_distance
+    assert _median_nearest_distance(targets) == pytest.approx(nearest[199], rel=1e-12)
+    low, high = targets.min(axis=0) - nearest[199] / 2, targets.max(axis=0) + nearest[199] / 2
+    area = np.prod(np.minimum(high, 10.0) - np.maximum(low, 0.0))
+    assert verification_grid(spread).planning_spacing_m == pytest.approx(
+        min(2 * nearest[199], math.sqrt(area / 400)), rel=1e-9)
 
 
-@pytest.mark.parametrize('targets, spacing', [
+@pytest.mark.parametrize('targets, nearest', [
     ([[0.0, 0.0], [0.5, 3.27211593e-271]], 0.5),                 # hypothesis found it
     ([[0.0, 0.0], [0.5, 0.0], [0.25, 1e-200], [0.75, 1e-200]], 0.25),
     ([[0.0, 0.0], [1e-12, 0.0], [1.0, 1.0 - 1e-12], [1.0, 1.0]], 1e-12)])
-def test_the_nearest_distance_search_holds_in_flat_or_tiny_geometry(targets, spacing):
+def test_the_nearest_distance_search_holds_in_flat_or_tiny_geometry(targets, nearest):
     # A flat bounding box had made the search radius 1e-136 m, its cell keys wrapped round
     # in int64 ('invalid value encountered in cast') and it doubled 450 times.
     import warnings
@@ -620,7 +648,10 @@ def test_the_nearest_distance_search_holds_in_flat_or_tiny_geometry(targets, spa
         warnings.simplefilter('error')
         grid = verification_grid(instance)
         check_placement(instance, instance.candidates)
-    assert grid.planning_spacing_m == pytest.approx(spacing, rel=1e-9)
+    from sensor_placement_ros.core.coverage import _median_nearest_distance
+    assert _median_nearest_distance(np.array(targets, dtype=float)) == pytest.approx(
+        nearest, rel=1e-9)
+    assert 0.0 < grid.planning_spacing_m <= 2 * nearest * (1 + 1e-9)
 
 
 def test_a_grid_coarsened_by_its_point_limit_says_so():

@@ -439,15 +439,23 @@ class VerificationGrid:
         return self.effective_factor < self.factor * (1.0 - 1e-9)
 
 
+#: The verification grid of explicit targets covers the free space within this many
+#: planning spacings of some target (within one, it left out a third of a room of uniformly
+#: random targets: the gaps between them, where the worst case lies).
+NEAR_TARGET_SPACINGS = 2.0
+
+
 def verification_grid(instance: Instance, factor: int = 4,
                       max_points: int = 200_000) -> VerificationGrid:
     """
     Return a grid ``factor`` times finer than the planning grid, over the free space.
 
-    With explicit targets the planning spacing h is the median distance from a target to the
-    nearest other target (sqrt(area / |W|) for a single one) and the grid keeps only the
-    points within h of some target: the region between the targets and a margin of one
-    spacing round them, not parts of the workspace nobody asked about.  The spacing is at
+    With explicit targets the planning spacing h is the spacing at which they sample the
+    free space of their bounding box grown by half their median nearest-neighbour distance
+    d, sqrt(area / |W|) (a lattice of spacing s gives s, a line of targets their spacing
+    along it), but at most 2d (clusters fill little of their box); the grid keeps only the points within
+    :data:`NEAR_TARGET_SPACINGS` h of some target: the region between the targets and a
+    margin round them, not parts of the workspace nobody asked about.  The spacing is at
     least sqrt(area / ``max_points``) of the region sampled; when that makes the grid
     coarser than h / ``factor`` the result says so (``coarsened``).
 
@@ -463,17 +471,25 @@ def verification_grid(instance: Instance, factor: int = 4,
                                        max_points=4 * max_points)
         return VerificationGrid(points, spacing, float(planning), int(factor))
     targets = unique_rows(instance.targets)
-    planning = _median_nearest_distance(targets)
-    if planning is None:
+    nearest = _median_nearest_distance(targets)
+    if nearest is None:
         planning = math.sqrt(workspace.area_m2 / max(1, len(targets)))
-    low, high = targets.min(axis=0) - planning, targets.max(axis=0) + planning
+    else:
+        # Half a spacing round the targets: a lattice of spacing s gives exactly s, a line of
+        # them their spacing along it.
+        low, high = targets.min(axis=0) - nearest / 2, targets.max(axis=0) + nearest / 2
+        box = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
+        planning = min(2.0 * nearest, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
+            else 2.0 * nearest
+    reach = NEAR_TARGET_SPACINGS * planning
+    low, high = targets.min(axis=0) - reach, targets.max(axis=0) + reach
     region = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
     spacing = max(planning / factor, math.sqrt(max(region.area, 0.0) / max_points))
     points = grid_points(region, spacing, max_points=4 * max_points) if region.area > 0.0 \
         else np.zeros((0, 2))
     if instance.include_boundary_vertices:
         points = unique_rows(np.vstack([points, workspace.boundary_vertices()]))
-    near = np.isfinite(_nearest_within(points, targets, planning * (1.0 + 1e-9)))
+    near = np.isfinite(_nearest_within(points, targets, reach * (1.0 + 1e-9)))
     return VerificationGrid(points[near], spacing, float(planning), int(factor))
 
 

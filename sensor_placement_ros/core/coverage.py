@@ -453,9 +453,10 @@ def verification_grid(instance: Instance, factor: int = 4,
     With explicit targets the planning spacing h is the spacing at which they sample the
     free space of their bounding box grown by half their median nearest-neighbour distance
     d, sqrt(area / |W|) (a lattice of spacing s gives s, a line of targets their spacing
-    along it), but at most 2d (clusters fill little of their box); the grid keeps only the points within
-    :data:`NEAR_TARGET_SPACINGS` h of some target: the region between the targets and a
-    margin round them, not parts of the workspace nobody asked about.  The spacing is at
+    along it), but at most 2d (clusters fill little of their box); the grid keeps only the
+    points within :data:`NEAR_TARGET_SPACINGS` h of some target: the region between the
+    targets and a margin round them, not parts of the workspace nobody asked about.  The
+    spacing is at
     least sqrt(area / ``max_points``) of the region sampled; when that makes the grid
     coarser than h / ``factor`` the result says so (``coarsened``).
 

@@ -19,7 +19,9 @@ Every study runs on both instance families of ``benchmarks.instances``: ``unifor
 points, the default) and ``grid`` (the paper's grids: degenerate, the hard case).
 
 1. Structure: building visibility, coverage and the cut oracle (the window structure) for
-   each size up to 2,000 × 800, with its peak resident memory, each in a fresh process.
+   each size up to 2,000 × 800, with its peak resident memory and its increase over the
+   process's baseline (both measured after the instance is generated), each in a fresh
+   process.
    Target: 2,000 × 800 in under 10 s and 2 GiB.
 2. Ladder: the default (``solve_exact`` with ``auto``: windows formulation, branch-and-cut)
    on several seeds per size, each in a fresh process (paper-size instances three times in
@@ -31,18 +33,18 @@ points, the default) and ``grid`` (the paper's grids: degenerate, the hard case)
    branch-and-cut.  Target: the default at least 100× faster than the paper's formulation.
 
 Times are wall-clock on the machine the report names; ``solve_s`` is the whole
-``solve_exact`` call (check included), ``search_s`` the part under the time limit.
+``solve_exact`` call (cut oracle, coverability check, search and checker; not the instance,
+the visibility and coverage, the process start or the warm-up), ``search_s`` the part under
+the time limit.  A child that dies or gives no result in time is an error row, and an
+errored row is a miss in every verdict.
 ``python benchmarks/bench_exact.py [--quick] [--json PATH]`` prints markdown tables (progress on
 stderr); ``--quick`` runs in about a minute, in-process; ``--json`` also writes the raw rows.
 """
 
 import argparse
-import importlib
 import json
 import math
-import multiprocessing
 from pathlib import Path
-import resource
 import statistics
 import sys
 import time
@@ -52,6 +54,7 @@ if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.instances import make_benchmark_instance, SAMPLINGS  # noqa: E402
+from benchmarks.isolation import MemoryWindow, peak_rss_bytes, run_isolated  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.placement.cuts import CutOracle  # noqa: E402
 from sensor_placement_ros.core.placement.exact import (  # noqa: E402
@@ -84,16 +87,30 @@ STRUCTURE_TARGET_BYTES = 2 * 2**30
 SPEEDUP_TARGET = 100.0
 
 
+#: A structure child that gives no result within this many seconds is killed (an error row).
+STRUCTURE_TIMEOUT_S = 900.0
+#: The structure's growth exponents are fitted on this many of the largest sizes (the small
+#: ones are dominated by fixed costs: the interpreter's pages and per-call overheads).
+FIT_SIZES = 3
+
+
 def _peak_rss_bytes() -> int:
     """Return this process's peak resident set size [bytes] (Linux reports KiB)."""
-    return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
+    return peak_rss_bytes()
 
 
 def measure_structure(num_targets: int, num_candidates: int, seed: int = 0,
                       sampling: str = 'uniform') -> Dict[str, Any]:
-    """Time visibility + coverage, the coverability check and the cut oracle; peak memory."""
+    """
+    Time visibility + coverage, the coverability check and the cut oracle; their memory.
+
+    The instance is generated first (its generator builds the coverage of a larger batch of
+    targets); the high-water mark is then reset, so ``peak_rss_bytes`` is the process's peak
+    while the structure is built and ``structure_increase_bytes`` that peak minus the
+    resident set just before (``peak_reset``: the mark could be reset).
+    """
     instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
-    before = _peak_rss_bytes()
+    memory = MemoryWindow().start()
     started = time.perf_counter()
     coverage = build_coverage(instance)
     coverage_s = time.perf_counter() - started
@@ -103,14 +120,15 @@ def measure_structure(num_targets: int, num_candidates: int, seed: int = 0,
     started = time.perf_counter()
     oracle = CutOracle(coverage)
     oracle_s = time.perf_counter() - started
-    peak = _peak_rss_bytes()
+    memory.stop()
     return {'sampling': sampling, 'num_targets': num_targets, 'num_candidates': num_candidates,
             'visible_pairs': int(coverage.visible.sum()), 'coverage_s': coverage_s,
             'coverable_s': coverable_s, 'oracle_s': oracle_s,
             'structure_s': coverage_s + coverable_s + oracle_s,
             'windows': oracle.num_windows, 'full_model_nonzeros': oracle.full_model_nonzeros(),
-            'coverable': int(coverable.sum()), 'peak_rss_bytes': peak,
-            'rss_growth_bytes': peak - before}
+            'coverable': int(coverable.sum()), 'peak_rss_bytes': memory.peak_bytes,
+            'baseline_rss_bytes': memory.baseline_bytes,
+            'structure_increase_bytes': memory.increase_bytes, 'peak_reset': memory.reset}
 
 
 def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s: float,
@@ -171,30 +189,32 @@ def _warm_up(solver: str, formulation: str) -> None:
         warm_up_solver(solver)
 
 
-def _child(queue, function_name: str, args: Sequence[Any]) -> None:
-    try:
-        queue.put(('ok', globals()[function_name](*args)))
-    except Exception as error:   # reported, not hidden: the row carries the error
-        queue.put(('error', f'{type(error).__name__}: {error}'))
+def _timeout_s(function: Callable[..., Dict[str, Any]], args: Sequence[Any]) -> float:
+    """Return how long to wait for a child's result: generous, from the time limit."""
+    if function is measure_solve:
+        time_limit_s = float(args[3])
+        runs = int(args[8]) if len(args) > 8 else 1
+        # Warm-up, instance, coverage and checker on top of each run's limit, doubled.
+        return 300.0 + 2.0 * (max(1, runs) + 1) * time_limit_s
+    return STRUCTURE_TIMEOUT_S
 
 
-def _isolated(function: Callable[..., Dict[str, Any]], *args: Any) -> Dict[str, Any]:
+def _isolated(function: Callable[..., Dict[str, Any]], *args: Any,
+              timeout_s: Optional[float] = None) -> Dict[str, Any]:
     """Run ``function(*args)`` in a fresh process (clean timing and peak memory)."""
-    context = multiprocessing.get_context('spawn')
-    queue = context.Queue()
-    # The target must be importable by name in the child, however this file was loaded.
-    target = importlib.import_module('benchmarks.bench_exact')._child
-    process = context.Process(target=target, args=(queue, function.__name__, args))
-    process.start()
-    status, value = queue.get()
-    process.join()
-    if status != 'ok':
-        return {'error': value}
-    return value
+    # The function must be importable by name in the child, however this file was loaded.
+    return run_isolated('benchmarks.bench_exact', function.__name__, args,
+                        _timeout_s(function, args) if timeout_s is None else timeout_s)
 
 
 def _run(function, isolated: bool, *args) -> Dict[str, Any]:
-    return _isolated(function, *args) if isolated else function(*args)
+    """Run ``function(*args)``, in a fresh process when ``isolated``; an error gives a row."""
+    if isolated:
+        return _isolated(function, *args)
+    try:
+        return function(*args)
+    except Exception as error:   # the same error row as from a fresh process
+        return {'error': f'{type(error).__name__}: {error}'}
 
 
 def _slope(rows: List[Dict[str, Any]], key: str) -> float:
@@ -217,18 +237,47 @@ def _say(message: str) -> None:
 def _ladder_targets(sampling: str, rows: List[Dict[str, Any]], num_targets: int,
                     num_candidates: int, target_s: Optional[float],
                     target_gap: float) -> Optional[Dict[str, Any]]:
+    """Return one size's verdict; an errored instance counts as a miss (``errors``)."""
     good = [r for r in rows if 'error' not in r]
-    if target_s is None or not good:
+    errors = len(rows) - len(good)
+    if target_s is None or not rows:
         return None
     met = [r for r in good if r['gap'] <= target_gap + 1e-12 and r['solve_s'] <= target_s]
     return {'sampling': sampling, 'size': f'{num_targets} × {num_candidates}',
             'target': f'{"optimal" if target_gap == 0 else "gap ≤ 2 %"} in < {target_s:g} s',
-            'met': f'{len(met)} of {len(good)}', 'all_met': len(met) == len(good),
-            'max_solve_s': max(r['solve_s'] for r in good),
-            'slowest_run_s': max(r.get('slowest_s', r['solve_s']) for r in good),
+            'met': f'{len(met)} of {len(rows)}'
+                   + (f', {errors} error{"s" if errors > 1 else ""}' if errors else ''),
+            'all_met': len(met) == len(rows), 'errors': errors,
+            'max_solve_s': max((r['solve_s'] for r in good), default=None),
+            'slowest_run_s': max((r.get('slowest_s', r['solve_s']) for r in good),
+                                 default=None),
             'runs_over': sum(r.get('slowest_s', r['solve_s']) > target_s for r in good),
-            'median_solve_s': statistics.median(r['solve_s'] for r in good),
-            'max_gap': max(r['gap'] for r in good)}
+            'median_solve_s': statistics.median(r['solve_s'] for r in good) if good else None,
+            'max_gap': max((r['gap'] for r in good), default=None)}
+
+
+def _structure_verdict(rows: List[Dict[str, Any]]) -> Dict[str, Any]:
+    """Judge the structure target on the largest size attempted (failed or not)."""
+    largest = max(rows, key=lambda r: r['num_targets'] * r['num_candidates'])
+    good = sorted((r for r in rows if 'error' not in r),
+                  key=lambda r: r['num_targets'] * r['num_candidates'])
+    fitted = good[-FIT_SIZES:]
+    verdict: Dict[str, Any] = {
+        'largest': f'{largest["num_targets"]} × {largest["num_candidates"]}',
+        'errors': len(rows) - len(good),
+        'fit_sizes': [f'{r["num_targets"]} × {r["num_candidates"]}' for r in fitted],
+        'time_slope': _slope(fitted, 'structure_s'),
+        'memory_slope': _slope(fitted, 'structure_increase_bytes')}
+    if 'error' in largest:
+        verdict.update(error=largest['error'], seconds=None, peak_rss_gib=None,
+                       increase_gib=None, met=False)
+        return verdict
+    verdict.update(seconds=largest['structure_s'],
+                   peak_rss_gib=largest['peak_rss_bytes'] / 2**30,
+                   increase_gib=largest['structure_increase_bytes'] / 2**30,
+                   met=bool(largest['structure_s'] < STRUCTURE_TARGET_S
+                            and largest['peak_rss_bytes'] < STRUCTURE_TARGET_BYTES))
+    return verdict
 
 
 def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, Any]:
@@ -238,7 +287,7 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
     for sampling in samplings:
         for t, c in (STRUCTURE_SIZES[:3] if quick else STRUCTURE_SIZES):
             structure.append(dict(_run(measure_structure, isolated, t, c, 0, sampling),
-                                  sampling=sampling))
+                                  sampling=sampling, num_targets=t, num_candidates=c))
             _say(f'structure {sampling} {t} x {c}: {structure[-1].get("structure_s")}')
     ladder = []
     targets = []
@@ -249,7 +298,8 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
             for seed in seeds:
                 row = _run(measure_solve, isolated, num_targets, num_candidates, seed, limit,
                            'auto', 'auto', 0.0, sampling, runs)
-                rows.append(dict(row, sampling=sampling, seed=seed))
+                rows.append(dict(row, sampling=sampling, seed=seed, num_targets=num_targets,
+                                 num_candidates=num_candidates))
                 _say(f'ladder {sampling} {num_targets} x {num_candidates} seed {seed}: '
                      f'{row.get("status")} {row.get("sensors")} (bound '
                      f'{row.get("lower_bound")}) in {row.get("solve_s")}')
@@ -267,41 +317,36 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
         for seed in seeds:
             default = _run(measure_solve, isolated, num_targets, num_candidates, seed, limit,
                            'auto', 'auto', 0.0, sampling)
-            comparison.append(dict(default, case='default', sampling=sampling, seed=seed))
+            comparison.append(dict(default, case='default', sampling=sampling, seed=seed,
+                                   num_targets=num_targets, num_candidates=num_candidates))
             for solver in (mip_solvers[:1] if quick else mip_solvers):
                 for formulation in formulations:
                     row = _run(measure_solve, isolated, num_targets, num_candidates, seed,
                                limit, solver, formulation, 0.0, sampling)
                     comparison.append(dict(row, case=f'{solver} {formulation}', seed=seed,
                                            solver=solver, formulation=formulation,
-                                           sampling=sampling))
+                                           sampling=sampling, num_targets=num_targets,
+                                           num_candidates=num_candidates))
                     _say(f'comparison {sampling} seed {seed} {solver} {formulation}: '
                          f'{row.get("solve_s")}')
     speedups = _speedups(comparison)
-    structure_ok = [r for r in structure if 'error' not in r]
     summary: Dict[str, Any] = {'speedup_target': SPEEDUP_TARGET,
                                'structure_target': f'< {STRUCTURE_TARGET_S:g} s and < 2 GiB'}
     for sampling in samplings:
-        rows = [r for r in structure_ok if r['sampling'] == sampling]
-        if not rows:
-            continue
-        largest = max(rows, key=lambda r: r['num_targets'] * r['num_candidates'])
-        summary[f'structure_{sampling}'] = {
-            'largest': f'{largest["num_targets"]} × {largest["num_candidates"]}',
-            'seconds': largest['structure_s'],
-            'peak_rss_gib': largest['peak_rss_bytes'] / 2**30,
-            'met': bool(largest['structure_s'] < STRUCTURE_TARGET_S
-                        and largest['peak_rss_bytes'] < STRUCTURE_TARGET_BYTES),
-            'time_slope': _slope(rows, 'structure_s'),
-            'memory_slope': _slope(rows, 'peak_rss_bytes')}
+        rows = [r for r in structure if r['sampling'] == sampling]
+        if rows:
+            summary[f'structure_{sampling}'] = _structure_verdict(rows)
     for solver in mip_solvers:
-        values = [s['speedup'] for s in speedups
-                  if s['kind'] == 'default vs paper' and s['solver'] == solver]
-        same = [s['speedup'] for s in speedups
-                if s['kind'] == 'same solver' and s['solver'] == solver]
-        summary[f'min_speedup_default_vs_paper_{solver}'] = min(values, default=math.nan)
-        summary[f'min_speedup_windows_vs_paper_{solver}'] = min(same, default=math.nan)
-    return {'structure': structure, 'ladder': ladder, 'targets': targets,
+        for kind, key in (('default vs paper', 'default_vs_paper'),
+                          ('same solver', 'windows_vs_paper')):
+            pairs = [s for s in speedups if s['kind'] == kind and s['solver'] == solver]
+            values = [s['speedup'] for s in pairs if s['speedup'] is not None]
+            summary[f'min_speedup_{key}_{solver}'] = min(values, default=math.nan)
+            summary[f'failed_pairs_{key}_{solver}'] = len(pairs) - len(values)
+        ran = [s['speedup'] for s in speedups if s['kind'] == 'same solver'
+               and s['solver'] == solver and s['speedup'] is not None and s['fast_rounds']]
+        summary[f'min_speedup_mip_ran_{solver}'] = min(ran, default=math.nan)
+    return {'quick': quick, 'structure': structure, 'ladder': ladder, 'targets': targets,
             'comparison': comparison, 'speedups': speedups, 'summary': summary}
 
 
@@ -309,7 +354,7 @@ def _speedups(comparison: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
     """Return paper time / windows time per (instance, solver), and paper / default."""
     rows = []
     by_key = {(r['sampling'], r['num_targets'], r['num_candidates'], r['seed'], r['case']): r
-              for r in comparison if 'error' not in r}
+              for r in comparison}
     for (sampling, t, c, seed, case), paper in by_key.items():
         if not case.endswith(' paper'):
             continue
@@ -318,15 +363,20 @@ def _speedups(comparison: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
                  ('default vs paper', by_key.get((sampling, t, c, seed, 'default')))]
         for kind, fast in pairs:
             if fast is None:
-                continue
-            lower = paper['status'] != STATUS_OPTIMAL
-            rows.append({'sampling': sampling, 'num_targets': t, 'num_candidates': c,
-                         'seed': seed, 'kind': kind,
-                         'solver': solver, 'fast_case': fast['case'],
-                         'fast_s': fast['solve_s'], 'paper_s': paper['solve_s'],
-                         'paper_status': paper['status'],
-                         'speedup': paper['solve_s'] / fast['solve_s'],
-                         'speedup_is_lower_bound': lower})
+                continue    # not measured (not an error)
+            row = {'sampling': sampling, 'num_targets': t, 'num_candidates': c,
+                   'seed': seed, 'kind': kind, 'solver': solver, 'fast_case': fast['case'],
+                   'fast_s': fast.get('solve_s'), 'paper_s': paper.get('solve_s'),
+                   'paper_status': paper.get('status'), 'fast_rounds': fast.get('rounds'),
+                   'speedup': None, 'speedup_is_lower_bound': False, 'failed': None}
+            failed = [f'{side}: {r["error"]}' for side, r in (('paper', paper), ('fast', fast))
+                      if 'error' in r]
+            if failed:
+                row['failed'] = '; '.join(failed)
+            else:
+                row['speedup'] = paper['solve_s'] / fast['solve_s']
+                row['speedup_is_lower_bound'] = paper['status'] != STATUS_OPTIMAL
+            rows.append(row)
     return rows
 
 
@@ -334,6 +384,14 @@ def _seconds(value: Optional[float]) -> str:
     if value is None:
         return ''
     return f'{value * 1e3:.0f} ms' if value < 1.0 else f'{value:.2f} s'
+
+
+def _rounds(row: Dict[str, Any]) -> str:
+    """Render the MIP rounds of a same-solver pair's windows side ('no MIP run' for 0)."""
+    rounds = row.get('fast_rounds')
+    if rounds is None:
+        return ''
+    return ' (no MIP run)' if rounds == 0 else f' ({rounds} MIP round{"s" * (rounds != 1)})'
 
 
 def _cut_bound(bound: Optional[float]) -> str:
@@ -346,34 +404,61 @@ def _cut_bound(bound: Optional[float]) -> str:
 def markdown(result: Dict[str, Any]) -> str:
     """Render the result as markdown tables."""
     summary = result['summary']
+    quick = bool(result.get('quick'))
+    where = 'all in one process (quick mode: peaks accumulate over rows)' if quick \
+        else 'each in a fresh process'
+    sizes = 'all sizes in one process (quick mode)' if quick else 'each size in a fresh process'
     lines = ['Structure (visibility within D*, coverage, coverability check, window oracle), '
-             'each size in a fresh process:', '',
+             f'{sizes}.  The instance is generated first, then the high-water mark '
+             'is reset: "peak RSS" is the process\'s peak while the structure is built, '
+             '"structure increase" that peak minus the resident set just before it (the '
+             'interpreter, the imports and the instance):', '',
              '| sampling | T × C | visible pairs | coverage | coverable | oracle | total | '
-             'windows | full-model nonzeros | peak RSS |',
-             '|---|---|---|---|---|---|---|---|---|---|']
+             'windows | full-model nonzeros | peak RSS | structure increase |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
     for row in result['structure']:
         if 'error' in row:
-            lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | |')
+            lines.append(f'| {row.get("sampling")} | {row.get("num_targets")} × '
+                         f'{row.get("num_candidates")} | error: {row["error"]} '
+                         '| | | | | | | | |')
             continue
+        increase = row.get('structure_increase_bytes')
         lines.append(
             f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
             f'{row["visible_pairs"]} | {_seconds(row["coverage_s"])} | '
             f'{_seconds(row["coverable_s"])} | {_seconds(row["oracle_s"])} | '
             f'{_seconds(row["structure_s"])} | {row["windows"]} | '
-            f'{row["full_model_nonzeros"]} | {row["peak_rss_bytes"] / 2**20:.0f} MiB |')
+            f'{row["full_model_nonzeros"]} | {row["peak_rss_bytes"] / 2**20:.0f} MiB | '
+            f'{"—" if increase is None else f"{increase / 2**20:.0f} MiB"}'
+            f'{"" if row.get("peak_reset", True) else " (mark not reset: lifetime peak)"} |')
     lines.append('')
     for key, value in summary.items():
         if key.startswith('structure_') and isinstance(value, dict):
+            name = key[len('structure_'):]
+            if value.get('error'):
+                head = (f'Largest {name} ({value["largest"]}): FAILED ({value["error"]}); '
+                        f'target {summary["structure_target"]}: MISSED')
+            else:
+                head = (f'Largest {name} ({value["largest"]}): {value["seconds"]:.2f} s, peak '
+                        f'RSS {value["peak_rss_gib"]:.2f} GiB, structure increase '
+                        f'{value["increase_gib"]:.2f} GiB (target '
+                        f'{summary["structure_target"]}: '
+                        f'{"met" if value["met"] else "MISSED"})')
+            errors = f', {value["errors"]} size(s) failed' if value.get('errors') else ''
+            fit = ', '.join(value['fit_sizes'])
             lines.append(
-                f'Largest {key[len("structure_"):]} ({value["largest"]}): '
-                f'{value["seconds"]:.2f} s, peak RSS {value["peak_rss_gib"]:.2f} GiB (target '
-                f'{summary["structure_target"]}: {"met" if value["met"] else "MISSED"}); time '
-                f'grows as (T·C)^{value["time_slope"]:.2f}, peak memory as '
+                f'{head}{errors}; fitted over {fit}: time grows as '
+                f'(T·C)^{value["time_slope"]:.2f}, the structure increase as '
                 f'(T·C)^{value["memory_slope"]:.2f}.')
-    lines += ['', 'Default exact solver (windows formulation, branch-and-cut), each instance in '
-              'a fresh process ("root node": the bound of the first node of the tree, with the '
+    lines += ['', f'Default exact solver (windows formulation, branch-and-cut), {where} '
+              '("root node": the bound of the first node of the tree, with the '
               'reduced-cost fixing of the incumbent; "closed": that node left nothing open):',
               '',
+              '"solve" is the wall-clock time of the `solve_exact` call: it includes the '
+              'window oracle (`CutOracle`), the coverability check, the search and the '
+              'checker; it excludes generating the instance, the visibility and coverage '
+              '(`build_coverage`, built before and passed in), the process start and imports, '
+              'and the untimed warm-up solve.  "search" is the part under the time limit.  '
               'An instance run more than once (paper size: three runs in its process) shows the '
               'median run in "solve" and its slowest run in "slowest".', '',
               '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
@@ -381,8 +466,9 @@ def markdown(result: Dict[str, Any]) -> str:
               '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for row in result['ladder']:
         if 'error' in row:
-            lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | | | | '
-                         '| | | |')
+            lines.append(f'| {row.get("sampling")} | {row.get("num_targets")} × '
+                         f'{row.get("num_candidates")} | {row.get("seed")} | '
+                         f'error: {row["error"]} | | | | | | | | | | | |')
             continue
         root, cut = row['root_lp_bound'], row.get('root_node_bound')
         lines.append(
@@ -400,16 +486,20 @@ def markdown(result: Dict[str, Any]) -> str:
               'instances with a run over |',
               '|---|---|---|---|---|---|---|---|---|']
     for row in result['targets']:
+        gap = '' if row['max_gap'] is None else f'{100 * row["max_gap"]:.1f} %'
         lines.append(f'| {row["sampling"]} | {row["size"]} | {row["target"]} | {row["met"]} | '
                      f'{_seconds(row["median_solve_s"])} | {_seconds(row["max_solve_s"])} | '
-                     f'{100 * row["max_gap"]:.1f} % | {_seconds(row["slowest_run_s"])} | '
-                     f'{row["runs_over"]} |')
+                     f'{gap} | {_seconds(row["slowest_run_s"])} | {row["runs_over"]} |')
+    lines += ['', 'An instance whose run failed (error) counts as a miss; median, max and gap '
+              'are over the instances that ran.']
     lines += ['', 'Formulations side by side (same instances; time limit per run as listed):',
               '', '| sampling | T × C | seed | case | status | sensors | lower bound | solve | '
               'variables |', '|---|---|---|---|---|---|---|---|---|']
     for row in result['comparison']:
         if 'error' in row:
-            lines.append(f'| {row.get("sampling")} | error: {row["error"]} | | | | | | | |')
+            lines.append(f'| {row.get("sampling")} | {row.get("num_targets")} × '
+                         f'{row.get("num_candidates")} | {row.get("seed")} | {row.get("case")} | '
+                         f'error: {row["error"]} | | | | |')
             continue
         lines.append(
             f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
@@ -419,19 +509,41 @@ def markdown(result: Dict[str, Any]) -> str:
               'speedup |',
               '|---|---|---|---|---|---|---|']
     for row in result['speedups']:
-        bound = '≥ ' if row['speedup_is_lower_bound'] else ''
+        if row.get('failed'):
+            speedup = f'failed ({row["failed"]})'
+        else:
+            bound = '≥ ' if row['speedup_is_lower_bound'] else ''
+            speedup = f'{bound}{row["speedup"]:.0f}×'
+        paper = f'{_seconds(row["paper_s"])} {row["paper_status"] or ""}'.strip() or 'error'
         lines.append(
             f'| {row["sampling"]} | {row["num_targets"]} × {row["num_candidates"]} | '
-            f'{row["seed"]} | {row["kind"]} | {_seconds(row["paper_s"])} {row["paper_status"]} '
-            f'({row["solver"]}) | {row["fast_case"]} {_seconds(row["fast_s"])} | '
-            f'{bound}{row["speedup"]:.0f}× |')
+            f'{row["seed"]} | {row["kind"]} | {paper} '
+            f'({row["solver"]}) | {row["fast_case"]} {_seconds(row["fast_s"])}'
+            f'{_rounds(row) if row["kind"] == "same solver" else ""} | {speedup} |')
     lines.append('')
     for key, value in summary.items():
-        if key.startswith('min_speedup_') and not math.isnan(value):
-            what, solver = key[len('min_speedup_'):].rsplit('_', 1)
+        if not key.startswith('min_speedup_') or key.startswith('min_speedup_mip_ran_'):
+            continue
+        what, solver = key[len('min_speedup_'):].rsplit('_', 1)
+        failed = summary.get(f'failed_pairs_{what}_{solver}', 0)
+        failures = f'; {failed} pair(s) with a failed side' if failed else ''
+        if not math.isnan(value):
             lines.append(f'Smallest speedup, {what.replace("_", " ")} with {solver}: '
-                         f'{value:.0f}× (target ≥ {summary["speedup_target"]:g}×).')
-    lines.append('"≥" marks a paper-formulation run that hit its time limit.')
+                         f'{value:.0f}× (target ≥ {summary["speedup_target"]:g}×){failures}.')
+        elif failed:
+            lines.append(f'Smallest speedup, {what.replace("_", " ")} with {solver}: none '
+                         f'measured{failures}.')
+    lines.append('"≥" marks a paper-formulation run that hit its time limit.  In the "same '
+                 'solver" rows the windows side shows its MIP rounds: "no MIP run" (0 rounds) '
+                 'means the root LP (the HiGHS LP of this package) and the swap search proved '
+                 'the optimum before the named MIP solver was called, so that row compares the '
+                 'heuristics and bound of this package against the paper model on the named '
+                 'solver, not the two formulations on the same MIP solver.')
+    for key, value in summary.items():
+        if key.startswith('min_speedup_mip_ran_') and not math.isnan(value):
+            lines.append(f'Smallest same-solver speedup over the pairs where '
+                         f'{key[len("min_speedup_mip_ran_"):]} ran (≥ 1 MIP round): '
+                         f'{value:.0f}×.')
     return '\n'.join(lines)
 
 

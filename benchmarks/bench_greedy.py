@@ -22,6 +22,14 @@ two-stage set cover (which guarantees only α*/2), the packing lower bound and, 
 exact solver proves it within its time limit, the optimum.  Targets: the fast mode under 1 s
 at 500 × 300 and within 10 % of every known optimum.
 
+The pair table (every valid pair of every target, the fast mode's structure) is also built
+at 2,000 × 800 for both instance families, in a fresh process each, and judged against the
+structure target of ``bench_exact`` (under 10 s and 2 GiB): coverage + pair table timed, the
+peak resident set while they are built and its increase over the process's baseline
+(measured after the instance is generated); the whole fast mode (``solve_greedy``) is then
+run in the same process for its time and peak.  ``--quick`` builds them at 500 × 300
+in-process.
+
 ``python benchmarks/bench_greedy.py [--quick]`` prints markdown tables.  The exact solver is
 imported lazily; without it the optimum column stays empty.
 """
@@ -37,11 +45,12 @@ from typing import Any, Dict, List, Optional
 if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.instances import make_benchmark_instance  # noqa: E402
+from benchmarks.instances import make_benchmark_instance, SAMPLINGS  # noqa: E402
+from benchmarks.isolation import MemoryWindow, run_isolated  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.errors import InfeasibleError  # noqa: E402
 from sensor_placement_ros.core.placement.greedy import (  # noqa: E402
-    solve_greedy, two_stage_set_cover)
+    build_pair_table, solve_greedy, two_stage_set_cover)
 
 #: (targets, candidates, seeds, exact time limit [s]) of the full run.
 FULL_CASES = ((65, 80, range(12), 60.0), (250, 150, range(6), 120.0),
@@ -51,6 +60,62 @@ QUICK_CASES = ((65, 80, range(4), 30.0), (250, 150, range(2), 30.0),
                (500, 300, range(2), 0.0))
 TARGET_S = 1.0
 TARGET_RATIO = 1.10
+#: Size of the pair-table study (full run, quick run) and its target (bench_exact's).
+PAIR_SIZE = (2000, 800)
+QUICK_PAIR_SIZE = (500, 300)
+PAIR_TARGET_S = 10.0
+PAIR_TARGET_BYTES = 2 * 2**30
+#: A pair-table child that gives no result within this many seconds is killed (error row).
+PAIR_TIMEOUT_S = 900.0
+
+
+def measure_pair_table(num_targets: int, num_candidates: int, sampling: str,
+                       seed: int = 0) -> Dict[str, Any]:
+    """Time coverage + pair table and their peak memory; then the whole fast mode."""
+    instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
+    memory = MemoryWindow().start()
+    started = time.perf_counter()
+    coverage = build_coverage(instance)
+    coverage_s = time.perf_counter() - started
+    started = time.perf_counter()
+    table = build_pair_table(coverage)
+    table_s = time.perf_counter() - started
+    memory.stop()
+    num_pairs = table.num_pairs
+    del table
+    fast_memory = MemoryWindow().start()
+    started = time.perf_counter()
+    fast = solve_greedy(instance, coverage)
+    fast_s = time.perf_counter() - started
+    fast_memory.stop()
+    structure_s = coverage_s + table_s
+    return {'sampling': sampling, 'num_targets': num_targets, 'num_candidates': num_candidates,
+            'seed': seed, 'pairs': num_pairs, 'coverage_s': coverage_s, 'pair_table_s': table_s,
+            'structure_s': structure_s, 'peak_rss_bytes': memory.peak_bytes,
+            'structure_increase_bytes': memory.increase_bytes, 'peak_reset': memory.reset,
+            'met': bool(structure_s < PAIR_TARGET_S and memory.peak_bytes < PAIR_TARGET_BYTES),
+            'fast_mode_s': fast_s, 'fast_mode_peak_rss_bytes': fast_memory.peak_bytes,
+            'fast_mode_increase_bytes': fast_memory.increase_bytes,
+            'sensors': fast.num_sensors, 'valid': bool(fast.check.valid)}
+
+
+def pair_table_study(quick: bool = False) -> List[Dict[str, Any]]:
+    """Run ``measure_pair_table`` per sampling (fresh processes unless ``quick``)."""
+    num_targets, num_candidates = QUICK_PAIR_SIZE if quick else PAIR_SIZE
+    rows = []
+    for sampling in SAMPLINGS:
+        args = (num_targets, num_candidates, sampling)
+        if quick:
+            try:
+                row = measure_pair_table(*args)
+            except Exception as error:   # the same error row as from a fresh process
+                row = {'error': f'{type(error).__name__}: {error}'}
+        else:
+            row = run_isolated('benchmarks.bench_greedy', 'measure_pair_table', args,
+                               PAIR_TIMEOUT_S)
+        rows.append(dict(row, sampling=sampling, num_targets=num_targets,
+                         num_candidates=num_candidates))
+    return rows
 
 
 def _optimum(instance, coverage, time_limit_s: float) -> Optional[int]:
@@ -102,7 +167,10 @@ def run(quick: bool = False) -> Dict[str, Any]:
     known = [row['ratio'] for row in rows if row.get('ratio') is not None]
     timed = [row['total_s'] for row in rows
              if (row['num_targets'], row['num_candidates']) == (500, 300) and 'total_s' in row]
+    pair_rows = pair_table_study(quick)
     summary = {
+        'pair_table_met': sum(bool(r.get('met')) for r in pair_rows),
+        'pair_table_rows': len(pair_rows),
         'known_optima': len(known),
         'max_ratio': max(known) if known else math.nan,
         'median_ratio': statistics.median(known) if known else math.nan,
@@ -110,7 +178,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
         'max_total_s_500x300': max(timed) if timed else math.nan,
         'target_s': TARGET_S,
     }
-    return {'rows': rows, 'summary': summary}
+    return {'rows': rows, 'pair_table': pair_rows, 'summary': summary}
 
 
 def markdown(result: Dict[str, Any]) -> str:
@@ -141,7 +209,42 @@ def markdown(result: Dict[str, Any]) -> str:
             f'{row["fast_s"] * 1e3:.0f} ms | {row["raw_greedy"]} | {row["pruned"]} | '
             f'{row["fast"]} | {row["search_steps"]} | {row["two_stage"]}{full} | '
             f'{row["lower_bound"]} | {optimum} | {ratio} |')
+    lines += _pair_table_markdown(result.get('pair_table', []), summary)
     return '\n'.join(lines)
+
+
+def _mib(value: Optional[int]) -> str:
+    return '' if value is None else f'{value / 2**20:.0f} MiB'
+
+
+def _pair_table_markdown(rows: List[Dict[str, Any]], summary: Dict[str, Any]) -> List[str]:
+    """Render the pair-table study (one row per sampling)."""
+    if not rows:
+        return []
+    lines = ['', f'Pair table (the structure of the fast mode), each in a fresh process unless '
+             f'quick; target {PAIR_TARGET_S:g} s and 2 GiB for coverage + pair table: '
+             f'{summary["pair_table_met"]} of {summary["pair_table_rows"]} met.  "peak RSS" '
+             'is the peak of the process while coverage and pair table are built (the instance '
+             'generated before, the high-water mark reset), "increase" that peak minus the '
+             'resident set just before; the fast mode (`solve_greedy`, its own pair table '
+             'included) is then run in the same process:', '',
+             '| sampling | T × C | pairs | coverage | pair table | total | peak RSS | increase | '
+             'target | fast mode | fast-mode peak RSS | fast-mode increase | sensors |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
+    for row in rows:
+        size = f'{row["num_targets"]} × {row["num_candidates"]}'
+        if 'error' in row:
+            lines.append(f'| {row["sampling"]} | {size} | error: {row["error"]} | | | | | | '
+                         'MISSED | | | | |')
+            continue
+        lines.append(
+            f'| {row["sampling"]} | {size} | {row["pairs"]:,} | {row["coverage_s"]:.2f} s | '
+            f'{row["pair_table_s"]:.2f} s | {row["structure_s"]:.2f} s | '
+            f'{_mib(row["peak_rss_bytes"])} | {_mib(row["structure_increase_bytes"])} | '
+            f'{"met" if row["met"] else "MISSED"} | {row["fast_mode_s"]:.2f} s | '
+            f'{_mib(row["fast_mode_peak_rss_bytes"])} | '
+            f'{_mib(row["fast_mode_increase_bytes"])} | {row["sensors"]} |')
+    return lines
 
 
 def main() -> None:

@@ -22,7 +22,8 @@ turn (one at a time: the figures are timings).  ``run`` gets ``quick=True`` with
 when it takes a ``quick`` argument.  Its returned mapping is rendered with the module's
 ``markdown(result) -> str`` when it has one, else generically: scalars as a two-column table,
 every list of row mappings as a table of its own.  A benchmark that fails is reported with
-its error, and the others still run.
+its error, and the others still run; one whose result has rows carrying an ``error`` (a
+failed instance) is reported as ``errors``, and either makes the exit code 1.
 
 Written to ``benchmarks/results/`` (or ``--output``):
 
@@ -30,10 +31,12 @@ Written to ``benchmarks/results/`` (or ``--output``):
   then one section per benchmark;
 - ``latest.json``: every benchmark's raw result (and error, if any);
 - ``scaling.png``: every table of rows that has a size column (``num_targets``, ``targets``,
-  ...) with at least two sizes and timing columns (names ending in ``_s``, ``_ms``, ``_us``),
-  log-log, one panel per table, one line per timing column and per combination of the
-  string-valued columns (solver, formulation, algorithm, ...); repeats at one size (seeds)
-  are drawn as their median.
+  ...) with at least two sizes and timing columns (names ending in ``_s``, ``_ms``, ``_us``;
+  not limits such as ``time_limit_s``), log-log, one panel per table, one line per timing
+  column and per combination of the string-valued columns (solver, formulation, algorithm,
+  ...; not outcome columns such as ``status`` or ``case``); repeats at one size (seeds) are
+  drawn as their median, a series at one size as a lone marker, and a row that stopped
+  short (``status`` other than optimal, e.g. at its time limit) as a cross, not a timing.
 """
 
 import argparse
@@ -65,6 +68,11 @@ PACKAGES = ('numpy', 'shapely', 'PuLP', 'highspy', 'ortools', 'matplotlib', 'PyY
 SIZE_COLUMNS = ('num_targets', 'targets', 'n_targets', 'size', 'num_pairs', 'pairs',
                 'batch_size', 'n')
 TIME_SUFFIXES = ('_s', '_ms', '_us', '_ns', '_seconds')
+#: String columns that describe a row's outcome, not a variant: they do not split a series.
+OUTCOME_COLUMNS = ('status', 'case', 'error', 'failed', 'paper_status', 'message')
+#: Statuses of a completed measurement; any other (``feasible``: stopped at the time limit)
+#: is drawn as a distinct marker.
+DONE_STATUSES = ('optimal', 'ok')
 
 __all__ = ['discover', 'run_benchmark', 'machine_info', 'render_markdown', 'plot_scaling',
            'main']
@@ -87,6 +95,23 @@ def _load(path: Path):
     return module
 
 
+def row_errors(result: Any) -> int:
+    """Return how many rows of a result (in any of its row tables) carry an ``error``."""
+    return sum(1 for _, rows in _row_lists(result) for row in rows if 'error' in row)
+
+
+def entry_status(entry: Mapping[str, Any]) -> str:
+    """Return a benchmark's state: ``error: ...``, ``skipped: ...``, ``errors: ...``, ``ok``."""
+    if 'error' in entry:
+        return 'error: ' + entry['error']
+    if 'skipped' in entry:
+        return 'skipped: ' + entry['skipped']
+    if entry.get('row_errors'):
+        count = entry['row_errors']
+        return f'errors: {count} row{"s" if count > 1 else ""} failed'
+    return 'ok'
+
+
 def run_benchmark(path: Path, quick: bool) -> Dict[str, Any]:
     """Import one benchmark, call its run(); return name, result, markdown, time or error."""
     entry: Dict[str, Any] = {'name': path.stem, 'file': str(path.relative_to(REPO_DIR))}
@@ -104,6 +129,9 @@ def run_benchmark(path: Path, quick: bool) -> Dict[str, Any]:
         formatter = getattr(module, 'markdown', None)
         entry['markdown'] = formatter(result) if callable(formatter) \
             else render_markdown(result)
+        errored = row_errors(result)
+        if errored:
+            entry['row_errors'] = errored
     except Exception as error:  # report the failure and go on with the next benchmark
         entry['error'] = f'{type(error).__name__}: {error}'
         entry['traceback'] = traceback.format_exc(limit=6)
@@ -242,8 +270,7 @@ def _report(entries: Sequence[Mapping[str, Any]], machine: Mapping[str, str], qu
     lines += [f'| {key} | {_cell(value)} |' for key, value in machine.items()]
     lines += ['', '## Summary', '', '| benchmark | status | time [s] |', '|---|---|---|']
     for entry in entries:
-        status = ('error: ' + entry['error']) if 'error' in entry else \
-            ('skipped: ' + entry['skipped']) if 'skipped' in entry else 'ok'
+        status = entry_status(entry)
         lines.append(f'| {entry["name"]} | {_cell(status)} | '
                      f'{_cell(entry.get("elapsed_s"))} |')
     for entry in entries:
@@ -276,18 +303,37 @@ def _number(value: Any) -> Optional[float]:
     return float(value) if math.isfinite(value) and value > 0 else None
 
 
+def _is_time_column(name: str) -> bool:
+    """Tell a timing column (``solve_s``) from a setting that has a time unit (``limit_s``)."""
+    return name.endswith(TIME_SUFFIXES) and 'limit' not in name and 'target' not in name
+
+
+def _limited(row: Mapping[str, Any]) -> bool:
+    """Tell a row whose run stopped short (a ``status`` other than optimal/ok)."""
+    status = row.get('status')
+    return isinstance(status, str) and status not in DONE_STATUSES
+
+
 def _series(rows: Sequence[Mapping[str, Any]]):
-    """Return (size column, [(label, xs, ys, time column)]) of a row table, or None."""
+    """
+    Return (size column, [(label, xs, ys, time column, limited points)]) of a table, or None.
+
+    Every measured point is kept: a series at one size only is a marker, not dropped (the
+    table needs one series with two sizes to be a scaling panel at all).  ``limited`` lists
+    the (size, time) points of rows that stopped short (e.g. at their time limit): their
+    time is the limit's, not a timing, so they are drawn apart and left out of the median.
+    """
     columns = [c for c in SIZE_COLUMNS if any(_number(r.get(c)) for r in rows)]
     if not columns:
         return None
     size = columns[0]
     times = sorted({k for r in rows for k, v in r.items()
-                    if k.endswith(TIME_SUFFIXES) and _number(v) is not None})
+                    if _is_time_column(k) and _number(v) is not None})
     if not times:
         return None
-    variants = sorted({k for r in rows for k, v in r.items() if isinstance(v, str)})
-    series: Dict[Tuple[str, str], List[Tuple[float, float]]] = {}
+    variants = sorted({k for r in rows for k, v in r.items()
+                       if isinstance(v, str) and k not in OUTCOME_COLUMNS})
+    series: Dict[Tuple[str, str], List[Tuple[float, float, bool]]] = {}
     for row in rows:
         x = _number(row.get(size))
         if x is None:
@@ -296,18 +342,20 @@ def _series(rows: Sequence[Mapping[str, Any]]):
         for column in times:
             y = _number(row.get(column))
             if y is not None:
-                series.setdefault((variant, column), []).append((x, y))
+                series.setdefault((variant, column), []).append((x, y, _limited(row)))
     lines = []
     for (variant, column), points in sorted(series.items()):
         by_size: Dict[float, List[float]] = {}
-        for x, y in points:
-            by_size.setdefault(x, []).append(y)
-        if len(by_size) < 2:
-            continue    # one size only (e.g. rows that vary a threshold): no scaling line
+        for x, y, limited in points:
+            if not limited:
+                by_size.setdefault(x, []).append(y)
         xs = sorted(by_size)
         ys = [statistics.median(by_size[x]) for x in xs]   # repeats (seeds): the median
+        stopped = sorted((x, y) for x, y, limited in points if limited)
         label = ', '.join(part for part in (variant, column) if part)
-        lines.append((label, xs, ys, column))
+        lines.append((label, xs, ys, column, stopped))
+    if not any(len({x for x, _, _ in points}) >= 2 for points in series.values()):
+        return None     # one size only (e.g. rows that vary a threshold): no scaling panel
     return (size, lines) if lines else None
 
 
@@ -333,16 +381,31 @@ def plot_scaling(entries: Sequence[Mapping[str, Any]], path: Path) -> int:
         axes[0].text(0.5, 0.5, 'no benchmark reported a size-vs-time table',
                      ha='center', va='center')
     for ax, (title, size, lines) in zip(axes, panels):
-        for label, xs, ys, _ in lines:
-            ax.plot(xs, ys, marker='o', linewidth=1.4, markersize=4, label=label)
+        any_stopped = False
+        for label, xs, ys, _, stopped in lines:
+            color = None
+            if xs:
+                drawn, = ax.plot(xs, ys, marker='o', linewidth=1.4, markersize=4, label=label)
+                color = drawn.get_color()
+            if stopped:
+                any_stopped = True
+                ax.plot([x for x, _ in stopped], [y for _, y in stopped], linestyle='none',
+                        marker='x', markersize=7, markeredgewidth=1.6, color=color,
+                        label=None if xs else f'{label} (stopped short)')
+        if any_stopped:
+            ax.plot([], [], linestyle='none', marker='x', color='black',
+                    label='×: stopped short (time limit; not a timing)')
         ax.set_xscale('log')
         ax.set_yscale('log')
-        units = sorted({column.rsplit('_', 1)[-1] for _, _, _, column in lines})
+        units = sorted({line[3].rsplit('_', 1)[-1] for line in lines})
         ax.set_xlabel(size.replace('_', ' '))
         ax.set_ylabel('time [' + ', '.join(units) + ']')
         ax.set_title(title, fontsize=10)
         ax.grid(True, which='both', alpha=0.3)
-        ax.legend(fontsize=7)
+        if len(ax.get_legend_handles_labels()[1]) > 10:   # many series: beside the axes
+            ax.legend(fontsize=5, ncol=2, loc='upper left', bbox_to_anchor=(1.01, 1.0))
+        else:
+            ax.legend(fontsize=7)
     fig.suptitle('sensor_placement_ros scaling study', fontsize=12)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format='png', dpi=120)
@@ -357,7 +420,7 @@ def _plain(value: Any) -> Any:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the benchmarks and write the report; exit code 1 when any benchmark failed."""
+    """Run the benchmarks and write the report; exit 1 when any failed or has errored rows."""
     cores = os.cpu_count() or 1
     if hasattr(os, 'getloadavg') and os.getloadavg()[0] > 0.5 * cores:
         print(f'run_all: warning: load average {os.getloadavg()[0]:.1f} on {cores} cores; '
@@ -379,7 +442,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     for path in files:
         print(f'run_all: {path.name} ...', file=sys.stderr, flush=True)
         entry = run_benchmark(path, args.quick)
-        state = entry.get('error') or entry.get('skipped') or 'ok'
+        state = entry_status(entry)
         print(f'run_all: {path.name}: {state} ({entry.get("elapsed_s", 0.0):.1f} s)',
               file=sys.stderr, flush=True)
         entries.append(entry)
@@ -393,7 +456,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     panels = plot_scaling(entries, args.output / 'scaling.png')
     print(f'run_all: wrote {args.output / "latest.md"}, latest.json and scaling.png '
           f'({panels} panels)', file=sys.stderr)
-    return 1 if any('error' in entry for entry in entries) else 0
+    failed = [entry['name'] for entry in entries
+              if 'error' in entry or entry.get('row_errors')]
+    if failed:
+        print(f'run_all: failed or with errored rows: {", ".join(failed)}', file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == '__main__':

@@ -1,0 +1,151 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Helpers of the benchmarks: a fresh process per measurement, and peak memory around a step.
+
+``run_isolated`` runs ``module.function(*args)`` in a spawned process and waits for its
+result with a timeout: a child that dies without a result (OOM kill, segfault, a
+``BaseException``) or stays silent past the timeout gives an error row, never a hang.
+``MemoryWindow`` measures the peak resident set size of one step and its increase over the
+process's baseline, by resetting the kernel's high-water mark (``/proc/self/clear_refs``)
+before the step.
+"""
+
+import gc
+import importlib
+import multiprocessing
+import queue as queue_module
+import resource
+import time
+from typing import Any, Dict, Optional, Sequence
+
+__all__ = ['run_isolated', 'MemoryWindow', 'peak_rss_bytes']
+
+#: How often the parent checks whether a silent child is still alive [s].
+POLL_S = 0.5
+
+
+def peak_rss_bytes() -> int:
+    """Return this process's peak resident set size [bytes] (Linux reports KiB)."""
+    return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
+
+
+def _status_bytes(field: str) -> Optional[int]:
+    """Return a ``/proc/self/status`` field (``VmHWM``, ``VmRSS``) in bytes, or None."""
+    try:
+        with open('/proc/self/status', encoding='ascii') as stream:
+            for line in stream:
+                if line.startswith(field + ':'):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+class MemoryWindow:
+    """
+    Peak RSS of one step and its increase over the baseline before it.
+
+    ``start()`` collects garbage, resets the high-water mark and records the resident set as
+    the baseline; ``stop()`` reads the high-water mark again.  Without a resettable mark
+    (not Linux, no ``/proc``) the process's lifetime peak is used and ``reset`` is False.
+    """
+
+    def __init__(self) -> None:
+        self.baseline_bytes = 0
+        self.peak_bytes = 0
+        self.reset = False
+
+    def start(self) -> 'MemoryWindow':
+        """Reset the high-water mark and record the baseline."""
+        gc.collect()
+        try:
+            with open('/proc/self/clear_refs', 'w', encoding='ascii') as stream:
+                stream.write('5')
+            self.reset = True
+        except OSError:
+            self.reset = False
+        hwm = _status_bytes('VmHWM') if self.reset else None
+        self.reset = hwm is not None
+        self.baseline_bytes = hwm if hwm is not None else peak_rss_bytes()
+        return self
+
+    def stop(self) -> 'MemoryWindow':
+        """Record the peak since ``start()``."""
+        hwm = _status_bytes('VmHWM') if self.reset else None
+        self.peak_bytes = hwm if hwm is not None else peak_rss_bytes()
+        return self
+
+    @property
+    def increase_bytes(self) -> int:
+        """Peak during the step minus the baseline before it."""
+        return max(0, self.peak_bytes - self.baseline_bytes)
+
+
+def _child(results, module_name: str, function_name: str, args: Sequence[Any]) -> None:
+    try:
+        function = getattr(importlib.import_module(module_name), function_name)
+        results.put(('ok', function(*args)))
+    except Exception as error:   # reported, not hidden: the row carries the error
+        results.put(('error', f'{type(error).__name__}: {error}'))
+
+
+def _stop(process: Any) -> None:
+    process.terminate()
+    process.join(5.0)
+    if process.is_alive():
+        process.kill()
+        process.join(5.0)
+
+
+def run_isolated(module_name: str, function_name: str, args: Sequence[Any],
+                 timeout_s: float) -> Dict[str, Any]:
+    """
+    Run ``module_name.function_name(*args)`` in a fresh (spawned) process; return its dict.
+
+    An exception in the child, a child that exits without a result and a child that gives
+    none within ``timeout_s`` (it is killed) all return ``{'error': message}``.
+    """
+    context = multiprocessing.get_context('spawn')
+    results = context.Queue()
+    process = context.Process(target=_child,
+                              args=(results, module_name, function_name, tuple(args)))
+    process.start()
+    deadline = time.monotonic() + timeout_s
+    outcome = None
+    try:
+        while outcome is None:
+            try:
+                outcome = results.get(timeout=POLL_S)
+            except queue_module.Empty:
+                if not process.is_alive():
+                    try:   # a result put just before the exit may still be in the pipe
+                        outcome = results.get(timeout=POLL_S)
+                    except queue_module.Empty:
+                        outcome = ('error', f'the benchmark process died without a result '
+                                            f'(exit code {process.exitcode})')
+                elif time.monotonic() > deadline:
+                    _stop(process)
+                    outcome = ('error', f'no result within {timeout_s:g} s: the benchmark '
+                                        f'process was killed')
+    finally:
+        process.join(10.0)
+        if process.is_alive():
+            _stop(process)
+        results.close()
+    status, value = outcome
+    if status != 'ok':
+        return {'error': value}
+    return value

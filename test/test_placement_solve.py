@@ -143,3 +143,19 @@ def test_every_algorithm_and_the_checker_share_one_angle_test(instance):
         assert result.check.valid and result.lower_bound <= optimum <= result.num_sensors
         if algorithm != 'greedy' or result.status == STATUS_OPTIMAL:
             assert (result.status, result.num_sensors) == (STATUS_OPTIMAL, optimum), algorithm
+
+
+def test_the_range_models_threshold_is_tested_alike_everywhere():
+    # U* = sqrt(2) to 10 digits: the 45-degree pairs have U = sqrt(2) > U*.  The fast mode's
+    # table had tested the implied angle window alone (1e-9 rad tolerance) and took them:
+    # greedy and auto ended in 'SolverError: internal error ... please report'.
+    instance = make_instance([[0, 0], [8, 0], [8, 4], [0, 4]],
+                             [[[3, 1], [5, 1], [5, 3], [3, 3]]], target_spacing_m=1.0,
+                             candidate_spacing_m=1.0, model='range',
+                             max_uncertainty=1.414213562, max_distance_m=3.0)
+    messages = set()
+    for algorithm in ('exact', 'greedy', 'auto'):
+        with pytest.raises(InfeasibleError) as caught:
+            solve(instance, algorithm=algorithm, time_limit_s=10.0)
+        messages.add(str(caught.value))
+    assert len(messages) == 1 and messages.pop().startswith('4 of 32 targets have no valid')

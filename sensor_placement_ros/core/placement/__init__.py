@@ -109,10 +109,10 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
         # exact search's.
         fast = greedy.solve_greedy(instance, coverage, progress=progress,
                                    time_limit_s=_search_budget(0.25 * time_limit_s, started))
-    except (TooLargeError, InfeasibleError) as error:
+    except (TooLargeError, InfeasibleError, SolverError) as error:
         # The exact solver gives its own verdict on infeasibility (the same pair test, and
         # it names the targets); a fast-mode refusal is never the last word.
-        if progress is not None and isinstance(error, TooLargeError):
+        if progress is not None and not isinstance(error, InfeasibleError):
             progress(f'no fast-mode start ({error}); the exact solver runs alone')
         result = exact.solve_exact(instance, coverage, solver=solver,
                                    time_limit_s=max(0.05, time_limit_s

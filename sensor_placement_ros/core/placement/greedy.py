@@ -210,6 +210,9 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
     ray_x = instance.candidates[cols, 0] - instance.targets[rows, 0]
     ray_y = instance.candidates[cols, 1] - instance.targets[rows, 1]
     ray_length = np.hypot(ray_x, ray_y)
+    threshold = coverage.threshold
+    u_limit = threshold * (1.0 + 1e-12) if instance.model.angle_only and \
+        math.isfinite(threshold) and threshold > 0.0 else None
     max_pairs = MAX_TABLE_PAIRS if max_pairs is None else int(max_pairs)
     # The table's pieces are gathered from narrow copies of the (target, candidate) indices.
     narrow_rows = rows.astype(_index_type(num_targets))
@@ -231,7 +234,14 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
         right = left + 1 + within
         cross = np.abs(ray_x[left] * ray_y[right] - ray_y[left] * ray_x[right])
         dot = ray_x[left] * ray_x[right] + ray_y[left] * ray_y[right]
-        keep = angle_window_mask(cross, dot, ray_length[left] * ray_length[right], alpha)
+        product = ray_length[left] * ray_length[right]
+        keep = angle_window_mask(cross, dot, product, alpha)
+        if by_vectors and u_limit is not None:
+            # An angle-only model (range: U = |a||b| / |a x b|, the arithmetic of
+            # models.range_uncertainty) with U*: its window alone lets through pairs a hair
+            # above U*, which pair_is_valid and the checker refuse.
+            with np.errstate(divide='ignore', invalid='ignore'):
+                keep &= product / cross <= u_limit
         if not by_vectors:
             keep[keep] = coverage.pair_valid(rows[left[keep]], cols[left[keep]],
                                              cols[right[keep]])

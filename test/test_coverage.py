@@ -654,6 +654,20 @@ def test_the_nearest_distance_search_holds_in_flat_or_tiny_geometry(targets, nea
     assert 0.0 < grid.planning_spacing_m <= 2 * nearest * (1 + 1e-9)
 
 
+def test_a_sparse_target_among_dense_ones_keeps_its_neighbourhood():
+    # 200 targets in a 0.2 m patch and 20 over a 10 m room: the median nearest distance is
+    # the patch's, and within twice it of a target the grid had kept 62 points (0.026 m² of
+    # the 100 m² room) while its message blamed the point limit.
+    from sensor_placement_ros.core.coverage import verification_grid
+    rng = np.random.default_rng(2)
+    room = [[0, 0], [10, 0], [10, 10], [0, 10]]
+    targets = np.vstack([rng.uniform(5, 5.2, (200, 2)), rng.uniform(0, 10, (20, 2))])
+    grid = verification_grid(make_instance(room, [], targets=targets, candidates=CORNERS,
+                                           max_uncertainty=1e9))
+    assert len(grid.points) * grid.spacing_m ** 2 > 90.0       # nearly the whole room
+    assert grid.coarsened and len(grid.points) > 150_000       # the point limit binds indeed
+
+
 def test_a_grid_coarsened_by_its_point_limit_says_so():
     from sensor_placement_ros.core.coverage import verification_grid
     instance = _corner_instance(1000.0)

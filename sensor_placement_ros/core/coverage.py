@@ -454,11 +454,13 @@ def verification_grid(instance: Instance, factor: int = 4,
     free space of their bounding box grown by half their median nearest-neighbour distance
     d, sqrt(area / |W|) (a lattice of spacing s gives s, a line of targets their spacing
     along it), but at most 2d (clusters fill little of their box); the grid keeps only the
-    points within :data:`NEAR_TARGET_SPACINGS` h of some target: the region between the
-    targets and a margin round them, not parts of the workspace nobody asked about.  The
-    spacing is at
-    least sqrt(area / ``max_points``) of the region sampled; when that makes the grid
-    coarser than h / ``factor`` the result says so (``coarsened``).
+    points within :data:`NEAR_TARGET_SPACINGS` x max(h, its own nearest-neighbour
+    distance) of some target: the region between the targets and a margin round them (a
+    sparse target among dense ones keeps the gaps round it), not parts of the workspace
+    nobody asked about.  The spacing is at least sqrt(A / ``max_points``), A the area kept
+    (at most the sum of those discs), and sqrt(B / (3.5 ``max_points``)), B the free space
+    of the targets' neighbourhoods' bounding box; when that makes the grid coarser than
+    h / ``factor`` the result says so (``coarsened``).
 
     """
     if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
@@ -472,25 +474,35 @@ def verification_grid(instance: Instance, factor: int = 4,
                                        max_points=4 * max_points)
         return VerificationGrid(points, spacing, float(planning), int(factor))
     targets = unique_rows(instance.targets)
-    nearest = _median_nearest_distance(targets)
-    if nearest is None:
+    nearest = _nearest_distances(targets)
+    if len(targets) < 2:
         planning = math.sqrt(workspace.area_m2 / max(1, len(targets)))
     else:
         # Half a spacing round the targets: a lattice of spacing s gives exactly s, a line of
         # them their spacing along it.
-        low, high = targets.min(axis=0) - nearest / 2, targets.max(axis=0) + nearest / 2
+        median = float(np.partition(nearest, (len(nearest) - 1) // 2)[(len(nearest) - 1) // 2])
+        low, high = targets.min(axis=0) - median / 2, targets.max(axis=0) + median / 2
         box = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
-        planning = min(2.0 * nearest, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
-            else 2.0 * nearest
-    reach = NEAR_TARGET_SPACINGS * planning
-    low, high = targets.min(axis=0) - reach, targets.max(axis=0) + reach
+        planning = min(2.0 * median, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
+            else 2.0 * median
+    # Each target's neighbourhood: a sparse target among dense ones keeps the gaps round it.
+    reach = NEAR_TARGET_SPACINGS * np.maximum(planning, np.where(np.isfinite(nearest),
+                                                                  nearest, planning))
+    low, high = (targets - reach[:, None]).min(axis=0), (targets + reach[:, None]).max(axis=0)
     region = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
-    spacing = max(planning / factor, math.sqrt(max(region.area, 0.0) / max_points))
+    kept_area = min(region.area, float(np.sum(np.pi * reach ** 2)))
+    # The points kept within max_points; the grid over the region within 3.5 x that.
+    spacing = max(planning / factor, math.sqrt(kept_area / max_points),
+                  math.sqrt(region.area / (3.5 * max_points)))
     points = grid_points(region, spacing, max_points=4 * max_points) if region.area > 0.0 \
         else np.zeros((0, 2))
     if instance.include_boundary_vertices:
         points = unique_rows(np.vstack([points, workspace.boundary_vertices()]))
-    near = np.isfinite(_nearest_within(points, targets, reach * (1.0 + 1e-9)))
+    near = np.zeros(len(points), dtype=bool)
+    if len(points):
+        pairs = shapely.STRtree(shapely.points(points)).query(
+            shapely.points(targets), predicate='dwithin', distance=reach * (1.0 + 1e-9))
+        near[pairs[1]] = True
     return VerificationGrid(points[near], spacing, float(planning), int(factor))
 
 
@@ -500,91 +512,23 @@ def verification_points(instance: Instance, factor: int = 4,
     return verification_grid(instance, factor, max_points).points
 
 
+def _nearest_distances(points: np.ndarray) -> np.ndarray:
+    """Return each of distinct points' distance to its nearest other one [m] (inf if alone)."""
+    nearest = np.full(len(points), np.inf)
+    if len(points) >= 2:
+        geometries = shapely.points(points)
+        pairs, distance = shapely.STRtree(geometries).query_nearest(
+            geometries, exclusive=True, return_distance=True)
+        np.minimum.at(nearest, pairs[0], distance)
+    return nearest
+
+
 def _median_nearest_distance(points: np.ndarray) -> Optional[float]:
-    """
-    Return the (lower) median distance from each of distinct points to its nearest other.
-
-    Exact: the distances to the neighbours in x-then-y and y-then-x order bound each
-    point's nearest distance from above, so at least half the points have their nearest
-    within the median r of those bounds.  A search within a radius (doubled up to r) finds
-    every nearest distance up to it exactly; once that holds for more than half the points
-    it settles the lower median.  None for fewer than two points.
-
-    """
-    count = len(points)
-    if count < 2:
+    """Return the lower median of :func:`_nearest_distances`; None for fewer than 2 points."""
+    if len(points) < 2:
         return None
-    upper = np.full(count, np.inf)
-    for keys in ((points[:, 1], points[:, 0]), (points[:, 0], points[:, 1])):
-        order = np.lexsort(keys)
-        step = np.hypot(*np.diff(points[order], axis=0).T)
-        upper[order[:-1]] = np.minimum(upper[order[:-1]], step)
-        upper[order[1:]] = np.minimum(upper[order[1:]], step)
-    middle = (count - 1) // 2
-    enough = float(np.partition(upper, middle)[middle])
-    # Start at the spacing of as many points spread evenly over their bounding box (the
-    # search is cheap while the radius is small), but no lower than 2^-10 of ``enough``
-    # (a flat box had started it at 1e-136 m: 450 doublings), and double up to ``enough``.
-    extent = points.max(axis=0) - points.min(axis=0)
-    radius = min(enough, math.sqrt(float(extent[0] * extent[1]) / count) or enough)
-    radius = max(radius, enough * 2.0 ** -10)
-    while True:
-        nearest = _nearest_within(points, points, radius, positive=True)
-        if np.count_nonzero(np.isfinite(nearest)) > middle or radius >= enough:
-            return float(np.partition(nearest, middle)[middle])
-        radius = min(2.0 * radius, enough)
-
-
-def _nearest_within(queries: np.ndarray, sites: np.ndarray, radius: float,
-                    positive: bool = False, max_pairs: int = 4_000_000) -> np.ndarray:
-    """
-    Return each query's distance to its nearest site within ``radius`` (inf: none) [m].
-
-    The sites are bucketed in square cells of at least ``radius``; each query looks at its
-    own and the eight neighbouring cells.  The cells are at least 2^-30 of the sites'
-    extent, so that their keys fit 64 bits whatever the radius (a radius of 1e-136 m over
-    0.5 m had wrapped them round).  ``positive``: a site at distance 0 does not count.
-
-    """
-    result = np.full(len(queries), np.inf)
-    if len(queries) == 0 or len(sites) == 0 or not radius > 0.0 or not math.isfinite(radius):
-        return result
-    origin = sites.min(axis=0)
-    cell = max(radius, float(np.max(sites.max(axis=0) - origin)) * 2.0 ** -30)
-    site_cells = np.floor((sites - origin) / cell).astype(np.int64)
-    rows = int(site_cells[:, 1].max()) + 1
-    columns = int(site_cells[:, 0].max()) + 1
-    site_keys = site_cells[:, 0] * rows + site_cells[:, 1]
-    order = np.argsort(site_keys, kind='stable')
-    site_keys, sites = site_keys[order], sites[order]
-    query_cells = np.floor(np.clip((queries - origin) / cell, -2.0,
-                                   np.array([columns, rows]) + 1.0)).astype(np.int64)
-    for dx in (-1, 0, 1):
-        for dy in (-1, 0, 1):
-            cell_x, cell_y = query_cells[:, 0] + dx, query_cells[:, 1] + dy
-            inside = (cell_x >= 0) & (cell_x < columns) & (cell_y >= 0) & (cell_y < rows)
-            key = np.where(inside, cell_x * rows + cell_y, -1)
-            low = np.searchsorted(site_keys, key, 'left')
-            counts = np.where(inside, np.searchsorted(site_keys, key, 'right') - low, 0)
-            ends = np.cumsum(counts)
-            start = 0
-            while start < len(queries):
-                base = int(ends[start - 1]) if start else 0
-                stop = max(start + 1, int(np.searchsorted(ends, base + max_pairs, 'right')))
-                taken = counts[start:stop]
-                total = int(taken.sum())
-                if total:
-                    query = np.repeat(np.arange(start, stop), taken)
-                    site = np.repeat(low[start:stop] - (np.cumsum(taken) - taken), taken) + \
-                        np.arange(total)
-                    offset = sites[site] - queries[query]
-                    distance = np.hypot(offset[:, 0], offset[:, 1])
-                    distance[distance > radius] = np.inf
-                    if positive:
-                        distance[distance <= 0.0] = np.inf
-                    np.minimum.at(result, query, distance)
-                start = stop
-    return result
+    nearest = _nearest_distances(points)
+    return float(np.partition(nearest, (len(points) - 1) // 2)[(len(points) - 1) // 2])
 
 
 @dataclass

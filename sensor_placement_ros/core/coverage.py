@@ -486,8 +486,8 @@ def verification_grid(instance: Instance, factor: int = 4,
         planning = min(2.0 * median, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
             else 2.0 * median
     # Each target's neighbourhood: a sparse target among dense ones keeps the gaps round it.
-    reach = NEAR_TARGET_SPACINGS * np.maximum(planning, np.where(np.isfinite(nearest),
-                                                                  nearest, planning))
+    own = np.where(np.isfinite(nearest), nearest, planning)
+    reach = NEAR_TARGET_SPACINGS * np.maximum(planning, own)
     low, high = (targets - reach[:, None]).min(axis=0), (targets + reach[:, None]).max(axis=0)
     region = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
     kept_area = min(region.area, float(np.sum(np.pi * reach ** 2)))

@@ -723,3 +723,38 @@ def test_headings_refuse_what_is_not_a_finite_angle_but_nan_stays_omnidirectiona
     # Looking away (heading −π/2 sees y ≤ 0 only): no pair.
     assert assign(instance, sensors, [5.0, 5.0],
                   headings_rad=[-math.pi / 2, 3 * math.pi / 4]) == (None, math.inf)
+
+
+def test_an_instance_without_targets_has_an_empty_verification_grid():
+    from sensor_placement_ros.core.coverage import verification_grid
+    from sensor_placement_ros.core.instance import Instance
+    planned = make_instance(ROOM, targets=[[0.0, 0.0]], candidates=SENSORS, max_uncertainty=5.0)
+    empty = Instance(workspace=planned.workspace, targets=np.zeros((0, 2)),
+                     candidates=SENSORS, model=planned.model, max_uncertainty=5.0)
+    grid = verification_grid(empty)
+    assert len(grid.points) == 0 and not grid.coarsened
+    check = check_placement(empty, SENSORS)
+    assert check.valid and check.verification_points == 0
+
+
+@pytest.mark.parametrize('model, arguments', [
+    ('constrained', {'min_angle_rad': 0.6, 'max_distance_m': 6.0}),
+    ('gdop', {'max_uncertainty': 8.0}), ('range', {'max_uncertainty': 1.5})])
+def test_one_pass_without_u_star_equals_two(model, arguments):
+    # Without U* the capped and uncapped results are one and are computed once.
+    from sensor_placement_ros.core.coverage import _evaluate
+    instance = make_instance(ROOM, [BLOCK_B], target_spacing_m=1.0, candidates=SENSORS,
+                             model=model, **arguments)
+    points = np.random.default_rng(4).uniform(-5.0, 5.0, size=(300, 2))
+    points = points[instance.workspace.contains(points)]
+    capped, uncapped = _evaluate(instance, SENSORS, points, 4_000_000, 16, None, True)
+    lifted = make_instance(ROOM, [BLOCK_B], target_spacing_m=1.0, candidates=SENSORS,
+                           model=model, **{**arguments, 'max_uncertainty': None}) \
+        if model == 'constrained' else None
+    alone = evaluate_placement(instance, SENSORS, points)
+    assert np.array_equal(capped.uncertainty, alone.uncertainty)
+    assert np.array_equal(capped.best_pair, alone.best_pair)
+    if lifted is not None:
+        other = evaluate_placement(lifted, SENSORS, points)
+        assert np.array_equal(uncapped.uncertainty, other.uncertainty)
+        assert np.array_equal(uncapped.best_pair, other.best_pair)

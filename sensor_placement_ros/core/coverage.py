@@ -378,7 +378,10 @@ class _PairRule:
         valid &= np.isfinite(value)
         dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
         masks = []
-        if uncapped:
+        # Without a U* (the constrained model's usual case) the two results are one.
+        same = not math.isfinite(instance.max_uncertainty) and \
+            self.min_angle == instance.min_angle_rad
+        if uncapped and not same:
             masks.append(valid & angle_window_mask(cross, dot, product,
                                                    self.instance.min_angle_rad))
         valid &= angle_window_mask(cross, dot, product, self.min_angle)
@@ -394,6 +397,8 @@ class _PairRule:
             pair = np.column_stack([nearest[index, local_i[best]],
                                     nearest[index, local_j[best]]])
             found.append((chosen, np.where(np.isfinite(chosen)[:, None], pair, -1)))
+        if uncapped and same:
+            found.append(found[0])
         return found, bound
 
 
@@ -474,6 +479,9 @@ def verification_grid(instance: Instance, factor: int = 4,
                                        max_points=4 * max_points)
         return VerificationGrid(points, spacing, float(planning), int(factor))
     targets = unique_rows(instance.targets)
+    if len(targets) == 0:       # an Instance built without targets (a deployment's)
+        planning = math.sqrt(workspace.area_m2)
+        return VerificationGrid(np.zeros((0, 2)), planning / factor, planning, int(factor))
     nearest = _nearest_distances(targets)
     if len(targets) < 2:
         planning = math.sqrt(workspace.area_m2 / max(1, len(targets)))

@@ -26,6 +26,7 @@ before the step.
 import gc
 import importlib
 import multiprocessing
+import pickle
 import queue as queue_module
 import resource
 import time
@@ -97,7 +98,9 @@ class MemoryWindow:
 def _child(results, module_name: str, function_name: str, args: Sequence[Any]) -> None:
     try:
         function = getattr(importlib.import_module(module_name), function_name)
-        results.put(('ok', function(*args)))
+        # Pickled here, not in the queue's feeder thread: a result that cannot be pickled
+        # is an error with its cause, not a child that 'died without a result'.
+        results.put(('ok', pickle.dumps(function(*args))))
     except Exception as error:   # reported, not hidden: the row carries the error
         results.put(('error', f'{type(error).__name__}: {error}'))
 
@@ -148,4 +151,4 @@ def run_isolated(module_name: str, function_name: str, args: Sequence[Any],
     status, value = outcome
     if status != 'ok':
         return {'error': value}
-    return value
+    return pickle.loads(value)

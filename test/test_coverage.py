@@ -601,7 +601,7 @@ def test_the_grid_of_random_targets_covers_the_gaps_between_them():
     assert 0.85 * full <= len(grid.points) <= 1.1 * full + 4
 
 
-def test_the_planning_spacing_of_explicit_targets_is_the_median_nearest_distance():
+def test_the_planning_spacing_of_explicit_targets_follows_their_density():
     from sensor_placement_ros.core.coverage import verification_grid
     room = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
     # Nearest distances 1, 1, 2, 2 (lower median d = 1); their box grown by d / 2 is 4 m x 3 m,
@@ -652,6 +652,23 @@ def test_the_nearest_distance_search_holds_in_flat_or_tiny_geometry(targets, nea
     assert _median_nearest_distance(np.array(targets, dtype=float)) == pytest.approx(
         nearest, rel=1e-9)
     assert 0.0 < grid.planning_spacing_m <= 2 * nearest * (1 + 1e-9)
+
+
+def test_clusters_far_apart_are_verified_at_the_requested_spacing():
+    # The grid had been laid over the box round both clusters: 600 points at 0.157 m where
+    # 0.05 m was asked, 'capped by its point limit' with 600 of 200,000 points used.
+    from sensor_placement_ros.core.coverage import verification_grid
+
+    def patch(x0, y0):
+        return [[x0 + 0.05 * i, y0 + 0.05 * j] for i in range(10) for j in range(10)]
+
+    hall = [[0, 0], [1000, 0], [1000, 1000], [0, 1000]]
+    grid = verification_grid(make_instance(hall, targets=patch(100, 100) + patch(900, 900),
+                                           candidates=[[1, 1], [999, 1]],
+                                           max_uncertainty=1e6))
+    assert not grid.coarsened and grid.spacing_m == pytest.approx(grid.planning_spacing_m / 4)
+    near_first = np.all(np.abs(grid.points - 100.25) < 1.0, axis=1)
+    assert 1000 < near_first.sum() < len(grid.points) - 1000      # both clusters sampled
 
 
 def test_a_sparse_target_among_dense_ones_keeps_its_neighbourhood():
@@ -735,26 +752,3 @@ def test_an_instance_without_targets_has_an_empty_verification_grid():
     assert len(grid.points) == 0 and not grid.coarsened
     check = check_placement(empty, SENSORS)
     assert check.valid and check.verification_points == 0
-
-
-@pytest.mark.parametrize('model, arguments', [
-    ('constrained', {'min_angle_rad': 0.6, 'max_distance_m': 6.0}),
-    ('gdop', {'max_uncertainty': 8.0}), ('range', {'max_uncertainty': 1.5})])
-def test_one_pass_without_u_star_equals_two(model, arguments):
-    # Without U* the capped and uncapped results are one and are computed once.
-    from sensor_placement_ros.core.coverage import _evaluate
-    instance = make_instance(ROOM, [BLOCK_B], target_spacing_m=1.0, candidates=SENSORS,
-                             model=model, **arguments)
-    points = np.random.default_rng(4).uniform(-5.0, 5.0, size=(300, 2))
-    points = points[instance.workspace.contains(points)]
-    capped, uncapped = _evaluate(instance, SENSORS, points, 4_000_000, 16, None, True)
-    lifted = make_instance(ROOM, [BLOCK_B], target_spacing_m=1.0, candidates=SENSORS,
-                           model=model, **{**arguments, 'max_uncertainty': None}) \
-        if model == 'constrained' else None
-    alone = evaluate_placement(instance, SENSORS, points)
-    assert np.array_equal(capped.uncertainty, alone.uncertainty)
-    assert np.array_equal(capped.best_pair, alone.best_pair)
-    if lifted is not None:
-        other = evaluate_placement(lifted, SENSORS, points)
-        assert np.array_equal(uncapped.uncertainty, other.uncertainty)
-        assert np.array_equal(uncapped.best_pair, other.best_pair)

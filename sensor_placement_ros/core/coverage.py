@@ -39,7 +39,7 @@ from .models import (angle_window_mask, effective_min_angle, gdop_uncertainty, p
                      range_uncertainty)
 from .values import float_array, NOT_A_NUMBER, shown, xy_rows
 from .visibility import visibility_matrix
-from .workspace import grid_points, unique_rows
+from .workspace import unique_rows
 
 __all__ = ['Coverage', 'build_coverage', 'Evaluation', 'evaluate_placement', 'assign',
            'PlacementCheck', 'check_placement', 'VerificationGrid', 'verification_grid',
@@ -423,7 +423,7 @@ class VerificationGrid:
     The checker's verification grid and how fine it is.
 
     ``spacing_m`` is the grid's spacing, ``planning_spacing_m`` the planning grid's (for
-    explicit targets the median distance from a target to its nearest other target) and
+    explicit targets the spacing :func:`verification_grid` derives from them) and
     ``factor`` the requested refinement; ``effective_factor`` falls below ``factor`` when
     the grid had to be coarsened to stay within its point limit.
     """
@@ -444,9 +444,10 @@ class VerificationGrid:
         return self.effective_factor < self.factor * (1.0 - 1e-9)
 
 
-#: The verification grid of explicit targets covers the free space within this many
-#: planning spacings of some target (within one, it left out a third of a room of uniformly
-#: random targets: the gaps between them, where the worst case lies).
+#: The verification grid of explicit targets covers the free space within this many times
+#: max(planning spacing, the target's own nearest-neighbour distance) of each target (within
+#: one median nearest distance, it had left out half of a room of uniformly random targets:
+#: the gaps between them, where the worst case lies).
 NEAR_TARGET_SPACINGS = 2.0
 
 
@@ -457,15 +458,15 @@ def verification_grid(instance: Instance, factor: int = 4,
 
     With explicit targets the planning spacing h is the spacing at which they sample the
     free space of their bounding box grown by half their median nearest-neighbour distance
-    d, sqrt(area / |W|) (a lattice of spacing s gives s, a line of targets their spacing
-    along it), but at most 2d (clusters fill little of their box); the grid keeps only the
-    points within :data:`NEAR_TARGET_SPACINGS` x max(h, its own nearest-neighbour
-    distance) of some target: the region between the targets and a margin round them (a
-    sparse target among dense ones keeps the gaps round it), not parts of the workspace
-    nobody asked about.  The spacing is at least sqrt(A / ``max_points``), A the area kept
-    (at most the sum of those discs), and sqrt(B / (3.5 ``max_points``)), B the free space
-    of the targets' neighbourhoods' bounding box; when that makes the grid coarser than
-    h / ``factor`` the result says so (``coarsened``).
+    d, sqrt(area / |W|) (a lattice of spacing s gives s, a line of targets along an axis
+    their spacing; a diagonal line or scattered clusters fill little of their box: at most
+    2d); the grid keeps only the cells within :data:`NEAR_TARGET_SPACINGS` x max(h, its
+    own nearest-neighbour distance) of some target, enumerated round each target: the
+    region between the targets and a margin round them (a sparse target among dense ones
+    keeps the gaps round it), not parts of the workspace nobody asked about, and clusters
+    far apart cost only their own neighbourhoods.  The spacing is at least
+    sqrt(A / ``max_points``), A the area kept (at most the sum of those discs); when that
+    makes the grid coarser than h / ``factor`` the result says so (``coarsened``).
 
     """
     if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
@@ -497,21 +498,62 @@ def verification_grid(instance: Instance, factor: int = 4,
     own = np.where(np.isfinite(nearest), nearest, planning)
     reach = NEAR_TARGET_SPACINGS * np.maximum(planning, own)
     low, high = (targets - reach[:, None]).min(axis=0), (targets + reach[:, None]).max(axis=0)
-    region = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
-    kept_area = min(region.area, float(np.sum(np.pi * reach ** 2)))
-    # The points kept within max_points; the grid over the region within 3.5 x that.
-    spacing = max(planning / factor, math.sqrt(kept_area / max_points),
-                  math.sqrt(region.area / (3.5 * max_points)))
-    points = grid_points(region, spacing, max_points=4 * max_points) if region.area > 0.0 \
-        else np.zeros((0, 2))
+    box = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
+    kept_area = min(box.area, float(np.sum(np.pi * reach ** 2)))
+    spacing = max(planning / factor, math.sqrt(kept_area / max_points)) if kept_area > 0.0 \
+        else planning / factor
+    points = _lattice_near(targets, reach, spacing, low)
+    points = points[workspace.contains(points)]
     if instance.include_boundary_vertices:
-        points = unique_rows(np.vstack([points, workspace.boundary_vertices()]))
-    near = np.zeros(len(points), dtype=bool)
-    if len(points):
-        pairs = shapely.STRtree(shapely.points(points)).query(
-            shapely.points(targets), predicate='dwithin', distance=reach * (1.0 + 1e-9))
-        near[pairs[1]] = True
-    return VerificationGrid(points[near], spacing, float(planning), int(factor))
+        vertices = workspace.boundary_vertices()
+        offset = vertices[:, None, :] - targets[None, :, :]
+        close = (np.hypot(offset[..., 0], offset[..., 1]) <= reach * (1.0 + 1e-9)).any(axis=1)
+        points = unique_rows(np.vstack([points, vertices[close]]))
+    return VerificationGrid(points, spacing, float(planning), int(factor))
+
+
+def _lattice_near(targets: np.ndarray, reach: np.ndarray, spacing: float, origin: np.ndarray,
+                  chunk_rows: int = 4_000_000) -> np.ndarray:
+    """
+    Return the cell centres of a lattice of ``spacing`` [m] within ``reach[i]`` of target i.
+
+    Only the cells round each target are enumerated (vectorised, in chunks of targets), so
+    clusters far apart cost their own neighbourhoods, not the box round all of them.
+    """
+    first = np.floor((targets - reach[:, None] - origin) / spacing).astype(np.int64)
+    last = np.floor((targets + reach[:, None] - origin) / spacing).astype(np.int64)
+    sides = last - first + 1
+    cells = sides[:, 0] * sides[:, 1]
+    keys = []
+    start = 0
+    while start < len(targets):
+        totals = np.cumsum(cells[start:])
+        stop = start + max(1, int(np.searchsorted(totals, chunk_rows, 'right')))
+        rows = np.arange(start, stop)
+        count = cells[rows]
+        owner = np.repeat(rows, count)
+        offsets = np.cumsum(count) - count
+        local = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(offsets, count)
+        ix = first[owner, 0] + local % sides[owner, 0]
+        iy = first[owner, 1] + local // sides[owner, 0]
+        x = origin[0] + (ix + 0.5) * spacing
+        y = origin[1] + (iy + 0.5) * spacing
+        close = np.hypot(x - targets[owner, 0], y - targets[owner, 1]) <= \
+            reach[owner] * (1.0 + 1e-9)
+        keys.append(_unique_cells(ix[close], iy[close]))
+        start = stop
+    if not keys:
+        return np.zeros((0, 2))
+    cell = _unique_cells(*np.concatenate(keys).T)
+    return origin + (cell + 0.5) * spacing
+
+
+def _unique_cells(ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+    """Return the distinct (ix, iy) >= 0 as (N, 2) int64, by one 62-bit key when they fit."""
+    if len(ix) and max(int(ix.max()), int(iy.max())) < 2 ** 31:
+        key = np.unique(ix * (2 ** 31) + iy)
+        return np.column_stack([key // (2 ** 31), key % (2 ** 31)])
+    return np.unique(np.column_stack([ix, iy]), axis=0).reshape(-1, 2)
 
 
 def verification_points(instance: Instance, factor: int = 4,

@@ -53,8 +53,9 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.instances import make_benchmark_instance, SAMPLINGS  # noqa: E402
-from benchmarks.isolation import MemoryWindow, peak_rss_bytes, run_isolated  # noqa: E402
+from benchmarks.instances import (  # noqa: E402
+    make_benchmark_instance, SAMPLINGS, timed_coverage)
+from benchmarks.isolation import peak_rss_bytes, run_isolated  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.placement.cuts import CutOracle  # noqa: E402
 from sensor_placement_ros.core.placement.exact import (  # noqa: E402
@@ -109,11 +110,8 @@ def measure_structure(num_targets: int, num_candidates: int, seed: int = 0,
     while the structure is built and ``structure_increase_bytes`` that peak minus the
     resident set just before (``peak_reset``: the mark could be reset).
     """
-    instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
-    memory = MemoryWindow().start()
-    started = time.perf_counter()
-    coverage = build_coverage(instance)
-    coverage_s = time.perf_counter() - started
+    instance, coverage, coverage_s, memory = timed_coverage(num_targets, num_candidates, seed,
+                                                            sampling)
     started = time.perf_counter()
     coverable = coverage.coverable_targets()
     coverable_s = time.perf_counter() - started

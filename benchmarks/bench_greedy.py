@@ -45,7 +45,8 @@ from typing import Any, Dict, List, Optional
 if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.instances import make_benchmark_instance, SAMPLINGS  # noqa: E402
+from benchmarks.instances import (  # noqa: E402
+    make_benchmark_instance, SAMPLINGS, timed_coverage)
 from benchmarks.isolation import MemoryWindow, run_isolated  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.errors import InfeasibleError  # noqa: E402
@@ -72,11 +73,8 @@ PAIR_TIMEOUT_S = 900.0
 def measure_pair_table(num_targets: int, num_candidates: int, sampling: str,
                        seed: int = 0) -> Dict[str, Any]:
     """Time coverage + pair table and their peak memory; then the whole fast mode."""
-    instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
-    memory = MemoryWindow().start()
-    started = time.perf_counter()
-    coverage = build_coverage(instance)
-    coverage_s = time.perf_counter() - started
+    instance, coverage, coverage_s, memory = timed_coverage(num_targets, num_candidates, seed,
+                                                            sampling)
     started = time.perf_counter()
     table = build_pair_table(coverage)
     table_s = time.perf_counter() - started

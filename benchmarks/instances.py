@@ -47,11 +47,13 @@ Usage::
 """
 
 import math
+import time
 from typing import Callable, List, Optional, Sequence, Tuple
 
+from benchmarks.isolation import MemoryWindow
 import numpy as np
 
-from sensor_placement_ros.core.coverage import build_coverage
+from sensor_placement_ros.core.coverage import build_coverage, Coverage
 from sensor_placement_ros.core.instance import Instance, make_instance, SizeLimits
 from sensor_placement_ros.core.workspace import Workspace
 
@@ -196,3 +198,18 @@ def describe(instances: Sequence[Instance]) -> str:
     """Return a one-line-per-instance summary (name, sizes, obstacles)."""
     return '\n'.join(f'{i.name}: {i.num_targets} targets, {i.num_candidates} candidates, '
                      f'{len(i.workspace.obstacles)} obstacles' for i in instances)
+
+
+def timed_coverage(num_targets: int, num_candidates: int, seed: int, sampling: str
+                   ) -> Tuple[Instance, Coverage, float, MemoryWindow]:
+    """
+    Generate a benchmark instance, then build its coverage inside a started MemoryWindow.
+
+    Returns (instance, coverage, seconds the coverage took, the window, still open): the
+    instance generator's own peak stays out of the window.
+    """
+    instance = make_benchmark_instance(num_targets, num_candidates, seed, sampling=sampling)
+    memory = MemoryWindow().start()
+    started = time.perf_counter()
+    coverage = build_coverage(instance)
+    return instance, coverage, time.perf_counter() - started, memory

@@ -489,7 +489,7 @@ def verification_grid(instance: Instance, factor: int = 4,
     else:
         # Half a spacing round the targets: a lattice of spacing s gives exactly s, a line of
         # them their spacing along it.
-        median = float(np.partition(nearest, (len(nearest) - 1) // 2)[(len(nearest) - 1) // 2])
+        median = _lower_median(nearest)
         low, high = targets.min(axis=0) - median / 2, targets.max(axis=0) + median / 2
         box = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
         planning = min(2.0 * median, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
@@ -573,12 +573,15 @@ def _nearest_distances(points: np.ndarray) -> np.ndarray:
     return nearest
 
 
+def _lower_median(values: np.ndarray) -> float:
+    """Return the lower median of a non-empty array (the middle one of an odd count)."""
+    middle = (len(values) - 1) // 2
+    return float(np.partition(values, middle)[middle])
+
+
 def _median_nearest_distance(points: np.ndarray) -> Optional[float]:
     """Return the lower median of :func:`_nearest_distances`; None for fewer than 2 points."""
-    if len(points) < 2:
-        return None
-    nearest = _nearest_distances(points)
-    return float(np.partition(nearest, (len(points) - 1) // 2)[(len(points) - 1) // 2])
+    return _lower_median(_nearest_distances(points)) if len(points) >= 2 else None
 
 
 @dataclass

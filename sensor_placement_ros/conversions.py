@@ -306,13 +306,21 @@ def fill_placement_response(response: ComputePlacement.Response, result: Placeme
     response.num_targets = int(deployment.num_targets)
     response.num_candidates = int(deployment.num_candidates)
     response.solve_time = float(result.solve_time_s)
+    check = result.check
+    if check is not None:
+        response.verification_worst_uncertainty = float(check.verification_worst_uncertainty)
+        response.verification_points = int(check.verification_points)
+        response.verification_no_pair = int(check.verification_no_pair)
+        response.verification_above_threshold = int(check.verification_above_threshold)
+        response.verification_spacing = float(check.verification_spacing_m or 0.0)
+        response.verification_coarsened = bool(check.verification_coarsened)
     parts = [f'{result.num_sensors} sensors ({result.status}, {result.algorithm}'
              + (f', {result.solver}' if result.solver else '')
              + f', lower bound {response.lower_bound}, gap {100.0 * response.gap:.1f}%)']
     if result.message:
         parts.append(result.message)
-    if result.check is not None:
-        parts.append(result.check.message)
+    if check is not None:
+        parts.append(check.message)
     response.message = '; '.join(parts)
     return response
 

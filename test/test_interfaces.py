@@ -58,7 +58,10 @@ EXPECTED_FIELDS = {
         ('success', 'boolean'), ('result', 'uint8'), ('message', 'string'),
         ('placement', 'sensor_placement_interfaces/SensorArray'),
         ('max_uncertainty', 'double'), ('lower_bound', 'uint32'), ('gap', 'double'),
-        ('num_targets', 'uint32'), ('num_candidates', 'uint32'), ('solve_time', 'double')],
+        ('num_targets', 'uint32'), ('num_candidates', 'uint32'), ('solve_time', 'double'),
+        ('verification_worst_uncertainty', 'double'), ('verification_points', 'uint32'),
+        ('verification_no_pair', 'uint32'), ('verification_above_threshold', 'uint32'),
+        ('verification_spacing', 'double'), ('verification_coarsened', 'boolean')],
     Localize.Request: [
         ('header', 'std_msgs/Header'), ('sensor_ids', 'sequence<string>'),
         ('bearings', 'sequence<double>'), ('bearings_in_camera_frames', 'boolean'),

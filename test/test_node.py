@@ -46,7 +46,7 @@ from sensor_placement_ros.conversions import (instance_dict_to_request,
                                               instance_from_request_data, message_to_yaml,
                                               PlacementDefaults, request_data,
                                               time_to_seconds)
-from sensor_placement_ros.core.coverage import assign as core_assign
+from sensor_placement_ros.core.coverage import assign as core_assign, check_placement
 from sensor_placement_ros.core.deployment import load_deployment
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (covariance_to_pose_covariance,
@@ -186,6 +186,25 @@ def test_compute_deploys_and_a_late_subscriber_gets_the_network(client, deployed
     document = json.loads(open(deployment_path, encoding='utf-8').read())
     assert [s['id'] for s in document['deployment']['sensors']] == ids_of(placement)
     assert os.path.exists(deployment_path + '.bak')
+
+
+def test_the_response_states_the_verification_between_the_targets(client, deployed):
+    """The verification fields are the checker's, run here on the deployed positions."""
+    instance = instance_from_request_data(request_data(compute_request(), PlacementDefaults()),
+                                          PlacementDefaults())
+    positions = np.array([[s.position.x, s.position.y] for s in deployed.placement.sensors])
+    check = check_placement(instance, positions)
+    assert deployed.verification_points == check.verification_points > 4 * deployed.num_targets
+    assert deployed.verification_no_pair == check.verification_no_pair
+    assert deployed.verification_above_threshold == check.verification_above_threshold
+    assert deployed.verification_worst_uncertainty == pytest.approx(
+        check.verification_worst_uncertainty, rel=1e-12)
+    # 1 m targets: a grid of 0.25 m, not coarsened.
+    assert deployed.verification_spacing == pytest.approx(0.25)
+    assert not deployed.verification_coarsened
+    if check.verification_above_threshold:
+        assert deployed.verification_worst_uncertainty > 60.0
+    assert f'{check.verification_points} points uncovered' in deployed.message
 
 
 #: The type hash of tf2_msgs/msg/TFMessage in ROS 2 Jazzy: a real tf2 listener takes only it.

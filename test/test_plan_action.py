@@ -137,6 +137,12 @@ def test_a_goal_reports_its_stages_and_deploys_its_network(helper):
     # The small room: 10 x 10 targets at 1 m spacing, as the compute service plans it.
     assert solving[0].num_targets == result.num_targets == 100
     assert solving[0].num_candidates == result.num_candidates > 0
+    # The result carries the checker's verification as the service's response does (1 m
+    # targets: a 0.25 m grid of 1,540 points in the room round the pillar).
+    assert result.verification_spacing == pytest.approx(0.25)
+    assert result.verification_points == 1540
+    assert result.verification_no_pair + result.verification_above_threshold <= 1540
+    assert result.verification_worst_uncertainty >= result.max_uncertainty > 0.0
     elapsed = [feedback.elapsed_s for feedback in goal.feedback]
     assert elapsed == sorted(elapsed) and 0.0 <= elapsed[0] < elapsed[-1] < 20.0
     latched = client.first_message(SensorArray, 'deployed_sensors')

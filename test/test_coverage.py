@@ -674,15 +674,49 @@ def test_clusters_far_apart_are_verified_at_the_requested_spacing():
 def test_a_sparse_target_among_dense_ones_keeps_its_neighbourhood():
     # 200 targets in a 0.2 m patch and 20 over a 10 m room: the median nearest distance is
     # the patch's, and within twice it of a target the grid had kept 62 points (0.026 m² of
-    # the 100 m² room) while its message blamed the point limit.
-    from sensor_placement_ros.core.coverage import verification_grid
+    # the 100 m² room) while its message blamed the point limit.  Then the sparse targets'
+    # neighbourhoods (the whole room) had made the limit coarsen the grid of the patch too:
+    # 0.022 m where 0.0034 m was asked, 196 of 197,030 points in the patch.
+    from sensor_placement_ros.core.coverage import _nearest_distances, verification_grid
     rng = np.random.default_rng(2)
     room = [[0, 0], [10, 0], [10, 10], [0, 10]]
     targets = np.vstack([rng.uniform(5, 5.2, (200, 2)), rng.uniform(0, 10, (20, 2))])
     grid = verification_grid(make_instance(room, [], targets=targets, candidates=CORNERS,
                                            max_uncertainty=1e9))
-    assert len(grid.points) * grid.spacing_m ** 2 > 90.0       # nearly the whole room
-    assert grid.coarsened and len(grid.points) > 150_000       # the point limit binds indeed
+    assert not grid.coarsened
+    assert grid.spacing_m == pytest.approx(grid.planning_spacing_m / 4)
+    in_patch = np.all((grid.points > 5.0) & (grid.points < 5.2), axis=1)
+    assert in_patch.sum() >= 0.9 * (0.2 / grid.spacing_m) ** 2
+    # Every sparse target's neighbourhood is sampled at least 8 times finer than its own
+    # spacing r: within r / 8 of every point of the disc round it of radius r there is a
+    # verification point (tested at a lattice of probes in the room).
+    nearest = _nearest_distances(targets)
+    probes = np.stack(np.meshgrid(np.linspace(0.05, 9.95, 100),
+                                  np.linspace(0.05, 9.95, 100)), -1).reshape(-1, 2)
+    import shapely
+    _, gap = shapely.STRtree(shapely.points(grid.points)).query_nearest(
+        shapely.points(probes), return_distance=True, all_matches=False)
+    for target, own in zip(targets[200:], nearest[200:]):
+        inside = np.hypot(*(probes - target).T) <= own
+        assert inside.any() and np.all(gap[inside] <= own / 8 * (1 + 1e-9))
+
+
+def test_a_lone_far_target_does_not_coarsen_the_grid_of_a_cluster():
+    # A 15 x 15 lattice of 0.01 m and one target 6.4 m away: the lone target's neighbourhood
+    # (the whole room at the fine spacing) had made the grid 0.022 m (198,180 points, 182 in
+    # the cluster) where 0.005 m was asked.
+    from sensor_placement_ros.core.coverage import verification_grid
+    room = [[0, 0], [10, 0], [10, 10], [0, 10]]
+    cluster = [[5 + 0.01 * i, 5 + 0.01 * j] for i in range(15) for j in range(15)]
+    grid = verification_grid(make_instance(room, [], targets=cluster + [[0.5, 9.5]],
+                                           candidates=CORNERS, max_uncertainty=1e9))
+    assert grid.planning_spacing_m == pytest.approx(0.02)    # 2d binds (the box is empty)
+    assert not grid.coarsened and grid.spacing_m == pytest.approx(0.005)
+    in_cluster = np.all((grid.points > 5.0) & (grid.points < 5.14), axis=1)
+    assert in_cluster.sum() == 28 ** 2              # its 0.14 m square, every 0.005 m
+    near_lone = np.hypot(*(grid.points - [0.5, 9.5]).T) <= 1.0
+    assert near_lone.sum() >= 1
+    assert len(grid.points) < 10_000
 
 
 def test_a_grid_coarsened_by_its_point_limit_says_so():

@@ -451,6 +451,15 @@ class VerificationGrid:
 NEAR_TARGET_SPACINGS = 2.0
 
 
+#: A target whose own nearest-neighbour distance r is at least 2 ** (SPARSE_LEVEL_OFFSET + 1)
+#: times the planning spacing h is a sparse one: its neighbourhood is sampled at
+#: h / factor x 2 ** k, k = floor(log2(r / h)) - SPARSE_LEVEL_OFFSET, still at least
+#: 2 x factor times finer than its own spacing, so that a lone far target does not make the
+#: point limit coarsen the grid of a dense cluster too (it had: 0.022 m where 0.005 m was
+#: asked round 200 targets in a 0.2 m patch, beside 20 spread over a 10 m room).
+SPARSE_LEVEL_OFFSET = 1
+
+
 def verification_grid(instance: Instance, factor: int = 4,
                       max_points: int = 200_000) -> VerificationGrid:
     """
@@ -464,9 +473,13 @@ def verification_grid(instance: Instance, factor: int = 4,
     own nearest-neighbour distance) of some target, enumerated round each target: the
     region between the targets and a margin round them (a sparse target among dense ones
     keeps the gaps round it), not parts of the workspace nobody asked about, and clusters
-    far apart cost only their own neighbourhoods.  The spacing is at least
-    sqrt(A / ``max_points``), A the area kept (at most the sum of those discs); when that
-    makes the grid coarser than h / ``factor`` the result says so (``coarsened``).
+    far apart cost only their own neighbourhoods.  The neighbourhood of a sparse target
+    (its own nearest-neighbour distance r at least 4h) is sampled at h / ``factor`` x 2^k,
+    k = floor(log2(r / h)) - 1 (:data:`SPARSE_LEVEL_OFFSET`): at least 2 x ``factor`` times
+    finer than its own spacing, so that it costs the point limit little.  The point count
+    so estimated (the area kept at each spacing, at most the sum of those discs) is at most
+    ``max_points``: when that makes the grid coarser than h / ``factor`` (``spacing_m``,
+    the spacing round the dense targets) the result says so (``coarsened``).
 
     """
     if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
@@ -494,15 +507,30 @@ def verification_grid(instance: Instance, factor: int = 4,
         box = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
         planning = min(2.0 * median, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
             else 2.0 * median
-    # Each target's neighbourhood: a sparse target among dense ones keeps the gaps round it.
+    # Each target's neighbourhood: a sparse target among dense ones keeps the gaps round it,
+    # sampled at a spacing of its own scale (see SPARSE_LEVEL_RATIO).
     own = np.where(np.isfinite(nearest), nearest, planning)
-    reach = NEAR_TARGET_SPACINGS * np.maximum(planning, own)
-    low, high = (targets - reach[:, None]).min(axis=0), (targets + reach[:, None]).max(axis=0)
-    box = workspace.free_space.intersection(shapely.box(low[0], low[1], high[0], high[1]))
-    kept_area = min(box.area, float(np.sum(np.pi * reach ** 2)))
-    spacing = max(planning / factor, math.sqrt(kept_area / max_points)) if kept_area > 0.0 \
-        else planning / factor
-    points = _lattice_near(targets, reach, spacing, low)
+    scale = np.maximum(planning, own)
+    reach = NEAR_TARGET_SPACINGS * scale
+    level = np.maximum(0, np.floor(np.log2(scale / planning)) - SPARSE_LEVEL_OFFSET)
+    level = np.minimum(level, 1000).astype(np.int64)
+    low = (targets - reach[:, None]).min(axis=0)
+    levels, kept_areas = [], []
+    for k in np.unique(level).tolist():
+        mine = level == k
+        near_low = (targets[mine] - reach[mine, None]).min(axis=0)
+        near_high = (targets[mine] + reach[mine, None]).max(axis=0)
+        box = workspace.free_space.intersection(
+            shapely.box(near_low[0], near_low[1], near_high[0], near_high[1]))
+        levels.append((k, mine))
+        kept_areas.append(min(box.area, float(np.sum(np.pi * reach[mine] ** 2))))
+    fine = planning / factor
+    needed = sum(area / (fine * 2.0 ** k) ** 2 for (k, _), area in zip(levels, kept_areas))
+    spacing = fine * max(1.0, math.sqrt(needed / max_points))
+    points = np.vstack([_lattice_near(targets[mine], reach[mine], spacing * 2.0 ** k, low)
+                        for k, mine in levels])
+    if len(levels) > 1:
+        points = unique_rows(points)
     points = points[workspace.contains(points)]
     if instance.include_boundary_vertices:
         vertices = workspace.boundary_vertices()

@@ -29,10 +29,11 @@ without its leading slash, so the nodes of two floors stay apart), the host name
 - ``planner``: ``compute_placement``.  OK while idle or computing (for how long); WARN while
   the last computation failed with an internal error (a bad request is the caller's and
   stays OK).
-- ``queries``: ``localize`` and ``get_assignment`` since the last status.  OK with the call
-  rates; WARN when more than half of the calls of the last period were refused (a robot sends
-  unknown ids or another frame, bearings that disagree beyond their noise, or no network is
-  deployed), with the last refusal's message.
+- ``queries``: ``localize`` and ``get_assignment`` since the last periodic status (a status
+  sent on an event repeats the last periodic one, so that events never cut a period short).
+  OK with the call rates; WARN when more than half of the calls of the last period were
+  refused (a robot sends unknown ids or another frame, bearings that disagree beyond their
+  noise, or no network is deployed), with the last refusal's message.
   Answers that say the network cannot serve a position (not covered, outside the free space,
   degenerate geometry) are counted apart and stay OK: robots drive there.
 - ``parameters``: ERROR while a configured value (parameter file, ``-p``) was refused at
@@ -157,16 +158,29 @@ class DiagnosticsBuilder:
         self.hardware_id = hardware_id if hardware_id is not None else socket.gethostname()
         self._last_counts = (0, 0, 0, 0, 0)
         self._last_time = time.monotonic()
+        self._last_queries: Optional[DiagnosticStatus] = None
 
     def build(self, deployment: Any, health: NodeHealth, deployment_file: str,
-              solver_pid: Optional[int], stamp: Any = None) -> DiagnosticArray:
-        """Return the four statuses (``stamp``: a builtin_interfaces/Time for the header)."""
+              solver_pid: Optional[int], stamp: Any = None,
+              periodic: bool = True) -> DiagnosticArray:
+        """
+        Return the four statuses (``stamp``: a builtin_interfaces/Time for the header).
+
+        ``periodic``: a status of the timer, whose ``queries`` covers the calls since the
+        previous one; a status sent on an event (``periodic=False``) repeats the last
+        periodic ``queries`` instead, so that an event never cuts the next period short.
+
+        """
         array = DiagnosticArray()
         if stamp is not None:
             array.header.stamp = stamp
+        if periodic or self._last_queries is None:
+            queries = self.queries(health, advance=periodic)
+        else:
+            queries = self._last_queries
         array.status = [self.network(deployment, health, deployment_file),
                         self.planner(health, solver_pid),
-                        self.queries(health),
+                        queries,
                         self.parameters(health)]
         return array
 
@@ -248,15 +262,22 @@ class DiagnosticsBuilder:
         return _status(self._name('parameters'), self.hardware_id, ERROR, message,
                        [_value(name, reason) for name, reason in errors.items()])
 
-    def queries(self, health: NodeHealth) -> DiagnosticStatus:
-        """Return the ``queries`` status over the calls since the last one built."""
+    def queries(self, health: NodeHealth, advance: bool = True) -> DiagnosticStatus:
+        """
+        Return the ``queries`` status over the calls since the last periodic one.
+
+        ``advance``: start the next period now (the timer's statuses) and keep this status
+        for the statuses sent on events in between.
+
+        """
         now = time.monotonic()
         period = max(1e-3, now - self._last_time)
         counts = (health.localize.calls, health.localize.refused,
                   health.get_assignment.calls, health.get_assignment.refused,
                   health.localize.unserved + health.get_assignment.unserved)
         delta = [new - old for new, old in zip(counts, self._last_counts)]
-        self._last_counts, self._last_time = counts, now
+        if advance:
+            self._last_counts, self._last_time = counts, now
         calls, refused = delta[0] + delta[2], delta[1] + delta[3]
         message = (f'{delta[0] / period:.1f} localize/s, {delta[2] / period:.1f} '
                    f'get_assignment/s, {refused} of {calls} refused, {delta[4]} not servable '
@@ -273,4 +294,7 @@ class DiagnosticsBuilder:
                        _value(f'{service}_refused', counted.refused),
                        _value(f'{service}_not_servable', counted.unserved),
                        _value(f'{service}_last_refusal', counted.last_refusal or '-')]
-        return _status(self._name('queries'), self.hardware_id, level, message, values)
+        status = _status(self._name('queries'), self.hardware_id, level, message, values)
+        if advance:
+            self._last_queries = status
+        return status

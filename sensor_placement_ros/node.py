@@ -481,6 +481,9 @@ class PlacementNode(Node):
         self.get_logger().error(f'parameters {", ".join(_MODEL_SETTINGS)}: the configured '
                                 f'values are refused ({reason}); using their defaults')
         self.set_parameters_atomically(defaults)
+        # The post-set callback that copies values into _values is not registered yet (it
+        # would clear the error just recorded): computations read _values.
+        self._values.update({parameter.name: parameter.value for parameter in defaults})
 
     def _store_parameters(self, parameters: List[Parameter]) -> None:
         for parameter in parameters:
@@ -505,19 +508,26 @@ class PlacementNode(Node):
             self._diagnostics_timer = False
         period = float(self._values['diagnostics_period'])
         if period > 0.0:
-            self._diagnostics_timer = self.create_timer(period, self._publish_diagnostics)
+            self._diagnostics_timer = self.create_timer(
+                period, lambda: self._publish_diagnostics(periodic=True))
         else:
             self._diagnostics_timer = False     # off, but set: a later change restarts it
 
-    def _publish_diagnostics(self) -> None:
-        """Publish the node's statuses on /diagnostics (see :mod:`.diagnostics`); never raise."""
+    def _publish_diagnostics(self, periodic: bool = False) -> None:
+        """
+        Publish the node's statuses on /diagnostics (see :mod:`.diagnostics`); never raise.
+
+        ``periodic``: the timer's call (it starts the next period of the queries status);
+        the calls on events repeat the last periodic queries status.
+
+        """
         if self._closing or not self._values.get('diagnostics_period'):
             return
         try:
             with self._diagnostics_lock:
                 array = self._diagnostics.build(
                     self._deployment, self._health, self._values['deployment_file'],
-                    self._worker.pid, self.get_clock().now().to_msg())
+                    self._worker.pid, self.get_clock().now().to_msg(), periodic=periodic)
                 self._diagnostics_publisher.publish(array)
         except Exception as error:  # noqa: B902 - diagnostics must never stop the node
             self.get_logger().error(f'/diagnostics not published: {error!r}',

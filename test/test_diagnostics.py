@@ -168,6 +168,38 @@ def test_queries_count_the_calls_since_the_last_status(builder):
     assert builder.queries(health).level == DiagnosticStatus.OK
 
 
+def test_a_status_sent_on_an_event_does_not_cut_the_queries_period_short(builder):
+    # A robot at 10 Hz: 9 good calls, a status on an event (a computation ends), 1 refused
+    # call.  The event's status had started a new period: the timer's status then judged
+    # '1 of 1 refused' (WARN) over a few milliseconds instead of 1 of 10 over the period.
+    def find(array, task):
+        return next(s for s in array.status if s.name.endswith(f'placement_node: {task}'))
+
+    health = NodeHealth()
+    builder.build(None, health, '', None)                    # the timer: a period starts
+    health.localize.calls = 9
+    time.sleep(0.05)
+    event = find(builder.build(None, health, '', None, periodic=False), 'queries')
+    assert event.message == find(builder.build(None, health, '', None, periodic=False),
+                                 'queries').message
+    assert '0 of 0 refused' in event.message                 # the last periodic status
+    health.localize.calls += 1
+    health.localize.refused += 1
+    health.localize.last_refusal = 'unknown sensor'
+    timer = find(builder.build(None, health, '', None), 'queries')
+    assert timer.level == DiagnosticStatus.OK
+    assert '1 of 10 refused' in timer.message
+    # Before any periodic status an event's status counts since the start, and starts no
+    # period either.
+    fresh = DiagnosticsBuilder('/placement_node', hardware_id='host')
+    health = NodeHealth()
+    health.localize.calls, health.localize.refused = 4, 1
+    assert '1 of 4 refused' in find(fresh.build(None, health, '', None, periodic=False),
+                                    'queries').message
+    health.localize.calls += 1
+    assert '1 of 5 refused' in find(fresh.build(None, health, '', None), 'queries').message
+
+
 def test_refused_configured_values_are_an_error_naming_each(builder):
     status = builder.parameters(NodeHealth())
     assert (status.level, status.message) == (DiagnosticStatus.OK,

@@ -1243,12 +1243,20 @@ def test_configured_model_settings_that_clash_fall_back_to_the_defaults(tmp_path
             values = helper.call(GetParameters, 'placement_node/get_parameters',
                                  GetParameters.Request(names=names)).values
             status = helper.diagnostic_status('clash/placement_node: parameters')
+            # A request that leaves the model to the node gets the defaults it reports (the
+            # node had kept computing with the refused values and refused every such request).
+            response = helper.call(ComputePlacement, 'compute_placement',
+                                   compute_request(deploy=False, model='',
+                                                   max_uncertainty=0.0), timeout_s=120.0)
         finally:
             helper.close()
     assert [values[0].string_value] + [value.double_value for value in values[1:]] == \
         ['constrained', 0.0, pytest.approx(math.pi / 6.0), 8.0]
     assert status.level == DiagnosticStatus.ERROR
     assert reason in status_values(status)['model']
+    assert response.success, response.message
+    assert response.placement.model == 'constrained'
+    assert all(sensor.max_range == 8.0 for sensor in response.placement.sensors)
 
 
 def test_a_placement_of_directional_cameras_carries_their_headings(tmp_path):

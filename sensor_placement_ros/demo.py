@@ -17,8 +17,9 @@ The end-to-end demo behind ``make demo``: plan, deploy and use a camera network 
 
 ``python -m sensor_placement_ros.demo [--steps N] [--workspace FILE] [--output DIR] [--quick]``
 
-1. starts ``placement_node`` as a child process in its own DDS domain, discovery limited to
-   this machine, logs and its deployment file in a temporary directory;
+1. starts ``placement_node`` as a child process, discovery limited to this machine, in the
+   DDS domain ``--domain-id`` names, else ``$ROS_DOMAIN_ID``, else one of its own (both
+   0..101), logs and its deployment file in a temporary directory;
 2. calls ``/compute_placement`` with the workspace file (default: the built-in office floor,
    ``config/default_workspace.yaml``) and ``deploy: true``;
 3. prints the deployed network received on ``/deployed_sensors`` the way
@@ -34,7 +35,8 @@ The end-to-end demo behind ``make demo``: plan, deploy and use a camera network 
 7. stops the node (SIGINT, then SIGTERM, then SIGKILL to its process group) whatever happened.
 
 ``--quick`` uses coarser grids (2 m targets, 3 m candidates), fewer steps and a coarser
-picture, for CI.  Needs rclpy and the interface package, not ros2cli.
+picture, for CI.  Bad options are one line on stderr (exit code 2) before anything starts.
+Needs rclpy and the interface package, not ros2cli.
 """
 
 import argparse
@@ -80,14 +82,55 @@ def _default_output() -> Path:
     return Path.cwd() / 'demo_output'
 
 
+#: Largest accepted --time-limit [s] (one day).
+MAX_TIME_LIMIT_S = 86400.0
+#: Largest DDS domain id accepted: 0..101 are the ids whose ports never clash on Linux.
+MAX_DOMAIN_ID = 101
+
+
+def _integer(text: str, low: int, high: Optional[int] = None) -> int:
+    try:
+        value = int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
+    if value < low or (high is not None and value > high):
+        bounds = f'at least {low}' if high is None else f'an integer from {low} to {high}'
+        raise argparse.ArgumentTypeError(f'{text!r}: must be {bounds}')
+    return value
+
+
+def _steps(text: str) -> int:
+    return _integer(text, 2)
+
+
+def _seed(text: str) -> int:
+    return _integer(text, 0)
+
+
+def _domain_id(text: str) -> int:
+    return _integer(text, 0, MAX_DOMAIN_ID)
+
+
+def _time_limit(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number of seconds') from None
+    if not (math.isfinite(value) and 0.0 < value <= MAX_TIME_LIMIT_S):
+        raise argparse.ArgumentTypeError(f'{text!r}: must be > 0 and at most '
+                                         f'{MAX_TIME_LIMIT_S:g} s')
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """Return the demo's argument parser."""
-    parser = argparse.ArgumentParser(
+    """Return the demo's argument parser (usage errors: one line on stderr, exit code 2)."""
+    from .cli import _Parser
+    parser = _Parser(
         prog='python -m sensor_placement_ros.demo',
         description='Plan a camera network with placement_node, deploy it and localize a '
         'simulated robot through its services.')
-    parser.add_argument('--steps', type=int, default=None,
-                        help='robot path steps (default: 40, or 8 with --quick)')
+    parser.add_argument('--steps', type=_steps, default=None, metavar='N',
+                        help='robot path steps, at least 2 (default: 40, or 8 with --quick)')
     parser.add_argument('--workspace', type=Path, default=None, metavar='FILE',
                         help='instance file (default: the built-in office floor)')
     parser.add_argument('--output', type=Path, default=None, metavar='DIR',
@@ -97,12 +140,26 @@ def build_parser() -> argparse.ArgumentParser:
                         help='coarser grids, fewer steps, coarser picture (for CI)')
     parser.add_argument('--algorithm', default='auto',
                         help='placement algorithm sent to the node (default: auto)')
-    parser.add_argument('--time-limit', type=float, default=60.0, metavar='S',
-                        help='solver time limit sent to the node [s] (default: 60)')
-    parser.add_argument('--seed', type=int, default=0, help='bearing-noise seed (default: 0)')
-    parser.add_argument('--domain-id', type=int, default=None,
-                        help='ROS_DOMAIN_ID of the demo graph (default: 1 + pid %% 100)')
+    parser.add_argument('--time-limit', type=_time_limit, default=60.0, metavar='S',
+                        help='solver time limit sent to the node, 0 < S <= 86400 [s] '
+                        '(default: 60)')
+    parser.add_argument('--seed', type=_seed, default=0, metavar='N',
+                        help='bearing-noise seed, >= 0 (default: 0)')
+    parser.add_argument('--domain-id', type=_domain_id, default=None, metavar='N',
+                        help=f'ROS_DOMAIN_ID of the demo graph, 0-{MAX_DOMAIN_ID} (default: '
+                        f'$ROS_DOMAIN_ID when set, else 1 + pid %% 100)')
     return parser
+
+
+def _environment_domain() -> Optional[int]:
+    """Return $ROS_DOMAIN_ID (None when unset or empty); raise ValueError if it is invalid."""
+    text = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    if not text:
+        return None
+    try:
+        return _domain_id(text)
+    except argparse.ArgumentTypeError as error:
+        raise ValueError(f'environment variable ROS_DOMAIN_ID: {error}') from None
 
 
 # ----------------------------------------------------------------------------- robot path
@@ -344,7 +401,9 @@ def _isolate(domain_id: Optional[int], work_dir: Path) -> int:
     """Put this process (and the node it starts) in a private, localhost-only ROS graph."""
     for name in ('ROS_LOCALHOST_ONLY', 'ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER'):
         os.environ.pop(name, None)
-    domain = 1 + os.getpid() % 100 if domain_id is None else int(domain_id)
+    if domain_id is None:
+        domain_id = _environment_domain()
+    domain = 1 + os.getpid() % 100 if domain_id is None else _domain_id(str(domain_id))
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ['ROS_HOME'] = str(work_dir)
@@ -357,7 +416,9 @@ def _isolate(domain_id: Optional[int], work_dir: Path) -> int:
 # ----------------------------------------------------------------------------- the demo
 
 def _load_workspace(path: Path, quick: bool) -> Dict[str, Any]:
+    """Read and validate the instance file; ``quick`` coarsens its generated grids."""
     from .core.errors import InvalidRequestError
+    from .core.instance import instance_from_dict
     try:
         data = yaml.safe_load(path.read_text(encoding='utf-8'))
     except (OSError, yaml.YAMLError) as error:
@@ -365,8 +426,9 @@ def _load_workspace(path: Path, quick: bool) -> Dict[str, Any]:
     if not isinstance(data, dict):
         raise InvalidRequestError(f'{path} is not an instance file')
     if quick and not data.get('targets') and not data.get('candidates'):
-        data = dict(data, target_spacing=max(2.0, float(data.get('target_spacing') or 0.0)),
-                    candidate_spacing=max(3.0, float(data.get('candidate_spacing') or 0.0)))
+        instance = instance_from_dict(data)      # the file's own values, validated first
+        data = dict(data, target_spacing=max(2.0, instance.target_spacing_m or 0.0),
+                    candidate_spacing=max(3.0, instance.candidate_spacing_m or 0.0))
     return data
 
 
@@ -467,8 +529,9 @@ def _write_outputs(output: Path, echo: str, rows: List[Dict[str, Any]]) -> None:
                              row['note']])
 
 
-def run(args: argparse.Namespace, out=sys.stdout) -> int:
-    """Run the demo with parsed arguments; return the exit code."""
+def run(args: argparse.Namespace, out=None) -> int:
+    """Run the demo with parsed arguments, printing to ``out`` (stdout); return the exit code."""
+    out = sys.stdout if out is None else out
     from .conversions import instance_dict_to_request, message_to_yaml
     from .core.instance import instance_from_dict
     from .conversions import result_name
@@ -478,6 +541,8 @@ def run(args: argparse.Namespace, out=sys.stdout) -> int:
     steps = args.steps if args.steps is not None else (8 if args.quick else 40)
     if steps < 2:
         raise ValueError('--steps must be at least 2')
+    if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= MAX_TIME_LIMIT_S):
+        raise ValueError(f'--time-limit must be > 0 and at most {MAX_TIME_LIMIT_S:g} s')
     workspace_file = args.workspace or default_workspace_file()
     output = args.output or _default_output()
     output.mkdir(parents=True, exist_ok=True)
@@ -553,8 +618,14 @@ def run(args: argparse.Namespace, out=sys.stdout) -> int:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the demo; return the exit code (0 when the network was deployed and used)."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
     from .core.errors import SensorPlacementError
+    if args.domain_id is None:
+        try:
+            args.domain_id = _environment_domain()
+        except ValueError as error:
+            parser.error(str(error))
     try:
         return run(args)
     except KeyboardInterrupt:

@@ -214,3 +214,104 @@ def test_ctrl_c_that_rclpy_lost_is_reported_as_an_interrupt_and_a_real_rcl_error
     assert capsys.readouterr().err == 'demo: error: failed to create a client\n'
     assert len(started) == 2 and all(process.poll() is not None for process in started)
     assert all(_processes_in_group(process.pid) == [] for process in started)
+
+
+# ----------------------------------------------------------------------------- bad arguments
+
+@pytest.fixture
+def no_node(monkeypatch):
+    """Keep the demo from starting a node; restore what _isolate changes in os.environ."""
+    for name in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_HOME', 'ROS_LOG_DIR',
+                 'PYTHONUNBUFFERED', 'MPLCONFIGDIR', 'ROS_LOCALHOST_ONLY', 'ROS_STATIC_PEERS',
+                 'ROS_DISCOVERY_SERVER'):
+        if name in os.environ:
+            monkeypatch.setenv(name, os.environ[name])
+        else:
+            monkeypatch.delenv(name, raising=False)
+    domains = []
+
+    def refuse(work_dir, log_path):
+        domains.append(os.environ.get('ROS_DOMAIN_ID'))
+        raise RuntimeError('no node in this test')
+
+    monkeypatch.setattr(demo, '_start_node', refuse)
+    return domains
+
+
+def _one_line_error(capsys, *names) -> str:
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    assert 'Traceback' not in captured.err
+    for name in names:
+        assert name in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize('arguments, names', [
+    (['--time-limit', 'inf'], ['--time-limit', 'inf']),
+    (['--time-limit', 'nan'], ['--time-limit', 'nan']),
+    (['--time-limit', '0'], ['--time-limit']),
+    (['--time-limit', '-5'], ['--time-limit']),
+    (['--time-limit', '86401'], ['--time-limit', '86400']),
+    (['--steps', 'abc'], ['--steps', 'abc']),
+    (['--steps', '1'], ['--steps', 'at least 2']),
+    (['--seed', '-1'], ['--seed', '-1']),
+    (['--seed', '1.5'], ['--seed']),
+    (['--domain-id', '300'], ['--domain-id', '300', '101']),
+    (['--domain-id', '-1'], ['--domain-id', '-1']),
+    (['--domain-id', 'x'], ['--domain-id']),
+])
+def test_bad_arguments_are_one_line_before_anything_runs(arguments, names, tmp_path, capsys,
+                                                         no_node):
+    with pytest.raises(SystemExit) as stopped:
+        demo.main(arguments + ['--output', str(tmp_path / 'out')])
+    assert stopped.value.code == 2
+    _one_line_error(capsys, *names)
+    assert no_node == [] and not (tmp_path / 'out').exists()
+
+
+@pytest.mark.parametrize('value', ['[1]', 'true', '-1', '.inf', '{a: 1}'])
+def test_quick_validates_the_workspace_file_before_coarsening_it(value, tmp_path, capsys,
+                                                                 no_node):
+    text = DEFAULT_WORKSPACE.read_text(encoding='utf-8')
+    text = re.sub(r'(?m)^target_spacing:.*$', f'target_spacing: {value}', text)
+    workspace = tmp_path / 'bad.yaml'
+    workspace.write_text(text, encoding='utf-8')
+    assert demo.main(['--quick', '--workspace', str(workspace), '--output',
+                      str(tmp_path / 'out')]) == 1
+    assert _one_line_error(capsys, 'target_spacing').startswith('demo: error: ')
+    assert no_node == []
+
+
+def test_quick_coarsens_a_valid_workspace_file():
+    data = demo._load_workspace(DEFAULT_WORKSPACE, quick=True)
+    assert (data['target_spacing'], data['candidate_spacing']) == (2.0, 3.0)
+    data = demo._load_workspace(DEFAULT_WORKSPACE, quick=False)
+    assert (data['target_spacing'], data['candidate_spacing']) == (1.0, 2.5)
+
+
+@pytest.mark.parametrize('value', ['300', '-1', 'abc', '1.5'])
+def test_a_bad_ros_domain_id_in_the_environment_is_one_line(value, monkeypatch, tmp_path,
+                                                            capsys, no_node):
+    monkeypatch.setenv('ROS_DOMAIN_ID', value)
+    with pytest.raises(SystemExit) as stopped:
+        demo.main(['--output', str(tmp_path / 'out')])
+    assert stopped.value.code == 2
+    _one_line_error(capsys, 'ROS_DOMAIN_ID', value)
+    assert no_node == []
+
+
+def test_the_domain_defaults_to_ros_domain_id_and_the_option_overrides_it(
+        monkeypatch, tmp_path, capsys, no_node):
+    exported = 2 + (os.getpid() + 7) % 90          # never the fallback 1 + pid % 100
+    assert exported != 1 + os.getpid() % 100
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(exported))
+    assert demo.main(['--output', str(tmp_path / 'out')]) == 1     # the refusing _start_node
+    assert no_node == [str(exported)]
+    assert f'ROS_DOMAIN_ID={exported},' in capsys.readouterr().out
+    assert demo.main(['--output', str(tmp_path / 'out'), '--domain-id', '0']) == 1
+    assert no_node[-1] == '0'
+    monkeypatch.setenv('ROS_DOMAIN_ID', '')                  # empty: unset, as for rcl
+    assert demo.main(['--output', str(tmp_path / 'out')]) == 1
+    assert no_node[-1] == str(1 + os.getpid() % 100)

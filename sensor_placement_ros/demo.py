@@ -55,8 +55,8 @@ from typing import Any, Dict, List, Optional, Sequence
 import numpy as np
 import yaml
 
-__all__ = ['main', 'build_parser', 'robot_path', 'nees', 'summarize', 'default_workspace_file',
-           'SIGMA_PROBABILITIES']
+__all__ = ['main', 'build_parser', 'robot_path', 'robot_tour', 'resample', 'nees', 'summarize',
+           'default_workspace_file', 'SIGMA_PROBABILITIES']
 
 #: P(NEES <= k^2) for a 2-D Gaussian error, k = 1, 2, 3: 1 - exp(-k^2 / 2).
 SIGMA_PROBABILITIES = tuple(1.0 - math.exp(-0.5 * k * k) for k in (1, 2, 3))
@@ -164,35 +164,87 @@ def _environment_domain() -> Optional[int]:
 
 # ----------------------------------------------------------------------------- robot path
 
-def _graph(points: np.ndarray, spacing_m: float, workspace) -> List[List[tuple]]:
-    """Return adjacency lists of the grid graph: neighbours within 1.5 spacings, free segment."""
-    from .core.visibility import segments_in_free_space
-    offset = points[:, None, :] - points[None, :, :]
-    distance = np.hypot(offset[..., 0], offset[..., 1])
-    i, j = np.nonzero(np.triu(distance <= 1.5 * spacing_m + 1e-9, k=1))
-    free = segments_in_free_space(workspace, points[i], points[j], ends_checked=True)
-    adjacency: List[List[tuple]] = [[] for _ in range(len(points))]
-    for a, b in zip(i[free].tolist(), j[free].tolist()):
-        adjacency[a].append((b, float(distance[a, b])))
-        adjacency[b].append((a, float(distance[a, b])))
-    return adjacency
+#: The robot path's grid has at most this many nodes (coarser spacing for large floors).
+MAX_PATH_NODES = 40_000
+# Half of the 8 grid-neighbour offsets (row, column); each edge is linked both ways.
+_OFFSETS = np.array([[0, 1], [1, 0], [1, 1], [1, -1]])
 
 
-def _dijkstra(adjacency: List[List[tuple]], source: int) -> tuple:
-    distance = np.full(len(adjacency), np.inf)
-    previous = np.full(len(adjacency), -1, dtype=np.int64)
+def _inner_free_space(workspace, clearance_m: float):
+    """Return the free space shrunk so that every point of it is >= clearance_m from a wall."""
+    import shapely
+    # A negative buffer rounds reflex corners with chords of 16 segments per quarter circle,
+    # which lie inside the circle; buffering a little further keeps the chords at clearance_m.
+    inner = workspace.free_space.buffer(-clearance_m / math.cos(math.pi / 64.0), quad_segs=16)
+    shapely.prepare(inner)
+    return inner
+
+
+def _lattice_graph(inner, spacing_m: float) -> tuple:
+    """
+    Return the nodes and edges of the square grid of ``spacing_m`` inside ``inner``.
+
+    Nodes (N, 2) [m] are the lattice points covered by ``inner``; edges link each node to its
+    8 grid neighbours where the whole segment lies in ``inner``: (E,) heads, (E,) tails and
+    (E,) lengths [m], each edge once.
+    """
+    import shapely
+    min_x, min_y, max_x, max_y = inner.bounds
+    cols = int(math.floor((max_x - min_x) / spacing_m)) + 1
+    rows = int(math.floor((max_y - min_y) / spacing_m)) + 1
+    first = np.array([0.5 * (min_x + max_x - (cols - 1) * spacing_m),
+                      0.5 * (min_y + max_y - (rows - 1) * spacing_m)])
+    row, col = np.divmod(np.arange(rows * cols), cols)
+    xy = first + spacing_m * np.column_stack([col, row])
+    keep = shapely.contains_xy(inner, xy[:, 0], xy[:, 1])
+    index = np.full(rows * cols, -1, dtype=np.int64)
+    index[keep] = np.arange(int(keep.sum()))
+    index = index.reshape(rows, cols)
+    heads, tails, lengths = [], [], []
+    for d_row, d_col in _OFFSETS.tolist():
+        source = index[:rows - d_row, max(0, -d_col):cols - max(0, d_col)]
+        target = index[d_row:, max(0, d_col):cols - max(0, -d_col)]
+        both = (source >= 0) & (target >= 0)
+        heads.append(source[both])
+        tails.append(target[both])
+        lengths.append(np.full(int(both.sum()), spacing_m * math.hypot(d_row, d_col)))
+    heads, tails, lengths = map(np.concatenate, (heads, tails, lengths))
+    nodes = xy[keep]
+    segments = shapely.linestrings(np.stack([nodes[heads], nodes[tails]], axis=1))
+    inside = shapely.covers(inner, segments)
+    return nodes, heads[inside], tails[inside], lengths[inside]
+
+
+def _neighbour_lists(count: int, heads: np.ndarray, tails: np.ndarray,
+                     lengths: np.ndarray) -> List[list]:
+    """Return per node the list of (neighbour, length) pairs of an undirected edge list."""
+    a = np.concatenate([heads, tails])
+    b = np.concatenate([tails, heads])
+    length = np.concatenate([lengths, lengths])
+    order = np.argsort(a, kind='stable')
+    bounds = np.searchsorted(a[order], np.arange(count + 1))
+    pairs = list(zip(b[order].tolist(), length[order].tolist()))
+    return [pairs[bounds[k]:bounds[k + 1]] for k in range(count)]
+
+
+def _dijkstra(neighbours: List[list], source: int) -> tuple:
+    """Return (distance, previous) arrays of the shortest paths from ``source``."""
+    count = len(neighbours)
+    distance = [math.inf] * count
+    previous = [-1] * count
     distance[source] = 0.0
     queue = [(0.0, source)]
     while queue:
         d, node = heapq.heappop(queue)
         if d > distance[node]:
             continue
-        for neighbour, length in adjacency[node]:
-            if d + length < distance[neighbour]:
-                distance[neighbour] = d + length
+        for neighbour, length in neighbours[node]:
+            candidate = d + length
+            if candidate < distance[neighbour]:
+                distance[neighbour] = candidate
                 previous[neighbour] = node
-                heapq.heappush(queue, (d + length, neighbour))
-    return distance, previous
+                heapq.heappush(queue, (candidate, neighbour))
+    return np.array(distance), np.array(previous, dtype=np.int64)
 
 
 def _route(previous: np.ndarray, target: int) -> List[int]:
@@ -202,54 +254,58 @@ def _route(previous: np.ndarray, target: int) -> List[int]:
     return route[::-1]
 
 
-def robot_path(instance, steps: int, clearance_m: Optional[float] = None,
-               waypoints: int = 9) -> np.ndarray:
-    """
-    Return ``steps`` positions [m] along a collision-free tour of the workspace.
+def _default_clearance(instance) -> float:
+    min_x, min_y, max_x, max_y = instance.workspace.bounds
+    return min(0.4, 0.03 * max(max_x - min_x, max_y - min_y))
 
-    A grid of the target spacing over the free space shrunk by ``clearance_m`` (default: 0.4 m,
-    or 3 % of the workspace's size for small ones) is linked to
-    its neighbours by free segments; ``waypoints`` spread-out nodes of the largest connected
-    part (farthest-point sampling) are visited in nearest-neighbour order along shortest
-    paths, and the tour is resampled at equal arc length.
+
+def robot_tour(instance, clearance_m: Optional[float] = None, waypoints: int = 9) -> np.ndarray:
+    """
+    Return the vertices (N, 2) [m] of a collision-free tour of the workspace.
+
+    A square grid over the free space shrunk by ``clearance_m`` (default: 0.4 m, or 3 % of the
+    workspace's size for small ones) links each node to its 8 grid neighbours where the whole
+    segment stays in the shrunk free space, so every point of the tour, not only its grid
+    nodes, is at least ``clearance_m`` from every wall.  The spacing is the finest of the
+    target spacing, 1 m and half the clearance, coarsened to at most MAX_PATH_NODES nodes.
+    ``waypoints`` spread-out nodes of the largest connected part (farthest-point sampling) are
+    visited in nearest-neighbour order along shortest paths.
 
     """
     from .core.errors import InvalidRequestError
-    import shapely
+    from .plotting import _components
+    if clearance_m is None:
+        clearance_m = _default_clearance(instance)
+    if not (math.isfinite(clearance_m) and clearance_m >= 0.0):
+        raise InvalidRequestError(f'clearance_m must be a finite number >= 0, got '
+                                  f'{clearance_m!r}')
+    inner = _inner_free_space(instance.workspace, clearance_m)
+    if inner.is_empty:
+        raise InvalidRequestError(f'the workspace is too small for a robot path '
+                                  f'{clearance_m:g} m from every wall')
     spacing = instance.target_spacing_m or math.sqrt(instance.workspace.area_m2
                                                      / max(1, instance.num_targets))
-    spacing = min(spacing, 1.0)
-    min_x, min_y, max_x, max_y = instance.workspace.bounds
-    if clearance_m is None:
-        clearance_m = min(0.4, 0.03 * max(max_x - min_x, max_y - min_y))
-    inner = instance.workspace.free_space.buffer(-clearance_m)
-    points = instance.workspace.sample_grid(spacing)
-    points = points[shapely.covers(inner, shapely.points(points))] if not inner.is_empty \
-        else points
-    if len(points) < 2:
-        raise InvalidRequestError('the workspace is too small for a robot path')
-    adjacency = _graph(points, spacing, instance.workspace)
-    # Largest connected part, from the node nearest the free space's lower-left corner.
-    start = int(np.argmin(points[:, 0] + points[:, 1]))
-    best = None
-    seen = np.zeros(len(points), dtype=bool)
-    for node in [start] + list(range(len(points))):
-        if seen[node]:
-            continue
-        distance, _ = _dijkstra(adjacency, node)
-        part = np.isfinite(distance)
-        seen |= part
-        if best is None or part.sum() > best.sum():
-            best = part
-    nodes = np.flatnonzero(best)
-    first = nodes[np.argmin(points[nodes, 0] + points[nodes, 1])]
-    chosen = [int(first)]
-    trees = {int(first): _dijkstra(adjacency, int(first))}
+    spacing = min(spacing, 1.0, 0.5 * clearance_m) if clearance_m > 0.0 \
+        else min(spacing, 1.0)
+    min_x, min_y, max_x, max_y = inner.bounds
+    spacing = max(spacing, math.sqrt((max_x - min_x + spacing) * (max_y - min_y + spacing)
+                                     / MAX_PATH_NODES))
+    points, heads, tails, lengths = _lattice_graph(inner, spacing)
+    if len(points) < 2 or len(heads) == 0:
+        raise InvalidRequestError(f'the workspace is too small for a robot path '
+                                  f'{clearance_m:g} m from every wall')
+    part = _components(len(points), heads, tails)
+    nodes = np.flatnonzero(part == int(np.argmax(np.bincount(part))))
+    neighbours = _neighbour_lists(len(points), heads, tails, lengths)
+    first = int(nodes[np.argmin(points[nodes, 0] + points[nodes, 1])])
+    chosen = [first]
+    trees = {first: _dijkstra(neighbours, first)}
+    nearest = trees[first][0][nodes]
     while len(chosen) < min(waypoints, len(nodes)):
-        nearest = np.min([trees[c][0][nodes] for c in chosen], axis=0)
         following = int(nodes[int(np.argmax(nearest))])
         chosen.append(following)
-        trees[following] = _dijkstra(adjacency, following)
+        trees[following] = _dijkstra(neighbours, following)
+        nearest = np.minimum(nearest, trees[following][0][nodes])
     order = [chosen[0]]
     remaining = set(chosen[1:])
     while remaining:
@@ -260,12 +316,28 @@ def robot_path(instance, steps: int, clearance_m: Optional[float] = None,
     route = [order[0]]
     for a, b in zip(order[:-1], order[1:]):
         route.extend(_route(trees[a][1], b)[1:])
-    vertices = points[route]
+    return points[route]
+
+
+def resample(vertices: np.ndarray, steps: int) -> np.ndarray:
+    """Return ``steps`` positions at equal arc length along the polyline ``vertices`` (N, 2)."""
+    vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
     lengths = np.hypot(*np.diff(vertices, axis=0).T)
     along = np.concatenate([[0.0], np.cumsum(lengths)])
     samples = np.linspace(0.0, along[-1], max(2, int(steps)))
     return np.column_stack([np.interp(samples, along, vertices[:, 0]),
                             np.interp(samples, along, vertices[:, 1])])
+
+
+def robot_path(instance, steps: int, clearance_m: Optional[float] = None,
+               waypoints: int = 9) -> np.ndarray:
+    """
+    Return ``steps`` positions [m] at equal arc length along :func:`robot_tour`.
+
+    Every position is at least ``clearance_m`` from every wall (see :func:`robot_tour`).
+
+    """
+    return resample(robot_tour(instance, clearance_m, waypoints), steps)
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -582,7 +654,8 @@ def run(args: argparse.Namespace, out=None) -> int:
             print('\n== The deployed network, as `ros2 topic echo /deployed_sensors` shows it:',
                   file=out)
             out.write(echo)
-            path = robot_path(instance, steps)
+            tour = robot_tour(instance)      # computed once: the steps and the drawn line
+            path = resample(tour, steps)
             print(f'\n== Driving a simulated robot along {len(path)} steps: /get_assignment, '
                   f'noisy bearings (sigma = the bearing_stddev of each camera), /localize',
                   file=out, flush=True)
@@ -606,9 +679,8 @@ def run(args: argparse.Namespace, out=None) -> int:
     picture = output / 'demo_placement.png'
     sensors = np.array([[s.position.x, s.position.y] for s in network.sensors])
     fixes = np.array([[row['fix_x'], row['fix_y']] for row in located]).reshape(-1, 2)
-    route = robot_path(instance, 600)    # the same tour, densely sampled for the line
     headings = np.array([s.heading for s in network.sensors]) if instance.directional else None
-    plot_placement(instance, sensors, picture, robot_path=route, fixes=fixes,
+    plot_placement(instance, sensors, picture, robot_path=tour, fixes=fixes,
                    sensor_ids=[s.id for s in network.sensors], headings_rad=headings,
                    resolution=90 if args.quick else 220)
     print(f'\n== Wrote {picture}, {output / "deployed_sensors.yaml"} and '

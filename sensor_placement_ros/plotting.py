@@ -170,6 +170,34 @@ def rasterize_placement(instance: Instance, sensors: np.ndarray,
                            field_of_view_rad=model_instance.field_of_view_rad)
 
 
+def _components(count: int, heads: np.ndarray, tails: np.ndarray) -> np.ndarray:
+    """
+    Return a component label (its smallest node) per node of an undirected graph.
+
+    ``heads``/``tails`` are the (E,) end nodes of the edges.  Vectorised hooking and pointer
+    jumping: each round hooks every root onto the smallest root it has an edge to, then
+    compresses the trees; a handful of rounds on grids, no per-node Python loop.
+    """
+    parent = np.arange(count)
+    heads = np.asarray(heads, dtype=np.int64)
+    tails = np.asarray(tails, dtype=np.int64)
+    while True:
+        a, b = parent[heads], parent[tails]
+        differ = a != b
+        if not differ.any():
+            return parent
+        low, high = np.minimum(a[differ], b[differ]), np.maximum(a[differ], b[differ])
+        order = np.lexsort((low, high))
+        high, low = high[order], low[order]
+        first = np.concatenate([[True], high[1:] != high[:-1]])
+        parent[high[first]] = np.minimum(parent[high[first]], low[first])
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+
+
 def _sensor_ids(sensors: np.ndarray, sensor_ids: Optional[Sequence[str]]) -> list:
     if sensor_ids is None:
         return [sensor_id(k) for k in range(len(sensors))]

@@ -31,8 +31,8 @@ import sys
 import numpy as np
 import pytest
 import ros_helpers
-from sensor_placement_ros import demo
-from sensor_placement_ros.core.instance import load_instance
+from sensor_placement_ros import demo, plotting
+from sensor_placement_ros.core.instance import load_instance, make_instance
 from sensor_placement_ros.core.visibility import segments_in_free_space
 import shapely
 import yaml
@@ -71,6 +71,13 @@ def test_nees_and_summary_by_hand():
     assert demo.summarize(np.zeros((0, 2)), np.zeros((0, 2, 2))) == {'count': 0}
 
 
+def _wall_distance(instance, geometry) -> np.ndarray:
+    """Return the distance [m] from each geometry to the nearest obstacle or outer wall."""
+    walls = shapely.union_all([instance.workspace.boundary.exterior,
+                               *[obstacle.exterior for obstacle in instance.workspace.obstacles]])
+    return shapely.distance(walls, geometry)
+
+
 def test_robot_path_tours_every_room_without_crossing_a_wall():
     instance = load_instance(DEFAULT_WORKSPACE)
     route = demo.robot_path(instance, 600)
@@ -81,13 +88,60 @@ def test_robot_path_tours_every_room_without_crossing_a_wall():
         inside = ((route[:, 0] > min_x) & (route[:, 0] < max_x)
                   & (route[:, 1] > min_y) & (route[:, 1] < max_y))
         assert inside.any(), name
-    # Steps are equally spaced along the same tour, at least 0.4 m from every wall.
+    # Steps are equally spaced along the same tour.
     steps = demo.robot_path(instance, 25)
     gaps = np.hypot(*np.diff(route, axis=0).T)
     assert gaps.max() < 1.5 * np.median(gaps[gaps > 0])
-    inner = instance.workspace.free_space.buffer(-0.4 + 1e-9)
-    assert np.all(shapely.covers(inner, shapely.points(steps)))
     assert np.allclose(steps[0], route[0]) and np.allclose(steps[-1], route[-1])
+    # At least 0.4 m from every wall: the 600 steps, and the whole drawn tour between its
+    # vertices (it had held at the grid nodes only: a line 0.1 m from the door jamb x = 7.9).
+    assert _wall_distance(instance, shapely.points(route)).min() >= 0.4
+    assert _wall_distance(instance, shapely.points(steps)).min() >= 0.4
+    tour = demo.robot_tour(instance)
+    assert _wall_distance(instance, shapely.LineString(tour)) >= 0.4
+    np.testing.assert_allclose(demo.resample(tour, 600), route)
+
+
+def test_robot_path_links_grid_neighbours_only():
+    # Each grid node is linked to its 8 neighbours at most, by a segment 0.4 m from the
+    # walls; the old all-pairs offsets were N x N (4,004 nodes: 413 MiB).
+    instance = load_instance(DEFAULT_WORKSPACE)
+    inner = demo._inner_free_space(instance.workspace, 0.4)
+    nodes, heads, tails, lengths = demo._lattice_graph(inner, 0.2)
+    assert 4000 < len(nodes) <= 6000
+    degree = np.bincount(np.concatenate([heads, tails]), minlength=len(nodes))
+    assert degree.max() == 8
+    step = nodes[tails] - nodes[heads]
+    np.testing.assert_allclose(np.hypot(step[:, 0], step[:, 1]), lengths)
+    assert set(np.round(lengths / 0.2, 6).tolist()) == {1.0, round(math.sqrt(2.0), 6)}
+    segments = shapely.linestrings(np.stack([nodes[heads], nodes[tails]], axis=1))
+    assert _wall_distance(instance, segments).min() >= 0.4
+
+
+def test_robot_path_memory_stays_small_on_a_large_floor():
+    import tracemalloc
+    # 60 m x 60 m at 1 m: 3,600 targets.  All pairs would take 3,600^2 x 24 bytes (311 MB).
+    instance = make_instance([[0.0, 0.0], [60.0, 0.0], [60.0, 60.0], [0.0, 60.0]],
+                             target_spacing_m=1.0, candidate_spacing_m=30.0, model='gdop',
+                             max_uncertainty=1e9)
+    tracemalloc.start()
+    try:
+        route = demo.robot_path(instance, 40)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 150 * 2 ** 20
+    assert route.shape == (40, 2)
+    assert _wall_distance(instance, shapely.points(route)).min() >= 0.4
+
+
+def test_graph_components_by_hooking():
+    # Two paths 0-1-2-3 and 5-6, an isolated node 4, and a long chain that needs jumping.
+    label = plotting._components(7, np.array([2, 1, 0, 5]), np.array([3, 2, 1, 6]))
+    assert label.tolist() == [0, 0, 0, 0, 4, 5, 5]
+    chain = np.arange(999)
+    label = plotting._components(1000, chain[::-1] + 1, chain[::-1])
+    assert np.all(label == 0)
 
 
 def _processes_in_group(group: int) -> list:

@@ -20,10 +20,17 @@ and, optionally, the planning targets, a robot path and its position fixes:
 
 - :func:`plot_placement`: the achieved best-pair uncertainty min U(s_i, s_j, w) at every point
   of the free space (log colour scale; m^2 for ``gdop``/``constrained``, dimensionless for
-  ``range``), with uncovered points in red.  The planning guarantee holds on the targets; the
-  map is sampled finer, so it also shows what happens between them.
-- :func:`plot_assignment_regions`: which pair assign(w, S) localises each point, one colour per
-  pair (the paper's Fig. 6, 8 and 9 in kind), each region labelled with its pair.
+  ``range``, no unit for a custom model unless the caller names one), with uncovered points
+  in red and a finite U* marked on the colour bar.  The planning guarantee holds on the
+  targets; the map is sampled finer, so it also shows what happens between them.
+- :func:`plot_assignment_regions`: which pair assign(w, S) localises each point (the paper's
+  Fig. 6, 8 and 9 in kind).  Each pair has one colour of an 18-colour palette; pairs whose
+  regions share a border get different colours, and the palette is spread (each pair takes
+  the least-used colour its neighbours leave free), so pairs apart from each other may share
+  one.  Each connected piece of a region of at least MIN_LABEL_CELLS cells (and 0.15 % of the
+  map) is labelled with its pair, at its innermost cell whose label stays clear of the
+  cameras, their labels and the other region labels; a piece with no such cell stays
+  unlabelled.
 - :func:`plot_overview`: both panels in one PNG (what ``sensor-placement solve --plot`` writes).
 
 Figures are drawn on matplotlib's Agg canvas without pyplot: no window, no global backend
@@ -47,6 +54,7 @@ from .core.coverage import evaluate_placement
 from .core.errors import InvalidRequestError
 from .core.instance import Instance
 from .core.naming import sensor_id
+from .core.values import xy_rows
 
 __all__ = ['plot_placement', 'plot_assignment_regions', 'plot_overview', 'uncertainty_unit',
            'PlacementRaster', 'rasterize_placement']
@@ -59,22 +67,37 @@ MAX_CELLS = 120_000
 _OBSTACLE_FACE = '0.55'
 _OBSTACLE_EDGE = '0.25'
 _UNCOVERED_COLOUR = '#e8474c'
+#: Robot path (orange over a white casing) and position fixes (black crosses, white halo):
+#: neither is close to the uncovered red, nor to each other.
+_PATH_COLOUR = '#ff7f0e'
+_FIX_COLOUR = 'black'
+#: Smallest connected piece of an assignment region that gets a label [cells].
+MIN_LABEL_CELLS = 12
 _HEAT_CMAP = 'viridis'
 # 18 categorical colours: tab20 without its reds (red marks uncovered points), saturated first.
 _REGION_COLOURS = [matplotlib.colormaps['tab20'](k) for k in
                    (0, 2, 4, 8, 10, 12, 14, 16, 18, 1, 3, 5, 9, 11, 13, 15, 17, 19)]
 
 
-def uncertainty_unit(instance: Instance) -> str:
-    """Return the unit of U for the instance's model: 'm²' (gdop, constrained) or '–' (range)."""
-    return '–' if instance.model.name == 'range' else 'm²'
+_MODEL_UNITS = {'gdop': 'm²', 'constrained': 'm²', 'range': '–'}
 
 
-def _format_u(value: float, instance: Instance) -> str:
+def uncertainty_unit(instance: Instance, unit: Optional[str] = None) -> str:
+    """
+    Return the unit of U: ``unit`` when given, else the built-in model's.
+
+    'm²' for gdop and constrained, '–' (dimensionless) for range, '' (none known) for a custom
+    model.
+    """
+    if unit is not None:
+        return str(unit)
+    return _MODEL_UNITS.get(instance.model.name, '')   # custom models cannot take these names
+
+
+def _format_u(value: float, unit: str) -> str:
     if not math.isfinite(value):
         return 'n/a'
-    unit = uncertainty_unit(instance)
-    return f'{value:.3g}' if unit == '–' else f'{value:.3g} {unit}'
+    return f'{value:.3g}' if unit in ('', '–') else f'{value:.3g} {unit}'
 
 
 @dataclass
@@ -88,7 +111,8 @@ class PlacementRaster:
     ``extent`` is (min_x, max_x, min_y, max_y) [m] for ``imshow``;
     ``target_max_uncertainty`` is U(S, W) on the planning targets (inf if one is uncovered),
     ``target_uncovered`` the number of targets without a valid pair; ``headings_rad`` the
-    cameras' headings of a directional placement (None: omnidirectional), drawn as wedges.
+    cameras' headings of a directional placement (None: omnidirectional), drawn as wedges;
+    ``unit`` the unit of U (see :func:`uncertainty_unit`).
     """
 
     uncertainty: np.ndarray
@@ -100,6 +124,7 @@ class PlacementRaster:
     target_uncovered: int
     headings_rad: Optional[np.ndarray] = None
     field_of_view_rad: float = 2.0 * math.pi
+    unit: str = ''
 
     @property
     def free(self) -> np.ndarray:
@@ -121,17 +146,20 @@ class PlacementRaster:
 def rasterize_placement(instance: Instance, sensors: np.ndarray,
                         resolution: int = DEFAULT_RESOLUTION,
                         evaluation_instance: Optional[Instance] = None,
-                        headings_rad: Optional[np.ndarray] = None) -> PlacementRaster:
+                        headings_rad: Optional[np.ndarray] = None,
+                        unit: Optional[str] = None) -> PlacementRaster:
     """
     Evaluate assign(w, S) and its U on ``resolution`` cells along the workspace's longer side.
 
     ``evaluation_instance`` (default ``instance``) supplies visibility and the model; pass an
     obstacle-free open-plane instance for placements whose cameras stand outside the workspace
     (the constant-factor algorithm).  Cells are restricted to ``instance``'s free space.
-    ``headings_rad``: the cameras' headings for a directional instance.
+    ``headings_rad``: the cameras' headings for a directional instance; ``unit``: the unit of
+    U (default: the model's, see :func:`uncertainty_unit`).  ``sensors`` must be (K, 2) [m]
+    (anything else is an InvalidRequestError, never reshaped).
 
     """
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
+    sensors = xy_rows(sensors, InvalidRequestError, 'sensors')
     min_x, min_y, max_x, max_y = instance.workspace.bounds
     width, height = max_x - min_x, max_y - min_y
     cell = max(width, height) / max(8, int(resolution))
@@ -167,7 +195,8 @@ def rasterize_placement(instance: Instance, sensors: np.ndarray,
                            target_uncovered=int((~on_targets.covered).sum()),
                            headings_rad=None if headings_rad is None or not
                            model_instance.directional else np.asarray(headings_rad, dtype=float),
-                           field_of_view_rad=model_instance.field_of_view_rad)
+                           field_of_view_rad=model_instance.field_of_view_rad,
+                           unit=uncertainty_unit(model_instance, unit))
 
 
 def _components(count: int, heads: np.ndarray, tails: np.ndarray) -> np.ndarray:
@@ -297,18 +326,20 @@ def _set_limits(ax, instance: Instance, sensors: np.ndarray, extra: Sequence = (
     ax.set_ylim(low[1] - margin, high[1] + margin)
 
 
-def _draw_robot(ax, robot_path: Optional[np.ndarray], fixes: Optional[np.ndarray]) -> list:
+def _draw_robot(ax, robot_path: np.ndarray, fixes: np.ndarray) -> list:
     handles = []
-    if robot_path is not None and len(robot_path):
-        path = np.asarray(robot_path, dtype=float).reshape(-1, 2)
-        ax.plot(path[:, 0], path[:, 1], color='white', linewidth=3.2, zorder=5, alpha=0.9)
-        ax.plot(path[:, 0], path[:, 1], color='#ff7f0e', linewidth=1.6, zorder=5.1)
-        handles.append(Line2D([], [], color='#ff7f0e', linewidth=1.6, label='robot path'))
-    if fixes is not None and len(fixes):
-        points = np.asarray(fixes, dtype=float).reshape(-1, 2)
-        ax.scatter(points[:, 0], points[:, 1], s=22, marker='x', color='#d62728',
-                   linewidth=1.3, zorder=5.5)
-        handles.append(Line2D([], [], color='#d62728', marker='x', linestyle='none',
+    if len(robot_path):
+        ax.plot(robot_path[:, 0], robot_path[:, 1], color='white', linewidth=3.2, zorder=5,
+                alpha=0.9)
+        ax.plot(robot_path[:, 0], robot_path[:, 1], color=_PATH_COLOUR, linewidth=1.6,
+                zorder=5.1, label='robot path')
+        handles.append(Line2D([], [], color=_PATH_COLOUR, linewidth=1.6, label='robot path'))
+    if len(fixes):
+        ax.scatter(fixes[:, 0], fixes[:, 1], s=30, marker='x', color='white', linewidth=2.8,
+                   zorder=5.5)
+        ax.scatter(fixes[:, 0], fixes[:, 1], s=22, marker='x', color=_FIX_COLOUR,
+                   linewidth=1.3, zorder=5.6, label='triangulated fixes')
+        handles.append(Line2D([], [], color=_FIX_COLOUR, marker='x', linestyle='none',
                               label='triangulated fixes'))
     return handles
 
@@ -346,17 +377,21 @@ def _draw_heat(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
                robot_path, fixes) -> None:
     values = np.where(np.isfinite(raster.uncertainty), raster.uncertainty, np.nan)
     finite = values[np.isfinite(values)]
-    unit = uncertainty_unit(instance)
+    unit = raster.unit
+    u_star = instance.max_uncertainty
     if finite.size:
         low, high = float(finite.min()), float(finite.max())
         if not high > low * 1.0001:
             low, high = low / 1.5, high * 1.5
+        if math.isfinite(u_star) and u_star > 0.0:
+            # Covered cells have U <= U*, so the map's own maximum never reaches U*.
+            high = max(high, u_star)
         image = ax.imshow(values, origin='lower', extent=raster.extent,
                           interpolation='nearest', cmap=_HEAT_CMAP,
                           norm=colors.LogNorm(vmin=low, vmax=high), zorder=0)
         bar = fig.colorbar(image, cax=ax.inset_axes((1.02, 0.0, 0.022, 1.0)))
-        bar.set_label(f'best-pair uncertainty U [{unit}] (log scale)')
-        u_star = instance.max_uncertainty
+        bar.set_label(f'best-pair uncertainty U [{unit}] (log scale)' if unit else
+                      'best-pair uncertainty U (log scale)')
         if math.isfinite(u_star) and low <= u_star <= high:
             bar.ax.axhline(u_star, color='white', linewidth=2.0)
             bar.ax.axhline(u_star, color='black', linewidth=1.0, linestyle='--')
@@ -375,35 +410,55 @@ def _draw_heat(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
                           f'uncovered')
         else:
             on_targets = (f'worst-case U on targets '
-                          f'{_format_u(raster.target_max_uncertainty, instance)}')
+                          f'{_format_u(raster.target_max_uncertainty, raster.unit)}')
         title = (f'{len(sensors)} sensors — {on_targets}; worst covered U on the map '
-                 f'{_format_u(raster.max_uncertainty, instance)}')
+                 f'{_format_u(raster.max_uncertainty, raster.unit)}')
     ax.set_title(title, fontsize=11)
     _legend(ax, handles)
 
 
+def _neighbour_cells(label: np.ndarray) -> tuple:
+    """Return the flat indices (a, b) of 4-neighbour cell pairs, both >= 0 in ``label``."""
+    rows, cols = label.shape
+    index = np.arange(rows * cols).reshape(rows, cols)
+    a = np.concatenate([index[:, :-1].ravel(), index[:-1, :].ravel()])
+    b = np.concatenate([index[:, 1:].ravel(), index[1:, :].ravel()])
+    flat = label.ravel()
+    keep = (flat[a] >= 0) & (flat[b] >= 0)
+    return a[keep], b[keep]
+
+
 def _region_colours(raster: PlacementRaster) -> np.ndarray:
-    """Colour regions greedily so that regions sharing a border get different colours."""
+    """
+    Return a palette index per pair: pairs whose regions share a border differ.
+
+    Regions are coloured largest first, each with the least-used colour that none of its
+    coloured neighbours has, so the palette is spread (with at most 18 pairs, every pair
+    gets its own colour).
+    """
     label = raster.pair_label
     count = len(raster.pairs)
-    edges = set()
-    for a, b in ((label[:, :-1], label[:, 1:]), (label[:-1, :], label[1:, :])):
-        touching = (a >= 0) & (b >= 0) & (a != b)
-        if touching.any():
-            pairs = np.unique(np.sort(np.column_stack([a[touching], b[touching]]), axis=1),
-                              axis=0)
-            edges.update(map(tuple, pairs.tolist()))
-    neighbours = [set() for _ in range(count)]
-    for a, b in edges:
-        neighbours[a].add(b)
-        neighbours[b].add(a)
-    sizes = np.bincount(label[label >= 0], minlength=count)
+    a, b = _neighbour_cells(label)
+    flat = label.ravel()
+    touching = flat[a] != flat[b]
+    edges = np.unique(np.sort(np.column_stack([flat[a][touching], flat[b][touching]]), axis=1),
+                      axis=0)
+    neighbours = [[] for _ in range(count)]
+    for i, j in edges.tolist():
+        neighbours[i].append(j)
+        neighbours[j].append(i)
+    sizes = np.bincount(flat[flat >= 0], minlength=count)
     choice = np.full(count, -1, dtype=np.int64)
     palette = len(_REGION_COLOURS)
-    for region in np.argsort(-sizes, kind='stable'):
-        taken = {choice[n] for n in neighbours[region] if choice[n] >= 0}
-        free = [c for c in range(palette) if c not in taken]
-        choice[region] = free[0] if free else int(region) % palette
+    used = np.zeros(palette, dtype=np.int64)
+    for region in np.argsort(-sizes, kind='stable').tolist():
+        taken = choice[neighbours[region]]
+        load = used.astype(float)
+        load[taken[taken >= 0]] = np.inf
+        if not np.isfinite(load).any():
+            load = used.astype(float)           # every colour taken by a neighbour
+        choice[region] = int(np.argmin(load))   # least used, lowest index first
+        used[choice[region]] += 1
     return choice
 
 
@@ -418,7 +473,8 @@ def _draw_regions(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
         ax.imshow(image, origin='lower', extent=raster.extent, interpolation='nearest',
                   cmap=colors.ListedColormap(_REGION_COLOURS), vmin=-0.5,
                   vmax=len(_REGION_COLOURS) - 0.5, alpha=0.85, zorder=0)
-        _label_regions(ax, raster, names)
+        span = max(raster.extent[1] - raster.extent[0], raster.extent[3] - raster.extent[2])
+        _label_regions(ax, raster, names, _sensor_boxes(instance, sensors, span))
     uncovered = _draw_uncovered(ax, raster)
     _draw_workspace(ax, instance, show_targets)
     handles = _common_handles(instance, show_targets, uncovered)
@@ -435,41 +491,104 @@ def _draw_regions(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
     _legend(ax, handles)
 
 
-def _label_regions(ax, raster: PlacementRaster, names: list) -> None:
-    """Write 'a·b' on each region big enough, at its cell closest to the region's centroid."""
+def _region_pieces(raster: PlacementRaster) -> np.ndarray:
+    """Return a label per cell: its connected piece of one pair's region (-1: none)."""
+    label = raster.pair_label
+    a, b = _neighbour_cells(label)
+    flat = label.ravel()
+    same = flat[a] == flat[b]
+    piece = _components(flat.size, a[same], b[same])
+    return np.where(flat >= 0, piece, -1).reshape(label.shape)
+
+
+def _depth(piece: np.ndarray) -> np.ndarray:
+    """Return per cell how many 4-neighbour erosions of its piece it survives (0: none)."""
+    depth = np.zeros(piece.shape, dtype=np.int64)
+    alive = piece >= 0
+    while alive.any():
+        depth[alive] += 1
+        inner = alive.copy()
+        inner[0, :] = inner[-1, :] = False
+        inner[:, 0] = inner[:, -1] = False
+        for shifted in ((slice(None, -2), slice(1, -1)), (slice(2, None), slice(1, -1)),
+                        (slice(1, -1), slice(None, -2)), (slice(1, -1), slice(2, None))):
+            core = (slice(1, -1), slice(1, -1))
+            inner[core] &= alive[shifted] & (piece[shifted] == piece[core])
+        alive = inner
+    return depth
+
+
+def _sensor_boxes(instance: Instance, sensors: np.ndarray, span: float) -> np.ndarray:
+    """Return (K, 4) boxes (centre x, y, half width, half height) [m] of cameras + labels."""
+    if not len(sensors):
+        return np.zeros((0, 4))
+    min_x, min_y, max_x, max_y = instance.workspace.bounds
+    centre = np.array([0.5 * (min_x + max_x), 0.5 * (min_y + max_y)])
+    directions = _label_directions(sensors, centre, 0.06 * span)
+    # A camera label is about 0.07 x 0.025 of the map, 9 points off the marker.
+    half = np.array([0.04, 0.017]) * span
+    centres = sensors + directions * half * 1.2
+    marker = np.column_stack([sensors, np.full((len(sensors), 2), 0.015 * span)])
+    labels = np.column_stack([centres, np.repeat(half[None], len(sensors), axis=0)])
+    return np.vstack([marker, labels])
+
+
+def _label_regions(ax, raster: PlacementRaster, names: list,
+                   avoid: Optional[np.ndarray] = None) -> list:
+    """
+    Write 'a·b' on each connected piece of a region of at least MIN_LABEL_CELLS cells.
+
+    The label goes to the piece's innermost cell (most erosions survived, then nearest the
+    piece's centroid) whose label box stays clear of ``avoid`` (boxes: centre x, y, half
+    width, half height [m]) and of the labels already written; returns the labels' boxes.
+    """
     label = raster.pair_label
     rows, cols = label.shape
-    flat = label.ravel()
-    order = np.argsort(flat, kind='stable')
-    sorted_labels = flat[order]
-    starts = np.searchsorted(sorted_labels, np.arange(len(raster.pairs)))
-    ends = np.searchsorted(sorted_labels, np.arange(len(raster.pairs)), side='right')
+    piece = _region_pieces(raster)
+    flat = piece.ravel()
+    cells = np.flatnonzero(flat >= 0)
+    if not cells.size:
+        return []
+    depth = _depth(piece).ravel()
     min_x, max_x, min_y, max_y = raster.extent
     cell_x, cell_y = (max_x - min_x) / cols, (max_y - min_y) / rows
-    minimum_cells = max(12, int(0.0015 * rows * cols))
-    # A label is about 0.06 x 0.03 of the map wide and high: skip those that would overlap.
+    minimum_cells = max(MIN_LABEL_CELLS, int(0.0015 * rows * cols))
+    # A label is about 0.06 x 0.03 of the map wide and high.
     span = max(max_x - min_x, max_y - min_y)
-    half_width, half_height = 0.03 * span, 0.016 * span
+    half = np.array([0.03, 0.016]) * span
+    order = np.argsort(flat[cells], kind='stable')
+    cells = cells[order]
+    starts = np.flatnonzero(np.concatenate([[True], flat[cells][1:] != flat[cells][:-1]]))
+    ends = np.append(starts[1:], len(cells))
+    boxes = [np.zeros((0, 4)) if avoid is None
+             else np.asarray(avoid, dtype=float).reshape(-1, 4)]
     placed = []
-    for region in np.argsort(-(ends - starts), kind='stable'):
-        start, end = starts[region], ends[region]
-        if end - start < minimum_cells:
+    for k in np.argsort(-(ends - starts), kind='stable').tolist():
+        if ends[k] - starts[k] < minimum_cells:
             break
-        cells = order[start:end]
-        row, col = np.divmod(cells, cols)
-        centre = np.array([col.mean(), row.mean()])
-        nearest = int(np.argmin((col - centre[0]) ** 2 + (row - centre[1]) ** 2))
-        x = min_x + (col[nearest] + 0.5) * cell_x
-        y = min_y + (row[nearest] + 0.5) * cell_y
-        if any(abs(x - px) < 2 * half_width and abs(y - py) < 2 * half_height
-               for px, py in placed):
+        members = cells[starts[k]:ends[k]]
+        row, col = np.divmod(members, cols)
+        x = min_x + (col + 0.5) * cell_x
+        y = min_y + (row + 0.5) * cell_y
+        taken = np.vstack(boxes)
+        clear = np.all((np.abs(x[:, None] - taken[None, :, 0]) >= half[0] + taken[None, :, 2])
+                       | (np.abs(y[:, None] - taken[None, :, 1]) >= half[1] + taken[None, :, 3]),
+                       axis=1)
+        if not clear.any():
             continue
-        placed.append((x, y))
-        i, j = raster.pairs[region]
-        ax.text(x, y, f'{_short_id(names[i])}·{_short_id(names[j])}', fontsize=6.5,
-                ha='center', va='center', zorder=3.6,
+        centroid = np.array([x.mean(), y.mean()])
+        off_centre = np.hypot(x - centroid[0], y - centroid[1])
+        score = np.where(clear, depth[members] * 1e6 - off_centre, -np.inf)
+        best = int(np.argmax(score))
+        i, j = raster.pairs[label.ravel()[members[best]]]
+        ax.text(x[best], y[best], f'{_short_id(names[i])}·{_short_id(names[j])}',
+                fontsize=6.5, ha='center', va='center', zorder=3.6,
                 bbox={'boxstyle': 'round,pad=0.12', 'facecolor': 'white',
                       'edgecolor': 'none', 'alpha': 0.65})
+        box = np.array([[x[best], y[best], half[0], half[1]]])
+        boxes.append(box)
+        placed.append(box[0])
+    return placed
 
 
 def _save(fig, path) -> Path:
@@ -481,16 +600,24 @@ def _save(fig, path) -> Path:
     return path
 
 
+def _checked_points(sensors, robot_path, fixes) -> tuple:
+    """Return sensors, robot path and fixes as (K, 2) arrays [m]; raise InvalidRequestError."""
+    return (xy_rows(sensors, InvalidRequestError, 'sensors'),
+            xy_rows([] if robot_path is None else robot_path, InvalidRequestError,
+                    'robot_path'),
+            xy_rows([] if fixes is None else fixes, InvalidRequestError, 'fixes'))
+
+
 def _plot_raster(draw, instance: Instance, sensors: np.ndarray, path, title: Optional[str],
                  robot_path: Optional[np.ndarray], fixes: Optional[np.ndarray],
                  sensor_ids: Optional[Sequence[str]], show_targets: bool, resolution: int,
                  evaluation_instance: Optional[Instance],
-                 headings_rad: Optional[np.ndarray] = None) -> Path:
+                 headings_rad: Optional[np.ndarray] = None, unit: Optional[str] = None) -> Path:
     """Rasterize the placement, draw it on one axes with ``draw`` and write the PNG."""
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
+    sensors, robot_path, fixes = _checked_points(sensors, robot_path, fixes)
     names = _sensor_ids(sensors, sensor_ids)
     raster = rasterize_placement(instance, sensors, resolution, evaluation_instance,
-                                 headings_rad)
+                                 headings_rad, unit)
     fig = Figure(figsize=_figure_size(instance, sensors), layout='constrained')
     ax = fig.subplots()
     draw(fig, ax, instance, sensors, names, raster, title, show_targets, robot_path, fixes)
@@ -502,17 +629,19 @@ def plot_placement(instance: Instance, sensors: np.ndarray, path, title: Optiona
                    sensor_ids: Optional[Sequence[str]] = None, show_targets: bool = True,
                    resolution: int = DEFAULT_RESOLUTION,
                    evaluation_instance: Optional[Instance] = None,
-                   headings_rad: Optional[np.ndarray] = None) -> Path:
+                   headings_rad: Optional[np.ndarray] = None,
+                   unit: Optional[str] = None) -> Path:
     """
     Write a PNG of the placement over a heat map of the achieved best-pair uncertainty.
 
     ``sensors`` (K, 2) [m]; ``robot_path`` (N, 2) [m] is drawn as a line and ``fixes`` (M, 2)
-    [m] as crosses; ``headings_rad`` (K,) the cameras' headings for a directional instance.
-    Returns the path written.
+    [m] as crosses (other shapes are an InvalidRequestError); ``headings_rad`` (K,) the
+    cameras' headings for a directional instance; ``unit`` the unit of U on the colour bar
+    (default: the model's, none for a custom model).  Returns the path written.
 
     """
     return _plot_raster(_draw_heat, instance, sensors, path, title, robot_path, fixes, sensor_ids,
-                        show_targets, resolution, evaluation_instance, headings_rad)
+                        show_targets, resolution, evaluation_instance, headings_rad, unit)
 
 
 def plot_assignment_regions(instance: Instance, sensors: np.ndarray, path,
@@ -525,10 +654,12 @@ def plot_assignment_regions(instance: Instance, sensors: np.ndarray, path,
                             evaluation_instance: Optional[Instance] = None,
                             headings_rad: Optional[np.ndarray] = None) -> Path:
     """
-    Write a PNG of the best-pair assignment regions: one colour per pair assign(w, S).
+    Write a PNG of the best-pair assignment regions assign(w, S).
 
-    Regions that share a border get different colours; each region big enough is labelled
-    with its pair's id numbers (``03·07`` = cam_03 and cam_07); ``headings_rad`` as for
+    Each pair has one palette colour, different from those of the pairs whose regions share
+    a border with its own; each connected piece of a region big enough is labelled with its
+    pair's id numbers (``03·07`` = cam_03 and cam_07) where the label stays clear of the
+    cameras and other labels (see the module's notes); ``headings_rad`` as for
     :func:`plot_placement`.  Returns the path written.
 
     """
@@ -542,18 +673,19 @@ def plot_overview(instance: Instance, sensors: np.ndarray, path, title: Optional
                   sensor_ids: Optional[Sequence[str]] = None,
                   resolution: int = DEFAULT_RESOLUTION,
                   evaluation_instance: Optional[Instance] = None,
-                  headings_rad: Optional[np.ndarray] = None) -> Path:
+                  headings_rad: Optional[np.ndarray] = None,
+                  unit: Optional[str] = None) -> Path:
     """
     Write one PNG with both pictures: the heat map on top, the assignment regions below.
 
     ``title`` (optional) goes above both panels; ``headings_rad``: the cameras' headings for
-    a directional instance.  Returns the path written.
+    a directional instance; ``unit`` as for :func:`plot_placement`.  Returns the path written.
 
     """
-    sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
+    sensors, robot_path, fixes = _checked_points(sensors, robot_path, fixes)
     names = _sensor_ids(sensors, sensor_ids)
     raster = rasterize_placement(instance, sensors, resolution, evaluation_instance,
-                                 headings_rad)
+                                 headings_rad, unit)
     fig = Figure(figsize=_figure_size(instance, sensors, panels=2), layout='constrained')
     top, bottom = fig.subplots(2, 1)
     _draw_heat(fig, top, instance, sensors, names, raster, None, True, robot_path, fixes)

@@ -28,6 +28,8 @@ import re
 import subprocess
 import sys
 
+import matplotlib.colors
+import matplotlib.image
 import numpy as np
 import pytest
 import ros_helpers
@@ -214,6 +216,11 @@ def test_demo_end_to_end_quick(tmp_path):
     picture = output / 'demo_placement.png'
     content = picture.read_bytes()
     assert content[:8] == b'\x89PNG\r\n\x1a\n' and len(content) > 20_000
+    # The robot's tour is drawn: pixels of the path colour (no other artist is orange).
+    pixels = matplotlib.image.imread(picture)[..., :3]
+    orange = np.all(np.abs(pixels - matplotlib.colors.to_rgb(plotting._PATH_COLOUR)) < 0.06,
+                    axis=-1)
+    assert orange.sum() > 300
     assert (output / 'placement_node.log').is_file()
 
 

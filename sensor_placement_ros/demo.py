@@ -27,9 +27,11 @@ The end-to-end demo behind ``make demo``: plan, deploy and use a camera network 
 4. drives a simulated robot along a path through every part of the workspace; at each step it
    asks ``/get_assignment`` for the best camera pair, simulates the two cameras' bearings with
    Gaussian noise of each camera's ``bearing_stddev`` and calls ``/localize``;
-5. prints the position error against the reported 1-sigma at each step and in summary (RMS
-   error, predicted RMS, NEES = e^T Sigma^-1 e and the fraction of fixes within 1, 2 and
-   3 sigma, against the chi-square(2) values 39.3 %, 86.5 %, 98.9 %);
+5. prints at each step the position error next to the reported covariance's RMS radius
+   sqrt(trace Sigma), NEES = e^T Sigma^-1 e and its square root (the error in sigmas, the
+   Mahalanobis distance), and in summary the RMS error, predicted RMS, mean NEES and the
+   fraction of fixes within 1, 2 and 3 sigma, against the chi-square(2) values 39.3 %,
+   86.5 %, 98.9 %;
 6. writes the placement picture with the robot path and its fixes, the echo and the table to
    the output directory (default ``demo_output/`` in the repository);
 7. stops the node (SIGINT, then SIGTERM, then SIGKILL to its process group) whatever happened.
@@ -351,6 +353,10 @@ def summarize(errors: np.ndarray, covariances: np.ndarray) -> Dict[str, float]:
     """
     Summarise fixes: RMS error [m], predicted RMS sqrt(mean trace Sigma) [m], NEES statistics.
 
+    ``mean_rms_radius_m`` is the mean of sqrt(trace Sigma) (the covariance's RMS radius, not a
+    1-sigma of any direction); ``mean_mahalanobis`` the mean of sqrt(NEES), the error in
+    sigmas (sqrt(pi / 2) = 1.25 for an honest 2-D covariance).
+
     ``errors`` (N, 2) [m] estimate minus truth; ``covariances`` (N, 2, 2) [m^2] as reported.
     ``within_k_sigma`` is the fraction with NEES <= k^2 (expected: SIGMA_PROBABILITIES).
 
@@ -365,7 +371,9 @@ def summarize(errors: np.ndarray, covariances: np.ndarray) -> Dict[str, float]:
         'rms_error_m': float(np.sqrt(np.mean(np.sum(errors ** 2, axis=1)))),
         'max_error_m': float(np.max(np.hypot(errors[:, 0], errors[:, 1]))),
         'predicted_rms_m': float(np.sqrt(np.mean(np.trace(covariances, axis1=1, axis2=2)))),
-        'mean_sigma_m': float(np.mean(np.sqrt(np.trace(covariances, axis1=1, axis2=2)))),
+        'mean_rms_radius_m': float(np.mean(np.sqrt(np.trace(covariances, axis1=1,
+                                                            axis2=2)))),
+        'mean_mahalanobis': float(np.mean(np.sqrt(values))),
         'mean_nees': float(np.mean(values)),
     }
     for k in (1, 2, 3):
@@ -506,8 +514,8 @@ def _load_workspace(path: Path, quick: bool) -> Dict[str, Any]:
 
 def _print_table(rows: List[Dict[str, Any]], out) -> None:
     header = (f'{"step":>4}  {"true x":>7} {"true y":>7}  {"pair":<15}  {"fix x":>7} '
-              f'{"fix y":>7}  {"error [m]":>9}  {"1-sigma [m]":>11}  {"NEES":>6}  '
-              f'{"U":>7}')
+              f'{"fix y":>7}  {"error [m]":>9}  {"RMS radius [m]":>14}  {"NEES":>6}  '
+              f'{"sqrt(NEES)":>10}  {"U":>7}')
     print(header, file=out)
     print('-' * len(header), file=out)
     for row in rows:
@@ -516,8 +524,8 @@ def _print_table(rows: List[Dict[str, Any]], out) -> None:
             print(f'{start}{row["pair"]:<15}  {row["note"]}', file=out)
             continue
         print(f'{start}{row["pair"]:<15}  {row["fix_x"]:7.3f} {row["fix_y"]:7.3f}  '
-              f'{row["error_m"]:9.4f}  {row["sigma_m"]:11.4f}  {row["nees"]:6.2f}  '
-              f'{row["uncertainty"]:7.3g}', file=out)
+              f'{row["error_m"]:9.4f}  {row["rms_radius_m"]:14.4f}  {row["nees"]:6.2f}  '
+              f'{row["mahalanobis"]:10.2f}  {row["uncertainty"]:7.3g}', file=out)
 
 
 def _print_summary(summary: Dict[str, float], steps: int, out) -> None:
@@ -528,9 +536,11 @@ def _print_summary(summary: Dict[str, float], steps: int, out) -> None:
     lines = [
         ('RMS position error', f'{summary["rms_error_m"]:.4f} m'),
         ('predicted RMS, sqrt(mean trace Sigma)', f'{summary["predicted_rms_m"]:.4f} m'),
-        ('mean reported 1-sigma, sqrt(trace Sigma)', f'{summary["mean_sigma_m"]:.4f} m'),
+        ('mean RMS radius, sqrt(trace Sigma)', f'{summary["mean_rms_radius_m"]:.4f} m'),
         ('largest error', f'{summary["max_error_m"]:.4f} m'),
         ('mean NEES (expected 2.0)', f'{summary["mean_nees"]:.2f}'),
+        ('mean sqrt(NEES), error in sigmas (expected 1.25)',
+         f'{summary["mean_mahalanobis"]:.2f}'),
         ('within 1 sigma (NEES <= 1)', f'{100 * summary["within_1_sigma"]:5.1f} %  '
          f'(expected {expected[0]:.1f} %)'),
         ('within 2 sigma (NEES <= 4)', f'{100 * summary["within_2_sigma"]:5.1f} %  '
@@ -582,9 +592,10 @@ def _drive(graph: _Graph, network: Any, path: np.ndarray, rng: np.random.Generat
         covariance = np.array([[c[0], c[1]], [c[6], c[7]]])
         error = np.array([position.x - x, position.y - y])
         row.update(fix_x=position.x, fix_y=position.y, error_m=float(np.hypot(*error)),
-                   sigma_m=float(math.sqrt(np.trace(covariance))),
+                   rms_radius_m=float(math.sqrt(np.trace(covariance))),
                    nees=nees(error, covariance), uncertainty=float(fix.uncertainty),
                    error=error, covariance=covariance)
+        row['mahalanobis'] = math.sqrt(max(0.0, row['nees']))
     return rows
 
 
@@ -593,11 +604,13 @@ def _write_outputs(output: Path, echo: str, rows: List[Dict[str, Any]]) -> None:
     with open(output / 'localization.csv', 'w', newline='', encoding='utf-8') as stream:
         writer = csv.writer(stream)
         writer.writerow(['step', 'true_x_m', 'true_y_m', 'pair', 'fix_x_m', 'fix_y_m',
-                         'error_m', 'sigma_m', 'nees', 'uncertainty', 'note'])
+                         'error_m', 'rms_radius_m', 'nees', 'mahalanobis', 'uncertainty',
+                         'note'])
         for row in rows:
             writer.writerow([row['step'], row['true_x'], row['true_y'], row['pair'],
                              row['fix_x'], row['fix_y'], row.get('error_m'),
-                             row.get('sigma_m'), row.get('nees'), row.get('uncertainty'),
+                             row.get('rms_radius_m'), row.get('nees'),
+                             row.get('mahalanobis'), row.get('uncertainty'),
                              row['note']])
 
 

@@ -65,7 +65,8 @@ def test_nees_and_summary_by_hand():
     assert summary['rms_error_m'] == pytest.approx(math.sqrt(15.25 / 4))
     assert summary['max_error_m'] == pytest.approx(3.0)
     assert summary['predicted_rms_m'] == pytest.approx(math.sqrt(5.0))
-    assert summary['mean_sigma_m'] == pytest.approx(math.sqrt(5.0))
+    assert summary['mean_rms_radius_m'] == pytest.approx(math.sqrt(5.0))
+    assert summary['mean_mahalanobis'] == pytest.approx((1.0 + 1.0 + 3.0 + math.sqrt(0.5)) / 4)
     assert summary['mean_nees'] == pytest.approx(11.5 / 4)
     assert summary['within_1_sigma'] == pytest.approx(0.75)
     assert summary['within_2_sigma'] == pytest.approx(0.75)
@@ -203,14 +204,20 @@ def test_demo_end_to_end_quick(tmp_path):
         true = np.array([float(row['true_x_m']), float(row['true_y_m'])])
         fix = np.array([float(row['fix_x_m']), float(row['fix_y_m'])])
         assert float(row['error_m']) == pytest.approx(float(np.hypot(*(fix - true))))
-        assert 0.0 < float(row['sigma_m']) < 1.0
+        assert 0.0 < float(row['rms_radius_m']) < 1.0
+        assert float(row['mahalanobis']) == pytest.approx(math.sqrt(float(row['nees'])))
         assert float(row['error_m']) < 1.0
         assert math.isfinite(float(row['nees'])) and float(row['nees']) >= 0.0
         assert len(row['pair'].split(' + ')) == 2
     assert f'Localized {len(located)} of {STEPS} steps.' in out
-    for line in ('RMS position error', 'mean reported 1-sigma', 'within 1 sigma',
-                 'within 2 sigma', 'within 3 sigma', 'mean NEES'):
+    for line in ('RMS position error', 'mean RMS radius, sqrt(trace Sigma)', 'within 1 sigma',
+                 'within 2 sigma', 'within 3 sigma', 'mean NEES',
+                 'mean sqrt(NEES), error in sigmas (expected 1.25)'):
         assert line in out
+    assert '1-sigma' not in out
+    header = next(line for line in out.splitlines() if line.startswith('step '))
+    assert header.split()[-4:] == ['[m]', 'NEES', 'sqrt(NEES)', 'U']
+    assert 'RMS radius [m]' in header
 
     # The picture.
     picture = output / 'demo_placement.png'

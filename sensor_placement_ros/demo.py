@@ -483,7 +483,10 @@ def _isolate(domain_id: Optional[int], work_dir: Path) -> int:
         os.environ.pop(name, None)
     if domain_id is None:
         domain_id = _environment_domain()
-    domain = 1 + os.getpid() % 100 if domain_id is None else _domain_id(str(domain_id))
+    try:
+        domain = 1 + os.getpid() % 100 if domain_id is None else _domain_id(str(domain_id))
+    except argparse.ArgumentTypeError as error:
+        raise ValueError(f'domain id {error}') from None
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ['ROS_HOME'] = str(work_dir)

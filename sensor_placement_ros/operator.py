@@ -30,11 +30,14 @@
 Responses and messages are printed as YAML the way ``ros2 topic echo`` prints them (field
 names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
 the service answered with a failure (one line on stderr: the RESULT_* name and the message),
-3 when the service or the topic did not answer in time, 2 for a usage error.  ``plan`` sends
-the same request as a ``plan_placement`` goal: its feedback (stage, elapsed time, the solver's
-progress) goes to stderr line by line unless ``--quiet``, Ctrl-C cancels the goal (the node
-stops the solve and deploys nothing) and the result is printed as compute's response is; a
-canceled goal exits 1 with RESULT_CANCELED.  ROS arguments
+3 when the service or the topic did not answer in time, 2 for a usage error (an invalid
+``--namespace``, ``--node-name``, ``--topic`` or ``--ros-args`` too).  ``plan`` sends the
+same request as a ``plan_placement`` goal: its feedback (stage, elapsed time, the solver's
+progress) goes to stderr line by line unless ``--quiet``, Ctrl-C (SIGTERM, SIGHUP unless
+ignored as under nohup) cancels the goal (the node stops the solve and deploys nothing) and
+the result is printed as compute's response is; a canceled goal exits 1 with
+RESULT_CANCELED.  A goal the node takes only after ``--timeout`` is canceled when it does
+(exit 3).  ROS arguments
 after ``--ros-args`` apply (``-r __ns:=/floor1`` as ``--namespace floor1``, remaps, ...).
 ``compute`` waits three times the solver time limit plus 60 s for the answer: ``--time-limit``,
 else the node's ``time_limit`` parameter (30 s when it cannot be read).  ``status``
@@ -44,10 +47,11 @@ arrive.
 """
 
 import argparse
+import contextlib
 import math
 import signal
 import sys
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Iterator, List, Optional, Sequence, Tuple
 
 import yaml
 
@@ -154,8 +158,12 @@ class _Operator:
         rclpy.init(args=list(command_line), context=self.context,
                    signal_handler_options=None if ros_signal_handlers
                    else SignalHandlerOptions.NO)
-        self.node = rclpy.create_node('placement_operator', namespace=namespace or None,
-                                      context=self.context)
+        try:
+            self.node = rclpy.create_node('placement_operator', namespace=namespace or None,
+                                          context=self.context)
+        except BaseException:
+            rclpy.try_shutdown(context=self.context)   # (a name rcl refuses, say)
+            raise
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
@@ -177,11 +185,17 @@ class _Operator:
         return value if math.isfinite(value) and value > 0.0 else ASSUMED_TIME_LIMIT_S
 
     def spin_until(self, future: Any, timeout_s: float) -> bool:
-        """Spin until ``future`` is done or ``timeout_s`` passed (in short rounds, for Ctrl-C)."""
+        """
+        Spin until ``future`` is done or ``timeout_s`` passed (in short rounds, for Ctrl-C).
+
+        A Ctrl-C that _INTERRUPTS holds is raised here, between two rounds.
+        """
         import time
         deadline = time.monotonic() + timeout_s
+        _INTERRUPTS.check()
         while not future.done() and time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=min(0.1, max(0.0, deadline - time.monotonic())))
+            _INTERRUPTS.check()
         return future.done()
 
     def call(self, service_type: Any, name: str, request: Any, timeout_s: float,
@@ -293,62 +307,116 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
             print(f'plan_placement [{feedback.elapsed_s:7.1f} s] {feedback.stage}: '
                   f'{feedback.message}', file=sys.stderr, flush=True)
 
-    sent = client.send_goal_async(request_to_goal(request), feedback_callback=on_feedback)
+    # From here on a Ctrl-C waits for the next round of a spin: raised inside rclpy (between
+    # sending a request and filing its future, in the middle of handling a response) it
+    # would lose the goal's acceptance or result, and with it the cancel.
+    with _INTERRUPTS.holding():
+        return _plan_goal(operator, client, request_to_goal(request), name, timeout_s,
+                          answer_timeout, on_feedback)
+
+
+def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
+               timeout_s: float, answer_timeout: float, on_feedback: Any) -> int:
+    """Send the goal of plan, wait for its result; cancel it on Ctrl-C or a timeout."""
+    from sensor_placement_interfaces.action import PlanPlacement
+    goal = _Goal(operator, client.send_goal_async(goal_message, feedback_callback=on_feedback))
     try:
-        if not operator.spin_until(sent, timeout_s):
-            # The node may still take it: cancel whatever it accepts meanwhile.
-            sent.add_done_callback(lambda done: _cancel_accepted(done.result()))
-            operator.executor.spin_once(timeout_sec=0.5)
-            raise _Timeout(f'action {name} did not take the goal within {timeout_s:g} s')
-        taken = _taken(sent)
-        if taken is None:
+        if not operator.spin_until(goal.sent, timeout_s):
+            # The node may still take it: wait for its answer and cancel what it accepts,
+            # so that a goal nobody waits for cannot run on and deploy.
+            raise _Timeout(f'action {name} did not take the goal within {timeout_s:g} s; '
+                           f'{_cancel_late_goal(operator, goal)}')
+        if not goal.accepted():
+            print(_REJECTED, file=sys.stderr)
             return EXIT_FAILED
-        goal, result = taken
-        if not operator.spin_until(result, answer_timeout):
+        if not operator.spin_until(goal.result, answer_timeout):
             # Nobody waits for it any more: it must not run on and deploy.
-            _cancel_and_wait(operator, goal, result)
+            goal.cancel_and_wait()
             raise _Timeout(f'action {name} gave no result within {answer_timeout:g} s; '
                            f'a cancel of the goal was sent')
     except KeyboardInterrupt as interrupt:
         print(f'plan_placement: {_cause(interrupt)}, canceling the goal', file=sys.stderr,
               flush=True)
         try:
-            if not (sent.done() or operator.spin_until(sent, CANCEL_WAIT_S)):
+            if not (goal.sent.done() or operator.spin_until(goal.sent, CANCEL_WAIT_S)):
                 raise _Timeout(f'action {name} did not take the goal within '
-                               f'{CANCEL_WAIT_S:g} s')
-            taken = _taken(sent)
-            if taken is None:
+                               f'{CANCEL_WAIT_S:g} s; {_NOT_CANCELED}')
+            if not goal.accepted():
+                print(_REJECTED, file=sys.stderr)
                 return EXIT_FAILED
-            goal, result = taken
-            if not _cancel_and_wait(operator, goal, result):
+            if not goal.cancel_and_wait():
                 raise _Timeout(f'action {name} gave no result within {CANCEL_WAIT_S:g} s '
                                f'of the cancel')
         except KeyboardInterrupt:
-            print('plan_placement: Ctrl-C again; the cancel was sent, its result not '
-                  'awaited', file=sys.stderr)
+            if goal.cancel_sent:
+                print('plan_placement: Ctrl-C again; the cancel was sent, its result not '
+                      'awaited', file=sys.stderr)
+            else:
+                print(f'plan_placement: Ctrl-C again before the node took the goal; '
+                      f'{_NOT_CANCELED}', file=sys.stderr)
             return EXIT_FAILED
-    return _report(PlanPlacement, 'plan_placement', result.result().result)
+    return _report(PlanPlacement, 'plan_placement', goal.result.result().result)
 
 
-def _taken(sent: Any) -> Optional[Tuple[Any, Any]]:
-    """Return (goal handle, result future) of an answered goal request; None if rejected."""
-    goal = sent.result()
-    if not goal.accepted:
-        print('plan_placement failed: the goal was rejected', file=sys.stderr)
-        return None
-    return goal, goal.get_result_async()
+_REJECTED = 'plan_placement failed: the goal was rejected'
+#: What is true of a goal the node had not taken when plan gave up on it.
+_NOT_CANCELED = 'no cancel could be sent: if the node takes it, it runs and may deploy'
 
 
-def _cancel_accepted(goal: Any) -> None:
-    """Cancel ``goal`` if the server accepted it (a goal handle, or None)."""
-    if goal is not None and goal.accepted:
-        goal.cancel_goal_async()
+class _Goal:
+    """The goal of plan: its request's future, then its handle and result future."""
+
+    def __init__(self, operator: _Operator, sent: Any) -> None:
+        self.operator = operator
+        self.sent = sent
+        self.handle: Any = None
+        self.result: Any = None
+        self.cancel_sent = False
+
+    def accepted(self) -> bool:
+        """Return whether the node accepted the goal (it has answered); ask for the result."""
+        if self.handle is None:
+            handle = self.sent.result()
+            if not handle.accepted:
+                return False
+            self.handle, self.result = handle, handle.get_result_async()
+        return True
+
+    def cancel_and_wait(self) -> bool:
+        """Cancel the accepted goal; return whether its result came within CANCEL_WAIT_S."""
+        if not self.cancel_sent:
+            self.handle.cancel_goal_async()
+            self.cancel_sent = True
+        return self.result.done() or self.operator.spin_until(self.result, CANCEL_WAIT_S)
 
 
-def _cancel_and_wait(operator: _Operator, goal: Any, result: Any) -> bool:
-    """Cancel an accepted goal; return whether its result came within CANCEL_WAIT_S."""
-    goal.cancel_goal_async()
-    return result.done() or operator.spin_until(result, CANCEL_WAIT_S)
+def _cancel_late_goal(operator: _Operator, goal: _Goal) -> str:
+    """
+    Wait CANCEL_WAIT_S for the answer to a goal request; cancel the goal if it is accepted.
+
+    For a goal that was not taken in time.  Return what became of it, for the error line.
+    """
+    if not operator.spin_until(goal.sent, CANCEL_WAIT_S):
+        return f'no answer came in {CANCEL_WAIT_S:g} s more either, so {_NOT_CANCELED}'
+    if not goal.accepted():
+        return 'the node rejected it later'
+    goal.cancel_and_wait()
+    return f'the node accepted it later and {_cancel_outcome(goal.result)}'
+
+
+def _cancel_outcome(result: Any) -> str:
+    """Say what became of a goal that was canceled, from its result future."""
+    from action_msgs.msg import GoalStatus
+    if not result.done():
+        return f'a cancel was sent, but no result came within {CANCEL_WAIT_S:g} s of it'
+    status = result.result().status
+    if status == GoalStatus.STATUS_CANCELED:
+        return 'the goal was canceled (nothing deployed)'
+    if status == GoalStatus.STATUS_SUCCEEDED:
+        return 'the cancel came too late: the goal succeeded'
+    if status == GoalStatus.STATUS_ABORTED:
+        return 'the goal was aborted'
+    return f'the goal ended with status {status}'
 
 
 def _localize(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:
@@ -466,30 +534,127 @@ def _interrupted(command: str, cause: str = 'Ctrl-C') -> int:
     return EXIT_INTERRUPTED
 
 
-def _interrupt(number: int, frame: Any) -> None:
-    """Signal handler: raise KeyboardInterrupt, as Ctrl-C does."""
-    raise KeyboardInterrupt(f'signal {signal.Signals(number).name}')
+class _Interrupts:
+    """
+    The handler of Ctrl-C, SIGTERM and SIGHUP: KeyboardInterrupt, at once or held.
+
+    SIGTERM and SIGHUP raise it as Ctrl-C does (their name is its text).  While
+    :meth:`holding`, an interrupt is kept until :meth:`check` raises it, which
+    ``_Operator.spin_until`` does between its rounds.
+    """
+
+    def __init__(self) -> None:
+        self._held: Optional[List[str]] = None    # None: raise at once
+
+    def handler(self, number: int, frame: Any) -> None:
+        """Raise KeyboardInterrupt for signal ``number``, or hold it."""
+        cause = '' if number == signal.SIGINT else f'signal {signal.Signals(number).name}'
+        if self._held is None:
+            raise KeyboardInterrupt(cause)
+        self._held.append(cause)
+
+    @contextlib.contextmanager
+    def holding(self) -> Iterator[None]:
+        """Hold interrupts in the with-block (those still held at its end are dropped)."""
+        previous, self._held = self._held, []
+        try:
+            yield
+        finally:
+            self._held = previous
+
+    def check(self) -> None:
+        """Raise the first interrupt held, if any."""
+        if self._held:
+            raise KeyboardInterrupt(self._held.pop(0))
+
+
+_INTERRUPTS = _Interrupts()
+
+
+def _validation_message(error: BaseException) -> str:
+    """Return rclpy's name validation message on one line, without its caret line."""
+    return ' '.join(line.strip() for line in str(error).splitlines()
+                    if line.strip() not in ('', '^'))
+
+
+def _name_problem(args: argparse.Namespace) -> Optional[str]:
+    """
+    Return the usage error of an invalid --namespace, --node-name or --topic, else None.
+
+    The names are checked as rcl checks them when it creates the node, a client or the
+    subscription (a relative namespace is made absolute, a topic expanded).
+    """
+    import re
+    from rclpy.exceptions import NameValidationException
+    from rclpy.expand_topic_name import expand_topic_name
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+    from rclpy.validate_namespace import validate_namespace
+    from rclpy.validate_node_name import validate_node_name
+    from rclpy.validate_topic_name import validate_topic_name
+
+    def absolute(namespace: str) -> str:
+        return namespace if namespace.startswith('/') else '/' + namespace
+
+    def expanded(topic: str) -> None:
+        validate_full_topic_name(expand_topic_name(topic, 'placement_operator', namespace))
+
+    namespace = absolute(args.namespace)
+    node_namespace, _, node_name = args.node_name.rpartition('/')
+    checks: List[Tuple[str, Any, str]] = []    # (option, validator, the name it checks)
+    if args.namespace:
+        checks.append(('--namespace', validate_namespace, namespace))
+    checks.append(('--node-name', validate_node_name, node_name))
+    if node_namespace:
+        checks.append(('--node-name', validate_namespace, absolute(node_namespace)))
+    if args.command == 'echo':
+        checks += [('--topic', validate_topic_name, args.topic), ('--topic', expanded, args.topic)]
+    for option, validate, name in checks:
+        try:
+            validate(name)
+        except NameValidationException as error:
+            # 'Invalid namespace: namespace must not ...:' -> 'namespace must not ...'
+            reason = re.match(r'Invalid [^:]*: (.*):$', str(error).splitlines()[0])
+            given = getattr(args, option[2:].replace('-', '_'))
+            detail = reason.group(1) if reason else _validation_message(error)
+            return f'{option} {given!r}: {detail}'
+    return None
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
+    import re
+    from rclpy.exceptions import NameValidationException
+    from rclpy.impl.implementation_singleton import rclpy_implementation
     from rclpy.utilities import remove_ros_args
     command_line = list(sys.argv if argv is None else ['placement_operator', *argv])
-    arguments = remove_ros_args(command_line)[1:]
+    try:
+        arguments = remove_ros_args(command_line)[1:]
+    except rclpy_implementation.RCLInvalidROSArgsError as error:
+        # "Failed to parse ROS arguments: Couldn't parse remap rule: '-r x'. Error: ..., at
+        # /project/src/rcl/arguments.c:380": the first sentence.
+        message = re.split(r'\. Error:|, at /', ' '.join(str(error).split()))[0]
+        print(f'placement_operator: {message}', file=sys.stderr)
+        return EXIT_USAGE
     args = build_parser().parse_args(arguments)
     if args.command == 'localize' and len(args.ids) != len(args.bearings):
         print(f'localize: {len(args.ids)} ids but {len(args.bearings)} bearings',
               file=sys.stderr)
         return EXIT_USAGE
+    problem = _name_problem(args)
+    if problem is not None:
+        print(f'placement_operator: {problem}', file=sys.stderr)
+        return EXIT_USAGE
     timeout_s = 10.0 if args.timeout is None else args.timeout
     operator = None
     # SIGTERM (timeout, systemd, kill) and SIGHUP take Ctrl-C's path, so that plan cancels
     # its goal rather than leave it to deploy later (the caller's handlers come back after).
-    previous = {number: signal.signal(number, _interrupt)
-                for number in (signal.SIGTERM, signal.SIGHUP)}
+    # A signal the caller ignores stays ignored: under nohup a hang-up must not cancel.
+    previous = {number: signal.signal(number, _INTERRUPTS.handler)
+                for number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+                if signal.getsignal(number) != signal.SIG_IGN}
     try:
-        # Ctrl-C stays Python's (KeyboardInterrupt between the short spins of a wait), so
-        # that a command stops at once and plan can still cancel its goal.
+        # Ctrl-C is ours, not rclpy's (KeyboardInterrupt, see _Interrupts), so that a
+        # command stops at once and plan can still cancel its goal.
         operator = _Operator(args.namespace, command_line, ros_signal_handlers=False)
         if args.command == 'compute':
             code = _compute(operator, args, timeout_s)
@@ -508,6 +673,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         code = EXIT_TIMEOUT
     except KeyboardInterrupt as interrupt:
         code = _interrupted(args.command, _cause(interrupt))
+    except NameValidationException as error:
+        # A name _name_problem let through: a valid namespace too long for the service
+        # names in it, say.
+        print(f'placement_operator: {_validation_message(error)}', file=sys.stderr)
+        code = EXIT_USAGE
     except RuntimeError as error:
         # A Ctrl-C whose KeyboardInterrupt was lost (see the shutdown module).
         from .shutdown import is_shutdown_error

@@ -17,14 +17,22 @@ placement_operator as a user runs it: separate processes against a real placemen
 
 The node runs in the namespace ``/ops`` so the operator's ``--namespace`` is exercised and no
 other test's node answers.  Output is parsed as YAML, exactly what a user would pipe on.
+``plan``'s waits for a node slow to take (or to stop) a goal run against a stand-in action
+server in ``/opsplan`` (``operator_plan_server.py``).
 """
 
+import contextlib
 import math
+import os
+import shutil
+import signal
 import subprocess
+import time
 
 from node_client import lose_ctrl_c, placement_node, SMALL_INSTANCE
 import pytest
-from ros_helpers import isolated_env, REPO_ROOT, ROS_PYTHON
+from ros_helpers import isolated_env, REPO_ROOT, ros_process, ROS_PYTHON
+from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.srv import Localize
 import yaml
 
@@ -330,3 +338,210 @@ def test_localize_takes_bearings_in_the_cameras_frames(tmp_path):
         # (refused: outside a camera's view, or behind it; or a fix somewhere else)
         assert plain.returncode == 1 or documents(plain.stdout)[0]['pose']['pose']['pose'][
             'position'] != position
+
+
+# plan against a stand-in action server (operator_plan_server.py): a node slow to take a goal,
+# one that never does, one slow to stop.  Each goal's --frame-id tells the server what to do.
+
+PLAN_NAMESPACE = 'opsplan'
+PLAN_SERVER = os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                           'operator_plan_server.py')
+#: How late the server answers a 'late' goal request: past the operator's --timeout of 3 s
+#: and the half second the old code waited after it.
+LATE_S = 4.0
+
+
+@pytest.fixture(scope='module')
+def plan_server():
+    """Run the stand-in plan_placement server in /opsplan for the module."""
+    with ros_process([PLAN_SERVER, '/' + PLAN_NAMESPACE, '--late', str(LATE_S),
+                      '--run', '1.5']) as server:
+        server.wait_for_line('plan server: ready', timeout_s=30.0)
+        yield server
+
+
+def start_plan(instance_file, tag, *options, prefix=()):
+    """Start ``placement_operator plan`` for a goal tagged ``tag``; return the Popen."""
+    return subprocess.Popen(
+        [*prefix, ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace',
+         PLAN_NAMESPACE, *options, 'plan', instance_file, '--time-limit', '1', '--quiet',
+         '--frame-id', tag],
+        env=isolated_env(), cwd=REPO_ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, preexec_fn=catch_ctrl_c)
+
+
+def catch_ctrl_c():
+    """Let Ctrl-C through (a job started in the background with & inherits it ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def outcome(server, tag, timeout_s=10.0):
+    """Wait for the server's outcome of the goal tagged ``tag``: 'canceled' or 'succeeded'."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        for line in server.output.splitlines():
+            if line.startswith('plan server: outcome: ') and line.endswith(f': {tag}'):
+                return line.split(': ')[2]
+        time.sleep(0.05)
+    raise AssertionError(f'no outcome of {tag} within {timeout_s} s:\n{server.output}')
+
+
+@contextlib.contextmanager
+def killed_at_the_end(*processes):
+    """Kill what still runs of ``processes`` when the block exits."""
+    try:
+        yield
+    finally:
+        for process in processes:
+            if process.poll() is None:
+                process.kill()
+                process.communicate()
+
+
+def test_plan_cancels_a_goal_the_node_takes_after_the_timeout(plan_server, instance_file):
+    # The goal had been left to run and deploy when its acceptance came more than half a
+    # second after --timeout (the operator had exited 3 saying only that it was not taken).
+    accepted = start_plan(instance_file, 'late', '--timeout', '3')
+    rejected = start_plan(instance_file, 'late-reject', '--timeout', '3')
+    with killed_at_the_end(accepted, rejected):
+        out, err = accepted.communicate(timeout=60.0)
+        out_rejected, err_rejected = rejected.communicate(timeout=60.0)
+    assert (accepted.returncode, out) == (3, ''), err
+    assert outcome(plan_server, 'late') == 'canceled', err
+    assert 'cancel request received: late\n' in plan_server.output
+    assert err == f'placement_operator: action /{PLAN_NAMESPACE}/plan_placement did not take ' \
+        'the goal within 3 s; the node accepted it later and the goal was canceled ' \
+        '(nothing deployed)\n'
+    assert (rejected.returncode, out_rejected) == (3, ''), err_rejected
+    assert err_rejected == f'placement_operator: action /{PLAN_NAMESPACE}/plan_placement did ' \
+        'not take the goal within 3 s; the node rejected it later\n'
+
+
+def test_plan_says_when_the_node_never_answers_the_goal(plan_server, instance_file,
+                                                        monkeypatch):
+    from rclpy.action import ActionClient
+    from sensor_placement_ros import operator as operator_module
+    monkeypatch.setattr(operator_module, 'CANCEL_WAIT_S', 0.5)
+    args = operator_module.build_parser().parse_args(
+        ['--namespace', PLAN_NAMESPACE, 'plan', instance_file, '--time-limit', '1', '--quiet',
+         '--frame-id', 'never-timeout'])
+    helper = operator_module._Operator(PLAN_NAMESPACE, ros_signal_handlers=False)
+    try:
+        # Discovery first, so that the 1 s of the timeout are all the goal request's.
+        client = ActionClient(helper.node, PlanPlacement, 'plan_placement')
+        assert client.wait_for_server(timeout_sec=30.0)
+        with pytest.raises(operator_module._Timeout) as timeout:
+            operator_module._plan(helper, args, 1.0)
+    finally:
+        helper.close()
+    assert str(timeout.value) == f'action /{PLAN_NAMESPACE}/plan_placement did not take the ' \
+        'goal within 1 s; no answer came in 0.5 s more either, so no cancel could be sent: ' \
+        'if the node takes it, it runs and may deploy'
+    assert 'goal request received: never-timeout\n' in plan_server.output
+
+
+def test_a_second_ctrl_c_says_whether_the_cancel_was_sent(plan_server, instance_file):
+    # Before the node took the goal, no cancel can go out (it had said 'the cancel was sent').
+    process = start_plan(instance_file, 'never-twice', '--timeout', '10')
+    with killed_at_the_end(process):
+        plan_server.wait_for_line('goal request received: never-twice', timeout_s=30.0)
+        process.send_signal(signal.SIGINT)
+        assert process.stderr.readline() == 'plan_placement: Ctrl-C, canceling the goal\n'
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=30.0)
+    assert (process.returncode, out) == (1, ''), err
+    assert err == 'plan_placement: Ctrl-C again before the node took the goal; no cancel ' \
+        'could be sent: if the node takes it, it runs and may deploy\n'
+    assert 'cancel request received: never-twice' not in plan_server.output
+    # After it took the goal the cancel is sent; a second Ctrl-C does not wait for its end.
+    process = start_plan(instance_file, 'stubborn-twice', '--timeout', '10')
+    with killed_at_the_end(process):
+        plan_server.wait_for_line('goal accepted: stubborn-twice', timeout_s=30.0)
+        process.send_signal(signal.SIGINT)
+        plan_server.wait_for_line('cancel request received: stubborn-twice', timeout_s=10.0)
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=30.0)
+    assert (process.returncode, out) == (1, ''), err
+    assert err == 'plan_placement: Ctrl-C, canceling the goal\nplan_placement: Ctrl-C ' \
+        'again; the cancel was sent, its result not awaited\n'
+
+
+def test_a_ctrl_c_as_the_goal_is_sent_still_cancels_it(plan_server, instance_file,
+                                                       monkeypatch, capsys):
+    # A Ctrl-C raised where plan does not expect it (here: as rclpy's send_goal_async
+    # returns; inside it, or while a response is handled, it would lose the goal) had
+    # escaped plan's cancel: exit 130, and the goal ran on and deployed.
+    from rclpy.action import ActionClient
+    from sensor_placement_ros import operator as operator_module
+    send_goal_async = ActionClient.send_goal_async
+
+    def send_and_ctrl_c(self, *args, **kwargs):
+        future = send_goal_async(self, *args, **kwargs)
+        signal.raise_signal(signal.SIGINT)
+        return future
+
+    monkeypatch.setattr(ActionClient, 'send_goal_async', send_and_ctrl_c)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)   # (see catch_ctrl_c)
+    try:
+        code = operator_module.main(['--namespace', PLAN_NAMESPACE, 'plan', instance_file,
+                                     '--time-limit', '1', '--quiet', '--frame-id', 'sent'])
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    captured = capsys.readouterr()
+    assert code == 1, captured.err
+    assert captured.err == 'plan_placement: Ctrl-C, canceling the goal\nplan_placement ' \
+        'failed: RESULT_CANCELED: canceled\n'
+    assert documents(captured.out)[0]['result'] == PlanPlacement.Result.RESULT_CANCELED
+    assert outcome(plan_server, 'sent') == 'canceled'
+
+
+def test_plan_under_nohup_is_not_canceled_by_a_hang_up(plan_server, instance_file):
+    # SIGHUP cancels the goal (the terminal went away), but not under nohup: the goal had
+    # been canceled all the same.
+    hung_up = start_plan(instance_file, 'hup')
+    nohup = start_plan(instance_file, 'nohup', prefix=[shutil.which('nohup')])
+    with killed_at_the_end(hung_up, nohup):
+        for tag, process in (('hup', hung_up), ('nohup', nohup)):
+            plan_server.wait_for_line(f'goal accepted: {tag}', timeout_s=30.0)
+            process.send_signal(signal.SIGHUP)
+        out, err = hung_up.communicate(timeout=30.0)
+        out_nohup, err_nohup = nohup.communicate(timeout=30.0)
+    assert hung_up.returncode == 1, err
+    assert err == 'plan_placement: signal SIGHUP, canceling the goal\nplan_placement failed: ' \
+        'RESULT_CANCELED: canceled\n'
+    assert documents(out)[0]['result'] == PlanPlacement.Result.RESULT_CANCELED
+    assert nohup.returncode == 0, err_nohup
+    assert documents(out_nohup)[0]['success'] is True
+    assert 'cancel request received: nohup' not in plan_server.output
+    assert outcome(plan_server, 'nohup') == 'succeeded'
+    assert outcome(plan_server, 'hup') == 'canceled'
+
+
+def test_invalid_names_are_usage_errors(instance_file):
+    # They had ended in rclpy's NameValidationException traceback (exit 1).
+    cases = [
+        (['--namespace', 'floor-1', 'assign', '1', '1'], "--namespace 'floor-1': namespace "
+         "must not contain characters other than alphanumerics, '_', or '/'"),
+        (['--node-name', '9node', 'compute', instance_file], "--node-name '9node': node name "
+         'must not start with a number'),
+        (['--timeout', '2', 'echo', '--topic', 'bad~topic/x'], "--topic 'bad~topic/x': topic "
+         "name must not have tilde '~' unless it is the first character"),
+        (['--timeout', '1', '--node-name', '/a//placement_node', 'status'],
+         "--node-name '/a//placement_node': namespace must not end with a '/', unless only a "
+         "'/'"),
+        (['assign', '1', '1', '--ros-args', '-r', 'bad~x:=y'], 'Failed to parse ROS '
+         "arguments: Couldn't parse remap rule: '-r bad~x:=y'"),
+        # A valid namespace too long for the service names in it (rcl refuses the first).
+        (['--namespace', 'a' * 240, '--timeout', '1', 'assign', '1', '1'], 'Invalid service '
+         "name: topic length should not exceed '255U - 8U': '/" + 'a' * 240 + '/')]
+    runs = [subprocess.Popen([ROS_PYTHON, '-m', 'sensor_placement_ros.operator', *args],
+                             env=isolated_env(), cwd=REPO_ROOT, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True) for args, _ in cases]
+    with killed_at_the_end(*runs):
+        outputs = [run.communicate(timeout=60.0) for run in runs]
+    for run, (out, err), (args, message) in zip(runs, outputs, cases):
+        assert (run.returncode, out) == (2, ''), err
+        if message.endswith('/'):   # (the service name follows)
+            assert err.startswith(f'placement_operator: {message}') and err.count('\n') == 1
+        else:
+            assert err == f'placement_operator: {message}\n', args

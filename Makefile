@@ -2,7 +2,7 @@
 # when nothing changed).
 
 VENV_PY := .venv/bin/python
-LINT_PATHS := $(wildcard setup.py sensor_placement_ros test benchmarks scripts)
+LINT_PATHS := $(wildcard setup.py sensor_placement_ros test benchmarks scripts launch)
 
 .PHONY: setup test demo bench lint clean distclean
 

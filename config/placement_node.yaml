@@ -7,9 +7,9 @@
 # `ros2 param set /placement_node <name> <value>` except workspace_file, deployment_file,
 # publish_tf and camera_frame_prefix (read at start-up); out-of-range values are refused
 # with a reason.  In this file (at start-up) whole numbers are fine for the doubles
-# (5 = 5.0); `ros2 param set` needs the double itself (5.0).  A value refused at start-up leaves the default in use and is
-# reported as an ERROR (log and /diagnostics).  Zero / empty fields of
-# a ComputePlacement request take these values (see the README, "ROS API").
+# (5 = 5.0); `ros2 param set` needs the double itself (5.0).  A value refused at start-up
+# leaves the default in use and is reported as an ERROR (log and /diagnostics).  Zero /
+# empty fields of a ComputePlacement request take these values (see the README, "ROS API").
 # The key `/**` applies these values whatever the node's namespace (one node per floor);
 # a key `placement_node:` would match only the node in the root namespace.
 /**:

@@ -506,8 +506,14 @@ class SolverWorker:
             self.start()        # new one warms up at once, not when the next job comes
             raise
         except TimeoutError:
+            ready = self._ready
             self.stop()
-            if self._ready and time.monotonic() >= hard_limit:
+            if not ready:
+                raise SolverError(
+                    f'the solver process was not ready within {startup_timeout_s:g} s '
+                    f'(its imports and warm-up); it was stopped and will be restarted for '
+                    f'the next request') from None
+            if time.monotonic() >= hard_limit:
                 raise SolverError(
                     f'the solver gave no answer within {time.monotonic() - started:.0f} s '
                     f'(time limit {time_limit_s:g} s, at most 2 x the limit + '

@@ -24,6 +24,7 @@ import pytest
 
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_placement_interfaces.msg import SensorArray
+from sensor_placement_ros import solver_worker
 from sensor_placement_ros.conversions import (deployment_to_markers,
                                               deployment_to_sensor_array,
                                               instance_dict_to_request, message_to_yaml,
@@ -248,6 +249,36 @@ def test_a_child_that_beats_is_not_stopped_however_long_its_silent_steps():
     finally:
         beating.stop()
         silent.stop()
+
+
+def test_a_job_past_the_hard_limit_is_stopped_with_its_own_message(monkeypatch):
+    # A child that beats is never silent; past 2 x limit + JOB_HARD_LIMIT_EXTRA_S it is stopped
+    # all the same, and the answer says so.  The message had been dead code: it tested
+    # 'ready' after the stop had cleared it, and said 'no sign of life' of a beating child.
+    monkeypatch.setattr(solver_worker, 'JOB_HARD_LIMIT_EXTRA_S', 0.0)
+    beating = SolverWorker(grace_s=100.0, heartbeat_s=0.02)
+    try:
+        beating.solve(small_instance(), 'constant_factor', 'auto', 30.0)   # warm
+        started = time.monotonic()
+        with pytest.raises(SolverError, match='gave no answer within .* at most 2 x the limit'):
+            beating.solve(big_instance(), 'constant_factor', 'auto', 0.05)
+        assert time.monotonic() - started < 5.0
+        assert beating.solve(small_instance(), 'constant_factor', 'auto', 30.0).num_sensors >= 2
+    finally:
+        beating.stop()
+
+
+def test_a_child_not_ready_in_time_is_reported_as_such_and_replaced():
+    # It had been reported as a solve silent for 2 x the time limit + grace (here 60 s).
+    solver = SolverWorker(grace_s=0.0)
+    try:
+        with pytest.raises(SolverError, match='not ready within 0.05 s'):
+            solver.solve(small_instance(), 'constant_factor', 'auto', 30.0,
+                         startup_timeout_s=0.05)
+        assert solver.solve(small_instance(), 'constant_factor', 'auto',
+                            30.0).num_sensors >= 2
+    finally:
+        solver.stop()
 
 
 def test_a_job_stops_once_it_should_and_the_next_one_runs(worker):

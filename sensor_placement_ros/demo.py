@@ -127,6 +127,7 @@ def _time_limit(text: str) -> float:
 def build_parser() -> argparse.ArgumentParser:
     """Return the demo's argument parser (usage errors: one line on stderr, exit code 2)."""
     from .cli import _Parser
+    from .core.placement import ALGORITHMS
     parser = _Parser(
         prog='python -m sensor_placement_ros.demo',
         description='Plan a camera network with placement_node, deploy it and localize a '
@@ -140,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
                         'demo_output/ in the repository)')
     parser.add_argument('--quick', action='store_true',
                         help='coarser grids, fewer steps, coarser picture (for CI)')
-    parser.add_argument('--algorithm', default='auto',
+    parser.add_argument('--algorithm', default='auto', choices=ALGORITHMS,
                         help='placement algorithm sent to the node (default: auto)')
     parser.add_argument('--time-limit', type=_time_limit, default=60.0, metavar='S',
                         help='solver time limit sent to the node, 0 < S <= 86400 [s] '

@@ -333,7 +333,7 @@ def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
             # Nobody waits for it any more: it must not run on and deploy.
             goal.cancel_and_wait()
             raise _Timeout(f'action {name} gave no result within {answer_timeout:g} s; '
-                           f'a cancel of the goal was sent')
+                           f'{_cancel_outcome(goal.result)}')
     except KeyboardInterrupt as interrupt:
         print(f'plan_placement: {_cause(interrupt)}, canceling the goal', file=sys.stderr,
               flush=True)

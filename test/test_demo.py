@@ -329,6 +329,7 @@ def _one_line_error(capsys, *names) -> str:
     (['--domain-id', '300'], ['--domain-id', '300', '101']),
     (['--domain-id', '-1'], ['--domain-id', '-1']),
     (['--domain-id', 'x'], ['--domain-id']),
+    (['--algorithm', 'fastest'], ['--algorithm', 'fastest', 'exact']),
 ])
 def test_bad_arguments_are_one_line_before_anything_runs(arguments, names, tmp_path, capsys,
                                                          no_node):

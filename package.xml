@@ -31,8 +31,10 @@
   <exec_depend>python3-shapely</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- PuLP is the Debian/Ubuntu package python3-pulp (which pulls in coinor-cbc).
-       The optional solver back-ends highspy and ortools have no rosdep key;
+  <!-- PuLP is the Debian/Ubuntu package python3-pulp (which pulls in coinor-cbc). The
+       standard rosdep database has no key of that name: rosdep install needs
+       skip-keys python3-pulp and PuLP installed apart (README, "Building in a ROS 2
+       workspace"). The optional solver back-ends highspy and ortools have no rosdep key;
        install them with pip (see requirements.txt). -->
   <exec_depend>python3-pulp</exec_depend>
 
@@ -40,6 +42,7 @@
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-pytest-timeout</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

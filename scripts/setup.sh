@@ -75,8 +75,13 @@ command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 \
 command -v c++ >/dev/null 2>&1 || command -v g++ >/dev/null 2>&1 \
   || die 'no C++ compiler found (c++ or g++)'
 
+# Succeeds when "$1" (a venv's interpreter) has pip: Debian and Ubuntu ship venv's ensurepip
+# apart (python3-venv), and without it `python3 -m venv` fails after creating bin/python.
+venv_has_pip() { "$1" -c 'import pip' >/dev/null 2>&1; }
+
 # 1. The virtual environment.
-if [[ -x "${VENV}/bin/python" ]] && python_ok "${VENV}/bin/python"; then
+if [[ -x "${VENV}/bin/python" ]] && python_ok "${VENV}/bin/python" \
+    && venv_has_pip "${VENV}/bin/python"; then
   if [[ -n "${PYTHON:-}" ]]; then
     want="$("${PYTHON}" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
     have="$("${VENV}/bin/python" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
@@ -87,7 +92,13 @@ else
   [[ -e "${VENV}" ]] && { log 'removing a broken .venv'; rm -rf "${VENV}"; }
   python="$(pick_python)"
   log "creating .venv with $("${python}" --version 2>&1) (${python})"
-  "${python}" -m venv "${VENV}"
+  if ! "${python}" -m venv "${VENV}" || ! venv_has_pip "${VENV}/bin/python"; then
+    # Leave no .venv without pip behind: the next run would take it for a working one.
+    rm -rf "${VENV}"
+    version="$("${python}" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
+    die "${python} could not create a virtual environment with pip (Debian/Ubuntu: \
+install python${version}-venv)"
+  fi
 fi
 VPY="${VENV}/bin/python"
 PYVER="$("${VPY}" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
@@ -99,7 +110,10 @@ if ! stamp_matches requirements "${req_hash}"; then
   log 'installing pinned packages from requirements.txt (about a minute on first run)'
   "${VPY}" -m pip install --disable-pip-version-check --quiet -r "${ROOT}/requirements.txt"
   write_stamp requirements "${req_hash}"
-  rm -f "${STAMPS}/interfaces" "${STAMPS}/tf2_msgs" "${STAMPS}/package"
+  # (The tf2_msgs stamp stays: it tells step 4 that tf2_msgs is the vendored build, which
+  # its hash, carrying req_hash, now rebuilds; without it the old build, still importable,
+  # would pass for an environment's own tf2_msgs and stay built against the old wheels.)
+  rm -f "${STAMPS}/interfaces" "${STAMPS}/package"
 fi
 
 # 3. Repair the include directories the ROS wheels' CMake exports name: they point at the

@@ -55,7 +55,6 @@ import time
 from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
-import yaml
 
 __all__ = ['main', 'build_parser', 'robot_path', 'robot_tour', 'resample', 'nees', 'summarize',
            'default_workspace_file', 'SIGMA_PROBABILITIES']
@@ -502,13 +501,16 @@ def _isolate(domain_id: Optional[int], work_dir: Path) -> int:
 def _load_workspace(path: Path, quick: bool) -> Dict[str, Any]:
     """Read and validate the instance file; ``quick`` coarsens its generated grids."""
     from .core.errors import InvalidRequestError
-    from .core.instance import instance_from_dict
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except (OSError, yaml.YAMLError) as error:
-        raise InvalidRequestError(f'cannot read workspace {path}: {error}') from None
+    from .core.instance import check_instance_format, instance_from_dict, read_document
+    # Read and checked as sensor-placement and placement_operator read instance files (a key
+    # given twice, a boolean for a number, ... are refused), not with a plain YAML load.
+    data = read_document(path, 'workspace file', '; an instance file holds one mapping')
     if not isinstance(data, dict):
         raise InvalidRequestError(f'{path} is not an instance file')
+    try:
+        check_instance_format(data)
+    except InvalidRequestError as error:
+        raise InvalidRequestError(f'{path}: {error}') from None
     if quick and not data.get('targets') and not data.get('candidates'):
         instance = instance_from_dict(data)      # the file's own values, validated first
         data = dict(data, target_spacing=max(2.0, instance.target_spacing_m or 0.0),

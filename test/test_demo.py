@@ -353,6 +353,26 @@ def test_quick_validates_the_workspace_file_before_coarsening_it(value, tmp_path
     assert no_node == []
 
 
+@pytest.mark.parametrize('quick', [False, True])
+@pytest.mark.parametrize('line, name', [('max_uncertainty: 5', 'max_uncertainty'),
+                                        ('target_spacing: true', 'target_spacing')])
+def test_a_workspace_file_the_cli_refuses_is_refused(quick, line, name, tmp_path, capsys,
+                                                     no_node):
+    # A key given twice (the last one had won: a plain YAML load) is refused, as
+    # sensor-placement and the operator refuse it; so is a boolean for a number (as before).
+    text = DEFAULT_WORKSPACE.read_text(encoding='utf-8')
+    if name == 'max_uncertainty':
+        text += f'\n{line}\n'      # the file sets max_uncertainty: 0.0 already
+    else:
+        text = re.sub(r'(?m)^target_spacing:.*$', line, text)
+    workspace = tmp_path / 'bad.yaml'
+    workspace.write_text(text, encoding='utf-8')
+    assert demo.main((['--quick'] if quick else []) + [
+        '--workspace', str(workspace), '--output', str(tmp_path / 'out')]) == 1
+    assert _one_line_error(capsys, name).startswith('demo: error: ')
+    assert no_node == []
+
+
 def test_quick_coarsens_a_valid_workspace_file():
     data = demo._load_workspace(DEFAULT_WORKSPACE, quick=True)
     assert (data['target_spacing'], data['candidate_spacing']) == (2.0, 3.0)

@@ -39,7 +39,8 @@ wrong id, bearing or calibration) raise InconsistentBearingsError instead of a c
 in the wrong place.
 
 ``uncertainty`` is the model's U of the used pair at the estimate; for the all-bearing fix it
-is the smallest U over the pairs of used sensors (an upper bound on what the fix achieves).
+is the U of the pair assign(w, S) picks among the used sensors at the estimate (an upper bound
+on what the fix achieves), or, when no valid pair sees it, the smallest U over their pairs.
 
 The estimate must lie in the free space and be visible from every used camera, within a
 tolerance of ``tolerance_sigma`` standard deviations of the fix (its largest axis): a robot

@@ -175,9 +175,12 @@ _OFFSETS = np.array([[0, 1], [1, 0], [1, 1], [1, -1]])
 def _inner_free_space(workspace, clearance_m: float):
     """Return the free space shrunk so that every point of it is >= clearance_m from a wall."""
     import shapely
-    # A negative buffer rounds reflex corners with chords of 16 segments per quarter circle,
-    # which lie inside the circle; buffering a little further keeps the chords at clearance_m.
-    inner = workspace.free_space.buffer(-clearance_m / math.cos(math.pi / 64.0), quad_segs=16)
+    # A negative buffer rounds reflex corners with chords, which lie inside the circle.  GEOS
+    # gives an arc the nearest whole number of segments of pi / 32 (16 per quarter circle), so
+    # a segment spans up to 1.5 x pi / 32 (none below 0.5 x: one chord across): buffering by
+    # 1 / cos(1.5 x pi / 64) more keeps even those chords at clearance_m.
+    inner = workspace.free_space.buffer(-clearance_m / math.cos(1.5 * math.pi / 64.0),
+                                        quad_segs=16)
     shapely.prepare(inner)
     return inner
 

@@ -121,6 +121,21 @@ def test_robot_path_links_grid_neighbours_only():
     assert _wall_distance(instance, segments).min() >= 0.4
 
 
+@pytest.mark.parametrize('quanta', [0.3, 0.7, 1.0, 1.2, 1.45, 1.49, 2.4, 2.49, 3.3])
+def test_the_shrunk_free_space_keeps_the_clearance_at_every_corner(quanta):
+    # GEOS rounds a corner's arc to the nearest whole number of segments of pi / 32, so one
+    # segment spans up to 1.5 of them: its chord cuts deeper than a pi / 32 chord (an obstacle
+    # corner whose arc is 1.45 x pi / 32 had left 0.3994 m where 0.4 m was promised).
+    turn = quanta * math.pi / 32.0
+    dip = 2.0 * math.tan(turn / 2.0)       # the corner at (4, 4 - dip) turns the wall by turn
+    obstacle = [[2.0, 4.0], [4.0, 4.0 - dip], [6.0, 4.0], [6.0, 5.0], [2.0, 5.0]]
+    instance = make_instance([[0.0, 0.0], [8.0, 0.0], [8.0, 8.0], [0.0, 8.0]], [obstacle],
+                             target_spacing_m=1.0, candidate_spacing_m=2.0, model='gdop',
+                             max_uncertainty=1e9)
+    inner = demo._inner_free_space(instance.workspace, 0.4)
+    assert shapely.distance(shapely.Polygon(obstacle), inner) >= 0.4 - 1e-12
+
+
 def test_robot_path_memory_stays_small_on_a_large_floor():
     import tracemalloc
     # 60 m x 60 m at 1 m: 3,600 targets.  All pairs would take 3,600^2 x 24 bytes (311 MB).

@@ -31,11 +31,11 @@ Responses and messages are printed as YAML the way ``ros2 topic echo`` prints th
 names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
 the service answered with a failure (one line on stderr: the RESULT_* name and the message),
 3 when the service or the topic did not answer in time, 2 for a usage error (an invalid
-``--namespace``, ``--node-name``, ``--topic`` or ``--ros-args`` too).  ``plan`` sends the
-same request as a ``plan_placement`` goal: its feedback (stage, elapsed time, the solver's
-progress) goes to stderr line by line unless ``--quiet``, Ctrl-C (SIGTERM, SIGHUP unless
-ignored as under nohup) cancels the goal (the node stops the solve and deploys nothing) and
-the result is printed as compute's response is; a canceled goal exits 1 with
+``--namespace``, ``--node-name``, ``--topic``, ``--ros-args`` or ``ROS_DOMAIN_ID`` too).
+``plan`` sends the same request as a ``plan_placement`` goal: its feedback (stage, elapsed
+time, the solver's progress) goes to stderr line by line unless ``--quiet``, Ctrl-C (SIGTERM,
+SIGHUP unless ignored as under nohup) cancels the goal (the node stops the solve and deploys
+nothing) and the result is printed as compute's response is; a canceled goal exits 1 with
 RESULT_CANCELED.  A goal the node takes only after ``--timeout`` is canceled when it does
 (exit 3).  ROS arguments
 after ``--ros-args`` apply (``-r __ns:=/floor1`` as ``--namespace floor1``, remaps, ...).
@@ -620,8 +620,30 @@ def _name_problem(args: argparse.Namespace) -> Optional[str]:
     return None
 
 
+#: Largest ROS_DOMAIN_ID the DDS ports allow (Fast DDS refuses the next ones' ports).
+MAX_DOMAIN_ID = 232
+
+
+def _domain_problem(environment: Any) -> Optional[str]:
+    """
+    Return the usage error of an invalid ROS_DOMAIN_ID in ``environment``, else None.
+
+    Unset or empty is the default domain.  rcl refuses a non-number with a traceback, takes
+    -1 for the default domain 0, and Fast DDS stops on an id above MAX_DOMAIN_ID (exit 1,
+    its port errors only): each is one line here.
+    """
+    text = environment.get('ROS_DOMAIN_ID', '')
+    if not text:
+        return None
+    if text.isascii() and text.isdigit() and int(text) <= MAX_DOMAIN_ID:
+        return None
+    return (f'environment variable ROS_DOMAIN_ID {text!r}: must be an integer from 0 to '
+            f'{MAX_DOMAIN_ID}')
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
+    import os
     import re
     from rclpy.exceptions import NameValidationException
     from rclpy.impl.implementation_singleton import rclpy_implementation
@@ -640,7 +662,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f'localize: {len(args.ids)} ids but {len(args.bearings)} bearings',
               file=sys.stderr)
         return EXIT_USAGE
-    problem = _name_problem(args)
+    problem = _name_problem(args) or _domain_problem(os.environ)
     if problem is not None:
         print(f'placement_operator: {problem}', file=sys.stderr)
         return EXIT_USAGE

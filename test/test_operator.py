@@ -545,3 +545,16 @@ def test_invalid_names_are_usage_errors(instance_file):
             assert err.startswith(f'placement_operator: {message}') and err.count('\n') == 1
         else:
             assert err == f'placement_operator: {message}\n', args
+
+
+@pytest.mark.parametrize('value', ['abc', '300', '233', '-1', '1.5'])
+def test_an_invalid_ros_domain_id_is_one_line(value):
+    # 'abc' had been rcl's RCLError traceback, '300' an exit 1 with only Fast DDS's port
+    # errors on stderr, '-1' a run in domain 0 (rcl reads it as the default).
+    run = subprocess.run([ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--timeout', '1',
+                          'assign', '1', '1'], env=isolated_env({'ROS_DOMAIN_ID': value}),
+                         cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, timeout=60.0)
+    assert (run.returncode, run.stdout) == (2, ''), run.stderr
+    assert run.stderr == f'placement_operator: environment variable ROS_DOMAIN_ID {value!r}: ' \
+        f'must be an integer from 0 to 232\n'

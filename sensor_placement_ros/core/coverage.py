@@ -508,7 +508,7 @@ def verification_grid(instance: Instance, factor: int = 4,
         planning = min(2.0 * median, math.sqrt(box.area / len(targets))) if box.area > 0.0 \
             else 2.0 * median
     # Each target's neighbourhood: a sparse target among dense ones keeps the gaps round it,
-    # sampled at a spacing of its own scale (see SPARSE_LEVEL_RATIO).
+    # sampled at a spacing of its own scale (see SPARSE_LEVEL_OFFSET).
     own = np.where(np.isfinite(nearest), nearest, planning)
     scale = np.maximum(planning, own)
     reach = NEAR_TARGET_SPACINGS * scale

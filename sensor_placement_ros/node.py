@@ -276,6 +276,7 @@ class PlacementNode(Node):
         self._diagnostics = DiagnosticsBuilder(self.get_fully_qualified_name())
         self._diagnostics_lock = threading.Lock()
         self._diagnostics_timer = None
+        self._model_settings_fell_back = False  # see _check_model_settings_at_start
         self.add_on_set_parameters_callback(self._validate_parameters)
         self._declaring = True      # each configured value is checked alone, then together
         self._declare_all()
@@ -481,6 +482,7 @@ class PlacementNode(Node):
         self.get_logger().error(f'parameters {", ".join(_MODEL_SETTINGS)}: the configured '
                                 f'values are refused ({reason}); using their defaults')
         self.set_parameters_atomically(defaults)
+        self._model_settings_fell_back = True
         # The post-set callback that copies values into _values is not registered yet (it
         # would clear the error just recorded): computations read _values.
         self._values.update({parameter.name: parameter.value for parameter in defaults})
@@ -491,6 +493,11 @@ class PlacementNode(Node):
             if parameter.name == 'diagnostics_period' and self._diagnostics_timer is not None:
                 self._set_diagnostics_timer()
         fixed = {parameter.name for parameter in parameters}
+        if self._model_settings_fell_back and fixed & set(_MODEL_SETTINGS):
+            # One of the settings that fell back together, set at run time: the defaults
+            # are no longer all in use, and the error under 'model' saying so is over.
+            self._model_settings_fell_back = False
+            fixed.add('model')
         if fixed & set(self._health.parameter_errors):
             # A refused start-up value set right at run time: its error is over.
             self._health.parameter_errors = {

@@ -1248,12 +1248,20 @@ def test_configured_model_settings_that_clash_fall_back_to_the_defaults(tmp_path
             response = helper.call(ComputePlacement, 'compute_placement',
                                    compute_request(deploy=False, model='',
                                                    max_uncertainty=0.0), timeout_s=120.0)
+            # One of them set right at run time: the defaults are no longer all in use, so
+            # the error saying they are is over (it had stayed ERROR unless 'model' was set).
+            assert _set_parameter(helper, 'max_uncertainty', 50.0,
+                                  'placement_node/set_parameters').successful
+            fixed = helper.diagnostic_status(
+                'clash/placement_node: parameters',
+                accept=lambda status: status.level == DiagnosticStatus.OK, timeout_s=5.0)
         finally:
             helper.close()
     assert [values[0].string_value] + [value.double_value for value in values[1:]] == \
         ['constrained', 0.0, pytest.approx(math.pi / 6.0), 8.0]
     assert status.level == DiagnosticStatus.ERROR
     assert reason in status_values(status)['model']
+    assert fixed.message == 'every configured value is in use'
     assert response.success, response.message
     assert response.placement.model == 'constrained'
     assert all(sensor.max_range == 8.0 for sensor in response.placement.sensors)

@@ -628,14 +628,16 @@ def _domain_problem(environment: Any) -> Optional[str]:
     """
     Return the usage error of an invalid ROS_DOMAIN_ID in ``environment``, else None.
 
-    Unset or empty is the default domain.  rcl refuses a non-number with a traceback, takes
-    -1 for the default domain 0, and Fast DDS stops on an id above MAX_DOMAIN_ID (exit 1,
-    its port errors only): each is one line here.
+    Unset or empty is the default domain; white space round the number is let through, as
+    rcl reads it.  rcl refuses a non-number with a traceback, takes -1 for the default
+    domain 0, and Fast DDS stops on an id above MAX_DOMAIN_ID (exit 1, its port errors
+    only): each is one line here.
     """
     text = environment.get('ROS_DOMAIN_ID', '')
     if not text:
         return None
-    if text.isascii() and text.isdigit() and int(text) <= MAX_DOMAIN_ID:
+    number = text.strip()
+    if number.isascii() and number.isdigit() and int(number) <= MAX_DOMAIN_ID:
         return None
     return (f'environment variable ROS_DOMAIN_ID {text!r}: must be an integer from 0 to '
             f'{MAX_DOMAIN_ID}')

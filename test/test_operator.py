@@ -547,7 +547,7 @@ def test_invalid_names_are_usage_errors(instance_file):
             assert err == f'placement_operator: {message}\n', args
 
 
-@pytest.mark.parametrize('value', ['abc', '300', '233', '-1', '1.5'])
+@pytest.mark.parametrize('value', ['abc', '300', '233', '-1', '1.5', ' '])
 def test_an_invalid_ros_domain_id_is_one_line(value):
     # 'abc' had been rcl's RCLError traceback, '300' an exit 1 with only Fast DDS's port
     # errors on stderr, '-1' a run in domain 0 (rcl reads it as the default).
@@ -558,3 +558,13 @@ def test_an_invalid_ros_domain_id_is_one_line(value):
     assert (run.returncode, run.stdout) == (2, ''), run.stderr
     assert run.stderr == f'placement_operator: environment variable ROS_DOMAIN_ID {value!r}: ' \
         f'must be an integer from 0 to 232\n'
+
+
+def test_a_valid_ros_domain_id_with_white_space_is_let_through():
+    # rcl reads ' 7 ' as 7: it is not refused (the answer is the timeout of a missing node).
+    run = subprocess.run([ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--timeout', '0.5',
+                          'assign', '1', '1'], env=isolated_env({'ROS_DOMAIN_ID': ' 7 '}),
+                         cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, timeout=60.0)
+    assert run.returncode == 3, run.stderr
+    assert 'is not available after 0.5 s' in run.stderr

@@ -20,8 +20,8 @@ GIL and delay every ``/localize`` reply.  :class:`SolverWorker` keeps one long-l
 process (started with ``spawn``, so it shares no DDS state with the node) that imports the
 core once, runs every installed exact back end and one tiny placement once (their one-time
 set-up, CP-SAT's 0.25 s among it, then falls on no request; a child that dies before it is
-ready is replaced by one that skips this), and then solves the instances it is sent over a
-pipe.  While it works the child sends progress lines and, from a thread of its own, a
+ready, or is not ready within the start-up timeout, is replaced by one that skips this), and
+then solves the instances it is sent over a pipe.  While it works the child sends progress lines and, from a thread of its own, a
 heartbeat every :data:`HEARTBEAT_PERIOD_S`; the parent gives up on a child silent for
 ``time_limit * 2 + grace`` seconds or unanswered after ``time_limit * 2 +``
 :data:`JOB_HARD_LIMIT_EXTRA_S`.  A child that is silent, overruns, crashes or runs out of
@@ -508,7 +508,8 @@ class SolverWorker:
         except TimeoutError:
             ready = self._ready
             self.stop()
-            if not ready:
+            if not ready:   # a warm-up that slow would fail every restart the same way
+                self._warm_up = False
                 raise SolverError(
                     f'the solver process was not ready within {startup_timeout_s:g} s '
                     f'(its imports and warm-up); it was stopped and will be restarted for '

@@ -275,8 +275,10 @@ def test_a_child_not_ready_in_time_is_reported_as_such_and_replaced():
         with pytest.raises(SolverError, match='not ready within 0.05 s'):
             solver.solve(small_instance(), 'constant_factor', 'auto', 30.0,
                          startup_timeout_s=0.05)
+        # The replacement skips the warm-up: one that slow would time out every restart.
         assert solver.solve(small_instance(), 'constant_factor', 'auto',
                             30.0).num_sensors >= 2
+        assert solver.warm_up_report == {}
     finally:
         solver.stop()
 

@@ -21,9 +21,10 @@ process (started with ``spawn``, so it shares no DDS state with the node) that i
 core once, runs every installed exact back end and one tiny placement once (their one-time
 set-up, CP-SAT's 0.25 s among it, then falls on no request; a child that dies before it is
 ready, or is not ready within the start-up timeout, is replaced by one that skips this), and
-then solves the instances it is sent over a pipe.  While it works the child sends progress lines and, from a thread of its own, a
-heartbeat every :data:`HEARTBEAT_PERIOD_S`; the parent gives up on a child silent for
-``time_limit * 2 + grace`` seconds or unanswered after ``time_limit * 2 +``
+then solves the instances it is sent over a pipe.  While it works the child sends progress
+lines and, from a thread of its own, a heartbeat every :data:`HEARTBEAT_PERIOD_S`; the
+parent gives up on a child silent for ``time_limit * 2 + grace`` seconds or unanswered after
+``time_limit * 2 +``
 :data:`JOB_HARD_LIMIT_EXTRA_S`.  A child that is silent, overruns, crashes or runs out of
 memory is killed and replaced, and the call raises :class:`SolverError` (an internal error), so the
 node survives everything a solver can do.  On Linux the child dies with its parent

@@ -300,6 +300,48 @@ def test_localize_rejects_bad_requests():
         deployment.localize(['cam_00', 'cam_03'], [0.0, 0.0])
 
 
+def test_localize_refuses_bearings_of_no_useful_precision_and_wraps_whole_turns():
+    # As a double, 1e300 rad is exactly -2.18 rad modulo 2 pi: the two-bearing path took it
+    # so and answered a fix, the N-ray path lost it in its residuals and refused the same
+    # rays as "behind camera cam_02" (residual 2.418 rad).  No double that large is a
+    # measured angle.
+    deployment = make_deployment()
+    direction = math.atan2(math.sin(1e300), math.cos(1e300))
+    point = CAMERAS[2] + 3.0 * np.array([math.cos(direction), math.sin(direction)])
+    for cameras in ([2, 1], [2, 1, 3]):
+        ids = [f'cam_0{k}' for k in cameras]
+        bearings = bearings_to(point, cameras)
+        for bad in (1e300, -1e17, 1e6 + 1.0):
+            bearings[0] = bad
+            with pytest.raises(InvalidRequestError,
+                               match=r'of cam_02 is beyond \+-1e\+06 rad.*modulo 2\*pi'):
+                deployment.localize(ids, bearings)
+        # Below the bound whole turns change nothing.
+        turns = np.array([150_000, -3, 7][:len(ids)])
+        bearings = bearings_to(point, cameras) + 2.0 * math.pi * turns
+        np.testing.assert_allclose(deployment.localize(ids, bearings).fix.position, point,
+                                   atol=1e-8)
+
+
+@pytest.mark.parametrize('count', [2, 3])
+def test_localize_refuses_non_numbers_with_a_request_error(count):
+    # A string bearing or a scalar stddev had escaped as ValueError / TypeError.
+    deployment = make_deployment()
+    cameras = [0, 1, 3][:count]
+    ids = [f'cam_0{k}' for k in cameras]
+    good = list(bearings_to([2.0, 2.0], cameras))
+    with pytest.raises(InvalidRequestError, match='bearings must be numbers'):
+        deployment.localize(ids, ['north'] + good[1:])
+    with pytest.raises(InvalidRequestError, match='bearings must be numbers'):
+        deployment.localize(ids, ['north'] + good[1:], camera_frames=True)
+    with pytest.raises(InvalidRequestError, match='bearing stddevs must be numbers'):
+        deployment.localize(ids, good, ['wide'] * count)
+    with pytest.raises(InvalidRequestError, match=f'1 bearing stddevs for {count} bearings'):
+        deployment.localize(ids, good, 0.01)
+    with pytest.raises(InvalidRequestError, match='sensor ids must be a list'):
+        deployment.localize(7, good)
+
+
 @pytest.mark.parametrize('stddev', [1e200, 1e-200, 4.0])
 @pytest.mark.parametrize('count', [2, 3])
 def test_localize_refuses_stddevs_outside_the_parameters_range_naming_the_camera(stddev, count):

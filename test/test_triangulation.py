@@ -32,9 +32,10 @@ from sensor_placement_ros.core.errors import (
     InvalidRequestError, SensorPlacementError, TriangulationError)
 from sensor_placement_ros.core.triangulation import (
     batch_triangulate_pairs, bearing_rad, bearing_stddev_problem, chi2_p_value,
-    covariance_to_pose_covariance, DEFAULT_MIN_ANGLE_RAD, Fix, MAX_BEARING_STDDEV_RAD,
-    MIN_BEARING_STDDEV_RAD, PAIR_BEHIND, pair_covariance, PAIR_INVALID_INPUT, PAIR_OK,
-    PAIR_PARALLEL, parallel_limit_rad, triangulate, triangulate_pair, wrap_angle_rad)
+    covariance_to_pose_covariance, DEFAULT_MIN_ANGLE_RAD, Fix, MAX_BEARING_ABS_RAD,
+    MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD, PAIR_BEHIND, pair_covariance,
+    PAIR_INVALID_INPUT, PAIR_OK, PAIR_PARALLEL, parallel_limit_rad, triangulate,
+    triangulate_pair, wrap_angle_rad)
 
 coord = st.floats(min_value=-50.0, max_value=50.0, allow_nan=False, allow_infinity=False)
 point = st.tuples(coord, coord).map(np.array)
@@ -378,6 +379,32 @@ def test_non_finite_input(bad):
         triangulate_pair((0.0, 0.0), bad, (10.0, 0.0), 2.3, 1e-3, 1e-3)
     with pytest.raises(InvalidRequestError):
         triangulate_pair((0.0, 0.0), 0.7, (10.0, 0.0), 2.3, 1e-3, bad)
+
+
+def test_bearings_beyond_a_million_radians_are_refused_below_it_compared_modulo_2_pi():
+    # 1e300 rad had been reduced exactly by the pair path (a fix) and lost in the N-ray
+    # path's residuals (the same rays refused as behind a camera): no double that large is a
+    # measured angle.
+    sensors, target = np.array([[0.0, 0.0], [10.0, 0.0], [5.0, 10.0]]), np.array([4.0, 3.0])
+    theta = bearing_rad(sensors, target)
+    for bad in (1e300, -1e17, 2.0 * MAX_BEARING_ABS_RAD):
+        with pytest.raises(InvalidRequestError, match=r'bearing_a_rad .* beyond \+-1e\+06 rad'):
+            triangulate_pair(sensors[0], bad, sensors[1], theta[1], 1e-3, 1e-3)
+        with pytest.raises(InvalidRequestError, match=r'camera\(s\) cam_b are beyond'):
+            triangulate(sensors, [theta[0], bad, theta[2]], 1e-3,
+                        names=['cam_a', 'cam_b', 'cam_c'])
+        _, _, valid, status = batch_triangulate_pairs(
+            sensors[:1], [bad], sensors[1:2], theta[1:2], 1e-3, 1e-3, return_status=True)
+        assert not valid[0] and status[0] == PAIR_INVALID_INPUT
+    # Up to the bound a bearing is an angle modulo 2 pi: whole turns change nothing.
+    turns = 2.0 * math.pi * 159_000
+    assert abs(theta[0] + turns) <= MAX_BEARING_ABS_RAD
+    pair = triangulate_pair(sensors[0], theta[0] + turns, sensors[1], theta[1] - turns,
+                            1e-3, 1e-3)
+    np.testing.assert_allclose(pair.position, target, atol=1e-8)
+    fix = triangulate(sensors, theta + np.array([turns, -turns, 0.0]), 1e-3)
+    np.testing.assert_allclose(fix.position, target, atol=1e-8)
+    assert fix.chi2 < 1e-6
 
 
 def test_bad_stddevs_and_limits():

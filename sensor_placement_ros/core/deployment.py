@@ -85,9 +85,9 @@ from .instance import Instance, instance_to_dict
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
-from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_STDDEV_RAD,
-                            MIN_BEARING_STDDEV_RAD, standardised_residuals, triangulate,
-                            triangulate_pair)
+from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_ABS_RAD,
+                            MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD,
+                            standardised_residuals, triangulate, triangulate_pair)
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -634,18 +634,23 @@ class Deployment:
         Triangulate from ``bearings_rad`` measured by sensors ``ids`` (see the module notes).
 
         ``stddevs_rad`` empty or None = each sensor's own ``bearing_stddev``.  Raises
-        InvalidRequestError (lengths, fewer than 2, non-finite, duplicates, bad mode, a
-        stddev outside [1e-9, pi] rad), UnknownSensorError, TriangulationError (parallel
-        rays, behind a camera), OutsideWorkspaceError (estimate outside the free space or
-        hidden from a used camera; in ``best_pair`` mode also no pair that sees it) and, with
-        more than two bearings, InconsistentBearingsError when the χ² of the all-bearing
-        fix's residuals (N − 2 degrees of freedom) has a p-value below ``consistency_p``
-        (0 = no test), in either mode.  ``camera_frames``: each bearing is measured from its
+        InvalidRequestError (lengths, fewer than 2, non-numbers, non-finite, a bearing beyond
+        +-1e6 rad, duplicates, bad mode, a stddev outside [1e-9, pi] rad),
+        UnknownSensorError, TriangulationError (parallel rays, behind a camera),
+        OutsideWorkspaceError (estimate outside the free space or hidden from a used camera;
+        in ``best_pair`` mode also no pair that sees it) and, with more than two bearings,
+        InconsistentBearingsError when the χ² of the all-bearing fix's residuals (N − 2
+        degrees of freedom) has a p-value below ``consistency_p`` (0 = no test), in either
+        mode.  ``camera_frames``: each bearing is measured from its
         camera's heading (the x axis of its tf2 frame; an omnidirectional camera's is the
         network's), not from the network frame's x axis.
 
         """
-        ids = list(ids)
+        try:
+            ids = list(ids)
+        except TypeError:
+            raise InvalidRequestError(f'sensor ids must be a list of strings, got '
+                                      f'{_short(ids)}') from None
         if camera_frames:
             bearings_rad = self._in_network_frame(ids, bearings_rad)
         quick = self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)
@@ -654,7 +659,11 @@ class Deployment:
         if mode not in LOCALIZE_MODES:
             raise InvalidRequestError(f'unknown localize mode {mode!r}; expected one of '
                                       f'{", ".join(LOCALIZE_MODES)}')
-        bearings = np.asarray(bearings_rad, dtype=float).reshape(-1)
+        try:
+            bearings = np.asarray(bearings_rad, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidRequestError(f'bearings must be numbers [rad], got '
+                                      f'{_short(bearings_rad)}') from None
         if len(ids) != len(bearings):
             raise InvalidRequestError(
                 f'{len(ids)} sensor ids but {len(bearings)} bearings; give one bearing per id')
@@ -664,16 +673,27 @@ class Deployment:
             raise InvalidRequestError(
                 f'{len(ids)} bearings are more than the {MAX_BEARINGS} one request may carry')
         indices = self.lookup(ids)
-        if stddevs_rad is None or len(stddevs_rad) == 0:
+        try:
+            stddevs = None if stddevs_rad is None else \
+                np.asarray(stddevs_rad, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidRequestError(f'bearing stddevs must be numbers [rad], got '
+                                      f'{_short(stddevs_rad)}') from None
+        if stddevs is None or len(stddevs) == 0:
             stddevs = self.stddevs[indices]
         else:
-            stddevs = np.asarray(stddevs_rad, dtype=float).reshape(-1)
             if len(stddevs) != len(ids):
                 raise InvalidRequestError(
                     f'{len(stddevs)} bearing stddevs for {len(ids)} bearings; give one per '
                     f'bearing or none')
         if not all(map(math.isfinite, bearings.tolist())):
             raise InvalidRequestError('bearings must be finite (found NaN or inf)')
+        far = np.flatnonzero(~(np.abs(bearings) <= MAX_BEARING_ABS_RAD))
+        if len(far):
+            raise InvalidRequestError(
+                f'bearing {float(bearings[far[0]]):.7g} rad of {ids[int(far[0])]} is beyond '
+                f'+-{MAX_BEARING_ABS_RAD:g} rad, no angle of useful precision; send bearings '
+                f'modulo 2*pi')
         for name, value in zip(ids, stddevs.tolist()):
             problem = bearing_stddev_problem(value, f'the bearing stddev of {name}')
             if problem is not None:
@@ -843,7 +863,7 @@ class Deployment:
                 return None
         except (TypeError, ValueError):
             return None
-        if not (math.isfinite(bearing_a) and math.isfinite(bearing_b)
+        if not (abs(bearing_a) <= MAX_BEARING_ABS_RAD and abs(bearing_b) <= MAX_BEARING_ABS_RAD
                 and MIN_BEARING_STDDEV_RAD <= stddev_a <= MAX_BEARING_STDDEV_RAD
                 and MIN_BEARING_STDDEV_RAD <= stddev_b <= MAX_BEARING_STDDEV_RAD):
             return None

@@ -62,7 +62,8 @@ its natural generalisation (Cauchy-Binet: ``det H^T H = sum_{i<j} sin^2(phi_ij)/
 
 Degenerate input
 ----------------
-* Non-finite coordinates or bearings, standard deviations outside
+* Non-finite coordinates or bearings, bearings beyond +-:data:`MAX_BEARING_ABS_RAD` = 1e6 rad
+  (no angle of useful precision: see there), standard deviations outside
   [:data:`MIN_BEARING_STDDEV_RAD`, :data:`MAX_BEARING_STDDEV_RAD`] = [1e-9, pi] rad, fewer
   than two bearings or mismatched lengths -> :class:`InvalidRequestError`.
 * Rays whose directions differ from 0 or pi (parallel or anti-parallel) by less than the
@@ -100,6 +101,7 @@ __all__ = [
     'DEFAULT_MAX_ITERATIONS',
     'MIN_BEARING_STDDEV_RAD',
     'MAX_BEARING_STDDEV_RAD',
+    'MAX_BEARING_ABS_RAD',
     'PARALLEL_SIGMAS',
     'PAIR_OK',
     'PAIR_INVALID_INPUT',
@@ -137,13 +139,25 @@ MIN_BEARING_STDDEV_RAD = 1e-9
 MAX_BEARING_STDDEV_RAD = math.pi
 """Largest accepted bearing standard deviation [rad] (also the node parameter's)."""
 
+MAX_BEARING_ABS_RAD = 1e6
+"""
+Largest accepted bearing magnitude [rad]; bearings are compared modulo 2*pi below it.
+
+Up to 1e6 rad (159,155 turns) a double and its reduction modulo 2*pi are exact to 1.5e-10 rad,
+below :data:`MIN_BEARING_STDDEV_RAD`.  Beyond it precision fades (doubles are 16 apart at
+1e17 rad).  1e300 rad, exactly -2.18 rad modulo 2*pi as a double, had been taken so by the
+pair path and lost in the N-ray path's residuals: the same rays were a fix with two cameras
+and "behind a camera" with three.
+"""
+
 PARALLEL_SIGMAS = 3.0
 """Rays closer to parallel than this many times sigma_a + sigma_b [rad] are refused."""
 
 PAIR_OK = 0
 """Row status of :func:`batch_triangulate_pairs`: valid fix."""
 PAIR_INVALID_INPUT = 1
-"""Row status: a coordinate or bearing is not finite, or a stddev is outside [1e-9, pi]."""
+"""Row status: a coordinate or bearing is not finite, a bearing is beyond +-1e6 rad, or a
+stddev is outside [1e-9, pi]."""
 PAIR_PARALLEL = 2
 """Row status: the rays are (anti-)parallel within :func:`parallel_limit_rad`."""
 PAIR_BEHIND = 3
@@ -234,6 +248,15 @@ def _finite(value: float, name: str) -> float:
     return v
 
 
+def _bearing(value: float, name: str) -> float:
+    v = _finite(value, name)
+    if not abs(v) <= MAX_BEARING_ABS_RAD:
+        raise InvalidRequestError(
+            f'{name} {v:.7g} rad is beyond +-{MAX_BEARING_ABS_RAD:g} rad (no angle of useful '
+            f'precision; send bearings modulo 2*pi)')
+    return v
+
+
 def bearing_stddev_problem(value: float, name: str = 'bearing stddev') -> Optional[str]:
     """Return why ``value`` is no usable bearing standard deviation [rad] (None: it is)."""
     try:
@@ -319,8 +342,9 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
     """
     Intersect two bearing rays in closed form (scalar ``math`` path, a few microseconds).
 
-    Raises InvalidRequestError for non-finite input or a stddev outside [1e-9, pi] rad,
-    TriangulationError when the rays are (anti-)parallel within :func:`parallel_limit_rad`
+    Raises InvalidRequestError for non-finite input, a bearing beyond +-1e6 rad
+    (:data:`MAX_BEARING_ABS_RAD`) or a stddev outside [1e-9, pi] rad, TriangulationError when
+    the rays are (anti-)parallel within :func:`parallel_limit_rad`
     or meet behind a camera (or within ``min_range_m`` of it); ``names`` label the two
     cameras in its messages.  The fix's covariance is the first-order one at the
     intersection.
@@ -328,8 +352,8 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
     """
     ax, ay = _xy(sensor_a_xy, 'sensor_a_xy')
     bx, by = _xy(sensor_b_xy, 'sensor_b_xy')
-    ta = _finite(bearing_a_rad, 'bearing_a_rad')
-    tb = _finite(bearing_b_rad, 'bearing_b_rad')
+    ta = _bearing(bearing_a_rad, 'bearing_a_rad')
+    tb = _bearing(bearing_b_rad, 'bearing_b_rad')
     sig_a = _stddev(stddev_a_rad, 'stddev_a_rad')
     sig_b = _stddev(stddev_b_rad, 'stddev_b_rad')
     min_angle, min_range = _check_limits(min_angle_rad, min_range_m)
@@ -390,7 +414,7 @@ def _pair_solve(a: np.ndarray, ta: np.ndarray, b: np.ndarray, tb: np.ndarray,
     """Vectorised closed form; returns positions, covariances, status, gdop (raw, unfilled)."""
     with np.errstate(all='ignore'):
         finite = (np.isfinite(a).all(axis=-1) & np.isfinite(b).all(axis=-1)
-                  & np.isfinite(ta) & np.isfinite(tb)
+                  & (np.abs(ta) <= MAX_BEARING_ABS_RAD) & (np.abs(tb) <= MAX_BEARING_ABS_RAD)
                   & _stddevs_in_range(sig_a) & _stddevs_in_range(sig_b))
         ca, sa = np.cos(ta), np.sin(ta)
         cb, sb = np.cos(tb), np.sin(tb)
@@ -576,7 +600,8 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     than ``tolerance_m`` (or a few ulps of the coordinates).
 
     Raises InvalidRequestError for fewer than two bearings, mismatched lengths, non-finite
-    input or a stddev outside [1e-9, pi] rad; TriangulationError when no pair of rays
+    input, a bearing beyond +-1e6 rad (:data:`MAX_BEARING_ABS_RAD`) or a stddev outside
+    [1e-9, pi] rad; TriangulationError when no pair of rays
     intersects validly (:func:`triangulate_pair`'s test), the iteration does not converge
     within ``max_iterations``, or the seed or the final estimate lies behind a camera (its
     bearing residual exceeds pi/2) or within ``min_range_m`` of one.  ``names`` (one per
@@ -616,6 +641,11 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
             f'{sig[~_stddevs_in_range(sig)].tolist()}')
     if names is not None and len(names) != n:
         raise InvalidRequestError(f'{len(names)} names for {n} bearings')
+    if not (np.abs(theta) <= MAX_BEARING_ABS_RAD).all():
+        far = np.flatnonzero(~(np.abs(theta) <= MAX_BEARING_ABS_RAD))
+        raise InvalidRequestError(
+            f'bearings of camera(s) {_labels(names, far)} are beyond +-{MAX_BEARING_ABS_RAD:g} '
+            f'rad (no angle of useful precision; send bearings modulo 2*pi)')
 
     # Seed: the best-conditioned valid pair, over the pairs in slices of SEED_PAIRS_PER_SLICE
     # (N bearings have N (N - 1) / 2 pairs: memory stays bounded for any N).

@@ -73,9 +73,10 @@ Degenerate input
   the GDOP is already 100 times that of perpendicular rays.  The noise term keeps the
   first-order covariance honest: closer to parallel than a few sigma, noise of the size of
   sigma moves the intersection far more than the linearisation predicts (at sigma = 0.01 rad,
-  0.025 rad from parallel, 16 % of the fixes fell outside their 3-sigma ellipse instead of
-  1.1 %), so with sigma = 0.01 rad the rays must be at least 0.06 rad (3.4 deg) from parallel,
-  and cameras with sigma above pi/12 (15 deg) together never triangulate.
+  0.025 rad from parallel, 11-16 % of the fixes fell outside their 3-sigma ellipse, by the
+  geometry, instead of 1.1 %), so with sigma = 0.01 rad the rays must be at least 0.06 rad
+  (3.4 deg) from parallel, and cameras with sigma above pi/12 (15 deg) together never
+  triangulate.
 * An intersection behind a camera or within ``min_range_m`` of it (``t <= min_range_m``) ->
   :class:`TriangulationError`.  For N rays: a seed intersection or final estimate whose
   bearing from some camera is more than pi/2 away from that camera's measurement (it lies

@@ -16,6 +16,7 @@
 
 import json
 import math
+import os
 import time
 
 from hypothesis import given, HealthCheck, settings
@@ -26,7 +27,7 @@ from sensor_placement_ros.core.errors import (
     InvalidRequestError, InvalidWorkspaceError, SensorPlacementError, TooLargeError)
 from sensor_placement_ros.core.instance import (
     check_instance_format, instance_from_dict, instance_to_dict, load_instance, make_instance,
-    save_instance, SizeLimits)
+    MAX_FILE_BYTES, MAX_FILE_VALUES, save_instance, SizeLimits)
 from sensor_placement_ros.core.models import make_model
 import yaml
 
@@ -520,3 +521,66 @@ def test_an_instance_name_must_be_a_string_and_null_means_none():
             instance_from_dict(dict(base, name=bad))
     assert instance_from_dict(dict(base, name=None)).name == ''   # not 'None'
     assert instance_from_dict(dict(base, name='office')).name == 'office'
+
+
+@pytest.mark.parametrize('suffix', ['.yaml', '.json'])
+def test_a_deeply_nested_file_is_an_invalid_request_not_a_recursion_error(tmp_path, suffix):
+    path = tmp_path / f'deep{suffix}'
+    path.write_text('{"boundary": ' + '[' * 100_000 + ']' * 100_000 + '}', encoding='utf-8')
+    with pytest.raises(InvalidRequestError, match='nested too deeply'):
+        load_instance(path)
+
+
+def test_a_fifo_or_a_device_is_refused_without_reading_it(tmp_path):
+    fifo = tmp_path / 'fifo.yaml'
+    os.mkfifo(fifo)
+    start = time.monotonic()
+    for path in (fifo, '/dev/zero'):     # (a FIFO blocked; /dev/zero ran out of memory)
+        with pytest.raises(InvalidRequestError, match='not a regular file'):
+            load_instance(path)
+    assert time.monotonic() - start < 5.0
+
+
+def test_files_beyond_the_byte_and_value_limits_are_too_large(tmp_path):
+    huge = tmp_path / 'huge.json'
+    huge.write_bytes(b' ' * (MAX_FILE_BYTES + 1))
+    with pytest.raises(TooLargeError, match=f'limit of {MAX_FILE_BYTES} bytes'):
+        load_instance(huge)
+    # A few hundred bytes whose aliases expand to 2 x 10^7 numbers: refused before numpy
+    # walks them (it took seconds and memory for each level more).
+    nested = '&a0 [1.0, 2.0]'
+    for k in range(1, 8):
+        nested = f'&a{k} [{nested}' + f', *a{k - 1}' * 9 + ']'
+    laughs = tmp_path / 'laughs.yaml'
+    laughs.write_text('boundary: [[0, 0], [1, 0], [1, 1]]\nmax_uncertainty: 2\n'
+                      f'target_spacing: 0.5\ncandidate_spacing: 0.5\nobstacles: {nested}\n',
+                      encoding='utf-8')
+    assert laughs.stat().st_size < 1000
+    with pytest.raises(TooLargeError, match=f'limit of {MAX_FILE_VALUES} values'):
+        load_instance(laughs)
+
+
+@pytest.mark.parametrize('text, message', [
+    ('', 'is empty'), ('# only a comment\n', 'is empty'),
+    ('[1, 2]', 'holds [1, 2], not a mapping')])
+def test_an_empty_or_non_mapping_instance_file_says_so(tmp_path, text, message):
+    path = tmp_path / 'room.yaml'
+    path.write_text(text, encoding='utf-8')
+    with pytest.raises(InvalidRequestError) as caught:
+        load_instance(path)
+    assert message in str(caught.value) and str(path) in str(caught.value)
+
+
+def test_an_empty_path_is_named_as_such_not_as_the_current_directory():
+    with pytest.raises(InvalidRequestError, match='the path is empty'):
+        load_instance('')
+
+
+@pytest.mark.parametrize('key', ['target_spacing', 'candidate_spacing'])
+def test_an_infinite_spacing_is_not_said_to_mean_none(key):
+    data = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 0.5,
+            'max_uncertainty': 2.0, key: math.inf}
+    with pytest.raises(InvalidRequestError) as caught:
+        check_instance_format(data)
+    assert f'{key} must be finite' in str(caught.value)
+    assert 'none' not in str(caught.value)       # (0 is refused for a spacing)

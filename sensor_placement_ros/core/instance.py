@@ -61,7 +61,9 @@ then be listed again with another heading, not with the same one.
 from dataclasses import dataclass, field, replace
 import json
 import math
+import os
 from pathlib import Path
+import stat
 from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
@@ -75,7 +77,8 @@ from .workspace import estimate_grid_size, Workspace
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'check_instance_format',
            'instance_to_dict', 'default_num_headings', 'MAX_NUM_HEADINGS',
            'load_instance', 'read_document', 'save_instance',
-           'model_settings_problem', 'DEFAULT_LIMITS', 'SizeLimits']
+           'model_settings_problem', 'DEFAULT_LIMITS', 'SizeLimits', 'MAX_FILE_BYTES',
+           'MAX_FILE_VALUES']
 
 
 @dataclass(frozen=True)
@@ -535,8 +538,8 @@ def check_instance_format(data: Any) -> None:
         if math.isinf(_threshold(data.get(key), key, zero_means_none=False)) and \
                 data.get(key) is not None:
             # 1e400 is read as inf, which would mean no limit at all.
-            raise InvalidRequestError(f'{key} must be finite (0 or null: none), got '
-                                      f'{shown(data[key])}')
+            none = '' if key.endswith('_spacing') else ' (0 or null: none)'
+            raise InvalidRequestError(f'{key} must be finite{none}, got {shown(data[key])}')
     _flag(data.get('include_boundary_vertices', True), 'include_boundary_vertices')
     field_of_view, _ = _directions(data.get('field_of_view'), data.get('num_headings'))
     candidates = None if data.get('candidates') is None else \
@@ -659,6 +662,12 @@ def instance_to_dict(instance: Instance, with_points: bool = False) -> Dict[str,
 def load_instance(path: str | Path, limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
     """Read a JSON or YAML instance file (by extension; YAML also reads JSON)."""
     data = read_document(path, 'instance file', '; an instance file holds one mapping')
+    if data is None:
+        raise InvalidRequestError(f'instance file {path} is empty: it holds one mapping of '
+                                  f'the documented keys')
+    if not isinstance(data, Mapping):
+        raise InvalidRequestError(f'instance file {path} holds {shown(data)}, not a mapping '
+                                  f'of the documented keys')
     return instance_from_dict(data, limits=limits)
 
 
@@ -667,14 +676,18 @@ def read_document(path: str | Path, what: str, several: str) -> Any:
     Return the one document of a JSON or YAML file (by extension), None when it is empty.
 
     Every failure is an InvalidRequestError naming ``what`` (such as 'instance file') or the
-    path: unreadable, not UTF-8, not JSON/YAML, a key repeated in one mapping, or more than
-    one YAML document (the message then ends with ``several``).
+    path: an empty path, unreadable, not a regular file (a FIFO would block, /dev/zero never
+    ends), not UTF-8, not JSON/YAML, nested too deeply, a key repeated in one mapping, or
+    more than one YAML document (the message then ends with ``several``).  A file of more
+    than MAX_FILE_BYTES, or a document of more than MAX_FILE_VALUES values (YAML aliases
+    count each time they are used), is a TooLargeError.
     """
+    if not str(path):
+        raise InvalidRequestError(f'{what}: the path is empty')
     path = Path(path)
+    data = _read_regular_file(path, what)
     try:
-        text = path.read_text(encoding='utf-8')
-    except OSError as error:
-        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
+        text = data.decode('utf-8')
     except UnicodeDecodeError as error:
         raise InvalidRequestError(f'cannot read {what} {path}: not UTF-8 text '
                                   f'({error.reason} at byte {error.start})') from None
@@ -685,12 +698,69 @@ def read_document(path: str | Path, what: str, several: str) -> Any:
             documents = _yaml_documents(text)
     except InvalidRequestError as error:
         raise InvalidRequestError(f'{path}: {error}') from None
+    except RecursionError:
+        raise InvalidRequestError(f'{path} is nested too deeply to read') from None
     except (ValueError, yaml.YAMLError) as error:
         detail = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise InvalidRequestError(f'{path} is not valid JSON/YAML: {detail}') from None
     if len(documents) > 1:
         raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents{several}')
+    if documents and _more_values_than(documents[0], MAX_FILE_VALUES):
+        raise TooLargeError(f'{what} {path} holds more than the limit of {MAX_FILE_VALUES} '
+                            f'values (a YAML alias counts each time it is used)')
     return documents[0] if documents else None
+
+
+#: Largest instance or placement file read [bytes]; the largest instance the size limits
+#: allow is about 2 MB of YAML.
+MAX_FILE_BYTES = 16 * 1024 * 1024
+#: Most values (numbers, strings, lists, mappings) one such file may hold.
+MAX_FILE_VALUES = 4_000_000
+
+
+def _read_regular_file(path: Path, what: str) -> bytes:
+    """Return the bytes of ``path``, a regular file of at most MAX_FILE_BYTES."""
+    try:
+        descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, 'O_CLOEXEC', 0))
+    except OSError as error:
+        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
+    try:
+        status = os.fstat(descriptor)
+        if stat.S_ISDIR(status.st_mode):
+            raise InvalidRequestError(f'cannot read {what} {path}: Is a directory')
+        if not stat.S_ISREG(status.st_mode):
+            raise InvalidRequestError(f'cannot read {what} {path}: not a regular file')
+        chunks, total = [], 0
+        while total <= MAX_FILE_BYTES:
+            chunk = os.read(descriptor, min(1 << 20, MAX_FILE_BYTES + 1 - total))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+    except OSError as error:
+        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
+    finally:
+        os.close(descriptor)
+    if total > MAX_FILE_BYTES:
+        raise TooLargeError(f'{what} {path} is larger than the limit of {MAX_FILE_BYTES} '
+                            f'bytes')
+    return b''.join(chunks)
+
+
+def _more_values_than(document: Any, limit: int) -> bool:
+    """Return whether ``document`` holds more than ``limit`` values, shared ones each time."""
+    pending, count = [document], 0
+    while pending:
+        value = pending.pop()
+        count += 1
+        if count > limit:
+            return True
+        if isinstance(value, dict):
+            pending.extend(value.keys())
+            pending.extend(value.values())
+        elif isinstance(value, list):
+            pending.extend(value)
+    return False
 
 
 def _unique_pairs(pairs: list) -> Dict[str, Any]:

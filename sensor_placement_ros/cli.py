@@ -62,6 +62,7 @@ import json
 import math
 import os
 from pathlib import Path
+import signal
 import sys
 import time
 from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
@@ -69,7 +70,7 @@ from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Seque
 import numpy as np
 
 from .core.coverage import check_placement, PlacementCheck, verification_grid
-from .core.deployment import Deployment
+from .core.deployment import Deployment, FORMAT_NAME as DEPLOYMENT_FORMAT
 from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
 from .core.errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
                           SensorPlacementError, TooLargeError)
@@ -150,6 +151,13 @@ def _threads(text: str) -> int:
     return value
 
 
+def _output_path(text: str) -> str:
+    """Parse an output file path: not empty (argparse type)."""
+    if not text:
+        raise argparse.ArgumentTypeError('the path is empty')
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``sensor-placement``."""
     parser = _Parser(prog=PROGRAM, description='Plan and check camera placements for '
@@ -173,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve_parser.add_argument('--threads', type=_threads, default=None, metavar='N',
                               help='threads of the exact tree search (default: the cores '
                               'this process may use, at most 2, from 150 candidates up)')
-    solve_parser.add_argument('--output', metavar='PLACEMENT.json',
+    solve_parser.add_argument('--output', type=_output_path, metavar='PLACEMENT.json',
                               help='write the placement (JSON, readable by evaluate)')
     _add_common(solve_parser)
     evaluate_parser = _placement_command(
@@ -190,7 +198,8 @@ def build_parser() -> argparse.ArgumentParser:
         '(-p deployment_file:=DEPLOYMENT.json).',
         'placement file: a JSON/YAML list of {id, x, y} (or [x, y]) positions [m], or the '
         'JSON of solve --output')
-    deploy_parser.add_argument('--output', required=True, metavar='DEPLOYMENT.json',
+    deploy_parser.add_argument('--output', required=True, type=_output_path,
+                               metavar='DEPLOYMENT.json',
                                help='the deployment file to write (atomically, with a .bak '
                                'copy)')
     deploy_parser.add_argument('--frame-id', type=_frame_id, default=None, metavar='FRAME',
@@ -219,7 +228,7 @@ def _add_common(parser: argparse.ArgumentParser, plot: bool = True) -> None:
     parser.add_argument('--json', action='store_true',
                         help='print one machine-readable JSON object instead of the summary')
     if plot:
-        parser.add_argument('--plot', metavar='OUT.png',
+        parser.add_argument('--plot', type=_output_path, metavar='OUT.png',
                             help='write a PNG: uncertainty heat map and best-pair regions')
     parser.add_argument('--quiet', action='store_true', help='no progress messages on stderr')
 
@@ -365,10 +374,15 @@ def read_placement(path: str | Path) -> Tuple[np.ndarray, List[str], Dict[str, A
     None where absent).
 
     """
-    path = Path(path)
     data = read_document(path, 'placement file',
                          ' (messages); keep one (ros2 topic echo --once prints one)')
+    path = Path(path)
     extra: Dict[str, Any] = {}
+    if isinstance(data, Mapping) and data.get('format') == DEPLOYMENT_FORMAT:
+        raise InvalidRequestError(
+            f'{path} is a deployment file (placement_node loads it); a placement is the JSON of '
+            f'solve --output, a list of positions or a SensorArray echo (placement_operator '
+            f'echo --once)')
     if isinstance(data, Mapping):
         if 'sensors' not in data:
             raise InvalidRequestError(f'{path}: a placement mapping needs a sensors list')
@@ -603,6 +617,35 @@ def _refuse_directories(*paths: Optional[str]) -> None:
             raise InvalidRequestError(f'cannot write {path}: it is a directory')
 
 
+def _same_file(first: str, second: str) -> bool:
+    """Return whether two paths name one existing file (links and ../ included)."""
+    try:
+        return os.path.samefile(first, second)
+    except (OSError, ValueError):
+        return False
+
+
+def _refuse_overwriting(outputs: Mapping[str, Optional[str]],
+                        inputs: Mapping[str, str]) -> None:
+    """
+    Raise InvalidRequestError when an output path names an input file or another output.
+
+    ``outputs`` and ``inputs`` map an option or argument name to its path (outputs: None
+    when not given).  Writing the placement over INSTANCE destroyed the instance file.
+    """
+    given = [(name, path) for name, path in outputs.items() if path]
+    for index, (name, path) in enumerate(given):
+        for what, source in inputs.items():
+            if _same_file(path, source):
+                raise InvalidRequestError(f'{name} {path} is the {what} file; it would be '
+                                          f'overwritten: write to another file')
+        for other, other_path in given[index + 1:]:
+            if os.path.abspath(path) == os.path.abspath(other_path) or \
+                    _same_file(path, other_path):
+                raise InvalidRequestError(f'{name} and {other} name one file ({path}); give '
+                                          f'them different paths')
+
+
 def _run_solve(args: argparse.Namespace) -> int:
     progress = _progress(args.quiet)
     instance = load_instance(args.instance)
@@ -613,6 +656,8 @@ def _run_solve(args: argparse.Namespace) -> int:
             raise InvalidRequestError(f'solver {args.solver!r} is not available; installed: '
                                       f'{", ".join(available_solvers())}')
     _refuse_directories(args.output, args.plot)
+    _refuse_overwriting({'--output': args.output, '--plot': args.plot},
+                        {'instance': args.instance})
     header = _Deferred(progress, f'{args.instance}: {instance.num_targets} targets, '
                        f'{instance.num_candidates} candidates; solving with {args.algorithm} '
                        f'(time limit {args.time_limit:g} s)')
@@ -620,6 +665,10 @@ def _run_solve(args: argparse.Namespace) -> int:
         result = solve(instance, algorithm=args.algorithm, solver=args.solver,
                        threads=args.threads, time_limit_s=args.time_limit,
                        progress=header.report if progress is not None else None)
+    if _INTERRUPTS['seen']:
+        # A solver swallowed the KeyboardInterrupt (HiGHS does, in its log callback, and
+        # returns its incumbent): Ctrl-C still ends the command with exit 130.
+        raise KeyboardInterrupt
     header.flush()
     data = result_to_dict(instance, result)
     if args.output:
@@ -765,6 +814,8 @@ def _evaluation_lines(placement: str, instance: Instance, data: Mapping[str, Any
 
 def _run_evaluate(args: argparse.Namespace) -> int:
     progress = _progress(args.quiet)
+    _refuse_overwriting({'--plot': args.plot},
+                        {'instance': args.instance, 'placement': args.placement})
     instance, sensors, ids, open_plane, data, headings = _check_placement_file(args, progress)
     data.pop('sensor_bearing_stddevs')      # deploy's business
     if args.plot:
@@ -836,6 +887,8 @@ def _deploy_bearing_stddev(args: argparse.Namespace,
 def _run_deploy(args: argparse.Namespace) -> int:
     held = _Held(_progress(args.quiet))
     _refuse_directories(args.output)
+    _refuse_overwriting({'--output': args.output},
+                        {'instance': args.instance, 'placement': args.placement})
     instance, sensors, ids, _, data, headings = _check_placement_file(
         args, held, open_plane_allowed=False)
     frame_id = _deploy_frame_id(args, data['frame_id'])
@@ -878,12 +931,39 @@ def _run_deploy(args: argparse.Namespace) -> int:
 
 _COMMANDS = {'solve': _run_solve, 'evaluate': _run_evaluate, 'deploy': _run_deploy}
 
+#: Whether SIGINT arrived during this run of :func:`main` (see :func:`_on_interrupt`).
+_INTERRUPTS = {'seen': False}
+
+
+def _on_interrupt(signum: int, frame: Any) -> None:
+    """Note SIGINT, then raise KeyboardInterrupt as Python's own handler does."""
+    _INTERRUPTS['seen'] = True
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _noting_interrupts() -> Iterator[None]:
+    """Install :func:`_on_interrupt` while a command runs, where Python's handler is set."""
+    _INTERRUPTS['seen'] = False
+    try:
+        replaced = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        if replaced:
+            signal.signal(signal.SIGINT, _on_interrupt)
+    except ValueError:      # not the main thread (embedded use): leave SIGINT alone
+        replaced = False
+    try:
+        yield
+    finally:
+        if replaced:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run ``sensor-placement``; return the exit code (see the module table)."""
     args = build_parser().parse_args(argv)
     try:
-        return _COMMANDS[args.command](args)
+        with _noting_interrupts():
+            return _COMMANDS[args.command](args)
     except SensorPlacementError as error:
         message = ' '.join(str(error).split()) or type(error).__name__
         print(f'{PROGRAM}: error: {message}', file=sys.stderr)

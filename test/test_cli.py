@@ -23,6 +23,7 @@ import importlib.metadata
 import json
 import math
 from pathlib import Path
+import signal
 import subprocess
 import sys
 
@@ -770,3 +771,87 @@ def test_the_summary_says_when_the_verification_grid_was_coarsened(capsys):
     assert lines[1].endswith('(0.4 m, 1000 points) where a pair exists: 70 m^2')
     assert lines[2].strip() == '3 grid points uncovered: 1 without a valid pair, 2 above U*'
     assert 'only 2.5x finer than the planning grid of 1 m' in lines[3]
+
+
+def test_an_output_that_names_an_input_file_is_refused_and_the_input_kept(tmp_path, capsys):
+    room = _write(tmp_path / 'room.yaml', _square())
+    linked = tmp_path / 'linked.yaml'
+    linked.symlink_to(room)
+    original = room.read_bytes()
+    placement = tmp_path / 'placement.json'
+    assert _run(capsys, 'solve', room, '--quiet', '--output', placement)[0] == cli.EXIT_OK
+    placed = placement.read_bytes()
+    (tmp_path / 'sub').mkdir()
+    for args, fragments in [
+            (['solve', room, '--output', room], ('--output', 'is the instance file')),
+            (['solve', room, '--output', tmp_path / 'sub' / '..' / 'linked.yaml'],
+             ('is the instance file',)),
+            (['solve', room, '--plot', room], ('--plot', 'is the instance file')),
+            (['solve', room, '--output', tmp_path / 'a.json', '--plot', tmp_path / 'a.json'],
+             ('--output and --plot name one file',)),
+            (['evaluate', room, placement, '--plot', placement],
+             ('--plot', 'is the placement file')),
+            (['evaluate', room, placement, '--plot', linked], ('is the instance file',)),
+            (['deploy', room, placement, '--output', placement], ('is the placement file',)),
+            (['deploy', room, placement, '--output', room], ('is the instance file',))]:
+        code, out, err = _run(capsys, *args, '--quiet')
+        assert code == cli.EXIT_INVALID, args
+        _assert_one_error_line(err, *fragments)
+        assert out == ''
+    assert room.read_bytes() == original and placement.read_bytes() == placed
+    assert not (tmp_path / 'a.json').exists()
+
+
+@pytest.mark.parametrize('args', [
+    ['solve', 'room.yaml', '--output', ''], ['solve', 'room.yaml', '--plot', ''],
+    ['evaluate', 'room.yaml', 'p.json', '--plot', ''],
+    ['deploy', 'room.yaml', 'p.json', '--output', '']])
+def test_an_empty_output_path_is_a_usage_error(capsys, args):
+    # (solve and evaluate wrote nothing and exited 0; deploy blamed '.' as 'busy')
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(args)
+    assert exit_info.value.code == cli.EXIT_INVALID
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and 'the path is empty' in lines[0]
+
+
+def test_an_empty_placement_path_is_named_as_such(tmp_path, capsys):
+    room = _write(tmp_path / 'room.yaml', _square())
+    code, _, err = _run(capsys, 'evaluate', room, '', '--quiet')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'placement file: the path is empty')
+
+
+def test_a_deployment_file_given_as_the_placement_is_named(tmp_path, capsys):
+    room = _write(tmp_path / 'room.yaml', _square())
+    placement, deployment = tmp_path / 'placement.json', tmp_path / 'floor.json'
+    assert _run(capsys, 'solve', room, '--quiet', '--output', placement)[0] == cli.EXIT_OK
+    assert _run(capsys, 'deploy', room, placement, '--quiet', '--output',
+                deployment)[0] == cli.EXIT_OK
+    for command in (['evaluate'], ['deploy', '--output', tmp_path / 'again.json']):
+        code, _, err = _run(capsys, command[0], room, deployment, *command[1:], '--quiet')
+        assert code == cli.EXIT_INVALID
+        _assert_one_error_line(err, 'is a deployment file')   # (was: 'needs a sensors list')
+
+
+def test_ctrl_c_that_a_solver_swallows_still_exits_130(tmp_path, capsys, monkeypatch):
+    # HiGHS catches the KeyboardInterrupt raised in its log callback and returns its
+    # incumbent: the command printed it and exited 0.
+    room = _write(tmp_path / 'room.yaml', _square())
+    real_solve = cli.solve
+
+    def swallowing_solve(*args, **kwargs):
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:
+            pass
+        return real_solve(*args, **kwargs)
+
+    monkeypatch.setattr(cli, 'solve', swallowing_solve)
+    code, out, err = _run(capsys, 'solve', room, '--quiet', '--output', tmp_path / 'p.json')
+    assert code == cli.EXIT_INTERRUPTED == 130
+    assert err.strip().splitlines() == ['sensor-placement: interrupted'] and out == ''
+    assert not (tmp_path / 'p.json').exists()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    monkeypatch.setattr(cli, 'solve', real_solve)
+    assert _run(capsys, 'solve', room, '--quiet')[0] == cli.EXIT_OK    # (reset per run)

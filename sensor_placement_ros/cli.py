@@ -341,6 +341,9 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, floa
                 f'({type(name).__name__}); quote it in YAML (id: "01")')
         heading = _angle(entry, 'heading', index)
         field_of_view = _angle(entry, 'field_of_view', index)
+        if field_of_view <= 0.0:
+            raise InvalidRequestError(f'sensor {index}: field_of_view must be > 0 rad (2*pi: '
+                                      f'omnidirectional), got {field_of_view:g}')
         point = entry.get('position', entry)
         if not isinstance(point, Mapping) or 'x' not in point or 'y' not in point:
             raise InvalidRequestError(f'sensor {index}: expected x and y (or position: {{x, y}})')
@@ -768,7 +771,8 @@ def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Seque
                 and not math.isnan(headings[k]):
             raise InvalidRequestError(
                 f'{args.placement}: {ids[k]} is a directional camera ({value:.4g} rad), '
-                f'{args.instance} has omnidirectional ones; give it a field_of_view')
+                f'{args.instance} has omnidirectional ones; give the instance that '
+                f'field_of_view')
     if not instance.directional:
         if headings is not None and progress is not None:
             progress(f'{args.instance} has omnidirectional cameras: the headings of '

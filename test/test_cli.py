@@ -855,3 +855,16 @@ def test_ctrl_c_that_a_solver_swallows_still_exits_130(tmp_path, capsys, monkeyp
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     monkeypatch.setattr(cli, 'solve', real_solve)
     assert _run(capsys, 'solve', room, '--quiet')[0] == cli.EXIT_OK    # (reset per run)
+
+
+@pytest.mark.parametrize('field_of_view', [0.0, -1.0])
+def test_a_field_of_view_of_zero_or_less_in_a_placement_is_refused_as_such(
+        tmp_path, capsys, field_of_view):
+    # (it was called 'a directional camera (-1 rad)' that should be given a field_of_view)
+    room = _write(tmp_path / 'room.yaml', _square())
+    placement = _write(tmp_path / 'p.yaml', [
+        {'x': 0.0, 'y': 0.0, 'heading': 0.0, 'field_of_view': field_of_view},
+        {'x': 10.0, 'y': 0.0}])
+    code, _, err = _run(capsys, 'evaluate', room, placement, '--quiet')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'sensor 0: field_of_view must be > 0 rad', f'{field_of_view:g}')

@@ -40,6 +40,9 @@ placement (planned in the open plane, exit 2).  Ids from the file are kept (``ca
 row has none); ``--bearing-stddev`` is the 1-sigma bearing noise of every camera [rad]
 (default: the one value the file's cameras carry, as a SensorArray echo does, else 0.01).
 
+An output path (``--output``, ``--plot``) that names an input file, or both options one
+file, is refused before anything is written (exit 2).
+
 Progress messages go to stderr unless ``--quiet``.  Every failure prints one line on stderr
 and exits non-zero:
 
@@ -50,7 +53,8 @@ code  meaning
 1     internal error (a solver failed, or a bug)
 2     invalid input: bad arguments, unreadable or malformed file, bad polygon, bad value
 3     infeasible: some targets cannot be covered by any pair of candidates
-4     too large: the instance exceeds a size limit
+4     too large: the instance exceeds a size limit, or an input file does (16 MiB, 4
+      million values: see :data:`sensor_placement_ros.core.instance.MAX_FILE_BYTES`)
 5     ``evaluate``: the placement leaves targets uncovered; ``deploy``: refused for that
 130   interrupted (Ctrl-C)
 ====  ===================================================================================

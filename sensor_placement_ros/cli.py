@@ -81,7 +81,7 @@ from .core.errors import (DeploymentFileError, InvalidRequestError, NotCoveredEr
 from .core.instance import Instance, load_instance, read_document
 from .core.naming import frame_id_problem, sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
-from .core.values import real_number
+from .core.values import real_number, shown
 
 __all__ = ['main', 'build_parser', 'result_to_dict', 'check_to_dict', 'read_placement',
            'exit_code', 'EXIT_OK', 'EXIT_INTERNAL', 'EXIT_INVALID', 'EXIT_INFEASIBLE',
@@ -740,7 +740,7 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
             'num_sensors': int(len(sensors)),
             'sensors_outside_free_space': [ids[k] for k in outside]}
     data.update(check_to_dict(check, instance))
-    data['frame_id'] = _file_frame_id(extra)
+    data['frame_id'] = _file_frame_id(extra, args.placement)
     data['sensor_bearing_stddevs'] = extra.get('sensor_bearing_stddevs')
     return instance, sensors, ids, (model_instance if open_plane else None), data, headings
 
@@ -791,11 +791,24 @@ def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Seque
     return headings
 
 
-def _file_frame_id(extra: Mapping[str, Any]) -> Optional[str]:
-    """Return the ``header.frame_id`` of a placement file (a SensorArray echo), or None."""
+def _file_frame_id(extra: Mapping[str, Any], placement: str) -> Optional[str]:
+    """
+    Return the ``header.frame_id`` of a placement file (a SensorArray echo), or None.
+
+    None also for a null or empty one; a header that is not a mapping, or a frame_id that is
+    not a string, is refused (deploy used map in their place without a word).
+    """
     header = extra.get('header')
-    frame = header.get('frame_id') if isinstance(header, Mapping) else None
-    return frame if isinstance(frame, str) and frame else None
+    if header is None:
+        return None
+    if not isinstance(header, Mapping):
+        raise InvalidRequestError(f'{placement}: header must be a mapping with a frame_id, as '
+                                  f'in a SensorArray echo, got {shown(header)}')
+    frame = header.get('frame_id')
+    if frame is not None and not isinstance(frame, str):
+        raise InvalidRequestError(f'{placement}: header.frame_id must be a string, got '
+                                  f'{shown(frame)}; quote it in YAML')
+    return frame or None
 
 
 def _deploy_frame_id(args: argparse.Namespace, file_frame: Optional[str]) -> str:

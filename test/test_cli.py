@@ -868,3 +868,18 @@ def test_a_field_of_view_of_zero_or_less_in_a_placement_is_refused_as_such(
     code, _, err = _run(capsys, 'evaluate', room, placement, '--quiet')
     assert code == cli.EXIT_INVALID
     _assert_one_error_line(err, 'sensor 0: field_of_view must be > 0 rad', f'{field_of_view:g}')
+
+
+@pytest.mark.parametrize('header, fragment', [
+    ('frame', 'header must be a mapping'), ({'frame_id': 5}, 'header.frame_id must be a string')])
+def test_a_malformed_placement_header_is_refused_not_replaced_by_map(
+        tmp_path, capsys, header, fragment):
+    room = _write(tmp_path / 'room.yaml', _square())
+    placement = _write(tmp_path / 'p.yaml', {'header': header, 'sensors': [
+        {'id': 'a', 'x': 0.0, 'y': 0.0}, {'id': 'b', 'x': 10.0, 'y': 0.0}]})
+    output = tmp_path / 'floor.json'
+    code, _, err = _run(capsys, 'deploy', room, placement, '--output', output, '--quiet',
+                        '--allow-uncovered')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, fragment)
+    assert not output.exists()

@@ -760,8 +760,13 @@ def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Seque
     """
     given = fields.copy()
     top = extra.get('field_of_view')
-    if isinstance(top, (int, float)) and not isinstance(top, bool):
-        given = np.where(np.isnan(given), float(top), given)
+    if top is not None:
+        value = real_number(top, InvalidRequestError, f'{args.placement}: field_of_view must '
+                            f'be a number [rad], got {shown(top)}')
+        if not (math.isfinite(value) and value > 0.0):
+            raise InvalidRequestError(f'{args.placement}: field_of_view must be > 0 rad and '
+                                      f'finite (2*pi: omnidirectional), got {shown(top)}')
+        given = np.where(np.isnan(given), value, given)
     full = 2.0 * math.pi
     expected = instance.field_of_view_rad
     # A sensor's field of view of 2 pi or more, or a null heading, is omnidirectional.

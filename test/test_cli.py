@@ -883,3 +883,14 @@ def test_a_malformed_placement_header_is_refused_not_replaced_by_map(
     assert code == cli.EXIT_INVALID
     _assert_one_error_line(err, fragment)
     assert not output.exists()
+
+
+@pytest.mark.parametrize('value', ['wide', True, -1.0, 0.0])
+def test_a_bad_top_level_field_of_view_in_a_placement_is_refused(tmp_path, capsys, value):
+    # (one that is not a number was ignored: the cameras were checked as omnidirectional)
+    room = _write(tmp_path / 'room.yaml', _square())
+    placement = _write(tmp_path / 'p.yaml', {'field_of_view': value, 'sensors': [
+        {'x': 0.0, 'y': 0.0, 'heading': 0.0}, {'x': 10.0, 'y': 0.0, 'heading': 3.0}]})
+    code, _, err = _run(capsys, 'evaluate', room, placement, '--quiet')
+    assert code == cli.EXIT_INVALID
+    _assert_one_error_line(err, 'field_of_view must')

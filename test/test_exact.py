@@ -724,3 +724,28 @@ def test_range_model_at_u_star_one_takes_an_exact_right_angle(algorithm):
     assert check_placement(instance, instance.candidates).valid
     result = solve(instance, algorithm, time_limit_s=10.0)
     assert result.num_sensors == 2 and result.check.valid
+
+
+@pytest.mark.skipif('cpsat' not in available_solvers(), reason='OR-Tools is not installed')
+def test_a_ctrl_c_stops_a_cpsat_search_and_is_raised():
+    # CP-SAT caught SIGINT itself and ended its search as at a time limit: the caller never
+    # saw the Ctrl-C (the CLI printed the round's result and exited 0, after every round).
+    import os
+    import signal
+    import threading
+    from ortools.sat.python import cp_model
+    rng = np.random.default_rng(0)
+    model = cp_model.CpModel()
+    y = [model.new_bool_var(f'y{j}') for j in range(120)]
+    for _ in range(2000):       # a cover CP-SAT does not close in 20 s on 2 cores
+        model.add(sum(y[j] for j in rng.choice(120, 6, replace=False)) >= 2)
+    model.minimize(sum(y))
+    interrupt = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    started = time.monotonic()
+    interrupt.start()
+    with pytest.raises(KeyboardInterrupt):
+        exact._run_cpsat(model, y, 30.0, None, 0.0)
+    assert time.monotonic() - started < 10.0
+    interrupt.join()
+    # The search has ended (a CP-SAT thread alive at exit aborts the interpreter).
+    assert not any(thread.name == 'cpsat_solve' for thread in threading.enumerate())

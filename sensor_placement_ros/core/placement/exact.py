@@ -52,6 +52,7 @@ import importlib.util
 import math
 import os
 import tempfile
+import threading
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
@@ -807,6 +808,49 @@ def _solve_y_cpsat(count: int, rows: _Rows, time_limit_s: float, start: Optional
     return values, bound, optimal
 
 
+def _solve_interruptibly(engine, model) -> int:
+    """
+    Run ``engine.solve(model)`` in a thread of its own; a Ctrl-C stops the search and is raised.
+
+    CP-SAT catches SIGINT itself by default and ends its search as at a time limit, so the
+    caller never saw the Ctrl-C (the CLI went on to its next round, then printed the result
+    and exited 0).  Here CP-SAT leaves SIGINT alone, this thread waits for the solve in short
+    joins (where Python raises KeyboardInterrupt at once), stops the search and re-raises.
+
+    """
+    engine.parameters.catch_sigint_signal = False
+    outcome: Dict[str, object] = {}
+    # Awaited through an Event, not Thread.join: Python 3.11's join, cut by a
+    # KeyboardInterrupt, can mark a running thread stopped (bpo-45274's handling), and a
+    # CP-SAT thread still running as the interpreter exits aborts the process.
+    done = threading.Event()
+
+    def run() -> None:
+        try:
+            outcome['status'] = engine.solve(model)
+        except BaseException as error:  # noqa: B902 - re-raised in the caller's thread
+            outcome['error'] = error
+        finally:
+            done.set()
+
+    threading.Thread(target=run, name='cpsat_solve', daemon=True).start()
+    try:
+        while not done.wait(0.05):
+            pass
+    except KeyboardInterrupt:
+        engine.stop_search()
+        while True:         # the search ends within moments; further Ctrl-Cs wait for it
+            try:
+                if done.wait(0.05):
+                    break
+            except KeyboardInterrupt:
+                continue
+        raise
+    if 'error' in outcome:
+        raise outcome['error']
+    return outcome['status']
+
+
 def _run_cpsat(model, y, time_limit_s: float, progress: Progress, mip_gap: float):
     from ortools.sat.python import cp_model
     engine = cp_model.CpSolver()
@@ -817,7 +861,7 @@ def _run_cpsat(model, y, time_limit_s: float, progress: Progress, mip_gap: float
     if progress is not None:
         engine.parameters.log_search_progress = True
         engine.log_callback = lambda line: progress(line) if line.strip() else None
-    status = engine.solve(model)
+    status = _solve_interruptibly(engine, model)
     if status == cp_model.INFEASIBLE:
         raise SolverError('cpsat reports the model infeasible (the coverability check passed, '
                           'so this is a solver failure)')

@@ -145,10 +145,12 @@ def test_a_file_with_a_bad_frame_or_id_is_refused_when_loaded(tmp_path):
     # get_assignment would hand out an id that localize refuses.
     data = make_deployment().to_dict()
     for field, value, reason in [('frame_id', '/map', 'starts with "/"'),
-                                 ('frame_id', 'my map', 'white space')]:
+                                 ('frame_id', 'my map', 'white space'),
+                                 ('frame_id', 'ma\x01p', 'control character')]:
         with pytest.raises(InvalidRequestError, match=reason):
             Deployment.from_dict({**data, field: value})
-    for bad_id, reason in [('', 'not a non-empty string'), ('a b', 'white space')]:
+    for bad_id, reason in [('', 'not a non-empty string'), ('a b', 'white space'),
+                           ('cam\x7f1', 'control character')]:
         sensors = [dict(row) for row in data['sensors']]
         sensors[1]['id'] = bad_id
         with pytest.raises(InvalidRequestError, match=reason):

@@ -19,9 +19,10 @@ Sensor ``k`` of a placement (in the order the placement lists them) is called
 ``cam_00``, ``cam_01``, ..., ``cam_99``, ``cam_100``, ...: two digits at least, so that
 ids sort the same way as numbers for every network of up to 100 cameras.  A surveyed network
 (``sensor-placement deploy``) may keep its own ids: non-empty, at most
-``MAX_SENSOR_ID_CHARS`` characters, no white space.  Frame ids follow tf2: no leading ``/``,
-no white space, and here at most ``MAX_FRAME_ID_CHARS`` characters (a frame id travels in
-every localize answer and every camera's transform).  A camera's tf2 frame is
+``MAX_SENSOR_ID_CHARS`` characters, no white space or control characters.  Frame ids follow
+tf2: no leading ``/``, no white space (nor control characters), and here at most
+``MAX_FRAME_ID_CHARS`` characters (a frame id travels in every localize answer and every
+camera's transform).  A camera's tf2 frame is
 ``camera_frame_prefix`` + its sensor id (:func:`camera_frame_id`), e.g. ``floor1/cam_03``.
 """
 
@@ -65,11 +66,13 @@ def sensor_id_problem(name: object) -> Optional[str]:
         return f'{_shown(name)} is longer than {MAX_SENSOR_ID_CHARS} characters'
     if any(character.isspace() for character in name):
         return f'{_shown(name)} holds white space'
+    if not name.isprintable():
+        return f'{_shown(name)} holds a control character'
     return None
 
 
 def frame_id_problem(frame_id: str) -> Optional[str]:
-    """Return why ``frame_id`` is not a tf2 frame id (empty, a leading '/', spaces), or None."""
+    """Return why ``frame_id`` is not a tf2 frame id (empty, leading '/', spaces...), or None."""
     if not frame_id:
         return 'is empty'
     if len(frame_id) > MAX_FRAME_ID_CHARS:
@@ -79,6 +82,8 @@ def frame_id_problem(frame_id: str) -> Optional[str]:
                 f'{frame_id.lstrip("/")!r})')
     if any(character.isspace() for character in frame_id):
         return f'{_shown(frame_id)} holds white space'
+    if not frame_id.isprintable():
+        return f'{_shown(frame_id)} holds a control character'
     return None
 
 

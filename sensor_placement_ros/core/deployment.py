@@ -66,7 +66,6 @@ import json
 import math
 import os
 from pathlib import Path
-import stat
 import tempfile
 import threading
 import time
@@ -81,6 +80,7 @@ from .coverage import evaluate_placement
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      UnknownSensorError)
+from .files import FileTooLargeError, NotRegularFileError, read_regular_file
 from .instance import Instance, instance_to_dict
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty)
@@ -1224,38 +1224,22 @@ def _read_regular_file(path: Path) -> bytes:
     """
     Return the bytes of ``path``, a regular file of at most MAX_FILE_BYTES.
 
-    Opened without blocking and refused unless it is a regular file: a FIFO would block the
-    node's start-up forever, and a device such as /dev/zero reports size 0 and never ends.
-    At most MAX_FILE_BYTES + 1 bytes are read, whatever the size the file reported.
+    Refused unless it is a regular file (:func:`.files.read_regular_file`): a FIFO would
+    block the node's start-up forever, and a device such as /dev/zero never ends.
     """
     try:
-        descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, 'O_CLOEXEC', 0))
+        return read_regular_file(path, MAX_FILE_BYTES)
+    except NotRegularFileError:
+        raise DeploymentFileError(f'{path} is not a regular file') from None
+    except FileTooLargeError as error:
+        if error.size is not None:
+            raise DeploymentFileError(f'{path} is {error.size} bytes, more than the limit of '
+                                      f'{MAX_FILE_BYTES}') from None
+        raise DeploymentFileError(f'{path} holds more than the limit of {MAX_FILE_BYTES} '
+                                  f'bytes') from None
     except OSError as error:
         raise DeploymentFileError(
             f'cannot read deployment file {path}: {error.strerror or error}') from None
-    try:
-        status = os.fstat(descriptor)
-        if not stat.S_ISREG(status.st_mode):
-            raise DeploymentFileError(f'{path} is not a regular file')
-        if status.st_size > MAX_FILE_BYTES:
-            raise DeploymentFileError(
-                f'{path} is {status.st_size} bytes, more than the limit of {MAX_FILE_BYTES}')
-        chunks, total = [], 0
-        while total <= MAX_FILE_BYTES:
-            chunk = os.read(descriptor, min(1 << 20, MAX_FILE_BYTES + 1 - total))
-            if not chunk:
-                break
-            chunks.append(chunk)
-            total += len(chunk)
-        if total > MAX_FILE_BYTES:
-            raise DeploymentFileError(f'{path} holds more than the limit of {MAX_FILE_BYTES} '
-                                      f'bytes')
-        return b''.join(chunks)
-    except OSError as error:
-        raise DeploymentFileError(
-            f'cannot read deployment file {path}: {error.strerror or error}') from None
-    finally:
-        os.close(descriptor)
 
 
 def _exists(path: Path) -> bool:

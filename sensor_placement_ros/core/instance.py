@@ -61,15 +61,14 @@ then be listed again with another heading, not with the same one.
 from dataclasses import dataclass, field, replace
 import json
 import math
-import os
 from pathlib import Path
-import stat
 from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 import yaml
 
 from .errors import InvalidRequestError, TooLargeError
+from .files import FileTooLargeError, NotRegularFileError, read_regular_file
 from .models import get_model, MODELS, UncertaintyModel
 from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
@@ -721,30 +720,15 @@ MAX_FILE_VALUES = 4_000_000
 def _read_regular_file(path: Path, what: str) -> bytes:
     """Return the bytes of ``path``, a regular file of at most MAX_FILE_BYTES."""
     try:
-        descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, 'O_CLOEXEC', 0))
-    except OSError as error:
-        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
-    try:
-        status = os.fstat(descriptor)
-        if stat.S_ISDIR(status.st_mode):
-            raise InvalidRequestError(f'cannot read {what} {path}: Is a directory')
-        if not stat.S_ISREG(status.st_mode):
-            raise InvalidRequestError(f'cannot read {what} {path}: not a regular file')
-        chunks, total = [], 0
-        while total <= MAX_FILE_BYTES:
-            chunk = os.read(descriptor, min(1 << 20, MAX_FILE_BYTES + 1 - total))
-            if not chunk:
-                break
-            chunks.append(chunk)
-            total += len(chunk)
-    except OSError as error:
-        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
-    finally:
-        os.close(descriptor)
-    if total > MAX_FILE_BYTES:
+        return read_regular_file(path, MAX_FILE_BYTES)
+    except NotRegularFileError as error:
+        problem = 'Is a directory' if error.is_directory else 'not a regular file'
+        raise InvalidRequestError(f'cannot read {what} {path}: {problem}') from None
+    except FileTooLargeError:
         raise TooLargeError(f'{what} {path} is larger than the limit of {MAX_FILE_BYTES} '
-                            f'bytes')
-    return b''.join(chunks)
+                            f'bytes') from None
+    except OSError as error:
+        raise InvalidRequestError(f'cannot read {what} {path}: {error.strerror}') from None
 
 
 def _more_values_than(document: Any, limit: int) -> bool:

@@ -1,0 +1,68 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Bounded reads of input files: regular files only, at most a given number of bytes."""
+
+import os
+from pathlib import Path
+import stat
+from typing import Optional
+
+__all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file']
+
+
+class NotRegularFileError(OSError):
+    """The path is a directory, a FIFO, a device or a socket (``is_directory`` says which)."""
+
+    def __init__(self, is_directory: bool) -> None:
+        super().__init__('not a regular file')
+        self.is_directory = is_directory
+
+
+class FileTooLargeError(OSError):
+    """The file holds more than the limit; ``size`` is its reported size when that told."""
+
+    def __init__(self, size: Optional[int]) -> None:
+        super().__init__('larger than the limit')
+        self.size = size
+
+
+def read_regular_file(path: str | Path, max_bytes: int) -> bytes:
+    """
+    Return the bytes of ``path``, a regular file of at most ``max_bytes``.
+
+    Opened without blocking and refused unless it is a regular file (NotRegularFileError): a
+    FIFO would block the reader forever, and a device such as /dev/zero reports size 0 and
+    never ends.  At most ``max_bytes`` + 1 bytes are read, whatever size the file reported
+    (FileTooLargeError beyond).  Other failures are the OSError of the open or the read.
+    """
+    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, 'O_CLOEXEC', 0))
+    try:
+        status = os.fstat(descriptor)
+        if not stat.S_ISREG(status.st_mode):
+            raise NotRegularFileError(stat.S_ISDIR(status.st_mode))
+        if status.st_size > max_bytes:
+            raise FileTooLargeError(int(status.st_size))
+        chunks, total = [], 0
+        while total <= max_bytes:
+            chunk = os.read(descriptor, min(1 << 20, max_bytes + 1 - total))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+        if total > max_bytes:
+            raise FileTooLargeError(None)
+        return b''.join(chunks)
+    finally:
+        os.close(descriptor)

@@ -81,13 +81,14 @@ from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequ
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      UnknownSensorError)
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file
-from .instance import Instance, instance_to_dict
+from .instance import Instance, instance_to_dict, model_settings_problem
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
-                     range_uncertainty)
+                     range_uncertainty, UncertaintyModel)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_ABS_RAD,
                             MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD,
                             standardised_residuals, triangulate, triangulate_pair)
+from .values import real_number, shown
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -163,8 +164,42 @@ def _finite_or_zero(value: float) -> float:
     return float(value) if math.isfinite(value) else 0.0
 
 
-def _positive_or_inf(value: float) -> float:
-    return float(value) if value > 0.0 else math.inf
+def _threshold(data: Mapping[str, Any], key: str) -> float:
+    """Return the instance's ``key`` as make_instance reads it: 0 or missing is inf."""
+    value = data.get(key)
+    if value is None:
+        return math.inf
+    number = real_number(value, InvalidRequestError,
+                         f'the instance {key} must be a number, got {shown(value)}')
+    if math.isnan(number) or number < 0.0:
+        raise InvalidRequestError(f'the instance {key} must be a non-negative number, got '
+                                  f'{shown(value)}')
+    return number if number > 0.0 else math.inf
+
+
+def _model_settings(data: Mapping[str, Any],
+                    model: UncertaintyModel) -> Tuple[float, float, float]:
+    """
+    Return (U*, α* [rad], D* [m]) of a deployment's instance, held to make_instance's rules.
+
+    A file holds them as the instance was planned with (0: none); one edited or written by
+    other code is refused where make_instance would refuse it, instead of being served with
+    other settings (a negative U* or D* had been read as none, α* ≥ π/2 as a window no pair
+    meets, ``true`` as 1 rad).
+    """
+    u_star = _threshold(data, 'max_uncertainty')
+    d_star = _threshold(data, 'max_distance')
+    value = data.get('min_angle')
+    alpha = 0.0 if value is None else real_number(
+        value, InvalidRequestError, f'the instance min_angle must be a number, got '
+                                    f'{shown(value)}')
+    if not 0.0 <= alpha < 0.5 * math.pi:
+        raise InvalidRequestError(f'the instance min_angle must be in [0, pi/2) rad, got '
+                                  f'{shown(value)}')
+    problem = model_settings_problem(model, u_star, alpha, d_star)
+    if problem is not None:
+        raise InvalidRequestError(f'the deployment instance: {problem}')
+    return u_star, alpha, d_star
 
 
 _Method = TypeVar('_Method', bound=Callable[..., Any])
@@ -281,9 +316,8 @@ class Deployment:
         factor = float(self.uncertainty_factor)
         if not (math.isfinite(factor) and factor >= 1.0):
             raise InvalidRequestError(f'uncertainty_factor must be >= 1, got {factor!r}')
-        u_star = factor * _positive_or_inf(float(data.get('max_uncertainty') or 0.0))
-        alpha = float(data.get('min_angle') or 0.0)
-        d_star = _positive_or_inf(float(data.get('max_distance') or 0.0))
+        planned_u_star, alpha, d_star = _model_settings(data, model)
+        u_star = factor * planned_u_star
         self._check_ranges(d_star)
         #: The instance used to evaluate pairs: no targets, the sensors as candidates.
         self.instance = Instance(workspace=evaluation_workspace, targets=np.zeros((0, 2)),
@@ -444,7 +478,7 @@ class Deployment:
                        open_plane=bool(data.get('open_plane', False)),
                        uncertainty_factor=float(data.get('uncertainty_factor', 1.0)),
                        source=source)
-        except (KeyError, TypeError, ValueError, AttributeError) as error:
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as error:
             if isinstance(error, SensorPlacementError):
                 raise
             raise InvalidRequestError(f'malformed deployment data: {error!r}') from None

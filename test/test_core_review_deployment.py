@@ -1,0 +1,104 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Tests from the core review of deployment files.
+
+A deployment file rebuilds its model settings from the instance it holds; they are held to
+the rules :func:`make_instance` applies, whatever wrote the file, and a file whose content
+cannot be read as numbers is a DeploymentFileError like any other unusable file.
+"""
+
+import copy
+import hashlib
+import json
+import math
+
+import numpy as np
+import pytest
+from sensor_placement_ros.core.deployment import _canonical, Deployment, load_deployment
+from sensor_placement_ros.core.errors import DeploymentFileError, InvalidRequestError
+from sensor_placement_ros.core.instance import make_instance
+
+ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+CAMERAS = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
+
+
+def payload(model='gdop', max_uncertainty=200.0, **kwargs):
+    """Return the to_dict payload of four corner cameras in the empty room."""
+    instance = make_instance(ROOM, [], target_spacing_m=2.0, candidate_spacing_m=2.0,
+                             model=model, max_uncertainty=max_uncertainty, **kwargs)
+    return Deployment.from_placement(instance, CAMERAS, max_uncertainty=12.5,
+                                     bearing_stddev_rad=0.01, stamp_s=1.0).to_dict()
+
+
+def write_with_checksum(path, deployment_payload):
+    """Write a deployment file around ``deployment_payload`` with its correct checksum."""
+    body = _canonical(deployment_payload)
+    document = {'format': 'sensor_placement_ros.deployment', 'version': 1,
+                'sha256': hashlib.sha256(body).hexdigest(), 'deployment': deployment_payload}
+    path.write_text(json.dumps(document))
+
+
+@pytest.mark.parametrize('key, value, message', [
+    ('min_angle', 2.0, 'min_angle'),                 # > pi/2: no pair is ever valid
+    ('min_angle', -1.0, 'min_angle'),
+    ('min_angle', True, 'min_angle'),                # a boolean is not 1 rad
+    ('max_uncertainty', -5.0, 'max_uncertainty'),    # had been read as "no U*"
+    ('max_uncertainty', 0.0, 'needs a positive finite max_uncertainty'),   # gdop needs U*
+    ('max_uncertainty', 'x', 'max_uncertainty'),
+    ('max_distance', -5.0, 'max_distance'),          # had been read as unlimited
+    ('max_distance', [7.0], 'max_distance'),
+])
+def test_a_deployments_model_settings_are_held_to_the_instance_rules(key, value, message):
+    data = payload()
+    data['instance'][key] = value
+    with pytest.raises(InvalidRequestError, match=message):
+        Deployment.from_dict(data)
+
+
+def test_a_range_deployment_below_u_1_is_refused():
+    data = payload('range', 2.0)
+    data['instance']['max_uncertainty'] = 0.5
+    with pytest.raises(InvalidRequestError, match='at least 1'):
+        Deployment.from_dict(data)
+
+
+def test_valid_settings_still_load_and_serve():
+    constrained = Deployment.from_dict(payload('constrained', 0.0, min_angle_rad=math.pi / 4,
+                                               max_distance_m=12.0))
+    assert constrained.instance.max_uncertainty == math.inf
+    assert constrained.instance.min_angle_rad == pytest.approx(math.pi / 4)
+    assert constrained.instance.max_distance_m == 12.0
+    # At the centre every camera is 4 sqrt(2) m away; neighbours see it at a right angle
+    # (U = 32 * 32 / 32 = 32 m^2), opposite corners are collinear: the first of the tied
+    # right-angle pairs.
+    assert constrained.assign([5.0, 5.0]) == (['cam_00', 'cam_01'], pytest.approx(32.0))
+    gdop = Deployment.from_dict(payload())
+    assert gdop.instance.max_uncertainty == 200.0
+
+
+@pytest.mark.parametrize('where', ['sensor', 'instance'])
+def test_numbers_a_double_cannot_hold_are_a_deployment_file_error(tmp_path, where):
+    data = payload()
+    if where == 'sensor':
+        data['sensors'][0]['x'] = 10 ** 400          # valid JSON, OverflowError in float()
+    else:
+        data['instance']['max_uncertainty'] = 10 ** 400
+    with pytest.raises(InvalidRequestError):
+        Deployment.from_dict(copy.deepcopy(data))
+    path = tmp_path / 'deployment.json'
+    write_with_checksum(path, data)
+    with pytest.raises(DeploymentFileError):
+        load_deployment(path, fallback=False)

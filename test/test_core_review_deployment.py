@@ -24,10 +24,13 @@ import copy
 import hashlib
 import json
 import math
+import os
+import time
 
 import numpy as np
 import pytest
-from sensor_placement_ros.core.deployment import _canonical, Deployment, load_deployment
+from sensor_placement_ros.core.deployment import (_canonical, Deployment, load_deployment,
+                                                  remove_stale_temporaries)
 from sensor_placement_ros.core.errors import DeploymentFileError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 
@@ -102,3 +105,16 @@ def test_numbers_a_double_cannot_hold_are_a_deployment_file_error(tmp_path, wher
     write_with_checksum(path, data)
     with pytest.raises(DeploymentFileError):
         load_deployment(path, fallback=False)
+
+
+def test_stale_temporaries_of_a_name_with_glob_characters_are_its_own(tmp_path):
+    # 'dep[1].json' as a glob pattern matches 'dep1.json': the clean-up of one deployment
+    # had removed another's temporaries and left its own.
+    path = tmp_path / 'dep[1].json'
+    own = tmp_path / '.dep[1].json.a1a9md01.tmp'
+    other = tmp_path / '.dep1.json.a1a9md01.tmp'
+    for leftover in (own, other):
+        leftover.write_bytes(b'{')
+        os.utime(leftover, (time.time() - 3600, time.time() - 3600))
+    assert remove_stale_temporaries(path) == [own]
+    assert other.exists() and not own.exists()

@@ -61,6 +61,7 @@ means no deployment (the ``.bak`` copy is not used then, so deleting the file re
 
 from dataclasses import dataclass, field
 import functools
+import glob
 import hashlib
 import json
 import math
@@ -1212,7 +1213,8 @@ def remove_stale_temporaries(path: str | os.PathLike, min_age_s: float = 60.0) -
     directory = path.parent if str(path.parent) else Path('.')
     removed = []
     now = time.time()
-    for pattern in (f'.{path.name}.*.tmp', f'.{path.name}.bak.*.tmp'):
+    name = glob.escape(path.name)       # 'dep[1].json' is no pattern for 'dep1.json'
+    for pattern in (f'.{name}.*.tmp', f'.{name}.bak.*.tmp'):
         for candidate in directory.glob(pattern):
             try:
                 if candidate.is_file() and not candidate.is_symlink() and \

@@ -22,8 +22,10 @@ without its leading slash, so the nodes of two floors stay apart), the host name
 ``hardware_id``, published once per period and at once when something changes.  Four tasks:
 
 - ``network``: the deployed network.  OK with its size, model and achieved U; WARN when none
-  is deployed (``localize`` and ``get_assignment`` refuse with ``RESULT_NO_DEPLOYMENT``) or
-  when it was loaded from the ``.bak`` copy because the file was damaged; ERROR when the last
+  is deployed (``localize`` and ``get_assignment`` refuse with ``RESULT_NO_DEPLOYMENT``),
+  when it was loaded from the ``.bak`` copy because the file was damaged, or when
+  ``workspace_file`` could not be read at start-up to check the loaded network against it
+  (the loaded network is served; until the next deploy); ERROR when the last
   deploy could not be written (the previous network stays deployed) or the deployment file
   was unusable at start-up and no network could be loaded.
 - ``planner``: ``compute_placement``.  OK while idle or computing (for how long); WARN while
@@ -98,6 +100,9 @@ class NodeHealth:
     deploy_error: str = ''
     #: why no network could be loaded at start-up ('' when none was to load or it loaded).
     load_error: str = ''
+    #: why the network loaded at start-up could not be checked against ``workspace_file``
+    #: (the file could not be read; the loaded network is served); '' after the next deploy.
+    workspace_error: str = ''
     #: parameter name -> why its configured value was refused at start-up (its default is in
     #: use); an entry leaves when the parameter is set successfully.  Replaced, never mutated,
     #: so that a status built on another thread reads one consistent mapping.
@@ -210,11 +215,12 @@ class DiagnosticsBuilder:
         summary = (f'{deployment.num_sensors} sensors deployed ({deployment.model}, max U '
                    f'{deployment.max_uncertainty:.4g}, {deployment.status or "loaded"})')
         level = OK
+        warnings = [text for text in (deployment.load_warning, health.workspace_error) if text]
         if health.deploy_error:
             level, summary = ERROR, (f'the last deploy failed: {health.deploy_error}; the '
                                      f'previous network stays deployed: {summary}')
-        elif deployment.load_warning:
-            level, summary = WARN, f'{summary}; {deployment.load_warning}'
+        elif warnings:
+            level, summary = WARN, '; '.join([summary] + warnings)
         values = [_value('sensors', deployment.num_sensors),
                   _value('network_id', deployment.network_id),
                   _value('frame_id', deployment.frame_id),

@@ -596,6 +596,7 @@ class PlacementNode(Node):
             self._deployment = deployment
             self._health.deploy_error = ''
             self._health.load_error = ''
+            self._health.workspace_error = ''
             try:
                 self._sensors_publisher.publish(sensors)
                 self._markers_publisher.publish(markers)
@@ -642,17 +643,29 @@ class PlacementNode(Node):
                     f'deployment file unusable: {error}; starting with no deployed network')
             if loaded is not None and loaded.load_warning:
                 self.get_logger().warning(f'deployment file damaged: {loaded.load_warning}')
-        if loaded is not None and workspace_file and \
-                not self._same_workspace(loaded, workspace_file):
-            self.get_logger().info(
-                f'{workspace_file} differs from the workspace of {loaded.source}; recomputing')
-            loaded = None
+        unchecked = ''
+        if loaded is not None and workspace_file:
+            try:
+                same = self._same_workspace(loaded, workspace_file)
+            except Exception as error:  # noqa: B902 - a broken file keeps the network that exists
+                same = True
+                unchecked = (f'workspace_file {workspace_file} is unusable '
+                             f'({error_message(error)}); the network loaded from '
+                             f'{loaded.source} is served without being checked against it')
+            if not same:
+                self.get_logger().info(f'{workspace_file} differs from the workspace of '
+                                       f'{loaded.source}; recomputing')
+                loaded = None
         if loaded is not None:
             self._deploy(loaded, persist=False)
             self.get_logger().info(
                 f'deployed network loaded from {loaded.source}: {loaded.num_sensors} sensors '
                 f'({loaded.model}, U = {loaded.max_uncertainty:.4g}), frame '
                 f'{loaded.frame_id}')
+            if unchecked:
+                # (after _deploy, which clears the start-up's errors)
+                self._health.workspace_error = unchecked
+                self.get_logger().error(unchecked)
         elif workspace_file:
             # Computed in a worker thread, so the node serves (RESULT_BUSY, queries) meanwhile.
             self._compute_lock.acquire()
@@ -665,10 +678,8 @@ class PlacementNode(Node):
                 raise
 
     def _same_workspace(self, deployment: Deployment, workspace_file: str) -> bool:
-        try:
-            instance = load_instance(workspace_file, limits=self._defaults().limits)
-        except Exception:  # noqa: B902 - a broken file keeps the network that exists
-            return True
+        """Return whether ``deployment`` was computed from ``workspace_file`` (may raise)."""
+        instance = load_instance(workspace_file, limits=self._defaults().limits)
         return instance_to_dict(instance) == deployment.instance_data
 
     def _compute_workspace_file(self, workspace_file: str) -> None:

@@ -107,6 +107,19 @@ def test_a_network_loaded_from_the_backup_copy_warns(builder, deployment):
     assert status.message.endswith('; damaged; loaded d.json.bak')
 
 
+def test_a_loaded_network_the_unusable_workspace_file_could_not_check_warns(builder, deployment):
+    unchecked = 'workspace_file /tmp/room.yaml is unusable (no such file)'
+    status = builder.network(deployment, NodeHealth(workspace_error=unchecked), '/tmp/d.json')
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.startswith('4 sensors deployed')
+    assert status.message.endswith(f'; {unchecked}')
+    # With the backup copy loaded too, both are said.
+    loaded = dataclasses.replace(deployment, load_warning='damaged; loaded d.json.bak')
+    status = builder.network(loaded, NodeHealth(workspace_error=unchecked), '/tmp/d.json')
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.endswith(f'; damaged; loaded d.json.bak; {unchecked}')
+
+
 def test_the_planner_reports_idle_computing_and_internal_errors(builder):
     health = NodeHealth()
     status = builder.planner(health, None)

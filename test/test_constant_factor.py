@@ -28,10 +28,12 @@ import hypothesis.extra.numpy as hnp
 import numpy as np
 import pytest
 from sensor_placement_ros.core.errors import InvalidRequestError, TooLargeError
+from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import gdop_uncertainty
+from sensor_placement_ros.core.placement import solve
 from sensor_placement_ros.core.placement.constant_factor import (
     CAMERA_ANGLES_RAD, CAMERA_RADIUS_RATIO, constant_factor_placement, COVERING_CENTERS,
-    COVERING_RADII, factors, LEMMA2_BOUND, LEMMA2_NUMERICAL_MAX, place_sensors,
+    COVERING_RADII, factors, FLOOR_CAP_M, LEMMA2_BOUND, LEMMA2_NUMERICAL_MAX, place_sensors,
     select_centers, unit_disk_covering_radius)
 import shapely
 
@@ -222,16 +224,62 @@ def test_select_centers_properties(points, radius, offset):
 # The whole algorithm
 
 def test_single_target_uses_the_floor_radius():
-    placement = constant_factor_placement([[1.0, 2.0]], 4.0)  # R = 2
+    placement = constant_factor_placement([[1.0, 2.0]], 0.64)  # R = 0.8 < FLOOR_CAP_M
     assert placement.lower_bound == 1 and len(placement.sensors) == 3
     assert placement.center_radii_m.tolist() == [0.0]
-    assert placement.disk_radii_m.tolist() == [2.0]  # floor r(1)·R
-    r_cam = 0.25 ** (1.0 / 3.0) * 2.0
+    assert placement.disk_radii_m.tolist() == [0.8]  # floor r(1)·R
+    r_cam = 0.25 ** (1.0 / 3.0) * 0.8
     # Three cameras 120° apart at distance r': U = r'² / sin(2π/3).
     assert placement.target_uncertainty[0] == pytest.approx(r_cam ** 2 / (math.sqrt(3) / 2))
-    # r'² = 4·4^(-2/3) = ∛4, so U = 2∛4/√3 ≈ 1.8329728.
-    assert placement.target_uncertainty[0] == pytest.approx(1.8329728, rel=1e-7)
-    assert placement.achieved_uncertainty <= placement.guaranteed_uncertainty == 24.0
+    # r'² = 0.64·4^(-2/3), so U = 0.64·2/(∛16·√3) ≈ 0.2932756.
+    assert placement.target_uncertainty[0] == pytest.approx(0.2932756, rel=1e-6)
+    assert placement.achieved_uncertainty <= placement.guaranteed_uncertainty
+    assert placement.guaranteed_uncertainty == pytest.approx(3.84)
+    # With R = 2 > 1 m the floor is capped at max(extent, FLOOR_CAP_M) = 1 m: r' = ∛(1/4) m,
+    # U = ∛(1/16)/(√3/2) ≈ 0.4582432.
+    capped = constant_factor_placement([[1.0, 2.0]], 4.0)
+    assert capped.disk_radii_m.tolist() == [FLOOR_CAP_M] == [1.0]
+    assert capped.target_uncertainty[0] == pytest.approx(0.4582432, rel=1e-6)
+
+
+def test_one_center_gets_the_papers_radius_not_r():
+    """All targets within r(k)·R of each other: r_1 is the farthest target, not R = √U*."""
+    xs, ys = np.meshgrid(np.arange(11.0), np.arange(9.0))
+    room = np.column_stack([xs.ravel(), ys.ravel()])       # 10 m x 8 m, (0, 0) first
+    placement = constant_factor_placement(room, 1e6)       # R = 1000 m
+    assert placement.center_indices.tolist() == [0]
+    r_1 = math.hypot(10.0, 8.0)
+    assert placement.disk_radii_m.tolist() == [pytest.approx(r_1, rel=1e-15)]
+    # The cameras 8.07 m from the corner (∛(1/4)·12.81 m), not 630 m (∛(1/4)·R).
+    np.testing.assert_allclose(np.hypot(*placement.sensors.T), 0.25 ** (1 / 3) * r_1,
+                               rtol=1e-12)
+    assert placement.achieved_uncertainty < LEMMA2_BOUND * r_1 ** 2     # < 246 m^2
+    # k = 3: the three sub-disks of radius r(3)·2R; targets lie near one of them.
+    three = constant_factor_placement(room, 1e6, 3)
+    assert three.disk_radii_m.max() <= r_1 and np.all(np.isfinite(three.target_uncertainty))
+
+
+@pytest.mark.parametrize('k', [1, 3, 7])
+@pytest.mark.parametrize('threshold', [1e160, 1e300, 1e307])
+@pytest.mark.parametrize('targets', [[[0.0, 0.0], [10.0, 0.0], [10.0, 8.0], [0.0, 8.0]],
+                                     [[3.0, 4.0]]])
+def test_a_huge_threshold_keeps_u_finite(threshold, targets, k):
+    # The floor R = √U* (and for k > 1 sub-disks scaled to 2R) had put the cameras 1e80 m
+    # away and more: U overflowed to inf, above the guarantee it was meant to meet.
+    placement = constant_factor_placement(targets, threshold, k)
+    assert np.all(np.isfinite(placement.target_uncertainty))
+    assert placement.achieved_uncertainty <= placement.guaranteed_uncertainty
+    assert placement.achieved_uncertainty < LEMMA2_BOUND * max(
+        1.0, math.hypot(10.0, 8.0)) ** 2
+
+
+def test_a_huge_threshold_passes_the_checker_through_solve():
+    instance = make_instance([[0, 0], [10, 0], [10, 8], [0, 8]], [], target_spacing_m=1.0,
+                             candidate_spacing_m=2.0, model='gdop', max_uncertainty=1e160)
+    result = solve(instance, algorithm='constant_factor')
+    assert result.check.valid, result.check.message
+    assert result.num_sensors == 3 and result.lower_bound == 1
+    assert result.max_uncertainty < 1e3
 
 
 def test_two_targets_one_center_hand_values():
@@ -316,7 +364,9 @@ def test_place_sensors_with_any_centers(points, radius, seed):
     nearest = distance.argmin(axis=1)
     served = np.zeros(len(centers))
     np.maximum.at(served, nearest, distance.min(axis=1))
-    np.testing.assert_allclose(radii, np.maximum(served, radius), rtol=1e-12)
+    extent = np.hypot(*(points.max(axis=0) - points.min(axis=0)))
+    floor = min(radius, max(extent, FLOOR_CAP_M))
+    np.testing.assert_allclose(radii, np.maximum(served, floor), rtol=1e-12)
     np.testing.assert_allclose(
         np.hypot(*(sensors.reshape(-1, 3, 2) - centers[:, None, :]).transpose(2, 0, 1)),
         np.repeat(CAMERA_RADIUS_RATIO * radii[:, None], 3, axis=1), rtol=1e-9)

@@ -38,10 +38,13 @@ Algorithm, with R = √U*:
    (√3/2)·∛4·r² ≈ 1.3747·r², attained on the rim just beyond each camera
    (:data:`LEMMA2_NUMERICAL_MAX`), in line with the paper's "< 1.38 r²" and its Fig. 6.
 
-The (α, β) trade-off (paper, end of Section III): cover the 2R disk of each center by k equal
-disks of radius r(k)·2R, r(k) the minimal covering radius of the unit disk by k disks, serve
-each target by its nearest sub-disk and run ``placeSensors`` on every sub-disk that serves a
-target.  Then U(S, W) < 1.5·(2R·r(k))² = 6·r(k)²·U* with at most 3k cameras per center:
+The (α, β) trade-off (paper, end of Section III): cover the disk of each center by k equal
+disks, r(k) the minimal covering radius of the unit disk by k disks, serve each target by its
+nearest sub-disk and run ``placeSensors`` on every sub-disk that serves a target.  The disk
+is the paper's, of radius 2R, or where the targets' extent E (the diagonal of their bounding
+box) is smaller, the disk of radius E, which holds them all: the sub-disks, of radius at
+most r(k)·2R, then stay near the targets whatever R.  Then U(S, W) < 1.5·(2R·r(k))² =
+6·r(k)²·U* with at most 3k cameras per center:
 
 ===  ===========================  ===================  =====  ===========================
 k    r(k)                         α = 6·r(k)²          β      configuration (unit disk)
@@ -64,11 +67,18 @@ r(k) to every published digit); every configuration's exact covering radius is c
 :func:`unit_disk_covering_radius` in the tests.
 
 Disks whose farthest served target is very close (a lone target gives r = 0) get the floor
-radius r(k)·R, half the largest sub-disk radius: the cameras stay a sensible distance away
-(U at the center is 0.46·(r(k)·R)²) and the guarantee is unchanged, since any radius up to
-2R·r(k) satisfies it.  ``margin_m`` > 0 treats each target as standing for everything within
-that distance (e.g. half the diagonal of its sampling cell): radii grow by the margin, the
-guarantee then holds on that whole region and becomes α = 6·(r(k) + margin/(2R))².
+radius r(k)·R, half the largest sub-disk radius, but at most the targets' extent (the
+diagonal of their bounding box) or :data:`FLOOR_CAP_M`, whichever is larger: the cameras
+stay a sensible distance away (U at the center is 0.46·floor²) and the guarantee is
+unchanged, since any radius up to 2R·r(k) satisfies it.  The cap matters only where all
+targets lie within r(k)·R of one another (one center): there the radius is about the paper's
+r_i (at most twice it, or 1 m), not R, which for a large U* had put the cameras far outside
+the workspace (630 m away from a 10 m room at U* = 10⁶ m²) and, beyond U* ≈ 10¹⁵⁴ m², so far
+that U overflowed to inf.
+
+``margin_m`` > 0 treats each target as standing for everything within that distance (e.g.
+half the diagonal of its sampling cell): radii grow by the margin, the guarantee then holds
+on that whole region and becomes α = 6·(r(k) + margin/(2R))².
 """
 
 from dataclasses import dataclass
@@ -83,7 +93,7 @@ from ..models import gdop_uncertainty
 
 __all__ = [
     'CAMERA_ANGLES_RAD', 'CAMERA_RADIUS_RATIO', 'COVERING_CENTERS', 'COVERING_RADII',
-    'LEMMA2_BOUND', 'LEMMA2_NUMERICAL_MAX', 'ConstantFactorPlacement',
+    'FLOOR_CAP_M', 'LEMMA2_BOUND', 'LEMMA2_NUMERICAL_MAX', 'ConstantFactorPlacement',
     'constant_factor_placement', 'factors', 'place_sensors', 'select_centers',
     'unit_disk_covering_radius',
 ]
@@ -93,6 +103,9 @@ CAMERA_RADIUS_RATIO = (1.0 / 4.0) ** (1.0 / 3.0)
 
 CAMERA_ANGLES_RAD = (math.pi / 2.0, 7.0 * math.pi / 6.0, 11.0 * math.pi / 6.0)
 """Angles of the three cameras around each center [rad], world frame."""
+
+FLOOR_CAP_M = 1.0
+"""The floor radius r(k)·R is capped at max(targets' extent, this) [m] (a lone target: 1 m)."""
 
 LEMMA2_BOUND = 1.5
 """Lemma 2: U < 1.5·r² for every point of circle(c, r) (proven)."""
@@ -290,8 +303,9 @@ def place_sensors(targets: np.ndarray, centers: np.ndarray, radius_m: float, *,
     Return (sensors (3K, 2) [m], radii (K,) [m]) of the paper's ``placeSensors``.
 
     Every target is served by its nearest center, which must be closer than 2R; r_i is the
-    farthest target served by c_i plus ``margin_m``, at least R (a lone target's floor), and
-    cameras 3i..3i+2 sit on circle(c_i, ∛(1/4)·r_i) at angles π/2, 7π/6, 11π/6.
+    farthest target served by c_i plus ``margin_m``, at least the floor (R, but at most
+    max(the targets' extent, :data:`FLOOR_CAP_M`); see the module docstring), and cameras
+    3i..3i+2 sit on circle(c_i, ∛(1/4)·r_i) at angles π/2, 7π/6, 11π/6.
 
     """
     points = _as_targets(targets)
@@ -300,7 +314,7 @@ def place_sensors(targets: np.ndarray, centers: np.ndarray, radius_m: float, *,
     margin = _non_negative_finite(margin_m, 'margin_m')
     nearest, distance = _nearest_center(points, center_points, 2.0 * radius)
     raw = _group_max(distance, nearest, len(center_points))
-    radii = np.maximum(raw + margin, radius)
+    radii = np.maximum(raw + margin, _floor_radius(points, radius))
     return _cameras(center_points, radii).reshape(-1, 2), radii
 
 
@@ -319,7 +333,6 @@ def constant_factor_placement(targets: np.ndarray, max_uncertainty: float,
     k = _check_cover_disks(cover_disks)
     margin = _non_negative_finite(margin_m, 'margin_m')
     radius = math.sqrt(threshold)
-    spacing = 2.0 * radius
     center_indices, nearest, distance = _select_centers(points, radius)
     centers = points[center_indices]
     center_radii = _group_max(distance, nearest, len(centers))
@@ -330,15 +343,19 @@ def constant_factor_placement(targets: np.ndarray, max_uncertainty: float,
         disk_centers = centers
         raw = center_radii
     else:
-        offsets = (points - centers[nearest]) / spacing
-        to_sub = np.hypot(offsets[:, None, 0] - unit[None, :, 0],
-                          offsets[:, None, 1] - unit[None, :, 1])
+        # The configuration scaled to the 2R disk, or to the disk of radius E (the targets'
+        # extent, which holds them all) where that is smaller: sub-disks of radius at most
+        # r(k)·2R, so the same guarantee, and near the targets also when R is far larger
+        # than the workspace.
+        scale = min(2.0 * radius, _extent(points))
+        subs = centers[:, None, :] + scale * unit[None, :, :]    # (C, k', 2)
+        mine = subs[nearest]
+        to_sub = np.hypot(points[:, None, 0] - mine[..., 0], points[:, None, 1] - mine[..., 1])
         sub = np.argmin(to_sub, axis=1)
         used, disk_of_target = np.unique(nearest * len(unit) + sub, return_inverse=True)
-        disk_centers = centers[used // len(unit)] + spacing * unit[used % len(unit)]
-        raw = _group_max(spacing * to_sub[np.arange(len(points)), sub], disk_of_target,
-                         len(used))
-    disk_radii = np.maximum(raw + margin, COVERING_RADII[k] * radius)
+        disk_centers = subs.reshape(-1, 2)[used]
+        raw = _group_max(to_sub[np.arange(len(points)), sub], disk_of_target, len(used))
+    disk_radii = np.maximum(raw + margin, _floor_radius(points, COVERING_RADII[k] * radius))
     cameras = _cameras(disk_centers, disk_radii)
     own = cameras[disk_of_target]
     uncertainty = np.min(np.stack([gdop_uncertainty(own[:, a], own[:, b], points)
@@ -406,6 +423,17 @@ def _cameras(disk_centers: np.ndarray, disk_radii: np.ndarray) -> np.ndarray:
     unit = np.column_stack([np.cos(angles), np.sin(angles)])
     return (disk_centers[:, None, :]
             + (CAMERA_RADIUS_RATIO * disk_radii)[:, None, None] * unit[None, :, :])
+
+
+def _extent(points: np.ndarray) -> float:
+    """Return the diagonal of the points' bounding box [m] (inf if it overflows)."""
+    with np.errstate(over='ignore'):
+        return float(np.hypot(*(points.max(axis=0) - points.min(axis=0))))
+
+
+def _floor_radius(points: np.ndarray, base_m: float) -> float:
+    """Return the floor disk radius [m]: ``base_m``, at most max(targets' extent, 1 m)."""
+    return min(base_m, max(_extent(points), FLOOR_CAP_M))
 
 
 def _group_max(values: np.ndarray, groups: np.ndarray, count: int) -> np.ndarray:

@@ -29,6 +29,7 @@ import time
 
 import numpy as np
 import pytest
+from sensor_placement_ros.core.coverage import evaluate_placement
 from sensor_placement_ros.core.deployment import (_canonical, Deployment, load_deployment,
                                                   remove_stale_temporaries)
 from sensor_placement_ros.core.errors import DeploymentFileError, InvalidRequestError
@@ -118,3 +119,53 @@ def test_stale_temporaries_of_a_name_with_glob_characters_are_its_own(tmp_path):
         os.utime(leftover, (time.time() - 3600, time.time() - 3600))
     assert remove_stale_temporaries(path) == [own]
     assert other.exists() and not own.exists()
+
+
+def many_camera_deployment(model, obstacles=(), count=300, seed=3, **kwargs):
+    """Return ``count`` random cameras in a 60 m room (all see each point: no D*)."""
+    room = [[0.0, 0.0], [60.0, 0.0], [60.0, 60.0], [0.0, 60.0]]
+    instance = make_instance(room, list(obstacles), targets=[[1.0, 1.0]],
+                             candidates=[[2.0, 2.0], [3.0, 2.5]], model=model, **kwargs)
+    rng = np.random.default_rng(seed)
+    cameras = rng.uniform(0.0, 60.0, (count, 2))
+    cameras = cameras[instance.workspace.contains(cameras)]
+    return Deployment.from_placement(instance, cameras, 1.0, 0.01), rng
+
+
+BLOCK = [[20.0, 20.0], [40.0, 20.0], [40.0, 40.0], [20.0, 40.0]]
+
+
+@pytest.mark.parametrize('model, obstacles, kwargs', [
+    ('gdop', (), {'max_uncertainty': 1e4}),
+    ('gdop', (BLOCK,), {'max_uncertainty': 30.0}),         # many points uncovered
+    ('constrained', (BLOCK,), {'max_uncertainty': 0.0, 'min_angle_rad': 1.2}),
+    ('range', (BLOCK,), {'max_uncertainty': 1.5}),
+])
+def test_assign_with_hundreds_of_cameras_is_the_checkers_best_pair(model, obstacles, kwargs):
+    deployment, rng = many_camera_deployment(model, obstacles, **kwargs)
+    points = rng.uniform(0.0, 60.0, (150, 2))
+    points = np.vstack([points[deployment.workspace.contains(points)],
+                        deployment.positions[:5]])              # on a camera, too
+    expected = evaluate_placement(deployment.instance, deployment.positions, points)
+    for point, value, pair in zip(points, expected.uncertainty, expected.best_pair):
+        i, j, got = deployment._assign_at(point)
+        assert (i, j) == tuple(pair) and got == value
+
+
+def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkeypatch):
+    # 300 cameras in sight of every point: all pairs were 44,850 evaluations per call (24 ms
+    # at 400 cameras, 0.34 s at 2,000, for every get_assignment).  A pair whose farther
+    # camera lies beyond the nearest k has U >= d_1 d_(k+1), which the nearest pairs beat.
+    from sensor_placement_ros.core import deployment as module
+    deployment, rng = many_camera_deployment('gdop', max_uncertainty=1e4)
+    evaluated = []
+    original = module.pair_is_valid
+
+    def counting(sensor_a, *args, **kwargs):
+        evaluated.append(len(sensor_a))
+        return original(sensor_a, *args, **kwargs)
+
+    monkeypatch.setattr(module, 'pair_is_valid', counting)
+    for point in rng.uniform(5.0, 55.0, (20, 2)):
+        deployment.assign(point)
+    assert max(evaluated) < 2000 and sum(evaluated) < 20 * 2000

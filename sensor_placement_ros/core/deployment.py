@@ -598,22 +598,48 @@ class Deployment:
         The same rule as :func:`~.coverage.evaluate_placement` (visibility within D*, then
         the model's valid pairs, ties to the first pair in ``triu_indices`` order), with the
         visibility of a single point decided by prepared shapely predicates, which is two
-        orders of magnitude faster than the batch test for a handful of segments.
+        orders of magnitude faster than the batch test for a handful of segments.  For the
+        camera GDOP only the pairs of the nearest sensors that see the point are tried, as
+        there, while a pair with a sensor left out could still do as well.
 
         """
         instance = self.instance
         sensors = self.positions
         visible = self._sensor_inside.copy()
+        distance = np.hypot(sensors[:, 0] - point[0], sensors[:, 1] - point[1])
         if math.isfinite(instance.max_distance_m):
-            distance = np.hypot(sensors[:, 0] - point[0], sensors[:, 1] - point[1])
             visible &= distance <= instance.max_distance_m * (1.0 + 1e-12)
         if self.directional:
             visible &= in_field_of_view(sensors, point[None, :], self.view_headings,
                                         self.fields_of_view)[0]
         candidates = np.flatnonzero(visible)
         seen = candidates[_segments_visible(instance.workspace, point, sensors[candidates])]
+        if len(seen) <= _NEAREST_SENSORS or instance.model.function is not gdop_uncertainty:
+            return self._best_pair_of(point, seen)
+        # A sensor on the point is in no valid pair (its bearing is undefined).
+        seen = seen[distance[seen] > 0.0]
+        order = np.argsort(distance[seen], kind='stable')
+        nearest = distance[seen[order[0]]] if len(seen) else 0.0
+        limit = instance.max_uncertainty * (1.0 + 1e-12)
+        width = _NEAREST_SENSORS
+        while True:
+            i, j, value = self._best_pair_of(point, np.sort(seen[order[:width]]))
+            if width >= len(seen):
+                return i, j, value
+            # Every pair with a left-out sensor has U = d_a d_b / |sin| >= d_1 d_(width+1)
+            # (less 1e-12 relative for rounding): the nearest pairs' best is the best, and
+            # no left-out pair ties it, once it lies below; none is valid beyond U*.
+            bound = nearest * float(distance[seen[order[width]]]) * (1.0 - 1e-12)
+            if value < bound or bound > limit:
+                return i, j, value
+            width = min(2 * width, len(seen))
+
+    def _best_pair_of(self, point: np.ndarray, seen: np.ndarray) -> Tuple[int, int, float]:
+        """Return (i, j, U) of the best valid pair of ``seen`` (ascending) at ``point``."""
         if len(seen) < 2:
             return -1, -1, math.inf
+        instance = self.instance
+        sensors = self.positions
         # Pairs among the sensors that see the point, in the same (i, j) order as the
         # full triu_indices, so that ties resolve like evaluate_placement.
         pairs = self._pairs.get(len(seen))
@@ -1143,6 +1169,8 @@ class _FreeSpaceEdges:
 
 #: Up to this many segments, visibility is decided by shapely's prepared ``covers``.
 _SHAPELY_SEGMENTS = 64
+#: assign tries the pairs of this many nearest sensors first (camera GDOP only).
+_NEAREST_SENSORS = 16
 
 
 def _segments_visible(workspace: Workspace, point: np.ndarray,

@@ -169,3 +169,14 @@ def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkey
     for point in rng.uniform(5.0, 55.0, (20, 2)):
         deployment.assign(point)
     assert max(evaluated) < 2000 and sum(evaluated) < 20 * 2000
+
+
+@pytest.mark.parametrize('position', [
+    [5.0, 10 ** 400],                   # OverflowError had escaped
+    [True, 5.0],                        # had been assigned at (1, 5)
+    np.array([5.0 + 2.0j, 5.0]),        # the imaginary part had been dropped
+])
+def test_assign_refuses_positions_that_are_not_two_real_numbers(position):
+    deployment = Deployment.from_dict(payload())
+    with pytest.raises(InvalidRequestError, match='position'):
+        deployment.assign(position)

@@ -89,7 +89,7 @@ from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_ABS_RAD,
                             MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD,
                             standardised_residuals, triangulate, triangulate_pair)
-from .values import real_number, shown
+from .values import float_array, real_number, shown
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -560,10 +560,8 @@ class Deployment:
         return np.array([self._index[sensor_id] for sensor_id in ids], dtype=np.int64)
 
     def _position(self, position: Sequence[float]) -> np.ndarray:
-        try:
-            point = np.asarray(position, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise InvalidRequestError('position must be (x, y) numbers [m]') from None
+        point = float_array(position, InvalidRequestError,
+                            'position must be (x, y) numbers [m] ({reason})').reshape(-1)
         if point.shape != (2,):
             raise InvalidRequestError(f'position must be (x, y) [m], got {point.shape}')
         if not np.all(np.isfinite(point)):

@@ -180,3 +180,14 @@ def test_assign_refuses_positions_that_are_not_two_real_numbers(position):
     deployment = Deployment.from_dict(payload())
     with pytest.raises(InvalidRequestError, match='position'):
         deployment.assign(position)
+
+
+@pytest.mark.parametrize('sensors', [
+    [[0.0, 0.0, 10.0], [0.0, 10.0, 10.0]],     # (2, 3): had become 3 sensors
+    [[1.0, 1.0], [True, 9.0], [9.0, 9.0]],     # a boolean coordinate had been 1 m
+])
+def test_from_placement_refuses_sensors_that_are_not_xy_rows(sensors):
+    instance = make_instance(ROOM, [], target_spacing_m=2.0, candidate_spacing_m=2.0,
+                             model='gdop', max_uncertainty=200.0)
+    with pytest.raises(InvalidRequestError, match='sensors'):
+        Deployment.from_placement(instance, sensors, 12.5, 0.01)

@@ -89,7 +89,7 @@ from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_ABS_RAD,
                             MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD,
                             standardised_residuals, triangulate, triangulate_pair)
-from .values import float_array, real_number, shown
+from .values import float_array, real_number, shown, xy_rows
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -400,7 +400,7 @@ class Deployment:
         headings; their field of view is the instance's.
 
         """
-        positions = np.asarray(sensors, dtype=float).reshape(-1, 2)
+        positions = xy_rows(sensors, InvalidRequestError, 'sensors')
         if instance.directional and headings_rad is None:
             raise InvalidRequestError('a placement of directional cameras needs their headings')
         if instance.directional:

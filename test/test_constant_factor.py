@@ -242,6 +242,30 @@ def test_single_target_uses_the_floor_radius():
     assert capped.target_uncertainty[0] == pytest.approx(0.4582432, rel=1e-6)
 
 
+@pytest.mark.parametrize('threshold', [1e-300, 1e-200, 1e-100, 1e-40])
+def test_a_tiny_threshold_reports_the_true_u(threshold):
+    """A lone target: r = R, U = r'²/sin(2π/3) = ∛(1/16)·2/√3·U* ≈ 0.4582432·U*, not 0."""
+    placement = constant_factor_placement([[0.0, 0.0]], threshold)
+    assert placement.disk_radii_m[0] == pytest.approx(math.sqrt(threshold), rel=1e-15)
+    assert placement.achieved_uncertainty == pytest.approx(0.4582432123 * threshold,
+                                                           rel=1e-9, abs=0.0)
+    # Away from the origin the cameras 6e-21 m (and less) from the target round onto it (U
+    # inf, or 0 where d_a²·d_b² underflowed): refused, not a placement that cannot localize.
+    with pytest.raises(InvalidRequestError, match='too small for targets at these'):
+        constant_factor_placement([[0.5, -0.25]], threshold)
+
+
+def test_cameras_that_rounding_moves_off_their_circle_are_refused():
+    # R = 1e-8 m at x = 1e6 m, where a double's step is 1.2e-10 m: the cameras 6.3e-9 m from
+    # the center would sit up to 1 % of that off their places.
+    targets = [[1e6, 0.0], [1e6, 1e-9]]
+    with pytest.raises(InvalidRequestError, match='double precision'):
+        constant_factor_placement(targets, 1e-16)
+    # At R = 1e-3 m the rounding is 1e-7 of the offset, well inside Lemma 2's slack: placed.
+    placement = constant_factor_placement(targets, 1e-6)
+    assert placement.achieved_uncertainty <= placement.guaranteed_uncertainty
+
+
 def test_one_center_gets_the_papers_radius_not_r():
     """All targets within r(k)·R of each other: r_1 is the farthest target, not R = √U*."""
     xs, ys = np.meshgrid(np.arange(11.0), np.arange(9.0))

@@ -357,9 +357,19 @@ def constant_factor_placement(targets: np.ndarray, max_uncertainty: float,
         raw = _group_max(to_sub[np.arange(len(points)), sub], disk_of_target, len(used))
     disk_radii = np.maximum(raw + margin, _floor_radius(points, COVERING_RADII[k] * radius))
     cameras = _cameras(disk_centers, disk_radii)
+    _check_representable(cameras, disk_centers, disk_radii, threshold)
     own = cameras[disk_of_target]
-    uncertainty = np.min(np.stack([gdop_uncertainty(own[:, a], own[:, b], points)
-                                   for a, b in _PAIRS]), axis=0)
+    relative = points
+    scale = np.ones(len(points))
+    if not np.all((disk_radii > 1e-60) & (disk_radii < 1e60)):
+        # U in units of the disk radius, times r²: d_a²·d_b² in metres under- or overflows
+        # for disks below about 1e-77 m or beyond 1e77 m (U* = 1e-300 m² had given U = 0).
+        scale = disk_radii[disk_of_target]
+        origin = disk_centers[disk_of_target]
+        own = (own - origin[:, None, :]) / scale[:, None, None]
+        relative = (points - origin) / scale[:, None]
+    uncertainty = scale ** 2 * np.min(np.stack([gdop_uncertainty(own[:, a], own[:, b], relative)
+                                                for a, b in _PAIRS]), axis=0)
     alpha, beta = factors(k, margin, threshold)
     return ConstantFactorPlacement(
         centers=centers, center_radii_m=center_radii, sensors=cameras.reshape(-1, 2),
@@ -423,6 +433,33 @@ def _cameras(disk_centers: np.ndarray, disk_radii: np.ndarray) -> np.ndarray:
     unit = np.column_stack([np.cos(angles), np.sin(angles)])
     return (disk_centers[:, None, :]
             + (CAMERA_RADIUS_RATIO * disk_radii)[:, None, None] * unit[None, :, :])
+
+
+#: Largest rounding error of a camera's offset from its disk center, relative to the offset.
+_OFFSET_TOLERANCE = 1e-6
+
+
+def _check_representable(cameras: np.ndarray, disk_centers: np.ndarray,
+                         disk_radii: np.ndarray, threshold: float) -> None:
+    """
+    Raise InvalidRequestError where rounding moves a camera off its circle.
+
+    A disk far smaller than its coordinates (U* = 1e-40 m² at a target 0.5 m from the
+    origin) puts its cameras, in double precision, on the target itself.
+
+    """
+    offset = CAMERA_RADIUS_RATIO * disk_radii
+    angles = np.asarray(CAMERA_ANGLES_RAD)
+    unit = np.column_stack([np.cos(angles), np.sin(angles)])
+    error = np.hypot(*((cameras - disk_centers[:, None, :])
+                       - offset[:, None, None] * unit[None, :, :]).transpose(2, 0, 1))
+    bad = np.flatnonzero(np.any(error > _OFFSET_TOLERANCE * offset[:, None], axis=1))
+    if bad.size:
+        x, y = disk_centers[bad[0]]
+        raise InvalidRequestError(
+            f'max_uncertainty {threshold:g} m^2 is too small for targets at these coordinates: '
+            f'cameras {offset[bad[0]]:g} m from ({x:g}, {y:g}) cannot be placed in double '
+            f'precision; shift the coordinates nearer the origin or raise max_uncertainty')
 
 
 def _extent(points: np.ndarray) -> float:

@@ -191,3 +191,24 @@ def test_from_placement_refuses_sensors_that_are_not_xy_rows(sensors):
                              model='gdop', max_uncertainty=200.0)
     with pytest.raises(InvalidRequestError, match='sensors'):
         Deployment.from_placement(instance, sensors, 12.5, 0.01)
+
+
+@pytest.mark.parametrize('model, kwargs', [
+    ('gdop', {'max_uncertainty': 1e4}),
+    ('gdop', {'max_uncertainty': 1.0}),            # only the 1 m right angles are valid
+    ('constrained', {'max_uncertainty': 0.0, 'min_angle_rad': 1.0}),
+])
+def test_assign_breaks_ties_among_hundreds_of_cameras_as_the_checker(model, kwargs):
+    # 400 cameras on a 1 m lattice: at lattice points and cell centres many pairs tie, and
+    # the one assign(w, S) names is the first in sensor index order, as in the checker.
+    room = [[0.0, 0.0], [21.0, 0.0], [21.0, 21.0], [0.0, 21.0]]
+    instance = make_instance(room, [], targets=[[1.0, 1.0]],
+                             candidates=[[2.0, 2.0], [3.0, 2.5]], model=model, **kwargs)
+    lattice = np.arange(1.0, 21.0)
+    cameras = np.array([[x, y] for x in lattice for y in lattice])
+    deployment = Deployment.from_placement(instance, cameras, 1.0, 0.01)
+    steps = np.arange(0.5, 21.0, 1.5)
+    points = np.vstack([[[x, y] for x in steps for y in steps], cameras[::7]])
+    expected = evaluate_placement(deployment.instance, cameras, points)
+    for point, value, pair in zip(points, expected.uncertainty, expected.best_pair):
+        assert deployment._assign_at(point) == (pair[0], pair[1], value)

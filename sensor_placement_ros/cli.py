@@ -673,8 +673,9 @@ def _run_solve(args: argparse.Namespace) -> int:
                        threads=args.threads, time_limit_s=args.time_limit,
                        progress=header.report if progress is not None else None)
     if _INTERRUPTS['seen']:
-        # A solver swallowed the KeyboardInterrupt (HiGHS does, in its log callback, and
-        # returns its incumbent): Ctrl-C still ends the command with exit 130.
+        # A library swallowed the KeyboardInterrupt (HiGHS did in its log callback, and
+        # returned its incumbent, before exact.py ran it in a thread of its own): Ctrl-C
+        # still ends the command with exit 130.
         raise KeyboardInterrupt
     header.flush()
     data = result_to_dict(instance, result)

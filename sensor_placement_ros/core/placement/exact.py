@@ -685,7 +685,13 @@ def _binary_variable(problem, name: str):
 
 
 class _HighsWithStart:
-    """Factory for a PuLP HiGHS solver that passes a start solution and forwards its log."""
+    """
+    Factory for a PuLP HiGHS solver that passes a start solution and forwards its log.
+
+    HiGHS runs in a thread of its own (:func:`_run_interruptibly`): a Ctrl-C stops it at its
+    next MIP or simplex interrupt check and is raised once it has returned.
+
+    """
 
     @staticmethod
     def make(time_limit_s: float, start_values: Optional[Dict[str, float]],
@@ -694,6 +700,16 @@ class _HighsWithStart:
         import pulp
 
         deadline = time.monotonic() + time_limit_s
+        stopping = threading.Event()
+        kinds = highspy.cb.HighsCallbackType
+
+        def callback(callback_type, message, data_out, data_in, user_data):
+            if callback_type == kinds.kCallbackLogging:
+                text = str(message).rstrip()
+                if text and progress is not None:
+                    progress(text)
+            elif stopping.is_set():
+                data_in.user_interrupt = True
 
         class Solver(pulp.HiGHS):
 
@@ -708,18 +724,14 @@ class _HighsWithStart:
                         column[variable.index] = start_values.get(variable.name, 0.0)
                     solution.col_value = column
                     lp.solverModel.setSolution(solution)
-                lp.solverModel.run()
+                _run_interruptibly(lp.solverModel.run, stopping.set, 'highs_solve')
 
-        options = {}
+        active = [kinds.kCallbackMipInterrupt, kinds.kCallbackSimplexInterrupt]
         if progress is not None:
-            def forward(callback_type, message, data_out, data_in, user_data):
-                text = str(message).rstrip()
-                if text:
-                    progress(text)
-            options = {'callbackTuple': (forward, None),
-                       'callbacksToActivate': [highspy.cb.HighsCallbackType.kCallbackLogging]}
+            active.append(kinds.kCallbackLogging)
         return Solver(msg=progress is not None, timeLimit=max(0.01, time_limit_s),
-                      gapRel=mip_gap if mip_gap > 0.0 else None, **options)
+                      gapRel=mip_gap if mip_gap > 0.0 else None,
+                      callbackTuple=(callback, None), callbacksToActivate=active)
 
 
 def _run_pulp(problem, variables, solver: str, time_limit_s: float,
@@ -808,37 +820,40 @@ def _solve_y_cpsat(count: int, rows: _Rows, time_limit_s: float, start: Optional
     return values, bound, optimal
 
 
-def _solve_interruptibly(engine, model) -> int:
+def _run_interruptibly(solve: Callable[[], object], stop: Callable[[], None],
+                       name: str) -> object:
     """
-    Run ``engine.solve(model)`` in a thread of its own; a Ctrl-C stops the search and is raised.
+    Return ``solve()``, run in a thread of its own; a Ctrl-C calls ``stop()`` and is raised.
 
-    CP-SAT catches SIGINT itself by default and ends its search as at a time limit, so the
-    caller never saw the Ctrl-C (the CLI went on to its next round, then printed the result
-    and exited 0).  Here CP-SAT leaves SIGINT alone, this thread waits for the solve in short
-    joins (where Python raises KeyboardInterrupt at once), stops the search and re-raises.
+    Python runs its SIGINT handler in the main thread only, between bytecodes: a solver
+    that holds the main thread in native code sees a Ctrl-C late or not at all (CP-SAT
+    caught SIGINT itself and ended its search as at a time limit, so the CLI went on and
+    exited 0; HiGHS caught the KeyboardInterrupt raised in its log callback, printed its
+    stack and went on, and without a callback solved to its time limit before Python saw
+    the signal).  Here the main thread waits in short waits, where Python raises
+    KeyboardInterrupt at once, asks the solver to stop, waits for it and re-raises.
 
     """
-    engine.parameters.catch_sigint_signal = False
     outcome: Dict[str, object] = {}
     # Awaited through an Event, not Thread.join: Python 3.11's join, cut by a
     # KeyboardInterrupt, can mark a running thread stopped (bpo-45274's handling), and a
-    # CP-SAT thread still running as the interpreter exits aborts the process.
+    # solver thread still running as the interpreter exits aborts the process.
     done = threading.Event()
 
     def run() -> None:
         try:
-            outcome['status'] = engine.solve(model)
+            outcome['result'] = solve()
         except BaseException as error:  # noqa: B902 - re-raised in the caller's thread
             outcome['error'] = error
         finally:
             done.set()
 
-    threading.Thread(target=run, name='cpsat_solve', daemon=True).start()
+    threading.Thread(target=run, name=name, daemon=True).start()
     try:
         while not done.wait(0.05):
             pass
     except KeyboardInterrupt:
-        engine.stop_search()
+        stop()
         while True:         # the search ends within moments; further Ctrl-Cs wait for it
             try:
                 if done.wait(0.05):
@@ -848,7 +863,7 @@ def _solve_interruptibly(engine, model) -> int:
         raise
     if 'error' in outcome:
         raise outcome['error']
-    return outcome['status']
+    return outcome['result']
 
 
 def _run_cpsat(model, y, time_limit_s: float, progress: Progress, mip_gap: float):
@@ -861,7 +876,9 @@ def _run_cpsat(model, y, time_limit_s: float, progress: Progress, mip_gap: float
     if progress is not None:
         engine.parameters.log_search_progress = True
         engine.log_callback = lambda line: progress(line) if line.strip() else None
-    status = _solve_interruptibly(engine, model)
+    # CP-SAT leaves SIGINT to Python (see _run_interruptibly).
+    engine.parameters.catch_sigint_signal = False
+    status = _run_interruptibly(lambda: engine.solve(model), engine.stop_search, 'cpsat_solve')
     if status == cp_model.INFEASIBLE:
         raise SolverError('cpsat reports the model infeasible (the coverability check passed, '
                           'so this is a solver failure)')

@@ -376,6 +376,42 @@ def test_two_stage_guarantees_the_half_window(instance):
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small_instances(max_candidates=8))
+def test_two_stage_count_is_within_its_log_factor_of_the_optimum(instance):
+    optimum = brute_force_optimum(instance)
+    assume(optimum is not None)
+    for first_stage_free in (True, False):
+        result = two_stage_set_cover(instance, first_stage_free=first_stage_free)
+        factor = result.details['count_factor']
+        assert result.num_sensors <= factor * optimum
+        assert result.lower_bound <= optimum
+        assert f'at most {factor:.4g} times the optimum' in result.message
+
+
+def test_two_stage_count_factor_by_hand():
+    # One target at the centre, candidates east, north and west within D*: stage 1 takes
+    # east (the lowest index of the three equal sets, n1 = 1); east's half-window partners
+    # (alpha*/2 = 30 deg) are north only (west is collinear), n2 = 1: H(1) + H(1) = 2.
+    instance = make_instance(SQUARE, [], targets=[[0.5, 0.5]],
+                             candidates=[[0.8, 0.5], [0.5, 0.8], [0.2, 0.5]],
+                             model='constrained', min_angle_rad=math.radians(60),
+                             max_distance_m=0.4)
+    result = two_stage_set_cover(instance)
+    assert result.details['c1'].tolist() == [0] and result.details['c2'].tolist() == [1]
+    assert result.details['count_factor'] == 2.0
+    # A second target 0.05 m below: every candidate sees both (n1 = 2), east covers both in
+    # stage 1, and north makes 90 and 80.5 deg with east at them, west 180 and 161 deg
+    # (outside [30, 150] deg): n2 = 2, H(2) + H(2) = 3.
+    two = make_instance(SQUARE, [], targets=[[0.5, 0.5], [0.5, 0.45]],
+                        candidates=[[0.8, 0.5], [0.5, 0.8], [0.2, 0.5]],
+                        model='constrained', min_angle_rad=math.radians(60),
+                        max_distance_m=0.4)
+    result = two_stage_set_cover(two)
+    assert result.details['c1'].tolist() == [0] and result.details['c2'].tolist() == [1]
+    assert result.details['count_factor'] == 3.0
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_instances())
 def test_remove_redundant_leaves_no_removable_sensor(instance):
     assume(not uncoverable_by_hand(instance))

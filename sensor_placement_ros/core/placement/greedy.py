@@ -31,6 +31,13 @@ with the greedy set cover for both stages as in its Section VI:
 
 It guarantees the *half* window [α*/2, π − α*/2] only (Lemma 3), exactly as the paper states;
 its result reports the angle actually achieved and whether the full window happens to hold.
+Its count: a full-window optimum OPT covers both set systems (every target sees one of its
+sensors within D*, and by Lemma 3 one of them makes the half window with s1(w)), and the
+greedy cover of a system whose largest set has n elements is at most H(n) = 1 + 1/2 + … +
+1/n ≤ 1 + ln n times its smallest cover, so |C1 ∪ C2| ≤ (H(n1) + H(n2))·OPT, a log |X|
+factor (``details['count_factor']``).  The paper's O(log OPT) needs the ε-net set cover of
+Brönnimann and Goodrich for set systems of finite VC-dimension, which is not implemented
+(the paper's own Section VI also used the greedy).
 
 :func:`solve_greedy` is the fast mode (``algorithm: greedy``).  It guarantees the full window
 (and U* for threshold models) at every target: a greedy over pairs — at each step the move
@@ -798,7 +805,9 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     Run the paper's Section IV two-stage greedy set cover (see the module doc).
 
     Guarantees visibility and D* with both sensors and the half window
-    [α*/2, π − α*/2] at every target, not the full window.  ``details`` holds C1, C2, s1 and
+    [α*/2, π − α*/2] at every target, not the full window, with at most
+    ``details['count_factor']`` = H(n1) + H(n2) times the full-window optimum's sensors (n1,
+    n2: the largest sets of the two stages).  ``details`` holds C1, C2, s1 and
     s2 per target, ``min_angle_achieved_rad`` (the worst over targets of the best angle
     margin min(∠, π − ∠) any visible pair within D* offers) and ``full_window_holds``.  The
     status is :data:`STATUS_HALF_WINDOW` when some target misses the full window (the
@@ -829,6 +838,9 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     pending = ~(guard & placed[None, :]).any(axis=1) if first_stage_free \
         else np.ones(instance.num_targets, dtype=bool)
     c2 = []
+    # |C1| <= H(n1)·OPT and |C2| <= H(n2)·OPT, n the largest set of each system.
+    count_factor = _harmonic(int(coverage.visible.sum(axis=0).max())) \
+        + _harmonic(int(guard.sum(axis=0).max()))
     weights = guard.astype(np.int32)
     while pending.any():
         gains = pending.astype(np.int32) @ weights
@@ -857,11 +869,13 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
         verdict = (f'the full window fails at {len(check.uncovered_targets)} targets, so the '
                    f'checker (which judges the full window) reports it invalid')
     message = (f"{len(indices)} sensors (|C1| = {len(c1)}, |C2 new| = {len(c2)}); the paper's "
-               f'two-stage set cover guarantees only the half window {guaranteed}; achieved '
-               f'worst angle margin {achieved:.4g} rad; {verdict}')
+               f'two-stage set cover guarantees only the half window {guaranteed} and at most '
+               f'{count_factor:.4g} times the optimum; achieved worst angle margin '
+               f'{achieved:.4g} rad; {verdict}')
     details = {'c1': c1, 'c2': np.asarray(c2, dtype=np.int64), 's1': s1, 's2': s2,
                'min_angle_achieved_rad': achieved, 'full_window_holds': full,
-               'guaranteed_min_angle_rad': half_angle, 'lower_bound_kind': 'packing'}
+               'guaranteed_min_angle_rad': half_angle, 'lower_bound_kind': 'packing',
+               'count_factor': count_factor}
     status = (STATUS_OPTIMAL if bound >= len(indices) else STATUS_FEASIBLE) if full \
         else STATUS_HALF_WINDOW
     return PlacementResult(status=status, algorithm='two_stage', sensors=sensors,
@@ -869,6 +883,11 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
                            solve_time_s=time.monotonic() - started, check=check,
                            message=message, details=details,
                            headings_rad=instance.headings_of(indices))
+
+
+def _harmonic(count: int) -> float:
+    """Return H(count) = 1 + 1/2 + ... + 1/count (0 for count 0)."""
+    return float(np.sum(1.0 / np.arange(1, count + 1)))
 
 
 def _best_angle_margin(coverage: Coverage, indices: np.ndarray) -> float:

@@ -3,7 +3,8 @@
 # Frame of every sensor position; stamp = time the placement was computed.
 std_msgs/Header header
 
-# The sensors, in a stable order (by id).
+# The sensors, in the network's own order, the same at every publication of it: a planned
+# network's by id (cam_00, cam_01, ...), a surveyed one's as its deployment file lists them.
 Sensor[] sensors
 
 # Uncertainty model the placement was planned for: one of the MODEL_* values.

@@ -26,8 +26,11 @@ Algorithm, with R = √U*:
    every target is closer than 2R to one of them.  **Lemma 1:** the disks D(c, R) are disjoint
    and every feasible placement has a camera in each of them (two cameras farther than R from
    c give U(c) ≥ d1·d2 > R²), so ``lower_bound = |C| ≤ OPT``.  (With centers exactly 2R apart
-   the closed disks touch; the count still holds because a camera on the touching point serves
-   a center only together with a second camera on that center's own circle.)
+   the closed disks touch; the count still holds: a camera at distance R from c serves c only
+   with a second one at most R from it, so a center whose open disk holds no camera uses two
+   on its circle, and a point lies on the circles of at most two centers ≥ 2R apart.  The
+   bound is against cameras anywhere in the plane, hence also against any candidate set,
+   visibility, D* or α*.)
 2. :func:`place_sensors` (paper ``placeSensors``): each target is served by its nearest center
    (closer than 2R; the paper's W_i is every target closer than 2R, ours is the subset served
    by c_i, which can only shrink r_i).  With r_i the farthest served target, three cameras go

@@ -652,10 +652,24 @@ class PlacementNode(Node):
                 unchecked = (f'workspace_file {workspace_file} is unusable '
                              f'({error_message(error)}); the network loaded from '
                              f'{loaded.source} is served without being checked against it')
+            frame_id = self._values['frame_id']
             if not same:
                 self.get_logger().info(f'{workspace_file} differs from the workspace of '
                                        f'{loaded.source}; recomputing')
                 loaded = None
+            elif not unchecked and loaded.frame_id != frame_id:
+                if loaded.algorithm == 'surveyed':
+                    # Measured positions are not recomputed; they stay in their own frame.
+                    self.get_logger().warning(
+                        f'the surveyed network of {loaded.source} stays in its frame '
+                        f'{loaded.frame_id!r}; the frame_id parameter ({frame_id!r}) applies '
+                        f'to computed placements')
+                else:
+                    self.get_logger().info(
+                        f'the network of {workspace_file} in {loaded.source} is in frame '
+                        f'{loaded.frame_id!r}, the frame_id parameter is {frame_id!r}; '
+                        f'recomputing')
+                    loaded = None
         if loaded is not None:
             self._deploy(loaded, persist=False)
             self.get_logger().info(

@@ -78,3 +78,53 @@ def test_a_workspace_file_unusable_at_a_restart_is_reported_and_the_loaded_netwo
         assert f'workspace_file {workspace} is unusable' in network.message
         assert 'computing the placement' not in second.output
         assert second.interrupt() == 0
+
+
+def test_a_restart_with_another_frame_id_recomputes_the_workspace_file_in_it(tmp_path):
+    # The network persisted in frame 'map' was served again after a restart with frame_id
+    # 'world' (the file's content had not changed): robots sending 'world' were refused and
+    # /tf_static kept the old parent frame.
+    workspace = tmp_path / 'room.yaml'
+    workspace.write_text(yaml.safe_dump(SMALL_INSTANCE))
+    path = str(tmp_path / 'deployment.json')
+    arguments = (f'workspace_file:={workspace}', 'algorithm:=greedy')
+    latched = _first_run(workspace, path, arguments + ('frame_id:=map',), '/reframed')
+    assert latched.header.frame_id == 'map'
+    with placement_node(path, *arguments, 'frame_id:=world', namespace='/reframed') as second:
+        line = second.wait_for_line("the frame_id parameter is 'world'; recomputing",
+                                    timeout_s=5.0)
+        assert "in frame 'map'" in line
+        second.wait_for_line(f'sensors for {workspace}', timeout_s=60.0)
+        helper = NodeClient('startup_review_client', namespace='reframed')
+        try:
+            again = helper.first_message(SensorArray, 'deployed_sensors')
+        finally:
+            helper.close()
+        assert again.header.frame_id == 'world'
+        assert sensor_positions(again) == sensor_positions(latched)    # same room, same plan
+        assert second.interrupt() == 0
+
+
+def test_a_surveyed_network_keeps_its_frame_at_a_restart_with_another_frame_id(tmp_path):
+    # Measured positions cannot be recomputed: the surveyed network stays, with a warning.
+    from sensor_placement_ros import cli
+    workspace = tmp_path / 'room.yaml'
+    workspace.write_text(yaml.safe_dump(SMALL_INSTANCE))
+    placement = tmp_path / 'placement.json'
+    path = str(tmp_path / 'deployment.json')
+    assert cli.main(['solve', str(workspace), '--algorithm', 'greedy', '--quiet',
+                     '--output', str(placement)]) == 0
+    assert cli.main(['deploy', str(workspace), str(placement), '--quiet', '--frame-id',
+                     'map', '--output', path]) == 0
+    arguments = (f'workspace_file:={workspace}', 'algorithm:=greedy', 'frame_id:=world')
+    with placement_node(path, *arguments, namespace='/surveyed') as node:
+        line = node.wait_for_line("stays in its frame 'map'", timeout_s=5.0)
+        assert '[WARN]' in line and "frame_id parameter ('world')" in line
+        helper = NodeClient('startup_review_client', namespace='surveyed')
+        try:
+            served = helper.first_message(SensorArray, 'deployed_sensors')
+        finally:
+            helper.close()
+        assert served.header.frame_id == 'map'
+        assert 'computing the placement' not in node.output
+        assert node.interrupt() == 0

@@ -784,3 +784,15 @@ def test_two_ray_uncertainty_is_the_models_value_at_the_estimate(model, threshol
     assert result.uncertainty == pytest.approx(expected, rel=1e-12)
     assert result.uncertainty == pytest.approx(
         deployment.pair_uncertainty(np.array([0, 3]), result.fix.position), rel=1e-12)
+
+
+def test_the_uncertainty_map_follows_the_point_count_asked():
+    # The cached map was returned whenever it had at most 4x the points asked: a later call
+    # for a finer map (10,000 points after 400) got the 400-point one again.
+    deployment = make_deployment()
+    coarse_spacing, coarse_points, _ = deployment.uncertainty_map(400)
+    fine_spacing, fine_points, fine_values = deployment.uncertainty_map(10_000)
+    assert fine_spacing == pytest.approx(coarse_spacing / 5.0)
+    assert len(fine_points) > 10 * len(coarse_points)
+    assert len(fine_values) == len(fine_points)
+    assert deployment.uncertainty_map(400)[0] == coarse_spacing     # and back

@@ -329,7 +329,9 @@ class Deployment:
                                  if self.directional else 2.0 * math.pi,
                                  candidate_headings_rad=self.view_headings
                                  if self.directional else None)
-        self._uncertainty_map: Optional[Tuple[float, np.ndarray, np.ndarray]] = None
+        #: uncertainty_map's last result and the max_points it was computed for.
+        self._uncertainty_map: Optional[Tuple[int, Tuple[float, np.ndarray, np.ndarray]]] = \
+            None
         self._sensor_inside = evaluation_workspace.contains(self.positions)
         #: Free-space edges for the scalar sight-line test (small workspaces only).
         self._edges = _FreeSpaceEdges.of(self.workspace)
@@ -1056,16 +1058,17 @@ class Deployment:
         Return (spacing [m], points (P, 2), U at each point, inf = uncovered) over free space.
 
         The grid spacing is chosen so that about ``max_points`` points cover the workspace;
-        the result is cached.
+        the result for the last ``max_points`` asked is cached.
 
         """
-        if self._uncertainty_map is None or len(self._uncertainty_map[1]) > 4 * max_points:
-            spacing = math.sqrt(self.workspace.area_m2 / max(1, int(max_points)))
+        max_points = max(1, int(max_points))
+        if self._uncertainty_map is None or self._uncertainty_map[0] != max_points:
+            spacing = math.sqrt(self.workspace.area_m2 / max_points)
             points = self.workspace.sample_grid(spacing, max_points=16 * max_points + 100)
             evaluation = evaluate_placement(self.instance, self.positions, points,
                                             headings_rad=self.instance.candidate_headings_rad)
-            self._uncertainty_map = (spacing, points, evaluation.uncertainty)
-        return self._uncertainty_map
+            self._uncertainty_map = (max_points, (spacing, points, evaluation.uncertainty))
+        return self._uncertainty_map[1]
 
 
 class _FreeSpaceEdges:

@@ -23,6 +23,7 @@ import json
 import math
 import os
 import pickle
+import re
 import time
 
 from hypothesis import given, settings
@@ -796,3 +797,18 @@ def test_the_uncertainty_map_follows_the_point_count_asked():
     assert len(fine_points) > 10 * len(coarse_points)
     assert len(fine_values) == len(fine_points)
     assert deployment.uncertainty_map(400)[0] == coarse_spacing     # and back
+
+
+@pytest.mark.parametrize('field, value', [('id', None), ('id', 7), ('frame_id', None),
+                                          ('frame_id', ['map'])])
+def test_deployment_data_with_a_sensor_id_or_frame_that_is_no_string_is_refused(field, value):
+    # "id": null became a sensor called 'None' (and 7 one called '7'), a null frame 'None'.
+    data = make_deployment().to_dict()
+    if field == 'id':
+        data['sensors'][0]['id'] = value
+    else:
+        data['frame_id'] = value
+    what = 'sensor id' if field == 'id' else 'frame_id'
+    with pytest.raises(InvalidRequestError,
+                       match=re.escape(f'{what} must be a string, got {value!r}')):
+        Deployment.from_dict(data)

@@ -461,7 +461,7 @@ class Deployment:
         try:
             sensors = tuple(
                 DeployedSensor(
-                    sensor_id=str(s['id']), x_m=float(s['x']), y_m=float(s['y']),
+                    sensor_id=_text(s['id'], 'sensor id'), x_m=float(s['x']), y_m=float(s['y']),
                     heading_rad=math.nan if s.get('heading') is None else float(s['heading']),
                     field_of_view_rad=float(s.get('field_of_view', 2.0 * math.pi)),
                     max_range_m=float(s.get('max_range', 0.0)),
@@ -471,7 +471,7 @@ class Deployment:
             return cls(sensors=sensors, instance_data=dict(data['instance']),
                        model=str(data['model']),
                        max_uncertainty=math.inf if max_u is None else float(max_u),
-                       frame_id=str(data.get('frame_id', 'map')),
+                       frame_id=_text(data.get('frame_id', 'map'), 'frame_id'),
                        stamp_s=float(data.get('stamp', 0.0)),
                        algorithm=str(data.get('algorithm', '')),
                        status=str(data.get('status', '')),
@@ -1069,6 +1069,13 @@ class Deployment:
                                             headings_rad=self.instance.candidate_headings_rad)
             self._uncertainty_map = (max_points, (spacing, points, evaluation.uncertainty))
         return self._uncertainty_map[1]
+
+
+def _text(value: Any, what: str) -> str:
+    """Return ``value`` if it is a string; InvalidRequestError naming ``what`` otherwise."""
+    if not isinstance(value, str):
+        raise InvalidRequestError(f'{what} must be a string, got {value!r}')
+    return value
 
 
 class _FreeSpaceEdges:

@@ -350,7 +350,13 @@ _GRIDS = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 0.5,
     ({'min_angle': ''}, r'min_angle must be a number'),
     # Spacings are checked even where explicit points make them unused.
     ({'targets': [[0.5, 0.5]], 'target_spacing': -5},
-     r'target_spacing must be a non-negative number'),
+     r'target_spacing must be a positive number of metres, got -5$'),
+    # (-1 was called 'not non-negative', although 0 is refused too; 0 passed the file
+    # check, so the operator sent it as 'the node's default' where the CLI refused it)
+    ({'targets': [[0.5, 0.5]], 'target_spacing': 0},
+     r'target_spacing must be a positive number of metres, got 0$'),
+    ({'candidate_spacing': float('nan')},
+     r'candidate_spacing must be a positive number of metres, got nan$'),
     ({'candidates': [[0.1, 0.1], [0.9, 0.9]], 'candidate_spacing': 'abc'},
      r'candidate_spacing must be a number'),
     # A repeated candidate is named (it used to fail later as "add candidates near them").
@@ -582,5 +588,15 @@ def test_an_infinite_spacing_is_not_said_to_mean_none(key):
             'max_uncertainty': 2.0, key: math.inf}
     with pytest.raises(InvalidRequestError) as caught:
         check_instance_format(data)
-    assert f'{key} must be finite' in str(caught.value)
+    assert f'{key} must be a positive number of metres, got inf' in str(caught.value)
     assert 'none' not in str(caught.value)       # (0 is refused for a spacing)
+
+
+@pytest.mark.parametrize('value', [0, 0.0, -1.0])
+def test_the_format_check_refuses_a_spacing_make_instance_refuses(value):
+    # check_instance_format passed a spacing of 0, so the operator sent it to the node as
+    # 'the node's default' where the CLI (make_instance) refused the same file.
+    for key in ('target_spacing', 'candidate_spacing'):
+        with pytest.raises(InvalidRequestError,
+                           match=f'{key} must be a positive number of metres'):
+            check_instance_format({**_GRIDS, key: value})

@@ -218,6 +218,16 @@ def _threshold(value: Optional[float], what: str, zero_means_none: bool) -> floa
     return number
 
 
+def _spacing(value: Any, what: str) -> float:
+    """Return a grid spacing [m]: a positive finite number, else InvalidRequestError."""
+    number = real_number(value, InvalidRequestError, f'{what} must be a number, got '
+                         f'{shown(value)}')
+    if not (math.isfinite(number) and number > 0.0):
+        raise InvalidRequestError(f'{what} must be a positive number of metres, got '
+                                  f'{shown(value)}')
+    return number
+
+
 def model_settings_problem(model: UncertaintyModel, max_uncertainty: float,
                            min_angle_rad: float, max_distance_m: float) -> Optional[str]:
     """
@@ -284,11 +294,11 @@ def make_instance(boundary: Sequence[Sequence[float]],
 
     def generated(spacing: Optional[float], what: str, limit: int,
                   headings: int = 1) -> np.ndarray:
-        number = _threshold(spacing, f'{what}_spacing', zero_means_none=False)
-        if not math.isfinite(number) or number <= 0.0:
+        if spacing is None:
             raise InvalidRequestError(
                 f'{what}_spacing must be a positive number of metres when no {what}s are '
                 f'given, got {shown(spacing)}')
+        number = _spacing(spacing, f'{what}_spacing')
         estimate = estimate_grid_size(workspace.area_m2, number)
         if estimate > 4 * limit + 100:
             allowed = f'{limit} {what}s' if headings == 1 else \
@@ -303,10 +313,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
     field_of_view, headings_per_location = _directions(field_of_view_rad, num_headings)
 
     for spacing, what in ((target_spacing_m, 'target'), (candidate_spacing_m, 'candidate')):
-        if spacing is not None and not 0.0 < _threshold(spacing, f'{what}_spacing',
-                                                        zero_means_none=False) < math.inf:
-            raise InvalidRequestError(
-                f'{what}_spacing must be a positive number of metres, got {shown(spacing)}')
+        if spacing is not None:
+            _spacing(spacing, f'{what}_spacing')
     explicit_targets = targets is not None and np.size(_points(targets, 'targets')) > 0
     explicit_candidates = candidates is not None and \
         np.size(_points(candidates, 'candidates')) > 0
@@ -511,11 +519,11 @@ def check_instance_format(data: Any) -> None:
 
     The documented keys only, a string name (or null), a valid boundary and obstacles (see
     :meth:`Workspace.from_coordinates`), [x, y] point lists, finite numbers (no booleans)
-    >= 0 for the spacings and thresholds, a true/false include_boundary_vertices, explicit
-    candidates listed once each (with candidate_headings: each location and heading once),
-    and candidate_headings that fit them.  What depends on the model set-up (a threshold the model
-    needs) is left to :func:`make_instance`, so a client can check a file whose model the
-    node fills in.
+    > 0 for the spacings and >= 0 for the thresholds, a true/false
+    include_boundary_vertices, explicit candidates listed once each (with
+    candidate_headings: each location and heading once), and candidate_headings that fit
+    them.  What depends on the model set-up (a threshold the model needs) is left to
+    :func:`make_instance`, so a client can check a file whose model the node fills in.
     """
     if not isinstance(data, Mapping):
         raise InvalidRequestError('an instance must be a mapping of the documented keys')
@@ -534,11 +542,14 @@ def check_instance_format(data: Any) -> None:
         if data.get(key) is not None:
             _points(data[key], key)
     for key in _NUMBER_KEYS:
-        if math.isinf(_threshold(data.get(key), key, zero_means_none=False)) and \
+        if key.endswith('_spacing'):
+            if data.get(key) is not None:
+                _spacing(data[key], key)
+        elif math.isinf(_threshold(data.get(key), key, zero_means_none=False)) and \
                 data.get(key) is not None:
             # 1e400 is read as inf, which would mean no limit at all.
-            none = '' if key.endswith('_spacing') else ' (0 or null: none)'
-            raise InvalidRequestError(f'{key} must be finite{none}, got {shown(data[key])}')
+            raise InvalidRequestError(f'{key} must be finite (0 or null: none), got '
+                                      f'{shown(data[key])}')
     _flag(data.get('include_boundary_vertices', True), 'include_boundary_vertices')
     field_of_view, _ = _directions(data.get('field_of_view'), data.get('num_headings'))
     candidates = None if data.get('candidates') is None else \

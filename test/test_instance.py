@@ -347,6 +347,8 @@ _GRIDS = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 0.5,
     # Falsy values are values, not "missing".
     ({'obstacles': 0}, r'obstacles: expected a list of polygons'),
     ({'obstacles': ''}, r'obstacles: expected a list of polygons'),
+    # (a mapping was iterated for its keys: "obstacle 0: vertices are not numbers ... 'a'")
+    ({'obstacles': {'a': 1}}, r"obstacles: expected a list of polygons .*, got \{'a': 1\}"),
     ({'min_angle': ''}, r'min_angle must be a number'),
     # Spacings are checked even where explicit points make them unused.
     ({'targets': [[0.5, 0.5]], 'target_spacing': -5},

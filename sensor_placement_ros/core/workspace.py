@@ -27,7 +27,7 @@ polygon and the problem (shapely's own validity explanation for self-intersectio
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Iterable, Sequence, Tuple
+from typing import Iterable, Mapping, Sequence, Tuple
 
 import numpy as np
 import shapely
@@ -228,7 +228,7 @@ class Workspace:
         """Validate ``boundary`` [[x, y], ...] and ``obstacles`` [[[x, y], ...], ...] [m]."""
         outer = polygon_from_coordinates(boundary, 'boundary')
         occluders = []
-        if isinstance(obstacles, (str, bytes)) or not isinstance(obstacles, Iterable):
+        if isinstance(obstacles, (str, bytes, Mapping)) or not isinstance(obstacles, Iterable):
             raise InvalidWorkspaceError(
                 f'obstacles: expected a list of polygons [[[x, y], ...], ...], got {obstacles!r}')
         for index, obstacle in enumerate(obstacles):

@@ -28,7 +28,8 @@ test_node.py already covers SIGKILL after a deploy, a truncated main file with a
 * a deployment file that is valid JSON but fails its checksum: a log line naming the
   checksum, then the ``.bak`` copy, or no network when there is none;
 * many threads querying one Deployment at once (what the node's executor threads do): the
-  process survives (GEOS prepared geometries are not thread-safe; a lock serialises them).
+  process survives and each query gets the answer one thread alone gets (GEOS prepared
+  geometries are not thread-safe, the queries share a segment buffer; a lock serialises them).
 
 The files are written by the core (:meth:`Deployment.save`) in the test process.
 """
@@ -271,40 +272,68 @@ def test_the_edited_file_really_is_valid_json_with_a_stale_checksum(networks):
 
 
 _CONCURRENT_QUERIES = """
-import math, sys, threading, time
+import json, math, sys, threading, time
 sys.path.insert(0, sys.argv[1])
 from fuzz_requests import positions_of, TINY_L
+from sensor_placement_ros.core.errors import SensorPlacementError
 from test_faults import core_deployment
 deployment = core_deployment(TINY_L)
 positions = positions_of(deployment)
-stop = time.monotonic() + float(sys.argv[2])
+QUERIES, THREADS, DURATION_S = 100, 4, float(sys.argv[2])
+def query(phase, tick):
+    angle = phase + 0.05 * tick
+    x, y = 2.0 + 1.5 * math.cos(angle), 6.0 + 1.5 * math.sin(angle)
+    try:
+        ids, value = deployment.assign([x, y])
+        fix = deployment.localize(ids, [math.atan2(y - positions[i][1], x - positions[i][0])
+                                        for i in ids])
+    except SensorPlacementError as error:
+        return type(error).__name__, str(error)
+    return ids, value, fix.fix.position.tolist(), fix.fix.covariance.tolist()
+# The answers of one thread alone; then all threads at once send the same queries, round
+# after round for DURATION_S (at least one round), and compare.
+expected = {(k, t): query(k, t) for k in range(THREADS) for t in range(QUERIES)}
+failures, wrong, rounds = [], [], []
+start = threading.Barrier(THREADS)
 def work(phase):
-    tick = 0
-    while time.monotonic() < stop:
-        angle = phase + 0.05 * tick
-        tick += 1
-        x, y = 2.0 + 1.5 * math.cos(angle), 6.0 + 1.5 * math.sin(angle)
-        try:
-            ids, _ = deployment.assign([x, y])
-            deployment.localize(ids, [math.atan2(y - positions[i][1], x - positions[i][0])
-                                      for i in ids])
-        except Exception:
-            pass
-threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    start.wait()
+    stop = time.monotonic() + DURATION_S
+    count = 0
+    while not count or time.monotonic() < stop:
+        for tick in range(QUERIES):
+            try:
+                answer = query(phase, tick)
+            except BaseException as error:     # an untyped error: reported, not swallowed
+                failures.append(f'{phase}/{tick}: {type(error).__name__}: {error}')
+                continue
+            if answer != expected[(phase, tick)]:
+                wrong.append([phase, tick, expected[(phase, tick)], answer])
+        count += 1
+    rounds.append(count)
+threads = [threading.Thread(target=work, args=(k,)) for k in range(THREADS)]
 for thread in threads:
     thread.start()
 for thread in threads:
     thread.join()
-print('queries survived')
+print(json.dumps({'failures': failures[:5], 'wrong': len(wrong), 'examples': wrong[:3],
+                  'rounds': rounds, 'queries': len(expected),
+                  'served': sum(isinstance(answer[0], list) for answer in expected.values())}))
 """
 
 
-def test_concurrent_queries_on_one_deployment_do_not_crash_the_process():
+def test_concurrent_queries_on_one_deployment_answer_as_one_thread_does():
     # The node's executor threads query one Deployment at once; GEOS prepared geometries
-    # are not thread-safe, and this crashed with SIGSEGV before the deployment's lock.
-    # In a child process, so that a crash is a failure and not the end of the test run.
+    # are not thread-safe, and this crashed with SIGSEGV before the deployment's lock (the
+    # queries also share the deployment's segment buffer).  Four threads send, for 4 s, the
+    # queries one thread answered alone, and must get the same answers: a fix or the same
+    # typed error, never another exception.  In a child process, so that a crash is a
+    # failure and not the end of the test run.
     completed = subprocess.run(
         [sys.executable, '-c', _CONCURRENT_QUERIES, os.path.dirname(__file__), '4'],
-        capture_output=True, text=True, timeout=120)
+        capture_output=True, text=True, timeout=300)
     assert completed.returncode == 0, (completed.returncode, completed.stderr[-2000:])
-    assert 'queries survived' in completed.stdout
+    report = json.loads(completed.stdout.strip().splitlines()[-1])
+    assert report['failures'] == [] and report['wrong'] == 0, report
+    assert len(report['rounds']) == 4 and min(report['rounds']) >= 1, report
+    # Nearly every query is a fix (the rest typed errors), so the geometry really ran.
+    assert report['queries'] == 400 and report['served'] >= 360, report

@@ -534,6 +534,12 @@ class SolverWorker:
             self.stop()
             raise SolverError(f'the solver process died ({_exit_text(code)}); '
                               f'it will be restarted for the next request') from None
+        except BaseException:
+            # Anything else (a should_stop or a Ctrl-C that raised, a reply that could not be
+            # read whole) leaves the child in the middle of this job, with its progress, beats
+            # and result still to come: the next job would read them as its own.
+            self.stop()
+            raise
         if kind == 'ok':
             return payload
         raise RemoteError(*payload)

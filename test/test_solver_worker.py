@@ -330,3 +330,27 @@ def test_a_child_started_from_a_thread_that_ends_lives_on(worker):
     assert worker.pid == pid
     result = worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)
     assert result.num_sensors >= 2 and worker.pid == pid
+
+
+@pytest.mark.parametrize('failure', [RuntimeError('should_stop failed'), KeyboardInterrupt()])
+def test_a_wait_cut_short_does_not_hand_its_result_to_the_next_job(worker, failure):
+    # The child ran on with the abandoned job, and the next job was answered with its
+    # result: the 250,000-target placement came back for the 100 targets of the room.
+    big = ComputeJob(defaults=PlacementDefaults(), algorithm='constant_factor', solver='auto',
+                     time_limit_s=30.0, frame_id='floor', bearing_stddev_rad=0.02,
+                     instance=big_instance())
+    worker.compute(room_job()[0])                   # warm
+    pid = worker.pid
+    started = time.monotonic()
+
+    def should_stop():
+        if time.monotonic() - started > 0.3:
+            raise failure
+        return False
+
+    with pytest.raises(type(failure)):
+        worker.compute(big, should_stop=should_stop)
+    after = worker.pid
+    outcome = worker.compute(room_job()[0])
+    assert outcome.num_targets == 100 and outcome.deployment.num_sensors >= 2
+    assert after != pid             # (the abandoned solve is not left to run)

@@ -512,6 +512,53 @@ def test_property_placement_files_give_positions_or_a_typed_error(tmp_path, data
     assert np.all(np.isfinite(positions)) and len(set(ids)) == len(ids)
 
 
+_COORDINATE = st.one_of(st.floats(allow_nan=False, allow_infinity=False),
+                        st.integers(-10**15, 10**15))
+#: Ids without digits, so that none is one of the generated cam_00, cam_01, ...
+_NAME = st.text(alphabet='abxyz_-. ', min_size=1, max_size=6)
+
+
+@st.composite
+def _well_formed_placement(draw):
+    """Return (a placement file's data in one of the accepted forms, positions, ids)."""
+    count = draw(st.integers(1, 6))
+    points = draw(st.lists(st.tuples(_COORDINATE, _COORDINATE), min_size=count,
+                           max_size=count))
+    names = draw(st.lists(st.one_of(st.none(), _NAME), min_size=count, max_size=count,
+                          unique_by=lambda name: name or object()))
+    ids = [name if name is not None else sensor_id(k) for k, name in enumerate(names)]
+    form = draw(st.sampled_from(['lists', 'xy', 'position']))
+    if form == 'lists':
+        entries, ids = [list(point) for point in points], [sensor_id(k) for k in range(count)]
+    else:
+        entries = []
+        for (x, y), name in zip(points, names):
+            entry = {'x': x, 'y': y} if form == 'xy' else {'position': {'x': x, 'y': y}}
+            if name is not None:
+                entry['id'] = name
+            entries.append(entry)
+    data = draw(st.sampled_from([entries, {'sensors': entries},
+                                 {'header': {'frame_id': 'map'}, 'sensors': entries}]))
+    return data, [[float(x), float(y)] for x, y in points], ids
+
+
+@settings(max_examples=200, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(_well_formed_placement(), st.sampled_from(['.yaml', '.json']))
+def test_property_well_formed_placement_files_are_read_exactly(tmp_path, placement, suffix):
+    """Every accepted form gives back the file's positions and ids, in the file's order."""
+    data, expected_positions, expected_ids = placement
+    path = tmp_path / f'placement{suffix}'
+    path.write_text(json.dumps(data) if suffix == '.json' else yaml.safe_dump(data),
+                    encoding='utf-8')
+    positions, ids, extra, headings, fields = cli.read_placement(path)
+    assert positions.tolist() == expected_positions
+    assert ids == expected_ids
+    assert headings is None and np.isnan(fields).all() and len(fields) == len(ids)
+    assert extra == ({key: value for key, value in data.items() if key != 'sensors'}
+                     if isinstance(data, dict) else {})
+
+
 SURVEY = [{'id': 'door_left', 'x': 0.0, 'y': 0.0}, {'id': 'door_right', 'x': 10.0, 'y': 0.0},
           {'id': 'window_right', 'x': 10.0, 'y': 10.0},
           {'id': 'window_left', 'x': 0.0, 'y': 10.0}]

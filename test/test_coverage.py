@@ -172,6 +172,35 @@ def test_pair_valid_matches_models_and_visibility():
     assert coverage.coverable_targets().tolist() == got.any(axis=(1, 2)).tolist()
 
 
+def test_coverable_targets_tests_the_open_targets_all_at_once(monkeypatch):
+    # A corridor lit from one wall: with an 80 degree window most targets see a row of
+    # candidates but have no valid pair, so the probe pass leaves them open.  They were
+    # tested one target_pairs call each (3.3 s for 11,412 of them in a 40 m corridor).
+    rng = np.random.default_rng(3)
+    room = [[0.0, 0.0], [12.0, 0.0], [12.0, 4.0], [0.0, 4.0]]
+    candidates = np.vstack([np.column_stack([np.linspace(0.1, 11.9, 30), np.full(30, 0.05)]),
+                            [[6.0, 3.9], [2.0, 3.9]]])
+    targets = rng.uniform([0.2, 0.2], [11.8, 3.8], size=(400, 2))
+    targets = targets[~((np.abs(targets[:, 0] - 6.0) <= 1.0)
+                        & (np.abs(targets[:, 1] - 1.75) <= 0.25))][:300]
+    instance = make_instance(room, [[[5.0, 1.5], [7.0, 1.5], [7.0, 2.0], [5.0, 2.0]]],
+                             targets=targets, candidates=candidates, model='constrained',
+                             min_angle_rad=math.radians(80.0), max_distance_m=3.0)
+    coverage = build_coverage(instance)
+    t, i, j = np.meshgrid(np.arange(instance.num_targets), np.arange(instance.num_candidates),
+                          np.arange(instance.num_candidates), indexing='ij')
+    expected = coverage.pair_valid(t, i, j).any(axis=(1, 2))
+    assert 0 < expected.sum() < len(expected) - 100
+
+    def one_target(*args):
+        raise AssertionError('coverable_targets tested a target on its own')
+
+    monkeypatch.setattr(type(coverage), 'target_pairs', one_target)
+    for probes, chunk in [(8, 2_000_000), (8, 1), (1, 7), (2, 100)]:
+        got = coverage.coverable_targets(probes=probes, chunk_elements=chunk)
+        assert got.tolist() == expected.tolist(), (probes, chunk)
+
+
 def _brute_force(instance, sensors, points):
     """Return (best U, best pair) per point from scalar formulas and shapely visibility."""
     free = instance.workspace.free_space

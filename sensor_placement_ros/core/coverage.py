@@ -91,14 +91,16 @@ class Coverage:
         valid = self.pair_valid(target_index, candidates[:, None], candidates[None, :])
         return candidates, valid
 
-    def coverable_targets(self, probes: int = 8) -> np.ndarray:
+    def coverable_targets(self, probes: int = 8, chunk_elements: int = 2_000_000) -> np.ndarray:
         """
         Return a (T,) mask: targets that some pair of candidates can cover at all.
 
         Exact.  A vectorised first pass tests, for every target at once, the pairs among
         ``probes`` visible candidates spread evenly in direction and its ``probes`` nearest
         visible ones; that settles almost every coverable target.  Only the targets it
-        leaves open are tested on all their visible pairs.
+        leaves open are tested on all their visible pairs, vectorised too, at most
+        ``chunk_elements`` pairs at a time (a per-target loop took 3.3 s for the 11,412
+        uncoverable targets of a 20,000-target corridor).
 
         """
         visible = self.visible
@@ -121,10 +123,37 @@ class Coverage:
             first, second = np.triu_indices(picks.shape[1], k=1)
             valid = self.pair_valid(rows[:, None], picks[:, first], picks[:, second])
             coverable[rows] = valid.any(axis=1)
-        for target in np.flatnonzero((counts >= 2) & ~coverable):
-            _, valid = self.target_pairs(int(target))
-            coverable[target] = bool(valid.any())
+        open_ = np.flatnonzero((counts >= 2) & ~coverable)
+        coverable[open_] = self._has_valid_pair(open_, chunk_elements)
         return coverable
+
+    def _has_valid_pair(self, targets: np.ndarray, chunk_elements: int) -> np.ndarray:
+        """Return, per target of ``targets``, whether any pair it sees is valid for it."""
+        found = np.zeros(len(targets), dtype=bool)
+        chunk_elements = max(1, int(chunk_elements))
+        block = max(1, chunk_elements // max(1, self.visible.shape[1]))
+        for low in range(0, len(targets), block):
+            rows = targets[low:low + block]
+            # Visible entries by target, then candidate; entry k pairs with the later
+            # entries of its target (``partners`` of them).
+            local_row, candidate = np.nonzero(self.visible[rows])
+            counts = np.bincount(local_row, minlength=len(rows))
+            first_entry = np.concatenate([[0], np.cumsum(counts)[:-1]])
+            partners = counts[local_row] - (np.arange(len(local_row)) - first_entry[local_row]) - 1
+            done = np.concatenate([[0], np.cumsum(partners)])
+            start = 0
+            while start < len(local_row):
+                stop = int(np.searchsorted(done, done[start] + chunk_elements, side='right')) - 1
+                stop = min(len(local_row), max(start + 1, stop))
+                lengths = partners[start:stop]
+                first = np.repeat(np.arange(start, stop), lengths)
+                offset = np.repeat(done[start:stop] - done[start], lengths)
+                second = first + 1 + np.arange(len(first)) - offset
+                valid = self.pair_valid(rows[local_row[first]], candidate[first],
+                                        candidate[second])
+                found[low + local_row[first[valid]]] = True
+                start = stop
+        return found
 
 
 def build_coverage(instance: Instance) -> Coverage:

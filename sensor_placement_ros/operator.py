@@ -49,6 +49,7 @@ arrive.
 import argparse
 import contextlib
 import math
+import os
 import signal
 import sys
 from typing import Any, Iterator, List, Optional, Sequence, Tuple
@@ -217,11 +218,37 @@ class _Operator:
 ASSUMED_TIME_LIMIT_S = 30.0
 
 
+def _emit(stream_name: str, text: str) -> bool:
+    """
+    Write ``text`` to ``sys.stdout`` or ``sys.stderr`` (``stream_name``) and flush it.
+
+    Return False when its reader is gone (a closed pipe: ``| head`` has read enough, or a
+    ``| tee`` ended by the same Ctrl-C): the stream then goes to /dev/null, so that the
+    command carries on (plan still cancels its goal) and nothing fails at exit.
+    """
+    stream = getattr(sys, stream_name)
+    try:
+        stream.write(text)
+        stream.flush()
+        return True
+    except BrokenPipeError:
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, stream.fileno())
+            os.close(null)
+        except (OSError, ValueError, AttributeError):   # no descriptor (a test's capture)
+            pass
+        return False
+
+
+def _say(line: str) -> None:
+    """Print one line on stderr (see :func:`_emit`)."""
+    _emit('stderr', line + '\n')
+
+
 def _print_response(response: Any) -> None:
     from sensor_placement_ros.conversions import message_to_yaml
-    sys.stdout.write(message_to_yaml(response))
-    sys.stdout.write('---\n')
-    sys.stdout.flush()
+    _emit('stdout', message_to_yaml(response) + '---\n')
 
 
 def _report(service_type: Any, what: str, response: Any) -> int:
@@ -229,8 +256,7 @@ def _report(service_type: Any, what: str, response: Any) -> int:
     _print_response(response)
     if response.success:
         return EXIT_OK
-    print(f'{what} failed: {result_name(service_type, response.result)}: {response.message}',
-          file=sys.stderr)
+    _say(f'{what} failed: {result_name(service_type, response.result)}: {response.message}')
     return EXIT_FAILED
 
 
@@ -256,11 +282,11 @@ def _placement_request(args: argparse.Namespace) -> Optional[Any]:
         message = ' '.join(str(error).split())
         if args.instance_file not in message:
             message = f'{args.instance_file}: {message}'
-        print(message, file=sys.stderr)
+        _say(message)
         return None
     if isinstance(data, dict) and data.get('include_boundary_vertices') is False:
-        print('warning: include_boundary_vertices: false cannot be sent over the service; '
-              'the node adds the boundary corners to generated targets', file=sys.stderr)
+        _say('warning: include_boundary_vertices: false cannot be sent over the service; '
+             'the node adds the boundary corners to generated targets')
     return request
 
 
@@ -304,8 +330,8 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
     def on_feedback(message: Any) -> None:
         feedback = message.feedback
         if not args.quiet:
-            print(f'plan_placement [{feedback.elapsed_s:7.1f} s] {feedback.stage}: '
-                  f'{feedback.message}', file=sys.stderr, flush=True)
+            _say(f'plan_placement [{feedback.elapsed_s:7.1f} s] {feedback.stage}: '
+                 f'{feedback.message}')
 
     # From here on a Ctrl-C waits for the next round of a spin: raised inside rclpy (between
     # sending a request and filing its future, in the middle of handling a response) it
@@ -327,7 +353,7 @@ def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
             raise _Timeout(f'action {name} did not take the goal within {timeout_s:g} s; '
                            f'{_cancel_late_goal(operator, goal)}')
         if not goal.accepted():
-            print(_REJECTED, file=sys.stderr)
+            _say(_REJECTED)
             return EXIT_FAILED
         if not operator.spin_until(goal.result, answer_timeout):
             # Nobody waits for it any more: it must not run on and deploy.
@@ -335,25 +361,24 @@ def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
             raise _Timeout(f'action {name} gave no result within {answer_timeout:g} s; '
                            f'{_cancel_outcome(goal.result)}')
     except KeyboardInterrupt as interrupt:
-        print(f'plan_placement: {_cause(interrupt)}, canceling the goal', file=sys.stderr,
-              flush=True)
+        _say(f'plan_placement: {_cause(interrupt)}, canceling the goal')
         try:
             if not (goal.sent.done() or operator.spin_until(goal.sent, CANCEL_WAIT_S)):
                 raise _Timeout(f'action {name} did not take the goal within '
                                f'{CANCEL_WAIT_S:g} s; {_NOT_CANCELED}')
             if not goal.accepted():
-                print(_REJECTED, file=sys.stderr)
+                _say(_REJECTED)
                 return EXIT_FAILED
             if not goal.cancel_and_wait():
                 raise _Timeout(f'action {name} gave no result within {CANCEL_WAIT_S:g} s '
                                f'of the cancel')
         except KeyboardInterrupt:
             if goal.cancel_sent:
-                print('plan_placement: Ctrl-C again; the cancel was sent, its result not '
-                      'awaited', file=sys.stderr)
+                _say('plan_placement: Ctrl-C again; the cancel was sent, its result not '
+                     'awaited')
             else:
-                print(f'plan_placement: Ctrl-C again before the node took the goal; '
-                      f'{_NOT_CANCELED}', file=sys.stderr)
+                _say(f'plan_placement: Ctrl-C again before the node took the goal; '
+                     f'{_NOT_CANCELED}')
             return EXIT_FAILED
     return _report(PlanPlacement, 'plan_placement', goal.result.result().result)
 
@@ -453,12 +478,12 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
     qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
     received: List[Any] = []
+    reader_gone: List[bool] = []
 
     def on_message(message: Any) -> None:
         received.append(message)
-        sys.stdout.write(message_to_yaml(message))
-        sys.stdout.write('---\n')
-        sys.stdout.flush()
+        if not _emit('stdout', message_to_yaml(message) + '---\n'):
+            reader_gone.append(True)
 
     subscription = operator.node.create_subscription(message_type, args.topic, on_message, qos)
     if args.once and timeout_s is None:
@@ -467,6 +492,8 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
     deadline = math.inf if timeout_s is None or timeout_s <= 0.0 \
         else time.monotonic() + timeout_s
     while not (args.once and received):
+        if reader_gone:
+            return EXIT_OK      # (| head has read enough: a stop, as Ctrl-C is)
         remaining = deadline - time.monotonic()
         if remaining <= 0.0:
             if received:
@@ -510,13 +537,11 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
         document = {'name': status.name, 'level': level, 'message': status.message,
                     'hardware_id': status.hardware_id,
                     'values': {pair.key: pair.value for pair in status.values}}
-        sys.stdout.write(yaml.safe_dump(document, sort_keys=False, allow_unicode=True,
-                                        width=100))
-        sys.stdout.write('---\n')
+        _emit('stdout', yaml.safe_dump(document, sort_keys=False, allow_unicode=True,
+                                       width=100) + '---\n')
         if level != 'OK':
-            print(f'status: {status.name}: {level}: {status.message}', file=sys.stderr)
+            _say(f'status: {status.name}: {level}: {status.message}')
             code = EXIT_FAILED
-    sys.stdout.flush()
     return code
 
 
@@ -529,8 +554,7 @@ def _interrupted(command: str, cause: str = 'Ctrl-C') -> int:
     """Return the exit code of a Ctrl-C: echo's way to stop (0), else EXIT_INTERRUPTED."""
     if command == 'echo':
         return EXIT_OK
-    print(f'placement_operator: {command}: interrupted ({cause}) before an answer came',
-          file=sys.stderr)
+    _say(f'placement_operator: {command}: interrupted ({cause}) before an answer came')
     return EXIT_INTERRUPTED
 
 
@@ -645,7 +669,6 @@ def _domain_problem(environment: Any) -> Optional[str]:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
-    import os
     import re
     from rclpy.exceptions import NameValidationException
     from rclpy.impl.implementation_singleton import rclpy_implementation
@@ -657,16 +680,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         # "Failed to parse ROS arguments: Couldn't parse remap rule: '-r x'. Error: ..., at
         # /project/src/rcl/arguments.c:380": the first sentence.
         message = re.split(r'\. Error:|, at /', ' '.join(str(error).split()))[0]
-        print(f'placement_operator: {message}', file=sys.stderr)
+        _say(f'placement_operator: {message}')
         return EXIT_USAGE
     args = build_parser().parse_args(arguments)
     if args.command == 'localize' and len(args.ids) != len(args.bearings):
-        print(f'localize: {len(args.ids)} ids but {len(args.bearings)} bearings',
-              file=sys.stderr)
+        _say(f'localize: {len(args.ids)} ids but {len(args.bearings)} bearings')
         return EXIT_USAGE
     problem = _name_problem(args) or _domain_problem(os.environ)
     if problem is not None:
-        print(f'placement_operator: {problem}', file=sys.stderr)
+        _say(f'placement_operator: {problem}')
         return EXIT_USAGE
     timeout_s = 10.0 if args.timeout is None else args.timeout
     operator = None
@@ -693,14 +715,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         else:
             code = _echo(operator, args, args.timeout)
     except _Timeout as error:
-        print(f'placement_operator: {error}', file=sys.stderr)
+        _say(f'placement_operator: {error}')
         code = EXIT_TIMEOUT
     except KeyboardInterrupt as interrupt:
         code = _interrupted(args.command, _cause(interrupt))
     except NameValidationException as error:
         # A name _name_problem let through: a valid namespace too long for the service
         # names in it, say.
-        print(f'placement_operator: {_validation_message(error)}', file=sys.stderr)
+        _say(f'placement_operator: {_validation_message(error)}')
         code = EXIT_USAGE
     except RuntimeError as error:
         # A Ctrl-C whose KeyboardInterrupt was lost (see the shutdown module).

@@ -517,6 +517,47 @@ def test_plan_under_nohup_is_not_canceled_by_a_hang_up(plan_server, instance_fil
     assert outcome(plan_server, 'hup') == 'canceled'
 
 
+def closed_pipe():
+    """Return the write end of a pipe whose reader is gone (``| head`` done, ``| tee`` ended)."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    return write_end
+
+
+def test_plan_cancels_its_goal_when_its_output_pipe_is_gone(plan_server, instance_file):
+    # plan ... 2>&1 | tee log, then Ctrl-C: tee dies with it, and the operator's first line
+    # on stderr ('canceling the goal') raised BrokenPipeError: a traceback (into the closed
+    # pipe), and the goal ran on and deployed.
+    write_end = closed_pipe()
+    try:
+        process = subprocess.Popen(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace',
+             PLAN_NAMESPACE, 'plan', instance_file, '--time-limit', '1', '--frame-id', 'piped'],
+            env=isolated_env(), cwd=REPO_ROOT, stdin=subprocess.DEVNULL, stdout=write_end,
+            stderr=write_end, preexec_fn=catch_ctrl_c)
+    finally:
+        os.close(write_end)
+    with killed_at_the_end(process):
+        plan_server.wait_for_line('goal accepted: piped', timeout_s=30.0)
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=30.0) == 1
+    assert 'cancel request received: piped\n' in plan_server.output
+    assert outcome(plan_server, 'piped') == 'canceled'
+
+
+def test_echo_stops_with_0_when_its_reader_is_gone(computed):
+    # echo | head: once head had read enough, echo died in BrokenPipeError's traceback (exit 1).
+    write_end = closed_pipe()
+    try:
+        run = subprocess.run(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', NAMESPACE,
+             'echo'], env=isolated_env(), cwd=REPO_ROOT, stdin=subprocess.DEVNULL,
+            stdout=write_end, stderr=subprocess.PIPE, text=True, timeout=60.0)
+    finally:
+        os.close(write_end)
+    assert (run.returncode, run.stderr) == (0, '')
+
+
 def test_invalid_names_are_usage_errors(instance_file):
     # They had ended in rclpy's NameValidationException traceback (exit 1).
     cases = [

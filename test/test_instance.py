@@ -18,6 +18,7 @@ import json
 import math
 import os
 import time
+import tracemalloc
 
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
@@ -152,12 +153,17 @@ def test_errors_are_typed():
 
 @pytest.mark.parametrize('which', ['target_spacing_m', 'candidate_spacing_m'])
 @pytest.mark.parametrize('spacing', [1e-4, 1e-9, 1e-160, 1e-300, 5e-324])
-def test_absurd_spacing_is_refused_fast(which, spacing):
-    start = time.perf_counter()
-    with pytest.raises(TooLargeError, match='limit'):
-        _make(**{which: spacing})
-    # Nothing was allocated: a 1e-4 m grid alone would hold 10^8 points.
-    assert time.perf_counter() - start < 1.0
+def test_absurd_spacing_is_refused_before_allocating(which, spacing):
+    # Nothing was allocated: a 1e-4 m grid alone would hold 10^8 points (1.6 GB); the
+    # refusal peaks near 1 MB (numpy's arrays are traced, so a grid of 10^6 points is seen).
+    tracemalloc.start()
+    try:
+        with pytest.raises(TooLargeError, match='more than the limit of'):
+            _make(**{which: spacing})
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 16 * 2**20
 
 
 def test_size_limits():

@@ -147,7 +147,7 @@ def test_an_instance_with_a_custom_model_is_not_written_as_a_built_in_one(tmp_pa
 def test_errors_are_typed():
     with pytest.raises(InvalidWorkspaceError, match='Self-intersection'):
         _make(boundary=[[0, 0], [1, 1], [1, 0], [0, 1]])
-    with pytest.raises(SensorPlacementError):
+    with pytest.raises(InvalidWorkspaceError, match='obstacle 0 lies entirely outside'):
         _make(obstacles=[[[5, 5], [6, 5], [6, 6]]])
 
 

@@ -28,8 +28,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from sensor_placement_ros.core.errors import (
-    InvalidRequestError, SensorPlacementError, TriangulationError)
+from sensor_placement_ros.core.errors import InvalidRequestError, TriangulationError
 from sensor_placement_ros.core.triangulation import (
     batch_triangulate_pairs, bearing_rad, bearing_stddev_problem, chi2_p_value,
     covariance_to_pose_covariance, DEFAULT_MIN_ANGLE_RAD, Fix, MAX_BEARING_ABS_RAD,
@@ -543,9 +542,13 @@ def test_n_rays_estimate_behind_a_camera():
     flipped[2] += math.pi  # camera 2 reports the opposite ray
     with pytest.raises(TriangulationError, match='behind'):
         triangulate(sensors, flipped, 1e-3)
-    with pytest.raises(TriangulationError, match='no pair'):
-        triangulate(sensors, theta + math.pi, 1e-3)  # every camera looks away
-    with pytest.raises(SensorPlacementError):
+    # Every camera looks away: the three pairs meet behind a camera.
+    with pytest.raises(TriangulationError, match=r'no pair of the 3 rays intersects validly '
+                                                 r'\(0 pair\(s\) \(anti-\)parallel, 3 behind'):
+        triangulate(sensors, theta + math.pi, 1e-3)
+    # Three parallel rays: no pair meets at all.
+    with pytest.raises(TriangulationError, match=r'no pair of the 3 rays intersects validly '
+                                                 r'\(3 pair\(s\) \(anti-\)parallel, 0 behind'):
         triangulate(sensors, [theta[0], theta[0], theta[0]], 1e-3)
 
 

@@ -720,12 +720,13 @@ def test_diagnostics_period_changes_at_run_time_and_zero_stops_them(client):
         assert _set_parameter(client, 'diagnostics_period', 0.2).successful
         seen = []
 
-        def sixth(status):
+        def fifteenth(status):
             seen.append(status)
-            return len(seen) >= 6
+            return len(seen) >= 15
 
-        # Six statuses within 2 s: the new period, not the old 1 s.
-        client.diagnostic_status('placement_node: planner', timeout_s=2.0, accept=sixth)
+        # Fifteen statuses within 5 s: the new period (2.8-3 s for fifteen), not the old 1 s
+        # (at most six in 5 s) nor one above 1/3 s; the 2 s to spare are for a loaded machine.
+        client.diagnostic_status('placement_node: planner', timeout_s=5.0, accept=fifteenth)
     finally:
         assert _set_parameter(client, 'diagnostics_period', 1.0).successful
     assert not _set_parameter(client, 'diagnostics_period', -1.0).successful

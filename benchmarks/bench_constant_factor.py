@@ -16,12 +16,14 @@
 Speed of the constant-factor placement (paper Section III) on a large open workspace.
 
 A 100 m × 100 m workspace sampled at 0.25 m (401 × 401 = 160,801 targets); target: the
-paper's algorithm (k = 1) in under 1 s for U* = 25 m² (R = 5 m) and for smaller R.  The
-k = 7 trade-off (α = 1.5, β = 21) is timed for information.  Each time is the median over
-repeats of the whole ``constant_factor_placement`` call; ``select_centers`` alone is timed
-too.  ``achieved / U*`` is the largest own-disk U over the targets divided by U*, an upper
-bound on U(S, W)/U*; ``cameras / |C|`` is the count against the proven lower bound |C|.
-Run with ``python benchmarks/bench_constant_factor.py``; it prints a markdown table.
+paper's algorithm (k = 1) in under 1 s for U* = 25 m² (R = 5 m) and for smaller R, down to
+U* = 0.01 m² (2R = 0.2 m, below the grid spacing: every target is a center, the case that
+took 4–5 s while selectCenters ran one Python iteration per center).  The k = 7 trade-off
+(α = 1.5, β = 21) is timed for information.  Each time is the median over repeats of the
+whole ``constant_factor_placement`` call; ``select_centers`` alone is timed too.
+``achieved / U*`` is the largest own-disk U over the targets divided by U*, an upper bound
+on U(S, W)/U*; ``cameras / |C|`` is the count against the proven lower bound |C|.  Run
+with ``python benchmarks/bench_constant_factor.py``; it prints a markdown table.
 """
 
 import math
@@ -37,8 +39,9 @@ from sensor_placement_ros.core.placement.constant_factor import (
 SIDE_M = 100.0
 SPACING_M = 0.25
 TARGET_S = 1.0
-#: (U* [m²], k): R = 5 m, 2 m and 1 m with the paper's k = 1, and k = 7 for information.
-CASES = ((25.0, 1), (4.0, 1), (1.0, 1), (25.0, 7), (1.0, 7))
+#: (U* [m²], k): R = 5 m, 2 m, 1 m and 0.1 m with the paper's k = 1, and k = 7 for
+#: information.
+CASES = ((25.0, 1), (4.0, 1), (1.0, 1), (0.01, 1), (25.0, 7), (1.0, 7))
 
 
 def workspace_targets() -> np.ndarray:

@@ -22,6 +22,7 @@ the Lemma 1 argument itself is checked.
 """
 
 import math
+import sys
 
 from hypothesis import assume, given, settings, strategies as st
 import hypothesis.extra.numpy as hnp
@@ -32,9 +33,10 @@ from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import gdop_uncertainty
 from sensor_placement_ros.core.placement import solve
 from sensor_placement_ros.core.placement.constant_factor import (
-    CAMERA_ANGLES_RAD, CAMERA_RADIUS_RATIO, constant_factor_placement, COVERING_CENTERS,
-    COVERING_RADII, factors, FLOOR_CAP_M, LEMMA2_BOUND, LEMMA2_NUMERICAL_MAX, place_sensors,
-    select_centers, unit_disk_covering_radius)
+    _removal_limit, _select_centers, CAMERA_ANGLES_RAD, CAMERA_RADIUS_RATIO,
+    CENTER_SEPARATION_SLACK, constant_factor_placement, COVERING_CENTERS, COVERING_RADII,
+    factors, FLOOR_CAP_M, LEMMA2_BOUND, LEMMA2_NUMERICAL_MAX, place_sensors, select_centers,
+    unit_disk_covering_radius)
 import shapely
 
 FAST = settings(max_examples=40, deadline=None)
@@ -184,40 +186,176 @@ def test_factor_table():
 # ---------------------------------------------------------------------------------------------
 # selectCenters
 
+def _squared(points: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """(N, C) squared distances [m²] in the arithmetic of the algorithm: dx·dx + dy·dy."""
+    dx = points[:, None, 0] - centers[None, :, 0]
+    dy = points[:, None, 1] - centers[None, :, 1]
+    return dx * dx + dy * dy
+
+
+def _reference_greedy(points: np.ndarray, radius: float, order=None) -> list:
+    """Run the paper's selectCenters one point at a time: the first remaining in ``order``."""
+    limit = _removal_limit(radius)
+    order = np.arange(len(points)) if order is None else np.asarray(order)
+    remaining = np.ones(len(points), dtype=bool)
+    chosen = []
+    for index in order.tolist():
+        if remaining[index]:
+            chosen.append(index)
+            remaining &= ~(_squared(points, points[index:index + 1])[:, 0] < limit)
+    return chosen
+
+
 def test_select_centers_hand_cases():
-    # Exactly 2R apart: not removed (the paper removes d < 2R), so both are centers.
-    assert sorted(select_centers([[0.0, 0.0], [4.0, 0.0]], 2.0).tolist()) == [0, 1]
+    # Exactly 2R apart: removed.  The paper removes d < 2R, but feasibility here is
+    # U <= U*·(1 + 1e-12), under which Lemma 1 needs centers farther apart than
+    # 2R·√(1 + 1e-12): targets go when d² < (2R)²·(1 + 2e-12).
+    assert CENTER_SEPARATION_SLACK == 2e-12
+    assert select_centers([[0.0, 0.0], [4.0, 0.0]], 2.0).tolist() == [0]
+    assert select_centers([[0.0, 0.0], [4.0 * (1.0 + 5e-13), 0.0]], 2.0).tolist() == [0]
+    assert sorted(select_centers([[0.0, 0.0], [4.0 * (1.0 + 2e-12), 0.0]], 2.0).tolist()) == [0, 1]
     assert select_centers([[0.0, 0.0], [3.999, 0.0]], 2.0).tolist() == [0]
     # Duplicates and a single point.
     assert select_centers([[1.0, 1.0]] * 5, 0.5).tolist() == [0]
     assert select_centers([[7.0, -3.0]], 1.0).tolist() == [0]
-    # A line of points 1 m apart with 2R = 2.5: every third point.
+    # A line of points 1 m apart with 2R = 2.5 m, cells of 2.5 m (plus the margins): cell
+    # {6, 7} comes first (column ≡ 0 mod 3), then {0, 1, 2} and {8, 9} together, then
+    # {3, 4, 5}; each takes its first remaining point.
     line = np.column_stack([np.arange(10.0), np.zeros(10)])
-    assert select_centers(line, 1.25).tolist() == [0, 3, 6, 9]
+    assert select_centers(line, 1.25).tolist() == [6, 0, 9, 3]
+    assert _reference_greedy(line, 1.25, [6, 0, 9, 3]) == [6, 0, 9, 3]
 
 
 def _check_centers(points: np.ndarray, chosen: np.ndarray, radius: float) -> None:
+    """Assert (a) every target closer than D to a center, (b) the centers D apart (D² limit)."""
+    limit = _removal_limit(radius)
+    assert limit == (2.0 * radius) ** 2 * (1.0 + 2e-12)
     assert len(np.unique(chosen)) == len(chosen)
     centers = points[chosen]
-    between = _pairwise_distances(centers, centers)
+    between = _squared(centers, centers)
     np.fill_diagonal(between, np.inf)
-    assert np.all(between >= 2.0 * radius * (1.0 - 1e-12))
-    # Closer than 2R, as decided in the algorithm's squared arithmetic (exact ties may round).
-    assert np.all(_pairwise_distances(points, centers).min(axis=1) < 2.0 * radius * (1 + 1e-12))
+    assert np.all(between >= limit)
+    assert np.all(_squared(points, centers).min(axis=1) < limit)
+    # The same in plain distances: (b) more than 2R·√(1 + 1e-12) apart, (a) within 2R·(1 + 1e-12)
+    # (less 1e-15 for the rounding of d²).
+    distance = _pairwise_distances(centers, centers)
+    np.fill_diagonal(distance, np.inf)
+    assert np.all(distance > 2.0 * radius * math.sqrt(1.0 + 1e-12))
+    assert np.all(_pairwise_distances(points, centers).min(axis=1)
+                  <= 2.0 * radius * (1.0 + 1e-12) * (1.0 + 1e-15))
 
 
 cloud = hnp.arrays(float, st.tuples(st.integers(1, 80), st.just(2)),
                    elements=st.floats(-30.0, 30.0, allow_subnormal=False))
 lattice = hnp.arrays(np.int64, st.tuples(st.integers(1, 80), st.just(2)),
                      elements=st.integers(-12, 12)).map(lambda a: a.astype(float))
+# Many points per cell (up to four centers in one), exact 2R ties on the lattice.
+dense = st.tuples(st.integers(1, 400), st.integers(0, 2 ** 32 - 1),
+                  st.sampled_from([0.25, 0.5, 1.0])).map(
+    lambda a: np.round(np.random.default_rng(a[1]).uniform(0.0, 6.0, (a[0], 2)) / a[2]) * a[2])
 
 
 @FAST
-@given(st.one_of(cloud, lattice), st.floats(0.1, 20.0),
+@given(st.one_of(cloud, lattice, dense), st.floats(0.1, 20.0),
        st.floats(-1e5, 1e5, allow_subnormal=False))
 def test_select_centers_properties(points, radius, offset):
     points = points + offset
     _check_centers(points, select_centers(points, radius), radius)
+
+
+#: 9 batches, each at most 4 rounds with centers (4 points pairwise D apart fill a cell of
+#: side D·(1 + 1e-6)) and one that finds it empty.
+MAX_PASSES = 45
+
+
+@pytest.mark.parametrize('radius', [0.25, 0.5, 1.0, 1.25, 2.0])
+def test_no_two_centers_exactly_2r_apart_on_a_lattice(radius):
+    """A 0.25 m grid with 2R a multiple of its spacing: the ties are removed, not centers."""
+    axis = np.arange(0.0, 12.0, 0.25)
+    grid = np.column_stack([a.ravel() for a in np.meshgrid(axis, axis)])
+    chosen = select_centers(grid, radius)
+    _check_centers(grid, chosen, radius)
+    exact = _pairwise_distances(grid[chosen], grid[chosen]) == 2.0 * radius
+    assert not exact.any()
+
+
+@FAST
+@given(st.one_of(cloud, lattice, dense), st.sampled_from([0.1, 0.25, 0.5, 1.0, 1.5, 2.5, 7.0]))
+def test_select_centers_is_a_sequential_greedy(points, radius):
+    """
+    The batched rounds are the one-point-at-a-time greedy in the order of the result.
+
+    Against the reference (the paper's loop): run in the order of the returned centers (then
+    the rest) it picks exactly them; run in input order it picks another maximal set with the
+    same guarantees, and two maximal sets of points D apart are within a factor 5 in size
+    (an open disk of radius D holds at most 5 points pairwise D apart).  The nearest center
+    and its distance are the brute-force ones, ties to the center chosen first.
+
+    """
+    centers, nearest, distance, passes = _select_centers(points, radius)
+    rest = np.setdiff1d(np.arange(len(points)), centers)
+    assert _reference_greedy(points, radius, np.concatenate([centers, rest])) == centers.tolist()
+    reference = np.array(_reference_greedy(points, radius))
+    _check_centers(points, reference, radius)
+    _check_centers(points, centers, radius)
+    assert len(centers) <= 5 * len(reference) and len(reference) <= 5 * len(centers)
+    squared = _squared(points, points[centers])
+    np.testing.assert_array_equal(nearest, np.argmin(squared, axis=1))
+    np.testing.assert_array_equal(distance, np.sqrt(squared.min(axis=1)))
+    assert passes <= MAX_PASSES
+    # Deterministic: the same again, and on a copy.
+    again = _select_centers(points.copy(), radius)
+    for first, second in zip((centers, nearest, distance), again[:3]):
+        np.testing.assert_array_equal(first, second)
+
+
+@pytest.mark.parametrize('radius', [0.1, 0.3, 0.5, 0.75, 1.0, 5.0])
+def test_passes_do_not_grow_with_the_centers(radius):
+    """The Python-level loop count is bounded by a constant, not by |C| (160,000 here)."""
+    rng = np.random.default_rng(5)
+    axis = np.arange(0.0, 100.0, 0.25)
+    grid = np.column_stack([a.ravel() for a in np.meshgrid(axis, axis)])
+    for points in (grid, rng.uniform(0.0, 100.0, (50_000, 2))):
+        centers, _, _, passes = _select_centers(points, radius)
+        assert passes <= MAX_PASSES
+    assert len(_select_centers(grid, 0.1)[0]) == len(grid) == 160_000
+
+
+def _python_calls(function) -> int:
+    """Return the number of Python and C function calls made while running ``function``."""
+    calls = 0
+
+    def profile(frame, event, arg):
+        nonlocal calls
+        if event in ('call', 'c_call'):
+            calls += 1
+
+    sys.setprofile(profile)
+    try:
+        function()
+    finally:
+        sys.setprofile(None)
+    return calls
+
+
+def test_the_work_per_center_is_vectorised():
+    """
+    10,000 centers take no more function calls than 400: no per-center Python loop.
+
+    (The former loop, one iteration per center, made 3,741 and 90,141 calls; the batched
+    rounds make 860 for both.)  A count, not a timing, so the machine's load does not matter.
+
+    """
+    def grid(side):
+        axis = np.arange(float(side))
+        return np.column_stack([a.ravel() for a in np.meshgrid(axis, axis)])
+
+    small, large = grid(20), grid(100)
+    assert len(select_centers(small, 0.1)) == 400 and len(select_centers(large, 0.1)) == 10_000
+    calls_small = _python_calls(lambda: select_centers(small, 0.1))
+    calls_large = _python_calls(lambda: select_centers(large, 0.1))
+    assert calls_large <= 1.1 * calls_small
+    assert calls_large < 5_000
 
 
 # ---------------------------------------------------------------------------------------------
@@ -341,7 +479,9 @@ def _check_placement(points: np.ndarray, threshold: float, k: int, placement,
     disk = placement.target_disk
     to_disk = np.hypot(*(points - used[disk]).T)
     assert np.all(to_disk <= placement.disk_radii_m[disk] - margin + 1e-9)
-    assert np.all(placement.disk_radii_m <= 2.0 * radius * COVERING_RADII[k] * (1 + 1e-12)
+    # A target may be 2R·(1 + 1e-12) from its center (CENTER_SEPARATION_SLACK): 2e-12 more
+    # for the sub-disks of r(k) >= 1/2.
+    assert np.all(placement.disk_radii_m <= 2.0 * radius * COVERING_RADII[k] * (1 + 4e-12)
                   + margin)
     # Lemma 2 per disk and the α guarantee on the targets.
     cameras = placement.sensors.reshape(-1, 3, 2)
@@ -461,10 +601,14 @@ def test_lemma1_argument():
         assert np.all(gdop_uncertainty(a, b, center) > threshold)
     # The boundary case: both exactly at R and perpendicular gives exactly U*.
     assert gdop_uncertainty([radius, 0.0], [0.0, radius], [0.0, 0.0]) == pytest.approx(threshold)
-    # The disks D(c, R) are pairwise disjoint (interiors), so OPT >= |C|.
+    # Feasible in this package is U <= U*·(1 + 1e-12): then a camera of OPT lies within
+    # R·√(1 + 1e-12) of each center, and those closed disks are pairwise disjoint, so
+    # OPT >= |C|.
+    far = radius * math.sqrt(1.0 + 1e-12) * (1.0 + 1e-15)
+    assert gdop_uncertainty([far, 0.0], [0.0, far], [0.0, 0.0]) > threshold * (1.0 + 1e-12)
     between = _pairwise_distances(centers, centers)
     np.fill_diagonal(between, np.inf)
-    assert between.min() >= 2.0 * radius
+    assert between.min() > 2.0 * radius * math.sqrt(1.0 + 1e-12)
 
 
 # ---------------------------------------------------------------------------------------------

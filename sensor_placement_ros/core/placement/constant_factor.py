@@ -25,12 +25,17 @@ Algorithm, with R = √U*:
    center and drop every target closer than 2R to it.  The centers are pairwise ≥ 2R apart and
    every target is closer than 2R to one of them.  **Lemma 1:** the disks D(c, R) are disjoint
    and every feasible placement has a camera in each of them (two cameras farther than R from
-   c give U(c) ≥ d1·d2 > R²), so ``lower_bound = |C| ≤ OPT``.  (With centers exactly 2R apart
-   the closed disks touch; the count still holds: a camera at distance R from c serves c only
-   with a second one at most R from it, so a center whose open disk holds no camera uses two
-   on its circle, and a point lies on the circles of at most two centers ≥ 2R apart.  The
-   bound is against cameras anywhere in the plane, hence also against any candidate set,
-   visibility, D* or α*.)
+   c give U(c) ≥ d1·d2 > R²), so ``lower_bound = |C| ≤ OPT``.  The bound is against cameras
+   anywhere in the plane, hence also against any candidate set, visibility, D* or α*.
+   "Feasible" is the package's own test, U ≤ U*·(1 + 10⁻¹²) (``models``, the checker), under
+   which a camera of OPT need only lie within R·√(1 + 10⁻¹²) of c; so "2R" here is
+   2R·√(1 + :data:`CENTER_SEPARATION_SLACK`) with a slack of 2·10⁻¹²: targets are dropped
+   when d² < (2R)²·(1 + 2·10⁻¹²), the centers are farther apart than that in exact
+   arithmetic too (d² is computed to a few 10⁻¹⁶), and the closed disks of radius
+   R·√(1 + 10⁻¹²) around them are disjoint, which is Lemma 1's argument as it stands.  Two
+   targets exactly 2R apart are therefore not both centers.  The cost is a target up to
+   2R·(1 + 10⁻¹²) from its center, which Lemma 2's slack (U ≤ 1.375·r², against the 1.5·r²
+   used for α) absorbs many times over.
 2. :func:`place_sensors` (paper ``placeSensors``): each target is served by its nearest center
    (closer than 2R; the paper's W_i is every target closer than 2R, ours is the subset served
    by c_i, which can only shrink r_i).  With r_i the farthest served target, three cameras go
@@ -95,10 +100,10 @@ from ..errors import InvalidRequestError, TooLargeError
 from ..models import gdop_uncertainty
 
 __all__ = [
-    'CAMERA_ANGLES_RAD', 'CAMERA_RADIUS_RATIO', 'COVERING_CENTERS', 'COVERING_RADII',
-    'FLOOR_CAP_M', 'LEMMA2_BOUND', 'LEMMA2_NUMERICAL_MAX', 'ConstantFactorPlacement',
-    'constant_factor_placement', 'factors', 'place_sensors', 'select_centers',
-    'unit_disk_covering_radius',
+    'CAMERA_ANGLES_RAD', 'CAMERA_RADIUS_RATIO', 'CENTER_SEPARATION_SLACK', 'COVERING_CENTERS',
+    'COVERING_RADII', 'FLOOR_CAP_M', 'LEMMA2_BOUND', 'LEMMA2_NUMERICAL_MAX',
+    'ConstantFactorPlacement', 'constant_factor_placement', 'factors', 'place_sensors',
+    'select_centers', 'unit_disk_covering_radius',
 ]
 
 CAMERA_RADIUS_RATIO = (1.0 / 4.0) ** (1.0 / 3.0)
@@ -159,8 +164,11 @@ COVERING_CENTERS = {
 for _centers in COVERING_CENTERS.values():
     _centers.setflags(write=False)
 
+CENTER_SEPARATION_SLACK = 2e-12
+"""selectCenters drops targets with d² < (2R)²·(1 + this): see the module docstring."""
+
 _MAX_CELLS_PER_AXIS = 2 ** 30
-_SCAN_CHUNK = 256
+_CELL_MARGIN = 1e-6
 _PAIRS = ((0, 1), (0, 2), (1, 2))
 
 
@@ -228,76 +236,109 @@ def select_centers(targets: np.ndarray, radius_m: float) -> np.ndarray:
     """
     Return the indices of greedy centers: pairwise ≥ 2R apart, every target < 2R from one.
 
-    The paper's ``selectCenters`` with R = ``radius_m`` [m].  The "arbitrary remaining point"
-    is the first remaining one in the order of a 2R grid (rows, then columns, then input
-    order), so each step only touches the points of the 3 × 3 neighbouring cells.  Indices
-    index ``targets``, in the order the centers were chosen.
+    The paper's ``selectCenters`` with R = ``radius_m`` [m], "2R" meaning 2R·√(1 + 2·10⁻¹²)
+    (:data:`CENTER_SEPARATION_SLACK`; see the module docstring).  The "arbitrary remaining
+    point" is taken cell by cell on a grid of cells a little wider than 2R, in 9 batches of
+    cells far enough apart to be handled at once (see :func:`_select_centers`); the result
+    is deterministic.  Indices index ``targets``, in the order the centers were chosen.
 
     """
     points = _as_targets(targets)
     return _select_centers(points, _positive_finite(radius_m, 'radius_m'))[0]
 
 
-def _select_centers(points: np.ndarray,
-                    radius: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """
-    Return (center indices, nearest center per point, distance to it [m]).
-
-    Every center closer than 2R to a point lies in the point's 3 × 3 neighbourhood, so the
-    removal pass sees every such pair and can keep the nearest center on the way.
-
-    """
+def _removal_limit(radius: float) -> float:
+    """Return the squared removal distance (2R)²·(1 + slack) [m²] of selectCenters."""
     spacing = 2.0 * radius
-    limit = spacing * spacing
+    return spacing * spacing * (1.0 + CENTER_SEPARATION_SLACK)
+
+
+def _select_centers(points: np.ndarray,
+                    radius: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """
+    Return (center indices, nearest center per point, distance to it [m], passes).
+
+    The points are binned into square cells of side D·(1 + 10⁻⁶), D the removal distance
+    (the margin absorbs the rounding of the binning), so every point within D of a center
+    lies in the center's 3 × 3 neighbourhood.  Cells whose column and row agree mod 3 form
+    one of 9 batches: two cells of a batch are 3 or more columns or rows apart, so their
+    neighbourhoods are disjoint.  A batch is processed in rounds: each of its cells that
+    still holds a remaining point takes the first one (in input order) as a center, and all
+    points within D of the new centers are removed, the nearest center of every point in
+    their neighbourhoods updated on the way.  The centers of one round cannot see each other
+    (more than D apart, disjoint neighbourhoods), so this is the sequential greedy in the
+    order of the returned indices, and every point ends up a center or within D of an
+    earlier one.  A cell holds at most 4 points pairwise ≥ D apart (5 would need a side of
+    √2·D), so a batch takes at most 5 rounds, the last one finding it empty: ``passes``, the
+    Python-level loop count, is at most 45 whatever the number of centers.
+
+    """
+    limit = _removal_limit(radius)
     if not limit > 0.0:
         raise InvalidRequestError(f'radius_m {radius!r} is too small: (2R)^2 underflows')
-    keys, row = _grid_keys(points, points.min(axis=0), points.max(axis=0), spacing)
+    cell = math.sqrt(limit) * (1.0 + _CELL_MARGIN)
+    keys, row = _grid_keys(points, *_bounds(points), cell)
     order = np.argsort(keys, kind='stable')
     sorted_keys = keys[order]
-    cells, cell_of = np.unique(sorted_keys, return_inverse=True)
-    # For every occupied cell, the slices of the sorted points that make up the three rows of
-    # its 3 × 3 neighbourhood (each row of three cells is contiguous in the sorted order).
-    row_keys = cells[:, None] + np.array([-row, 0, row])[None, :]
-    lows = np.searchsorted(sorted_keys, row_keys - 1, side='left').tolist()
-    highs = np.searchsorted(sorted_keys, row_keys + 1, side='right').tolist()
-    cell_of = cell_of.tolist()
     xs = points[order, 0]
     ys = points[order, 1]
     count = len(points)
-    removed = np.zeros(count, dtype=bool)
+    # A point is removed once some center is closer than D: nearest_squared < limit.
     nearest = np.full(count, -1, dtype=np.int64)
     nearest_squared = np.full(count, np.inf)
+    # The batch of each sorted point, (column mod 3)·3 + (row mod 3), and the sorted
+    # positions grouped by batch (ascending, so in cell order and, within a cell, input
+    # order; a stable sort of small integers is a radix sort).
+    batch = ((sorted_keys % row % 3) * 3 + sorted_keys // row % 3).astype(np.uint8)
+    by_batch = np.argsort(batch, kind='stable')
+    bounds = np.searchsorted(batch[by_batch], np.arange(10)).tolist()
+    # The three rows of a cell's 3 × 3 neighbourhood, each contiguous in the sorted order.
+    rows = np.array([-row, 0, row])[:, None]
     chosen = []
-    position = 0
-    while True:
-        # Advance to the first remaining point; everything before ``position`` is removed.
-        while position < count:
-            chunk = removed[position:position + _SCAN_CHUNK]
-            first = int(chunk.argmin())
-            if not chunk[first]:
-                position += first
+    number = 0
+    passes = 0
+    for first, last in zip(bounds[:-1], bounds[1:]):
+        live = by_batch[first:last]
+        while True:
+            passes += 1
+            live = live[~(nearest_squared[live] < limit)]
+            if live.size == 0:
                 break
-            position += len(chunk)
-        if position >= count:
-            break
-        number = len(chosen)
-        chosen.append(position)
-        x, y, cell = xs[position], ys[position], cell_of[position]
-        for low, high in zip(lows[cell], highs[cell]):
-            dx = xs[low:high] - x
-            dy = ys[low:high] - y
-            squared = dx * dx + dy * dy
-            removed[low:high] |= squared < limit
-            closer = squared < nearest_squared[low:high]
-            np.putmask(nearest_squared[low:high], closer, squared)
-            np.putmask(nearest[low:high], closer, number)
-    centers = order[np.asarray(chosen, dtype=np.int64)]
+            live_keys = sorted_keys[live]
+            leads = np.ones(live.size, dtype=bool)
+            np.not_equal(live_keys[1:], live_keys[:-1], out=leads[1:])
+            picks = live[leads]
+            chosen.append(picks)
+            # Every sorted position in the new centers' neighbourhoods (disjoint, so no
+            # position repeats), row by row (ascending keys: fast searches), with its center.
+            row_keys = (live_keys[leads] + rows).ravel()
+            low = np.searchsorted(sorted_keys, row_keys - 1, side='left')
+            length = np.searchsorted(sorted_keys, row_keys + 1, side='right') - low
+            total = int(length.sum())
+            start = np.cumsum(length) - length
+            index = np.repeat(low - start, length)
+            index += np.arange(total)
+            owner = np.repeat(np.tile(np.arange(number, number + picks.size), 3), length)
+            dx = xs[index]
+            dx -= np.repeat(np.tile(xs[picks], 3), length)
+            dy = ys[index]
+            dy -= np.repeat(np.tile(ys[picks], 3), length)
+            dx *= dx
+            dy *= dy
+            squared = dx
+            squared += dy
+            closer = squared < nearest_squared[index]
+            hit = index[closer]
+            nearest_squared[hit] = squared[closer]
+            nearest[hit] = owner[closer]
+            number += picks.size
+    centers = order[np.concatenate(chosen)]
     # Back from the grid order to the input order.
     by_point = np.empty(count, dtype=np.int64)
     by_point[order] = nearest
     distance = np.empty(count)
     distance[order] = np.sqrt(nearest_squared)
-    return centers, by_point, distance
+    return centers, by_point, distance, passes
 
 
 def place_sensors(targets: np.ndarray, centers: np.ndarray, radius_m: float, *,
@@ -336,7 +377,7 @@ def constant_factor_placement(targets: np.ndarray, max_uncertainty: float,
     k = _check_cover_disks(cover_disks)
     margin = _non_negative_finite(margin_m, 'margin_m')
     radius = math.sqrt(threshold)
-    center_indices, nearest, distance = _select_centers(points, radius)
+    center_indices, nearest, distance, _ = _select_centers(points, radius)
     centers = points[center_indices]
     center_radii = _group_max(distance, nearest, len(centers))
 
@@ -465,10 +506,18 @@ def _check_representable(cameras: np.ndarray, disk_centers: np.ndarray,
             f'precision; shift the coordinates nearer the origin or raise max_uncertainty')
 
 
+def _bounds(points: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Return (low, high) corners of the points' bounding box [m], column by column."""
+    # A column's reduction is some 30 times faster than ``min(axis=0)`` of an (N, 2) array.
+    return (np.array([points[:, 0].min(), points[:, 1].min()]),
+            np.array([points[:, 0].max(), points[:, 1].max()]))
+
+
 def _extent(points: np.ndarray) -> float:
     """Return the diagonal of the points' bounding box [m] (inf if it overflows)."""
+    low, high = _bounds(points)
     with np.errstate(over='ignore'):
-        return float(np.hypot(*(points.max(axis=0) - points.min(axis=0))))
+        return float(np.hypot(*(high - low)))
 
 
 def _floor_radius(points: np.ndarray, base_m: float) -> float:
@@ -514,7 +563,7 @@ def _nearest_center(points: np.ndarray, centers: np.ndarray,
 
     """
     both = np.vstack([points, centers])
-    low, high = both.min(axis=0), both.max(axis=0)
+    low, high = _bounds(both)
     keys, row = _grid_keys(points, low, high, spacing)
     center_keys, _ = _grid_keys(centers, low, high, spacing)
     order = np.argsort(center_keys, kind='stable')

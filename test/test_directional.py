@@ -232,8 +232,9 @@ def test_the_exact_optimum_of_directional_cameras_equals_brute_force(seed):
                              model='constrained', min_angle_rad=math.pi / 6.0,
                              max_distance_m=1.0, field_of_view_rad=2.0 * math.pi / 3.0,
                              num_headings=4)
-    if not build_coverage(instance).coverable_targets().all():
-        pytest.skip('this seed leaves a target uncoverable')
+    # Seeds 0-2 leave every target coverable; a coverage that says otherwise is a failure
+    # (it had been a skip, which would have hidden it).
+    assert build_coverage(instance).coverable_targets().all()
     optimum = _directional_brute_force(instance)
     for formulation in ('windows', 'lazy'):
         result = solve_exact(instance, formulation=formulation, time_limit_s=30.0)

@@ -30,7 +30,9 @@
 Responses and messages are printed as YAML the way ``ros2 topic echo`` prints them (field
 names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
 the service answered with a failure (one line on stderr: the RESULT_* name and the message),
-3 when the service or the topic did not answer in time, 2 for a usage error (an invalid
+3 when the service or the topic did not answer in time or its node went away before it
+answered (it stopped, crashed or restarted: a second after it exits, about 20 s after a
+SIGKILL, when DDS gives it up), 2 for a usage error (an invalid
 ``--namespace``, ``--node-name``, ``--topic``, ``--ros-args`` or ``ROS_DOMAIN_ID`` too).
 ``plan`` sends the same request as a ``plan_placement`` goal: its feedback (stage, elapsed
 time, the solver's progress) goes to stderr line by line unless ``--quiet``, Ctrl-C (SIGTERM,
@@ -68,6 +70,58 @@ EXIT_INTERRUPTED = 130
 
 class _Timeout(Exception):
     """A service or topic did not answer in time."""
+
+
+#: How long the server of a request must be missing from the ROS graph before the request is
+#: given up [s] (a node that exits is missing within a second; one that is SIGKILLed only
+#: once DDS's participant lease runs out, 20 s with Fast DDS).
+SERVER_GONE_S = 1.0
+#: How often a wait looks at the ROS graph for the server [s].
+SERVER_CHECK_S = 0.5
+
+
+class _ServerWatch:
+    """
+    Tell whether the server a request went to is gone: stopped, crashed, or restarted.
+
+    ``is_ready``: the client's ``service_is_ready`` (or the action client's
+    ``server_is_ready``); ``service``: the fully qualified name of the service whose reply is
+    awaited.  A restarted node is ready again at once, but its reply writer is another one:
+    the writers of ``rr<service>Reply`` (the mangled name of the DDS middlewares) when the
+    request was sent are remembered, and the server counts as gone once none of them is
+    left.  Where that topic is not in the graph, readiness alone decides.
+    """
+
+    def __init__(self, node: Any, is_ready: Any, service: str, gone_message: str) -> None:
+        import time
+        self._node = node
+        self._is_ready = is_ready
+        self._topic = f'rr{service}Reply'
+        self.gone_message = gone_message
+        self._writers = self._reply_writers()
+        self._missing_since: Optional[float] = None
+        self._next_check = time.monotonic() + SERVER_CHECK_S
+
+    def _reply_writers(self) -> set:
+        try:
+            return {bytes(info.endpoint_gid) for info in
+                    self._node.get_publishers_info_by_topic(self._topic, no_mangle=True)}
+        except Exception:  # noqa: B902 - a middleware without this topic: readiness only
+            return set()
+
+    def check(self) -> None:
+        """Raise _Timeout with ``gone_message`` once the server was gone SERVER_GONE_S."""
+        import time
+        now = time.monotonic()
+        if now < self._next_check:
+            return
+        self._next_check = now + SERVER_CHECK_S
+        if self._is_ready() and (not self._writers or self._writers & self._reply_writers()):
+            self._missing_since = None
+        elif self._missing_since is None:
+            self._missing_since = now
+        elif now - self._missing_since >= SERVER_GONE_S:
+            raise _Timeout(self.gone_message)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -185,11 +239,13 @@ class _Operator:
             return ASSUMED_TIME_LIMIT_S
         return value if math.isfinite(value) and value > 0.0 else ASSUMED_TIME_LIMIT_S
 
-    def spin_until(self, future: Any, timeout_s: float) -> bool:
+    def spin_until(self, future: Any, timeout_s: float,
+                   watch: Optional[_ServerWatch] = None) -> bool:
         """
         Spin until ``future`` is done or ``timeout_s`` passed (in short rounds, for Ctrl-C).
 
-        A Ctrl-C that _INTERRUPTS holds is raised here, between two rounds.
+        A Ctrl-C that _INTERRUPTS holds is raised here, between two rounds, and so is the
+        _Timeout of a ``watch`` whose server is gone.
         """
         import time
         deadline = time.monotonic() + timeout_s
@@ -197,6 +253,8 @@ class _Operator:
         while not future.done() and time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=min(0.1, max(0.0, deadline - time.monotonic())))
             _INTERRUPTS.check()
+            if watch is not None and not future.done():
+                watch.check()
         return future.done()
 
     def call(self, service_type: Any, name: str, request: Any, timeout_s: float,
@@ -207,7 +265,10 @@ class _Operator:
             raise _Timeout(f'service {full_name} is not available after {timeout_s:g} s '
                            f'(is placement_node running, in this ROS_DOMAIN_ID and namespace?)')
         future = client.call_async(request)
-        if not self.spin_until(future, answer_timeout_s):
+        watch = _ServerWatch(self.node, client.service_is_ready, full_name,
+                             f'service {full_name} went away before it answered (the node '
+                             f'stopped or restarted?)')
+        if not self.spin_until(future, answer_timeout_s, watch):
             future.cancel()
             raise _Timeout(f'service {full_name} gave no answer within '
                            f'{answer_timeout_s:g} s')
@@ -345,7 +406,8 @@ def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
                timeout_s: float, answer_timeout: float, on_feedback: Any) -> int:
     """Send the goal of plan, wait for its result; cancel it on Ctrl-C or a timeout."""
     from sensor_placement_interfaces.action import PlanPlacement
-    goal = _Goal(operator, client.send_goal_async(goal_message, feedback_callback=on_feedback))
+    goal = _Goal(operator, client.send_goal_async(goal_message, feedback_callback=on_feedback),
+                 client, name)
     try:
         if not operator.spin_until(goal.sent, timeout_s):
             # The node may still take it: wait for its answer and cancel what it accepts,
@@ -355,7 +417,7 @@ def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
         if not goal.accepted():
             _say(_REJECTED)
             return EXIT_FAILED
-        if not operator.spin_until(goal.result, answer_timeout):
+        if not operator.spin_until(goal.result, answer_timeout, goal.watch):
             # Nobody waits for it any more: it must not run on and deploy.
             goal.cancel_and_wait()
             raise _Timeout(f'action {name} gave no result within {answer_timeout:g} s; '
@@ -391,12 +453,16 @@ _NOT_CANCELED = 'no cancel could be sent: if the node takes it, it runs and may 
 class _Goal:
     """The goal of plan: its request's future, then its handle and result future."""
 
-    def __init__(self, operator: _Operator, sent: Any) -> None:
+    def __init__(self, operator: _Operator, sent: Any, client: Any, name: str) -> None:
         self.operator = operator
         self.sent = sent
         self.handle: Any = None
         self.result: Any = None
         self.cancel_sent = False
+        self._client = client
+        self._name = name
+        #: Whether the server of the accepted goal is still there (see _ServerWatch).
+        self.watch: Optional[_ServerWatch] = None
 
     def accepted(self) -> bool:
         """Return whether the node accepted the goal (it has answered); ask for the result."""
@@ -405,6 +471,11 @@ class _Goal:
             if not handle.accepted:
                 return False
             self.handle, self.result = handle, handle.get_result_async()
+            self.watch = _ServerWatch(
+                self.operator.node, self._client.server_is_ready,
+                f'{self._name}/_action/get_result',
+                f'action {self._name} went away before the goal ended (the node stopped or '
+                f'restarted?)')
         return True
 
     def cancel_and_wait(self) -> bool:
@@ -412,7 +483,8 @@ class _Goal:
         if not self.cancel_sent:
             self.handle.cancel_goal_async()
             self.cancel_sent = True
-        return self.result.done() or self.operator.spin_until(self.result, CANCEL_WAIT_S)
+        return self.result.done() or self.operator.spin_until(self.result, CANCEL_WAIT_S,
+                                                              self.watch)
 
 
 def _cancel_late_goal(operator: _Operator, goal: _Goal) -> str:

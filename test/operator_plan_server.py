@@ -27,8 +27,9 @@ dash-separated tag whose words are:
 An accepted goal runs ``--run`` seconds (default 3) and succeeds (a real node would have
 deployed its network), unless a cancel stops it.  The server prints one line per event,
 ending in the goal's tag, so that a test can await it: ``plan server: ready``, ``goal request
-received: TAG``, ``goal accepted: TAG`` / ``goal rejected: TAG``, ``cancel request received:
-TAG``, ``outcome: canceled: TAG`` / ``outcome: succeeded: TAG``.
+received: TAG``, ``goal accepted: TAG`` / ``goal rejected: TAG``, ``goal executing: TAG``
+(the acceptance has been sent), ``cancel request received: TAG``, ``outcome: canceled: TAG`` /
+``outcome: succeeded: TAG``.
 
 """
 
@@ -86,6 +87,7 @@ def main() -> None:
 
     def execute(handle) -> PlanPlacement.Result:
         tag = handle.request.header.frame_id
+        say(f'goal executing: {tag}')
         result = PlanPlacement.Result()
         end = time.monotonic() + args.run
         while time.monotonic() < end:

@@ -558,6 +558,53 @@ def test_echo_stops_with_0_when_its_reader_is_gone(computed):
     assert (run.returncode, run.stderr) == (0, '')
 
 
+def test_compute_gives_up_when_the_node_goes_away_mid_call(tmp_path):
+    # The operator had waited out its whole answer timeout (3 x 20 s + 60 s here) for a node
+    # that had exited, and then said only that no answer came.
+    from benchmarks.instances import make_benchmark_instance
+    from sensor_placement_ros.core.instance import instance_to_dict
+    room = tmp_path / 'hard.yaml'
+    room.write_text(yaml.safe_dump(instance_to_dict(
+        make_benchmark_instance(500, 300, seed=1, sampling='grid'))))
+    with placement_node(str(tmp_path / 'deployment.json'), namespace='/opsgone') as node:
+        process = subprocess.Popen(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', 'opsgone',
+             'compute', str(room), '--algorithm', 'exact', '--time-limit', '20', '--no-deploy'],
+            env=isolated_env(), cwd=REPO_ROOT, stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        with killed_at_the_end(process):
+            node.wait_for_line('compute_placement: 500 targets', timeout_s=60.0)
+            node.popen.send_signal(signal.SIGINT)       # (the node exits: Ctrl-C, a crash)
+            out, err = process.communicate(timeout=100.0)
+    assert (process.returncode, out) == (3, ''), err
+    assert err == 'placement_operator: service /opsgone/compute_placement went away before it ' \
+        'answered (the node stopped or restarted?)\n'
+
+
+def test_plan_gives_up_when_the_node_is_killed_and_restarted_mid_goal(instance_file):
+    # A restarted node is there again at once, but it knows nothing of the goal: the operator
+    # had waited 3 x 1 s + 60 s for its result, then 30 s more for a cancel nobody received.
+    server_args = [PLAN_SERVER, '/opsrestart', '--run', '600']
+    with ros_process(server_args) as first:
+        first.wait_for_line('plan server: ready', timeout_s=30.0)
+        process = subprocess.Popen(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', 'opsrestart',
+             'plan', instance_file, '--time-limit', '1', '--quiet', '--frame-id', 'restart'],
+            env=isolated_env(), cwd=REPO_ROOT, stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        with killed_at_the_end(process):
+            first.wait_for_line('goal executing: restart', timeout_s=30.0)
+            time.sleep(1.0)     # (for the acceptance, sent, to reach the operator)
+            first.popen.kill()
+            first.popen.wait()
+            with ros_process(server_args) as second:
+                second.wait_for_line('plan server: ready', timeout_s=30.0)
+                out, err = process.communicate(timeout=150.0)
+    assert (process.returncode, out) == (3, ''), err
+    assert err == 'placement_operator: action /opsrestart/plan_placement went away before ' \
+        'the goal ended (the node stopped or restarted?)\n'
+
+
 def test_invalid_names_are_usage_errors(instance_file):
     # They had ended in rclpy's NameValidationException traceback (exit 1).
     cases = [

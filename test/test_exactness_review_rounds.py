@@ -19,7 +19,10 @@ Given a MIP start, HiGHS 1.16 (through PuLP) can report the optimum of the model
 Optimal, objective and dual bound 12) and still hand back the start's column values (13
 sensors).  ``exact._solve_rounds`` took ``len(placement)`` of an optimal round as a lower
 bound, so ``solve_exact(solver='highs')`` called the 13-sensor start proven optimal, with
-lower bound 13, in a room whose optimum is 12.
+lower bound 13, in a room whose optimum is 12.  With a ``mip_gap`` the same answer of every
+round (start values, bound 12) made the rounds spin until the time limit: 1,078 rounds in 30 s
+on paper-size grid seed 0 (optimum 13), ending 'at the time limit' with a 7.7 % gap for a
+requested 5 %.
 """
 
 import numpy as np
@@ -66,3 +69,14 @@ def test_the_reference_optimum_is_twelve(room):
     assert result.status == STATUS_OPTIMAL and result.num_sensors == OPTIMUM
     from sensor_placement_ros.core.coverage import check_placement
     assert check_placement(room, room.candidates[COVER_OF_13]).valid
+
+
+@pytest.mark.skipif('highs' not in available_solvers(), reason='needs highspy')
+@HIGHS_DEFECT
+def test_a_requested_gap_is_met_without_spinning_to_the_time_limit():
+    from benchmarks.instances import make_benchmark_instance
+    room = make_benchmark_instance(65, 80, seed=0, sampling='grid')
+    result = solve_exact(room, solver='highs', mip_gap=0.05, time_limit_s=3.0)
+    assert not result.details['timed_out']
+    assert result.lower_bound <= 13 <= result.num_sensors
+    assert (result.num_sensors - result.lower_bound) / result.num_sensors <= 0.05

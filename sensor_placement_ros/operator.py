@@ -137,9 +137,10 @@ def build_parser() -> argparse.ArgumentParser:
                              'absolute (default: placement_node); its '
                              'time_limit sets how long compute waits, status reads its '
                              'statuses')
-    parser.add_argument('--timeout', type=float, default=None,
+    parser.add_argument('--timeout', type=_seconds, default=None,
                         help='seconds to wait for the service or the first message '
-                             '(default: 10; compute also waits for its time limit)')
+                             '(default: 10; compute also waits for its time limit; echo '
+                             'without --once: 0 waits for ever)')
     commands = parser.add_subparsers(dest='command', required=True)
     compute = commands.add_parser('compute', help='compute (and deploy) a placement for an '
                                                   'instance file')
@@ -174,6 +175,17 @@ def build_parser() -> argparse.ArgumentParser:
     commands.add_parser('status', help='print the statuses of the node on /diagnostics (exit 1 '
                                        'when one is not OK)')
     return parser
+
+
+def _seconds(text: str) -> float:
+    """Return ``--timeout``'s value: a number of seconds >= 0 (inf: no limit), not NaN."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not value >= 0.0:
+        raise argparse.ArgumentTypeError(f'must be a number of seconds >= 0, got {text!r}')
+    return value
 
 
 def _add_placement_arguments(parser: argparse.ArgumentParser) -> None:

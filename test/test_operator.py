@@ -635,6 +635,21 @@ def test_invalid_names_are_usage_errors(instance_file):
             assert err == f'placement_operator: {message}\n', args
 
 
+@pytest.mark.parametrize('value', ['nan', '-1', 'abc'])
+def test_an_invalid_timeout_is_a_usage_error(value):
+    # nan had ended echo in a ValueError traceback (exit 1) and made assign give up at once
+    # ('not available after nan s', exit 3); with -1 echo --once waited for ever, assign
+    # gave up at once.
+    runs = [subprocess.run([ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--timeout', value,
+                            *command], env=isolated_env(), cwd=REPO_ROOT, capture_output=True,
+                           text=True, timeout=60.0)
+            for command in (['echo', '--once'], ['assign', '1', '1'])]
+    for run in runs:
+        assert (run.returncode, run.stdout) == (2, ''), run.stderr
+        assert run.stderr.splitlines()[-1] == 'placement_operator: error: argument --timeout: ' \
+            f'must be a number of seconds >= 0, got {value!r}'
+
+
 @pytest.mark.parametrize('value', ['abc', '300', '233', '-1', '1.5', ' '])
 def test_an_invalid_ros_domain_id_is_one_line(value):
     # 'abc' had been rcl's RCLError traceback, '300' an exit 1 with only Fast DDS's port

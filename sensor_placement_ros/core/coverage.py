@@ -65,10 +65,20 @@ class Coverage:
 
     def pair_valid(self, target_index: np.ndarray, candidate_i: np.ndarray,
                    candidate_j: np.ndarray) -> np.ndarray:
-        """Return a bool array: is the pair (i, j) valid for target t (broadcast indices)."""
+        """
+        Return a bool array: is the pair (i, j) valid for target t (broadcast indices).
+
+        A user's U need not be symmetric; its pair is evaluated as U(s_min(i, j),
+        s_max(i, j)), the order in which the checker tries the sensors of a placement listed
+        by candidate index, so that (i, j) and (j, i) always agree.
+
+        """
         target_index, candidate_i, candidate_j = np.broadcast_arrays(
             target_index, candidate_i, candidate_j)
         instance = self.instance
+        if instance.model.function not in (gdop_uncertainty, range_uncertainty):
+            candidate_i, candidate_j = (np.minimum(candidate_i, candidate_j),
+                                        np.maximum(candidate_i, candidate_j))
         valid, _ = pair_is_valid(instance.candidates[candidate_i],
                                  instance.candidates[candidate_j],
                                  instance.targets[target_index], instance.model,

@@ -22,7 +22,10 @@ bound, so ``solve_exact(solver='highs')`` called the 13-sensor start proven opti
 lower bound 13, in a room whose optimum is 12.  With a ``mip_gap`` the same answer of every
 round (start values, bound 12) made the rounds spin until the time limit: 1,078 rounds in 30 s
 on paper-size grid seed 0 (optimum 13), ending 'at the time limit' with a 7.7 % gap for a
-requested 5 %.
+requested 5 %.  The fault lies in HiGHS's presolve with a start (without presolve it returns
+the solution it found): a HiGHS MIP with a start now runs without presolve, the rounds take
+their bound from the solver's dual bound only, and a round that brings neither a better
+placement nor a higher bound ends them.
 """
 
 import numpy as np
@@ -43,13 +46,7 @@ def room():
     return make_benchmark_instance(65, 80, seed=2, sampling='uniform')
 
 
-#: Until exact.py stops trusting len(placement) of an optimal HiGHS round (strict: the test
-#: fails once it passes, so that the marker goes with the fix).
-HIGHS_DEFECT = pytest.mark.xfail(strict=True, reason='exact._solve_rounds takes len(placement) '
-                                 'of an optimal HiGHS round as a bound; HiGHS may return the '
-                                 'MIP start as its values')
-SOLVERS = [pytest.param(name, marks=HIGHS_DEFECT) if name == 'highs' else name
-           for name in ('highs', 'cbc', 'cpsat') if name in available_solvers()]
+SOLVERS = [name for name in ('highs', 'cbc', 'cpsat') if name in available_solvers()]
 
 
 @pytest.mark.parametrize('solver', SOLVERS)
@@ -72,7 +69,6 @@ def test_the_reference_optimum_is_twelve(room):
 
 
 @pytest.mark.skipif('highs' not in available_solvers(), reason='needs highspy')
-@HIGHS_DEFECT
 def test_a_requested_gap_is_met_without_spinning_to_the_time_limit():
     from benchmarks.instances import make_benchmark_instance
     room = make_benchmark_instance(65, 80, seed=0, sampling='grid')

@@ -615,6 +615,7 @@ def _solve_rounds(coverage: Coverage, solver: str, deadline: float, progress: Pr
             break
         rounds += 1
         started = time.monotonic()
+        bound_before = lower_bound
         values, round_bound, optimal = _solve_y_mip(
             solver, oracle.num_candidates, rows, remaining, best[0], progress, mip_gap)
         solve_time += time.monotonic() - started
@@ -629,11 +630,15 @@ def _solve_rounds(coverage: Coverage, solver: str, deadline: float, progress: Pr
             progress(f'round {rounds}: {len(placement)} sensors, {len(uncovered)} targets '
                      f'uncovered, {len(rows.supports)} rows, bound {lower_bound}')
         if len(uncovered) == 0:
-            offer(placement, f'{solver} round {rounds}')
-            if optimal and mip_gap == 0.0:
-                lower_bound = max(lower_bound, len(placement))
+            improved = offer(placement, f'{solver} round {rounds}')
             if not optimal:
                 timed_out = True
+                break
+            if not improved and lower_bound <= bound_before:
+                # The MIP's optimum (within the gap) on these rows, with its own bound: a
+                # next round would get the same answer.  The bound is the solver's dual
+                # bound, never len(placement): HiGHS 1.16 had handed back its start's values
+                # with the objective of a better solution.
                 break
             continue
         if not optimal and deadline - time.monotonic() <= 0.0:
@@ -689,7 +694,11 @@ class _HighsWithStart:
     Factory for a PuLP HiGHS solver that passes a start solution and forwards its log.
 
     HiGHS runs in a thread of its own (:func:`_run_interruptibly`): a Ctrl-C stops it at its
-    next MIP or simplex interrupt check and is raised once it has returned.
+    next MIP or simplex interrupt check and is raised once it has returned.  Given a start,
+    HiGHS 1.16 with presolve ends a MIP with status Optimal, the objective and dual bound of
+    a better solution, and the start's column values (paper-size uniform seed 2: objective
+    12, the 13-sensor start handed back, in its improving-solution callback too); without
+    presolve it returns the solution it found, so a MIP with a start runs without presolve.
 
     """
 
@@ -718,6 +727,8 @@ class _HighsWithStart:
                 lp.solverModel.setOptionValue(
                     'time_limit', max(0.01, deadline - time.monotonic()))
                 if start_values is not None:
+                    # With presolve, HiGHS 1.16 hands back the start's values (see above).
+                    lp.solverModel.setOptionValue('presolve', 'off')
                     solution = highspy.HighsSolution()
                     column = [0.0] * len(lp.variables())
                     for variable in lp.variables():

@@ -292,3 +292,71 @@ def test_dense_and_sparse_costs_make_the_same_moves(monkeypatch, seed):
         runs.append((found, search.best.tolist(), search._weight.tolist(), search.iterations))
     assert runs[0][3] == 300 and len(runs[0][0]) >= 1
     assert runs[0] == runs[1]
+
+
+# Lattice rooms at 0.1 m: collinear triples whose cross products round to ~1e-17, and pairs at
+# exactly 45 degrees, on both sides of the orientation test's thresholds.
+DECIMAL_ROOM = [[-0.5, -0.5], [1.5, -0.5], [1.5, 1.5], [-0.5, 1.5]]
+DECIMAL_LATTICE = np.array([[x / 10, y / 10] for x in range(11) for y in range(11)])
+
+
+@pytest.mark.parametrize('model, u_star, alpha, d_star', [
+    ('constrained', None, 0.0, 0.8), ('constrained', None, math.pi / 4, None),
+    ('range', math.sqrt(2.0), 0.0, None), ('range', 2.0, 0.0, 0.9)])
+def test_window_partners_are_exactly_the_valid_pairs(model, u_star, alpha, d_star):
+    # The orientation test and pair_is_valid's cross products round apart at the window's
+    # edges: partners there come from Coverage.pair_valid.  With alpha* = 0 about two thirds of
+    # the candidates of such rooms had other partners (collinear pairs whose cross products
+    # round to > 0); the 45 degree and U* edges are held to the same rule.
+    from sensor_placement_ros.core.instance import make_instance
+    differed = 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        instance = make_instance(
+            DECIMAL_ROOM, targets=DECIMAL_LATTICE[rng.choice(121, 15, replace=False)],
+            candidates=DECIMAL_LATTICE[rng.choice(121, 25, replace=False)], model=model,
+            max_uncertainty=u_star, min_angle_rad=alpha, max_distance_m=d_star)
+        coverage = build_coverage(instance)
+        assert coverage.window_only
+        search = SwapSearch(CutOracle(coverage))
+        columns = np.arange(instance.num_candidates)
+        for candidate in columns:
+            expected = coverage.pair_valid(np.arange(instance.num_targets)[:, None],
+                                           np.full((1, 1), candidate), columns[None, :])
+            differed += not np.array_equal(search.partners(candidate).astype(bool), expected)
+    assert differed == 0
+
+
+def test_a_target_whose_only_pair_is_collinear_up_to_rounding_does_not_stall_the_greedy():
+    # (0.1, 0.3) and (0.3, 0.9) are collinear with the origin, but their cross product rounds
+    # to 1.4e-17: with alpha* = 0 pair_is_valid (and the checker) take the pair, while their
+    # orientation gap is 0.  The greedy never saw a pair there and looped for ever.
+    from sensor_placement_ros.core.instance import make_instance
+    from sensor_placement_ros.core.placement.exact import solve_exact
+    instance = make_instance([[-1.0, -1.0], [2.0, -1.0], [2.0, 2.0], [-1.0, 2.0]],
+                             targets=[[0.0, 0.0], [1.5, 1.5]],
+                             candidates=[[0.1, 0.3], [0.3, 0.9], [1.5, 0.8], [0.8, 1.5]],
+                             model='constrained', max_distance_m=1.0)
+    coverage = build_coverage(instance)
+    assert coverage.pair_valid(0, 0, 1)
+    search = SwapSearch(CutOracle(coverage))
+    assert search.partners(0)[0, 1] == 1 and search.partners(1)[0, 0] == 1
+    assert search.greedy().tolist() == [0, 1, 2, 3]
+    result = solve_exact(instance, time_limit_s=10.0)
+    assert result.num_sensors == brute_force(instance)[0] == 4 and result.check.valid
+
+
+def test_the_greedy_ends_when_every_candidate_is_placed(monkeypatch):
+    # Should partners ever miss a target's pairs (a user model that answers differently in
+    # two calls), the greedy stops once every candidate is placed instead of looping.
+    import threading
+    instance = next(found for found in (random_instance(seed, MODELS['constrained'], 6, 7)
+                                        for seed in range(100)) if found is not None)
+    search = SwapSearch(CutOracle(build_coverage(instance)))
+    monkeypatch.setattr(search, 'partners',
+                        lambda candidate: np.zeros(search.visible.shape, dtype=np.int8))
+    found = []
+    worker = threading.Thread(target=lambda: found.append(search.greedy()), daemon=True)
+    worker.start()
+    worker.join(60.0)       # a guard against the old endless loop, not a timing
+    assert not worker.is_alive() and len(found) == 1

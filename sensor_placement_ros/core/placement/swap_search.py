@@ -27,7 +27,9 @@ passes the root LP's y values) that breaks its near ties and orders its pruning.
 For candidate p, ``partners(p)[t, c]`` says whether (p, c) is a valid pair for target t; the
 covered targets of a placement P are those where some p ∈ P has a partner in P.  For the
 angle-window models partners come from the orientations (with pair_is_valid's 1e-9 rad
-tolerance); otherwise from ``Coverage.pair_valid``.  A move's cost needs, for every placed
+tolerance), and from ``Coverage.pair_valid`` where the two may round apart (at the window's
+edges, at a zero gap), so that they are exactly the valid pairs; otherwise from
+``Coverage.pair_valid``.  A move's cost needs, for every placed
 sensor i, the targets that only pairs with i cover: they follow from the pair counts
 ``total[t, j]`` = Σ_{p ∈ P} partners(p)[t, j] of the placed j (k·T numbers, no k·T·k array
 when partners are symmetric, as they are for the window models).  Every placement it returns
@@ -42,15 +44,41 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .cuts import CutOracle
+from ..models import ANGLE_TOLERANCE_RAD
 
 __all__ = ['SwapSearch', 'GREEDY_PRIORITY_WEIGHT']
 
 #: Weight of the priority (e.g. the root LP's y) in the greedy's gain; a completed pair is 1000.
 GREEDY_PRIORITY_WEIGHT = 100.0
+#: How far the orientation gap of a pair and pair_is_valid's angle test may round apart [rad]
+#: (both are within a few 1e-16 of the true angle).
+ROUNDING_RAD = 1e-12
 #: Up to this many (sensor, target) numbers (k · T) a move's costs are evaluated densely: at
 #: paper size (k ≈ 10, T = 65) 118 against 149 µs a move over the 20 benchmark rooms (argmin
 #: by method included); at 500 × 300 and beyond the sparse evaluation is 1.4-3.4x faster.
 DENSE_COST_MAX_ELEMENTS = 2000
+
+
+def _edge_of_window(gap: np.ndarray, alpha: float, u_star_edge: bool) -> np.ndarray:
+    """
+    Return where the orientation test of a pair may disagree with Coverage.pair_valid.
+
+    That is within :data:`ROUNDING_RAD` of pair_is_valid's angle threshold α* − 1e-9; with
+    ``u_star_edge`` (the range model's U*, tested on U = 1/|sin|, not on the angle) anywhere
+    from there up to α* + ROUNDING_RAD; and, when the threshold is at most 0, at a zero gap: a
+    pair collinear in exact arithmetic can have a cross product that rounds to 1e-17 (valid for
+    pair_is_valid) and a zero orientation gap (the greedy, never seeing such a pair, had looped
+    for ever when it was a target's only one).
+
+    """
+    low = alpha - ANGLE_TOLERANCE_RAD
+    lower = low - ROUNDING_RAD
+    upper = alpha + ROUNDING_RAD if u_star_edge else low + ROUNDING_RAD
+    # (lower, upper) as one comparison.
+    near = np.abs(gap - 0.5 * (lower + upper)) < 0.5 * (upper - lower)
+    if low <= ROUNDING_RAD:
+        near |= gap < ROUNDING_RAD
+    return near
 
 
 class SwapSearch:
@@ -67,6 +95,9 @@ class SwapSearch:
         self.symmetric = bool(coverage.window_only)
         self.orientation = np.mod(coverage.directions_rad, np.pi)
         self.alpha = coverage.min_angle_rad
+        instance = coverage.instance
+        self._u_star_edge = bool(instance.model.angle_only
+                                 and math.isfinite(instance.max_uncertainty))
         self.rng = np.random.default_rng(seed)
         self._cache: 'OrderedDict[int, np.ndarray]' = OrderedDict()
         self._cache_limit = max(8, cache_bytes // max(1, self.visible.size))
@@ -84,14 +115,22 @@ class SwapSearch:
         result = np.zeros(self.visible.shape, dtype=np.int8)
         rows = np.flatnonzero(seen)
         if len(rows):
+            columns = np.arange(self.num_candidates)
             if self.window_only:
                 gap = np.abs(self.orientation[rows] - self.orientation[rows, candidate][:, None])
                 gap = np.minimum(gap, np.pi - gap)
                 # A zero gap (a duplicate, or the target between or beyond both on one
                 # line) never triangulates, whatever α* (pair_is_valid's rule).
-                valid = (gap >= self.alpha - 1e-9) & (gap > 0.0) & self.visible[rows]
+                valid = (gap >= self.alpha - ANGLE_TOLERANCE_RAD) & (gap > 0.0) \
+                    & self.visible[rows]
+                # Where the orientations and pair_is_valid's cross products may round apart,
+                # Coverage.pair_valid decides, so that partners are exactly the valid pairs.
+                near = _edge_of_window(gap, self.alpha, self._u_star_edge)
+                if near.any():
+                    row, column = np.nonzero(near)
+                    valid[row, column] = self.oracle.coverage.pair_valid(
+                        rows[row], columns[column], np.full(len(row), candidate))
             else:
-                columns = np.arange(self.num_candidates)
                 valid = self.oracle.coverage.pair_valid(rows[:, None], columns[None, :],
                                                         np.full((1, 1), candidate))
             valid[:, candidate] = False
@@ -116,7 +155,7 @@ class SwapSearch:
         covered = np.zeros(self.num_targets, dtype=bool)
         coverable = np.zeros(self.num_targets, dtype=bool)
         coverable[self.oracle.entry_target] = True
-        while not covered[coverable].all():
+        while not covered[coverable].all() and len(placed) < self.num_candidates:
             open_rows = ~covered & coverable
             gain = (total[open_rows] > 0).sum(axis=0) * 1000.0 \
                 + self.visible[open_rows].sum(axis=0) + bonus \

@@ -117,6 +117,10 @@ SWAP_SLICE_MIN_SHARE = 0.0625
 SWAP_SLICE_MIN_GAP = 2
 #: Seconds PuLP needs per nonzero to hand a model to CBC (MPS file, measured on 2 cores).
 CBC_TRANSFER_S_PER_NONZERO = 2.0e-4
+#: CBC's "infeasible" for a (always feasible) model is taken as a time-out when the call
+#: used at least this share of its limit: its preprocessing cut short by a budget of a
+#: fraction of a second says so (14 of 72 runs at 0.15-0.4 s limits on a loaded machine).
+CBC_CUT_SHORT_SHARE = 0.5
 #: Lazy rows added per round of the MIP back-ends (most uncovered targets first).
 ROUND_CUTS = 50
 #: After a first round whose optimum leaves targets uncovered, these back ends get the whole
@@ -774,6 +778,7 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
         backend = pulp.PULP_CBC_CMD(msg=False, timeLimit=round(max(0.05, budget), 2),
                                     warmStart=start_values is not None, logPath=log_path,
                                     gapRel=mip_gap if mip_gap > 0.0 else None)
+    started = time.monotonic()
     try:
         problem.solve(backend)
     except pulp.PulpSolverError as error:
@@ -793,6 +798,14 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
     if optimal:
         bound = float(pulp.value(problem.objective) or 0.0) if bound is None else bound
     if problem.status == pulp.LpStatusInfeasible:
+        if solver == 'cbc' and time.monotonic() - started >= CBC_CUT_SHORT_SHARE * time_limit_s:
+            # The model is feasible (every candidate placed satisfies it): CBC's
+            # preprocessing, cut short by a budget of a fraction of a second (the last round
+            # before the deadline, a loaded machine), says 'infeasible'.  A time-out, then.
+            if progress is not None:
+                progress('cbc: preprocessing cut short by the time limit says infeasible; '
+                         'taken as a time-out')
+            return None, None, False
         raise SolverError(f'{solver} reports the model infeasible (the coverability check '
                           f'passed, so this is a solver failure)')
     return (values if has_solution else None), bound, optimal

@@ -12,7 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A Ctrl-C during a PuLP HiGHS MIP stops it and reaches the caller as KeyboardInterrupt."""
+"""
+How the PuLP MIP back ends end when something goes wrong.
+
+A Ctrl-C stops a HiGHS MIP and reaches the caller as KeyboardInterrupt; CBC cut short by its
+time limit, saying 'infeasible', is a time-out.
+"""
 
 import os
 import signal
@@ -58,3 +63,39 @@ def test_a_ctrl_c_stops_a_highs_mip_and_is_raised(capfd, with_progress):
     assert 'KeyboardInterrupt' not in '\n'.join(lines)
     if with_progress:
         assert any('HiGHS' in line for line in lines)      # the log still reached progress
+
+
+def _cbc_says_infeasible(monkeypatch, after_s: float) -> None:
+    """Make every CBC solve report 'infeasible' after ``after_s`` (its preprocessing's fault)."""
+    real_solve = pulp.LpProblem.solve
+
+    def solve(problem, solver=None, **kwargs):
+        status = real_solve(problem, solver, **kwargs)
+        if isinstance(solver, pulp.PULP_CBC_CMD):
+            time.sleep(after_s)
+            problem.status = pulp.LpStatusInfeasible
+            problem.sol_status = pulp.LpSolutionInfeasible
+            return problem.status
+        return status
+
+    monkeypatch.setattr(pulp.LpProblem, 'solve', solve)
+
+
+def test_cbc_cut_short_saying_infeasible_is_a_time_out(monkeypatch):
+    # CBC's preprocessing, cut short by a budget of a fraction of a second, said the (always
+    # feasible) model was infeasible: solve_exact raised SolverError and lost its incumbent.
+    from benchmarks.instances import make_benchmark_instance
+    room = make_benchmark_instance(65, 80, seed=2, sampling='grid')
+    _cbc_says_infeasible(monkeypatch, after_s=1.0)
+    result = exact.solve_exact(room, solver='cbc', time_limit_s=1.5)
+    assert result.status == 'feasible' and result.check.valid
+    assert result.details['timed_out'] and 'at the time limit' in result.message
+    problem, y = _hard_cover(40, 200)
+    assert exact._run_pulp(problem, y, 'cbc', 1.5, None, None, 0.0) == (None, None, False)
+
+
+def test_cbc_saying_infeasible_early_is_still_a_solver_failure(monkeypatch):
+    problem, y = _hard_cover(40, 200)
+    _cbc_says_infeasible(monkeypatch, after_s=0.0)
+    with pytest.raises(exact.SolverError, match='cbc reports the model infeasible'):
+        exact._run_pulp(problem, y, 'cbc', 30.0, None, None, 0.0)

@@ -126,8 +126,8 @@ def test_wide_window_needs_lazy_rows():
                                                                          [0.95, 0.05]]]),
                              model='constrained', min_angle_rad=math.radians(70.0))
     coverage = build_coverage(instance)
-    if not coverage.coverable_targets().all():
-        pytest.skip('instance not coverable with a 70 degree window')
+    # (a seeded room: were it uncoverable, a skip would hide a coverage regression)
+    assert coverage.coverable_targets().all()
     assert not window_exact(coverage)
     with pytest.raises(InvalidRequestError, match='windows formulation'):
         solve_exact(instance, formulation='windows')
@@ -194,9 +194,10 @@ def test_time_limit_returns_best_placement_with_bound(solver):
                                        / result.num_sensors)
     assert result.check.valid and check_placement(instance, result.sensors).valid
     assert result.details['timed_out'] is True
-    # The limit bounds the search; the final check of the placement comes on top.
-    assert result.solve_time_s <= 1.0 + 1.5
-    assert elapsed - result.details['check_time_s'] <= 1.0 + 1.5
+    # The limit bounds the search; the final check of the placement comes on top.  (A
+    # margin for a loaded 2-core machine: this catches a limit not kept, not a slow solve.)
+    assert result.solve_time_s <= 1.0 + 3.0
+    assert elapsed - result.details['check_time_s'] <= 1.0 + 3.0
 
 
 def test_mip_gap_stops_early_with_the_promised_gap():

@@ -301,14 +301,6 @@ class CutOracle:
         index = np.repeat(low - starts[:-1], lengths) + np.arange(starts[-1])
         return starts, source[index]
 
-    def window_uncovered(self, values: np.ndarray) -> np.ndarray:
-        """Return the mask of targets a 0/1 placement leaves uncovered by the window test."""
-        window, total = self.masses(values)
-        inside = self.maximal & (window >= total[self.entry_target] - 0.5)
-        uncovered = total < 1.5
-        uncovered[self.entry_target[inside]] = True
-        return uncovered
-
     def uncovered(self, placed: np.ndarray, chunk_elements: int = 2_000_000) -> np.ndarray:
         """Return the targets (indices) with no valid pair among the ``placed`` candidates."""
         placed = np.unique(np.asarray(placed, dtype=np.int64))

@@ -82,7 +82,7 @@ from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequ
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      UnknownSensorError)
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file
-from .instance import Instance, instance_to_dict, model_settings_problem
+from .instance import Instance, instance_to_dict, model_settings_problem, read_threshold
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty, UncertaintyModel)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
@@ -165,19 +165,6 @@ def _finite_or_zero(value: float) -> float:
     return float(value) if math.isfinite(value) else 0.0
 
 
-def _threshold(data: Mapping[str, Any], key: str) -> float:
-    """Return the instance's ``key`` as make_instance reads it: 0 or missing is inf."""
-    value = data.get(key)
-    if value is None:
-        return math.inf
-    number = real_number(value, InvalidRequestError,
-                         f'the instance {key} must be a number, got {shown(value)}')
-    if math.isnan(number) or number < 0.0:
-        raise InvalidRequestError(f'the instance {key} must be a non-negative number, got '
-                                  f'{shown(value)}')
-    return number if number > 0.0 else math.inf
-
-
 def _model_settings(data: Mapping[str, Any],
                     model: UncertaintyModel) -> Tuple[float, float, float]:
     """
@@ -188,8 +175,10 @@ def _model_settings(data: Mapping[str, Any],
     other settings (a negative U* or D* had been read as none, α* ≥ π/2 as a window no pair
     meets, ``true`` as 1 rad).
     """
-    u_star = _threshold(data, 'max_uncertainty')
-    d_star = _threshold(data, 'max_distance')
+    u_star = read_threshold(data.get('max_uncertainty'), 'the instance max_uncertainty',
+                            zero_means_none=True)
+    d_star = read_threshold(data.get('max_distance'), 'the instance max_distance',
+                            zero_means_none=True)
     value = data.get('min_angle')
     alpha = 0.0 if value is None else real_number(
         value, InvalidRequestError, f'the instance min_angle must be a number, got '

@@ -74,6 +74,7 @@ from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
 
 __all__ = ['Instance', 'make_instance', 'instance_from_dict', 'check_instance_format',
+           'read_threshold',
            'instance_to_dict', 'default_num_headings', 'MAX_NUM_HEADINGS',
            'load_instance', 'read_document', 'save_instance',
            'model_settings_problem', 'DEFAULT_LIMITS', 'SizeLimits', 'MAX_FILE_BYTES',
@@ -206,7 +207,13 @@ def _points(points: Any, what: str) -> np.ndarray:
     return xy_rows(points, InvalidRequestError, what)
 
 
-def _threshold(value: Optional[float], what: str, zero_means_none: bool) -> float:
+def read_threshold(value: Any, what: str, zero_means_none: bool) -> float:
+    """
+    Return a threshold (U*, D*) as make_instance reads it: None (and, if so asked, 0) is inf.
+
+    Anything else must be a real number >= 0 (no booleans); InvalidRequestError naming
+    ``what`` otherwise.
+    """
     if value is None:
         return math.inf
     number = real_number(value, InvalidRequestError,
@@ -280,14 +287,14 @@ def make_instance(boundary: Sequence[Sequence[float]],
     """
     workspace = Workspace.from_coordinates(boundary, obstacles)
     uncertainty_model = model if isinstance(model, UncertaintyModel) else get_model(model)
-    u_star = _threshold(max_uncertainty, 'max_uncertainty', zero_means_none=True)
+    u_star = read_threshold(max_uncertainty, 'max_uncertainty', zero_means_none=True)
     alpha = real_number(min_angle_rad, InvalidRequestError,
                         f'min_angle must be a number, got {shown(min_angle_rad)}')
     if not (0.0 <= alpha < 0.5 * math.pi):
         raise InvalidRequestError(
             f'min_angle must be in [0, pi/2) rad so that [min_angle, pi - min_angle] is a '
             f'non-empty window, got {shown(min_angle_rad)}')
-    d_star = _threshold(max_distance_m, 'max_distance', zero_means_none=True)
+    d_star = read_threshold(max_distance_m, 'max_distance', zero_means_none=True)
     problem = model_settings_problem(uncertainty_model, u_star, alpha, d_star)
     if problem is not None:
         raise InvalidRequestError(problem)
@@ -545,7 +552,7 @@ def check_instance_format(data: Any) -> None:
         if key.endswith('_spacing'):
             if data.get(key) is not None:
                 _spacing(data[key], key)
-        elif math.isinf(_threshold(data.get(key), key, zero_means_none=False)) and \
+        elif math.isinf(read_threshold(data.get(key), key, zero_means_none=False)) and \
                 data.get(key) is not None:
             # 1e400 is read as inf, which would mean no limit at all.
             raise InvalidRequestError(f'{key} must be finite (0 or null: none), got '

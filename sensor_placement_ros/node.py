@@ -62,7 +62,7 @@ import signal
 import threading
 import time
 import traceback
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -645,31 +645,7 @@ class PlacementNode(Node):
                 self.get_logger().warning(f'deployment file damaged: {loaded.load_warning}')
         unchecked = ''
         if loaded is not None and workspace_file:
-            try:
-                same = self._same_workspace(loaded, workspace_file)
-            except Exception as error:  # noqa: B902 - a broken file keeps the network that exists
-                same = True
-                unchecked = (f'workspace_file {workspace_file} is unusable '
-                             f'({error_message(error)}); the network loaded from '
-                             f'{loaded.source} is served without being checked against it')
-            frame_id = self._values['frame_id']
-            if not same:
-                self.get_logger().info(f'{workspace_file} differs from the workspace of '
-                                       f'{loaded.source}; recomputing')
-                loaded = None
-            elif not unchecked and loaded.frame_id != frame_id:
-                if loaded.algorithm == 'surveyed':
-                    # Measured positions are not recomputed; they stay in their own frame.
-                    self.get_logger().warning(
-                        f'the surveyed network of {loaded.source} stays in its frame '
-                        f'{loaded.frame_id!r}; the frame_id parameter ({frame_id!r}) applies '
-                        f'to computed placements')
-                else:
-                    self.get_logger().info(
-                        f'the network of {workspace_file} in {loaded.source} is in frame '
-                        f'{loaded.frame_id!r}, the frame_id parameter is {frame_id!r}; '
-                        f'recomputing')
-                    loaded = None
+            loaded, unchecked = self._check_loaded(loaded, workspace_file)
         if loaded is not None:
             self._deploy(loaded, persist=False)
             self.get_logger().info(
@@ -690,6 +666,39 @@ class PlacementNode(Node):
             except BaseException:
                 self._compute_lock.release()
                 raise
+
+    def _check_loaded(self, loaded: Deployment,
+                      workspace_file: str) -> Tuple[Optional[Deployment], str]:
+        """
+        Return (the loaded network to serve, None to recompute; why it is served unchecked).
+
+        A network computed from another content than ``workspace_file``'s, or in another
+        frame than the frame_id parameter (unless surveyed: measured positions stay in their
+        frame), is recomputed; one that the unreadable file cannot check is served.
+        """
+        try:
+            same = self._same_workspace(loaded, workspace_file)
+        except Exception as error:  # noqa: B902 - a broken file keeps the network that exists
+            return loaded, (f'workspace_file {workspace_file} is unusable '
+                            f'({error_message(error)}); the network loaded from '
+                            f'{loaded.source} is served without being checked against it')
+        frame_id = self._values['frame_id']
+        if not same:
+            self.get_logger().info(f'{workspace_file} differs from the workspace of '
+                                   f'{loaded.source}; recomputing')
+            return None, ''
+        if loaded.frame_id == frame_id:
+            return loaded, ''
+        if loaded.algorithm == 'surveyed':
+            self.get_logger().warning(
+                f'the surveyed network of {loaded.source} stays in its frame '
+                f'{loaded.frame_id!r}; the frame_id parameter ({frame_id!r}) applies to '
+                f'computed placements')
+            return loaded, ''
+        self.get_logger().info(
+            f'the network of {workspace_file} in {loaded.source} is in frame '
+            f'{loaded.frame_id!r}, the frame_id parameter is {frame_id!r}; recomputing')
+        return None, ''
 
     def _same_workspace(self, deployment: Deployment, workspace_file: str) -> bool:
         """Return whether ``deployment`` was computed from ``workspace_file`` (may raise)."""

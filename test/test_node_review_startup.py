@@ -31,15 +31,20 @@ pytestmark = pytest.mark.ros_graph
 CROSSED = dict(SMALL_INSTANCE, boundary=[[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]])
 
 
+def _latched(namespace):
+    """Return the deployed network latched on ``namespace``'s deployed_sensors topic."""
+    helper = NodeClient('startup_review_client', namespace=namespace.strip('/'))
+    try:
+        return helper.first_message(SensorArray, 'deployed_sensors')
+    finally:
+        helper.close()
+
+
 def _first_run(workspace, path, arguments, namespace):
     """Run the node once: it computes ``workspace`` and persists it; return the network."""
     with placement_node(path, *arguments, namespace=namespace) as first:
         first.wait_for_line(f'sensors for {workspace}', timeout_s=60.0)
-        helper = NodeClient('startup_review_client', namespace=namespace.strip('/'))
-        try:
-            latched = helper.first_message(SensorArray, 'deployed_sensors')
-        finally:
-            helper.close()
+        latched = _latched(namespace)
         assert first.interrupt() == 0
     return latched
 
@@ -95,11 +100,7 @@ def test_a_restart_with_another_frame_id_recomputes_the_workspace_file_in_it(tmp
                                     timeout_s=5.0)
         assert "in frame 'map'" in line
         second.wait_for_line(f'sensors for {workspace}', timeout_s=60.0)
-        helper = NodeClient('startup_review_client', namespace='reframed')
-        try:
-            again = helper.first_message(SensorArray, 'deployed_sensors')
-        finally:
-            helper.close()
+        again = _latched('reframed')
         assert again.header.frame_id == 'world'
         assert sensor_positions(again) == sensor_positions(latched)    # same room, same plan
         assert second.interrupt() == 0
@@ -120,11 +121,7 @@ def test_a_surveyed_network_keeps_its_frame_at_a_restart_with_another_frame_id(t
     with placement_node(path, *arguments, namespace='/surveyed') as node:
         line = node.wait_for_line("stays in its frame 'map'", timeout_s=5.0)
         assert '[WARN]' in line and "frame_id parameter ('world')" in line
-        helper = NodeClient('startup_review_client', namespace='surveyed')
-        try:
-            served = helper.first_message(SensorArray, 'deployed_sensors')
-        finally:
-            helper.close()
+        served = _latched('surveyed')
         assert served.header.frame_id == 'map'
         assert 'computing the placement' not in node.output
         assert node.interrupt() == 0

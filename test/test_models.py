@@ -28,8 +28,8 @@ import pytest
 
 from sensor_placement_ros.core.errors import InvalidRequestError, SensorPlacementError
 from sensor_placement_ros.core.models import (
-    angle_window_mask, effective_min_angle, gdop_uncertainty, get_model, make_model, MODELS,
-    pair_geometry, pair_is_valid, range_uncertainty)
+    angle_window_mask, COLLINEAR_RAD, effective_min_angle, gdop_uncertainty, get_model,
+    make_model, MODELS, pair_geometry, pair_is_valid, range_uncertainty, window_lower_edge)
 
 GDOP = get_model('gdop')
 RANGE = get_model('range')
@@ -377,6 +377,23 @@ def test_a_custom_model_cannot_take_a_built_in_name(name):
     # from a file or a deployment (assign answered 34.8 where the model gave 2.15).
     with pytest.raises(InvalidRequestError, match='built-in model|needs a name'):
         make_model(name, gdop_uncertainty)
+
+
+@pytest.mark.parametrize('model', ['constrained', 'gdop', 'range'])
+def test_a_pair_collinear_up_to_rounding_is_never_valid(model):
+    # (1.4, 1.6), (0.8, 0.9) and (-0.4, -0.5) lie on one line, but the cross product of the
+    # rounded offsets is 1.1e-16 m^2: with alpha* = 0 and no U* the pair was valid at a
+    # U of 8.7e15 m^2.  Within COLLINEAR_RAD of collinear a pair is collinear; 1e-8 rad is not.
+    a, b, w = np.array([1.4, 1.6]), np.array([-0.4, -0.5]), np.array([0.8, 0.9])
+    valid, value = pair_is_valid(a, b, w, MODELS[model], max_uncertainty=np.inf)
+    assert not valid and (math.isinf(value) or value > 1e15)
+    assert window_lower_edge(0.0) == COLLINEAR_RAD == 1e-9
+    assert window_lower_edge(math.pi / 4) == math.pi / 4 - 1e-9
+    for theta, inside in ((1e-8, True), (2e-9, True), (0.5e-9, False)):
+        for angle in (theta, math.pi - theta):
+            b = np.array([math.cos(angle), math.sin(angle)])
+            assert bool(pair_is_valid(np.array([1.0, 0.0]), b, np.zeros(2), MODELS[model],
+                                      max_uncertainty=np.inf)[0]) is inside, (theta, angle)
 
 
 @pytest.mark.parametrize('alpha', [math.pi / 4, 1.2, 1.5707, math.pi / 2 - 1e-7])

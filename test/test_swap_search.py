@@ -327,10 +327,12 @@ def test_window_partners_are_exactly_the_valid_pairs(model, u_star, alpha, d_sta
     assert differed == 0
 
 
-def test_a_target_whose_only_pair_is_collinear_up_to_rounding_does_not_stall_the_greedy():
+def test_a_target_whose_only_pair_is_collinear_up_to_rounding_has_no_pair_anywhere():
     # (0.1, 0.3) and (0.3, 0.9) are collinear with the origin, but their cross product rounds
-    # to 1.4e-17: with alpha* = 0 pair_is_valid (and the checker) take the pair, while their
-    # orientation gap is 0.  The greedy never saw a pair there and looped for ever.
+    # to 1.4e-17.  With alpha* = 0 pair_is_valid (and the checker) had taken the pair (U of
+    # 1e16 m^2) while its orientation gap is 0, and the greedy looped for ever; such a pair
+    # is now collinear for every test (models.COLLINEAR_RAD), so the target has no pair.
+    from sensor_placement_ros.core.errors import InfeasibleError
     from sensor_placement_ros.core.instance import make_instance
     from sensor_placement_ros.core.placement.exact import solve_exact
     instance = make_instance([[-1.0, -1.0], [2.0, -1.0], [2.0, 2.0], [-1.0, 2.0]],
@@ -338,12 +340,13 @@ def test_a_target_whose_only_pair_is_collinear_up_to_rounding_does_not_stall_the
                              candidates=[[0.1, 0.3], [0.3, 0.9], [1.5, 0.8], [0.8, 1.5]],
                              model='constrained', max_distance_m=1.0)
     coverage = build_coverage(instance)
-    assert coverage.pair_valid(0, 0, 1)
+    assert not coverage.pair_valid(0, 0, 1)
+    assert coverage.coverable_targets().tolist() == [False, True]
     search = SwapSearch(CutOracle(coverage))
-    assert search.partners(0)[0, 1] == 1 and search.partners(1)[0, 0] == 1
-    assert search.greedy().tolist() == [0, 1, 2, 3]
-    result = solve_exact(instance, time_limit_s=10.0)
-    assert result.num_sensors == brute_force(instance)[0] == 4 and result.check.valid
+    assert search.partners(0)[0, 1] == 0 and search.partners(1)[0, 0] == 0
+    assert search.greedy().tolist() == [2, 3]
+    with pytest.raises(InfeasibleError, match='index 0'):
+        solve_exact(instance, time_limit_s=10.0)
 
 
 def test_the_greedy_ends_when_every_candidate_is_placed(monkeypatch):

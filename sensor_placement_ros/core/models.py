@@ -26,7 +26,9 @@ sensors, or a sensor on the target) has U = inf, never NaN.
   lie within D* and the angle is in [α*, π − α*]; its U value is the camera GDOP so that the
   achieved value is still reported in m^2, and no U* threshold applies unless one is given.
   A collinear pair (angle 0 or π) has U = inf and is never valid, also with α* = 0, where
-  the paper's window [0, π] would admit it: its bearings cannot triangulate.
+  the paper's window [0, π] would admit it: its bearings cannot triangulate.  Nor is a pair
+  within :data:`COLLINEAR_RAD` of collinear: a pair collinear in exact arithmetic can round to
+  an angle of 1e-16 rad and a finite U of 1e16 m^2.
 
 Visibility and the optional D* / α* constraints apply to every model (see
 :func:`pair_is_valid`).  A user can supply their own vectorised function with the same
@@ -44,7 +46,7 @@ from .errors import InvalidRequestError, SensorPlacementError
 __all__ = [
     'UncertaintyModel', 'MODELS', 'get_model', 'make_model', 'pair_geometry',
     'gdop_uncertainty', 'range_uncertainty', 'pair_is_valid', 'effective_min_angle',
-    'angle_window_mask', 'ANGLE_TOLERANCE_RAD',
+    'angle_window_mask', 'window_lower_edge', 'ANGLE_TOLERANCE_RAD', 'COLLINEAR_RAD',
 ]
 
 UncertaintyFunction = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -211,26 +213,35 @@ def effective_min_angle(model: UncertaintyModel, max_uncertainty: float,
 
 #: Angles within this of the window [α*, π − α*] count as inside it [rad].
 ANGLE_TOLERANCE_RAD = 1e-9
+#: Angles below this (or above π minus it) are collinear, whatever α* [rad]: rounding alone
+#: gives a pair collinear in exact arithmetic an angle of about 1e-16 times the coordinates'
+#: size over the sensors' distance, and such a pair cannot triangulate.
+COLLINEAR_RAD = 1e-9
+
+
+def window_lower_edge(min_angle_rad: float,
+                      tolerance_rad: float = ANGLE_TOLERANCE_RAD) -> float:
+    """Return the smallest angle a valid pair may make, max(α* − tol, COLLINEAR_RAD) [rad]."""
+    return max(min_angle_rad - tolerance_rad, COLLINEAR_RAD)
 
 
 def angle_window_mask(cross: np.ndarray, dot: np.ndarray, product: np.ndarray,
                       min_angle_rad: float,
                       tolerance_rad: float = ANGLE_TOLERANCE_RAD) -> np.ndarray:
     """
-    Return where ∠ s_a w s_b lies strictly inside (0, π) and in [α* − tol, π − α* + tol].
+    Return where ∠ s_a w s_b lies in [low, π − low], low = :func:`window_lower_edge`.
 
-    ``cross`` = |a × b|, ``dot`` = a · b and ``product`` = |a|·|b| of the vectors a, b from
-    the target to the two sensors [m^2].  The one angle test of the package: the checker,
-    the planners and the deployment all call it on the same arithmetic, so that they agree
-    to the last bit.  Up to π/4 it tests sin∠ ≥ sin(α* − tol), beyond it |cos∠| ≤
-    cos(α* − tol): each where the function moves fastest, so that the tolerance is resolved
-    (near π/2, sin(α* − 1e-9) rounds to sin α*).
+    That is the window [α* − tol, π − α* + tol], and never closer than
+    :data:`COLLINEAR_RAD` to collinear.  ``cross`` = |a × b|, ``dot`` = a · b and
+    ``product`` = |a|·|b| of the vectors a, b from the target to the two sensors [m^2].  The
+    one angle test of the package: the checker, the planners and the deployment all call it
+    on the same arithmetic, so that they agree to the last bit.  Up to π/4 it tests
+    sin∠ ≥ sin(low), beyond it |cos∠| ≤ cos(low): each where the function moves fastest, so
+    that the tolerance is resolved (near π/2, sin(α* − 1e-9) rounds to sin α*).
 
     """
     valid = cross > 0.0
-    low = min_angle_rad - tolerance_rad
-    if low <= 0.0:
-        return valid
+    low = window_lower_edge(min_angle_rad, tolerance_rad)
     if low <= math.pi / 4.0:
         return valid & (cross >= math.sin(low) * product)
     return valid & (np.abs(dot) <= math.cos(low) * product)
@@ -244,10 +255,11 @@ def pair_is_valid(sensor_a: np.ndarray, sensor_b: np.ndarray, targets: np.ndarra
     """
     Return (valid, U) for broadcast triples; visibility is the caller's business.
 
-    A pair is valid when the angle lies strictly between 0 and π (the target is not collinear
-    with both sensors, for every model, user models too), U is finite, U ≤ U* (whenever U* is
-    finite; callers pass inf for a constrained model without one), both distances are ≤ D*
-    and the angle lies in [α*, π − α*] (:func:`angle_window_mask`).
+    A pair is valid when the angle lies at least :data:`COLLINEAR_RAD` inside (0, π) (the
+    target is not collinear with both sensors, for every model, user models too), U is
+    finite, U ≤ U* (whenever U* is finite; callers pass inf for a constrained model without
+    one), both distances are ≤ D* and the angle lies in [α*, π − α*]
+    (:func:`angle_window_mask`).
 
     """
     to_a = np.asarray(sensor_a, dtype=float) - np.asarray(targets, dtype=float)

@@ -44,7 +44,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .cuts import CutOracle
-from ..models import ANGLE_TOLERANCE_RAD
+from ..models import window_lower_edge
 
 __all__ = ['SwapSearch', 'GREEDY_PRIORITY_WEIGHT']
 
@@ -63,22 +63,17 @@ def _edge_of_window(gap: np.ndarray, alpha: float, u_star_edge: bool) -> np.ndar
     """
     Return where the orientation test of a pair may disagree with Coverage.pair_valid.
 
-    That is within :data:`ROUNDING_RAD` of pair_is_valid's angle threshold α* − 1e-9; with
-    ``u_star_edge`` (the range model's U*, tested on U = 1/|sin|, not on the angle) anywhere
-    from there up to α* + ROUNDING_RAD; and, when the threshold is at most 0, at a zero gap: a
-    pair collinear in exact arithmetic can have a cross product that rounds to 1e-17 (valid for
-    pair_is_valid) and a zero orientation gap (the greedy, never seeing such a pair, had looped
-    for ever when it was a target's only one).
+    That is within :data:`ROUNDING_RAD` of pair_is_valid's angle threshold
+    :func:`~sensor_placement_ros.core.models.window_lower_edge` (α* − 1e-9, never below the
+    1e-9 rad of collinear); with ``u_star_edge`` (the range model's U*, tested on
+    U = 1/|sin|, not on the angle) anywhere from there up to α* + ROUNDING_RAD.
 
     """
-    low = alpha - ANGLE_TOLERANCE_RAD
+    low = window_lower_edge(alpha)
     lower = low - ROUNDING_RAD
-    upper = alpha + ROUNDING_RAD if u_star_edge else low + ROUNDING_RAD
+    upper = max(alpha, low) + ROUNDING_RAD if u_star_edge else low + ROUNDING_RAD
     # (lower, upper) as one comparison.
-    near = np.abs(gap - 0.5 * (lower + upper)) < 0.5 * (upper - lower)
-    if low <= ROUNDING_RAD:
-        near |= gap < ROUNDING_RAD
-    return near
+    return np.abs(gap - 0.5 * (lower + upper)) < 0.5 * (upper - lower)
 
 
 class SwapSearch:
@@ -121,8 +116,7 @@ class SwapSearch:
                 gap = np.minimum(gap, np.pi - gap)
                 # A zero gap (a duplicate, or the target between or beyond both on one
                 # line) never triangulates, whatever α* (pair_is_valid's rule).
-                valid = (gap >= self.alpha - ANGLE_TOLERANCE_RAD) & (gap > 0.0) \
-                    & self.visible[rows]
+                valid = (gap >= window_lower_edge(self.alpha)) & self.visible[rows]
                 # Where the orientations and pair_is_valid's cross products may round apart,
                 # Coverage.pair_valid decides, so that partners are exactly the valid pairs.
                 near = _edge_of_window(gap, self.alpha, self._u_star_edge)

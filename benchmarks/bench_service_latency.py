@@ -51,6 +51,7 @@ import math
 import os
 import platform
 import signal
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -163,14 +164,26 @@ def _start(args: List[str], env: Dict[str, str], ready: str,
 
 
 def _percentile(values: List[float], fraction: float) -> float:
+    """
+    Return the nearest-rank percentile: the ⌈fraction·n⌉-th smallest value (nan if none).
+
+    The p99 of 100 values is the 99th, not the largest.
+
+    """
     ordered = sorted(values)
     if not ordered:
         return math.nan
-    return ordered[min(len(ordered) - 1, int(fraction * len(ordered)))]
+    rank = math.ceil(fraction * len(ordered) - 1e-9)    # 0.99 × 100 is not 99.000...01
+    return ordered[min(len(ordered), max(1, rank)) - 1]
+
+
+def _median(values: List[float]) -> float:
+    """Return the median (the mean of the middle two of an even count; nan if none)."""
+    return statistics.median(values) if values else math.nan
 
 
 def _summary(values: List[float]) -> Dict[str, float]:
-    return {'count': len(values), 'median_ms': 1e3 * _percentile(values, 0.5),
+    return {'count': len(values), 'median_ms': 1e3 * _median(values),
             'p90_ms': 1e3 * _percentile(values, 0.9), 'p99_ms': 1e3 * _percentile(values, 0.99)}
 
 
@@ -301,9 +314,9 @@ def _measure(calls: int, solve: bool, solve_algorithm: str, solve_time_limit_s: 
                     if not response.success:
                         raise RuntimeError(f'{name} failed: {response.message}')
             figures: Dict[str, Any] = {name: _summary(values) for name, values in times.items()}
-            trigger_median = _percentile(times['trigger'], 0.5)
-            figures['ratio'] = _percentile(times['localize'], 0.5) / trigger_median
-            figures['floor_ratio'] = _percentile(times['localize_empty'], 0.5) / trigger_median
+            trigger_median = _median(times['trigger'])
+            figures['ratio'] = _median(times['localize']) / trigger_median
+            figures['floor_ratio'] = _median(times['localize_empty']) / trigger_median
             return figures
 
         sample(100)                                  # warm-up (first calls are slower)
@@ -435,7 +448,7 @@ def _edge_windows(runs: List[tuple], window_s: float = EDGES_WINDOW_S) -> Dict[s
 def pool_compute_edges(runs: List[Dict[str, Any]]) -> Dict[str, Any]:
     """Pool :func:`measure_compute_edges` runs of one workspace (windows over all calls)."""
     durations = [run['compute_s'] for run in runs]
-    return {'runs': len(runs), 'compute_s': _percentile(durations, 0.5),
+    return {'runs': len(runs), 'compute_s': _median(durations),
             'compute': runs[-1]['compute'], 'success': all(run['success'] for run in runs),
             'per_run_max_ms': {window: [run[window]['max_ms'] for run in runs]
                                for window in ('before', 'start', 'end', 'during')},

@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[1]
 #: Top-level modules of ROS packages (their rosdep key is the package name).
 _ROS_SUFFIXES = ('_msgs', '_interfaces', '_srvs')
 _ROS_MODULES = {'rclpy', 'launch', 'launch_ros', 'ament_index_python', 'rosidl_runtime_py',
-                'tf2_ros', 'rosbag2_py', 'message_filters'}
+                'tf2_ros', 'rosbag2_py', 'message_filters', 'ros2launch'}
 #: The other third-party modules the package imports and the rosdep key declaring each; None:
 #: an optional solver back-end without a rosdep key (README: install it with pip).
 _PYTHON_KEYS = {'numpy': 'python3-numpy', 'shapely': 'python3-shapely', 'yaml': 'python3-yaml',
@@ -80,6 +80,14 @@ def test_every_imported_ros_package_is_an_exec_depend():
     assert {'rclpy', 'diagnostic_msgs', 'rcl_interfaces', 'builtin_interfaces',
             'ament_index_python'} <= imported
     assert imported - declared == set()
+
+
+def test_every_ros_exec_depend_is_imported_or_a_command_the_package_uses():
+    # A run-time dependency nothing imports is installed on every robot for nothing (std_srvs
+    # was, for a benchmark and the tests: a test_depend).  ros2launch is a command, not an
+    # import, which `ros2 launch` of launch/*.launch.py needs.
+    declared = {key for key in _declared('exec_depend', 'depend') if _is_ros(key)}
+    assert declared - _imported_ros_packages() - {'ros2launch'} == set()
 
 
 def test_every_other_imported_module_has_its_rosdep_key_declared():

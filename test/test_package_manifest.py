@@ -90,6 +90,14 @@ def test_every_ros_exec_depend_is_imported_or_a_command_the_package_uses():
     assert declared - _imported_ros_packages() - {'ros2launch'} == set()
 
 
+def test_the_launch_files_command_is_an_exec_depend():
+    # `ros2 launch sensor_placement_ros placement_node.launch.py` (README) needs ros2launch,
+    # which launch and launch_ros do not pull in (the ROS 2 tutorial "Integrating launch
+    # files into ROS 2 packages" declares it for this reason).
+    assert list((REPO / 'launch').glob('*.launch.py'))
+    assert 'ros2launch' in _declared('exec_depend')
+
+
 def test_every_other_imported_module_has_its_rosdep_key_declared():
     others = {top for top in _package_modules()
               if top not in sys.stdlib_module_names and not _is_ros(top)

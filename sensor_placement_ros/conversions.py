@@ -230,9 +230,24 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
     return request
 
 
+#: The whole seconds past which a builtin_interfaces/Time cannot go: its ``sec`` is an
+#: int32 (2038-01-19T03:14:08Z).
+_STAMP_LIMIT_S = 2 ** 31
+
+
 def stamp_to_time(seconds: float) -> Time:
-    """Return a builtin_interfaces/Time for a time in seconds (>= 0)."""
+    """
+    Return a builtin_interfaces/Time for a time in seconds.
+
+    A time before 0, NaN or infinite gives 0; one from 2**31 s on gives the last time a Time
+    holds, 2**31 - 1 s and 999,999,999 ns.  (A larger ``sec`` is not refused by the message
+    but wraps around when it is serialised: 1e10 s was sent as 1410065408 s, 2**31 s as
+    -2**31 s, and 1e300 s made the publish fail with a SystemError.)
+
+    """
     seconds = max(0.0, float(seconds)) if math.isfinite(seconds) else 0.0
+    if seconds >= _STAMP_LIMIT_S:
+        return Time(sec=_STAMP_LIMIT_S - 1, nanosec=999_999_999)
     whole = int(math.floor(seconds))
     nanoseconds = min(999_999_999, int(round((seconds - whole) * 1e9)))
     return Time(sec=whole, nanosec=nanoseconds)

@@ -1,0 +1,50 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Review of conversions.py and core/triangulation.py: defects found, and geometry properties."""
+
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_placement_interfaces.msg import SensorArray
+from sensor_placement_ros.conversions import deployment_to_sensor_array, deployment_to_tf
+from sensor_placement_ros.core.deployment import Deployment
+from sensor_placement_ros.core.instance import make_instance
+from tf2_msgs.msg import TFMessage
+
+ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+CAMERAS = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
+
+
+def network(stamp_s: float) -> Deployment:
+    """Return a four-camera deployment of the room stamped ``stamp_s``."""
+    instance = make_instance(ROOM, [], target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             model='gdop', max_uncertainty=200.0)
+    return Deployment.from_placement(instance, CAMERAS, 12.5, 0.02, frame_id='floor',
+                                     stamp_s=stamp_s)
+
+
+@pytest.mark.parametrize('stamp_s', [2.0 ** 31, 1e10, 1.7e12, 1.7e18, 1e300])
+def test_a_stamp_past_2038_is_sent_as_the_last_time_not_wrapped(stamp_s):
+    # Time.sec is an int32: 1e10 s had been sent as 1410065408 s, 2**31 s as -2**31 s (the
+    # message does not refuse it, serialising wraps), 1e300 s failed the publish with a
+    # SystemError.  A stamp in ms or ns in a deployment file is such a stamp.
+    deployment = network(stamp_s)
+    for message, kind in ((deployment_to_sensor_array(deployment), SensorArray),
+                          (deployment_to_tf(deployment), TFMessage)):
+        sent = deserialize_message(serialize_message(message), kind)
+        stamps = [sent.header.stamp] if kind is SensorArray else \
+            [t.header.stamp for t in sent.transforms]
+        assert len(stamps) >= 1
+        assert {(s.sec, s.nanosec) for s in stamps} == {(2 ** 31 - 1, 999_999_999)}

@@ -270,3 +270,41 @@ def test_name_constants_are_the_names_the_core_accepts():
     algorithms = {value for name, value in _constants(ComputePlacement.Request).items()
                   if name.startswith('ALGORITHM_')}
     assert algorithms == set(ALGORITHMS)
+
+
+def _comment_above(path: str, declaration: str) -> str:
+    """Return the comment lines just above ``declaration`` in ``path``, joined."""
+    with open(path, encoding='utf-8') as handle:
+        lines = [line.strip() for line in handle]
+    comment = []
+    for line in reversed(lines[:lines.index(declaration)]):
+        if not line.startswith('#'):
+            break
+        comment.insert(0, line.lstrip('#').strip())
+    return ' '.join(comment)
+
+
+PLACEMENT_RESULTS = [os.path.join(INTERFACE_DIR, 'srv', 'ComputePlacement.srv'),
+                     os.path.join(INTERFACE_DIR, 'action', 'PlanPlacement.action')]
+
+
+@pytest.mark.parametrize('path', PLACEMENT_RESULTS, ids=os.path.basename)
+def test_result_too_large_names_every_size_limit(path):
+    # It said '(targets x candidates)' while max_targets, max_candidates and max_vertices
+    # refuse requests with it too.
+    from sensor_placement_ros.node import _PARAMETERS
+    limits = {name for name, _, description, *_ in _PARAMETERS
+              if 'RESULT_TOO_LARGE' in description}
+    assert limits == {'max_targets', 'max_candidates', 'max_pairs', 'max_vertices'}
+    comment = _comment_above(path, 'uint8 RESULT_TOO_LARGE=4')
+    assert {name for name in limits if re.search(rf'\b{name}\b', comment)} == limits, comment
+
+
+@pytest.mark.parametrize('path', PLACEMENT_RESULTS, ids=os.path.basename)
+def test_result_feasible_names_every_algorithm_that_returns_it(path):
+    # It said 'the time limit was hit', but greedy and constant_factor return it whenever
+    # their lower bound falls short, whatever the time.
+    from sensor_placement_ros.core.placement import ALGORITHMS
+    comment = _comment_above(path, 'uint8 RESULT_FEASIBLE=1')
+    assert {name for name in ALGORITHMS if re.search(rf'\b{name}\b', comment)} == \
+        set(ALGORITHMS), comment

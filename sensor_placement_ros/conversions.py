@@ -187,14 +187,21 @@ def _point32(xy: Sequence[float]) -> Point32:
     return Point32(x=float(xy[0]), y=float(xy[1]), z=0.0)
 
 
+def _listed(data: Mapping[str, Any], key: str) -> Any:
+    """Return ``data[key]``, () when it is missing or None (a list or a numpy array)."""
+    value = data.get(key)
+    return () if value is None else value
+
+
 def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
                              time_limit_s: float = 0.0, deploy: bool = True,
                              frame_id: str = '') -> ComputePlacement.Request:
     """
     Build a ComputePlacement request from an instance file's mapping (core/instance.py).
 
-    Raises InvalidRequestError when the mapping has no boundary or holds non-numbers;
-    everything else is validated by the node.
+    Points and headings may be lists or numpy arrays (:func:`request_data`'s output goes
+    back to the same request).  Raises InvalidRequestError when the mapping has no boundary
+    or holds non-numbers; everything else is validated by the node.
 
     """
     if not isinstance(data, Mapping) or 'boundary' not in data:
@@ -204,11 +211,11 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
     try:
         request.boundary = Polygon(points=[_point32(p) for p in data['boundary']])
         request.obstacles = [Polygon(points=[_point32(p) for p in obstacle])
-                             for obstacle in data.get('obstacles') or ()]
+                             for obstacle in _listed(data, 'obstacles')]
         request.targets = [Point(x=float(p[0]), y=float(p[1])) for p in
-                           data.get('targets') or ()]
+                           _listed(data, 'targets')]
         request.candidates = [Point(x=float(p[0]), y=float(p[1])) for p in
-                              data.get('candidates') or ()]
+                              _listed(data, 'candidates')]
         request.target_spacing = float(data.get('target_spacing') or 0.0)
         request.candidate_spacing = float(data.get('candidate_spacing') or 0.0)
         request.model = str(data.get('model') or '')

@@ -18,12 +18,15 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_placement_interfaces.msg import SensorArray
-from sensor_placement_ros.conversions import deployment_to_sensor_array, deployment_to_tf
+from sensor_placement_ros.conversions import (deployment_to_sensor_array, deployment_to_tf,
+                                              instance_dict_to_request, PlacementDefaults,
+                                              request_data, request_to_instance)
 from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.instance import make_instance
 from tf2_msgs.msg import TFMessage
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+PILLAR = [[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]]
 CAMERAS = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
 
 
@@ -48,3 +51,25 @@ def test_a_stamp_past_2038_is_sent_as_the_last_time_not_wrapped(stamp_s):
             [t.header.stamp for t in sent.transforms]
         assert len(stamps) >= 1
         assert {(s.sec, s.nanosec) for s in stamps} == {(2 ** 31 - 1, 999_999_999)}
+
+
+def test_points_given_as_numpy_arrays_make_the_same_request_as_lists():
+    # ``data.get('targets') or ()`` had asked a numpy array for its truth value: a mapping
+    # with (M, 2) arrays of points was refused as "holds a value that is not a number", and
+    # request_data's output (arrays) did not go back to a request.
+    lists = {'boundary': ROOM, 'obstacles': [PILLAR], 'model': 'gdop', 'max_uncertainty': 40.0,
+             'targets': [[1.0, 1.0], [8.0, 8.0], [2.0, 7.5]],
+             'candidates': [[0.5, 0.5], [9.5, 0.5], [9.5, 9.5], [0.5, 9.5]]}
+    arrays = {**lists, 'boundary': np.array(ROOM), 'obstacles': [np.array(PILLAR)],
+              'targets': np.array(lists['targets']),
+              'candidates': np.array(lists['candidates'])}
+    request = instance_dict_to_request(lists)
+    assert instance_dict_to_request(arrays) == request
+    assert len(request.targets) == 3 and len(request.candidates) == 4
+    assert (request.targets[2].x, request.targets[2].y) == (2.0, 7.5)
+    defaults = PlacementDefaults()
+    data = request_data(request, defaults)
+    assert isinstance(data['targets'], np.ndarray)
+    again = instance_dict_to_request(data)
+    assert again == request
+    assert np.array_equal(request_to_instance(again, defaults).targets, lists['targets'])

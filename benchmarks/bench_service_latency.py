@@ -45,11 +45,13 @@ collect garbage while it samples (its own collections looked like server pauses)
 """
 
 import argparse
+import contextlib
 import gc
 import json
 import math
 import os
 import platform
+import queue
 import signal
 import statistics
 import subprocess
@@ -57,7 +59,7 @@ import sys
 import tempfile
 import threading
 import time
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, Iterator, List, Optional
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -146,21 +148,71 @@ def trigger_server() -> None:
 
 def _start(args: List[str], env: Dict[str, str], ready: str,
            timeout_s: float = 60.0) -> subprocess.Popen:
+    """
+    Start ``[python, *args]`` and return it once it prints a line containing ``ready``.
+
+    A process that exits, or stays silent, without that line within ``timeout_s`` is stopped
+    and ``RuntimeError`` raised with its output.  Its later output is read and dropped.
+
+    """
     process = subprocess.Popen([sys.executable, *args], env=env, cwd=REPO_ROOT,
                                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    lines: queue.Queue = queue.Queue()
+    started = threading.Event()
+
+    def read() -> None:
+        for line in process.stdout:
+            if not started.is_set():
+                lines.put(line)
+        lines.put(None)
+    threading.Thread(target=read, daemon=True).start()
     deadline = time.monotonic() + timeout_s
-    lines: List[str] = []
-    while time.monotonic() < deadline:
-        line = process.stdout.readline()
-        if not line:
+    seen: List[str] = []
+    while True:
+        try:
+            line = lines.get(timeout=max(0.0, deadline - time.monotonic()))
+        except queue.Empty:
             break
-        lines.append(line)
+        if line is None:
+            break
+        seen.append(line)
         if ready in line:
-            threading.Thread(target=lambda: process.stdout.read(), daemon=True).start()
+            started.set()
             return process
-    process.kill()
-    raise RuntimeError(f'{args[0]} did not start:\n{"".join(lines)}')
+    _stop([process])
+    raise RuntimeError(f'{args[0]} did not start within {timeout_s:g} s:\n{"".join(seen)}')
+
+
+def _stop(processes: List[subprocess.Popen], timeout_s: float = 10.0) -> None:
+    """Send SIGINT (Ctrl-C) to every process, then kill those still running after a while."""
+    for process in processes:
+        if process.poll() is None:
+            process.send_signal(signal.SIGINT)
+    for process in processes:
+        try:
+            process.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+@contextlib.contextmanager
+def _started(commands: List[tuple], env: Dict[str, str],
+             timeout_s: float = 60.0) -> Iterator[List[subprocess.Popen]]:
+    """
+    Start ``(args, ready line)`` commands in turn (:func:`_start`); stop them all on exit.
+
+    Those already running are stopped also when a later one fails to start, or on Ctrl-C.
+
+    """
+    processes: List[subprocess.Popen] = []
+    try:
+        for args, ready in commands:
+            processes.append(_start(args, env, ready, timeout_s))
+        yield processes
+    finally:
+        _stop(processes)
 
 
 def _percentile(values: List[float], fraction: float) -> float:
@@ -202,22 +254,13 @@ def run(calls: int = 300, solve: bool = True, solve_algorithm: str = 'exact',
         env = _isolated_env(directory)
         os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
                                                'ROS_HOME', 'ROS_LOG_DIR')})
-        node = _start(['-m', 'sensor_placement_ros.node', '--ros-args', '--params-file',
-                       os.path.join(REPO_ROOT, 'config', 'placement_node.yaml'), '-p',
-                       f'deployment_file:={os.path.join(directory, "deployment.json")}'],
-                      env, 'placement_node ready')
-        trigger = _start([os.path.abspath(__file__), '--trigger-server'], env,
-                         'trigger server ready')
-        try:
+        servers = [(['-m', 'sensor_placement_ros.node', '--ros-args', '--params-file',
+                     os.path.join(REPO_ROOT, 'config', 'placement_node.yaml'), '-p',
+                     f'deployment_file:={os.path.join(directory, "deployment.json")}'],
+                    'placement_node ready'),
+                   ([os.path.abspath(__file__), '--trigger-server'], 'trigger server ready')]
+        with _started(servers, env):
             return _measure(calls, solve, solve_algorithm, solve_time_limit_s, edges, phases)
-        finally:
-            for process in (node, trigger):
-                process.send_signal(signal.SIGINT)
-            for process in (node, trigger):
-                try:
-                    process.wait(10.0)
-                except subprocess.TimeoutExpired:
-                    process.kill()
 
 
 def _measure(calls: int, solve: bool, solve_algorithm: str, solve_time_limit_s: float,

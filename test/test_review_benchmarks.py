@@ -17,12 +17,14 @@
 import math
 import os
 import sys
+import time
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
 from benchmarks import bench_service_latency  # noqa: E402
+import pytest  # noqa: E402
 
 
 def test_latency_median_and_percentiles_are_the_standard_ones() -> None:
@@ -35,3 +37,49 @@ def test_latency_median_and_percentiles_are_the_standard_ones() -> None:
     assert math.isclose(figures['p99_ms'], 99.0)     # not the maximum
     assert math.isclose(bench_service_latency._percentile([0.003], 0.99), 0.003)
     assert math.isnan(bench_service_latency._percentile([], 0.5))
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+_SILENT = 'import os, sys, time; open(sys.argv[1], "w").write(str(os.getpid())); time.sleep(60)'
+_READY = ('import os, sys, time; open(sys.argv[1], "w").write(str(os.getpid())); '
+          'print("server ready", flush=True); time.sleep(60)')
+
+
+def test_a_silent_server_is_stopped_at_its_start_timeout(tmp_path) -> None:
+    """_start keeps its timeout for a process that prints nothing (it blocked in readline)."""
+    pid_file = tmp_path / 'pid'
+    started = time.monotonic()
+    with pytest.raises(RuntimeError, match='did not start within 3 s'):
+        bench_service_latency._start(['-c', _SILENT, str(pid_file)], dict(os.environ),
+                                     'server ready', timeout_s=3.0)
+    assert time.monotonic() - started < 15.0
+    assert _gone(int(pid_file.read_text()))
+
+
+def test_servers_already_started_are_stopped_when_a_later_one_fails(tmp_path) -> None:
+    """The node must not outlive a reference server that fails to start."""
+    first, second = tmp_path / 'first', tmp_path / 'second'
+    commands = [(['-c', _READY, str(first)], 'server ready'),
+                (['-c', _SILENT, str(second)], 'server ready')]
+    with pytest.raises(RuntimeError, match='did not start'):
+        with bench_service_latency._started(commands, dict(os.environ), timeout_s=5.0):
+            pass
+    assert _gone(int(first.read_text())) and _gone(int(second.read_text()))
+
+
+def test_started_servers_are_stopped_when_the_measurement_fails(tmp_path) -> None:
+    """An error (or Ctrl-C) in the measurement stops the servers: SIGINT first."""
+    pid_file = tmp_path / 'pid'
+    with pytest.raises(KeyboardInterrupt):
+        with bench_service_latency._started([(['-c', _READY, str(pid_file)], 'server ready')],
+                                            dict(os.environ)) as processes:
+            assert processes[0].poll() is None
+            raise KeyboardInterrupt
+    assert processes[0].returncode != 0 and _gone(int(pid_file.read_text()))

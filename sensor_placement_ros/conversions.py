@@ -27,6 +27,7 @@ constants through :func:`result_code`; anything unmapped is ``RESULT_INTERNAL_ER
 
 from dataclasses import dataclass, field
 import math
+import sys
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from builtin_interfaces.msg import Duration, Time
@@ -620,12 +621,15 @@ def _plain(value: Any) -> Any:
 
 def message_to_yaml(message: Any) -> str:
     """
-    Render a ROS message the way ``ros2 topic echo`` prints it (block YAML, no separator).
+    Render a ROS message the way ``ros2 topic echo --full-length`` prints it (no separator).
 
-    Field names in declaration order, nested messages indented by two spaces, sequences as
-    ``- `` items, NaN as ``.nan``.
+    Block YAML: field names in declaration order, nested messages indented by two spaces,
+    sequences as ``- `` items, NaN as ``.nan``, every scalar on one line however long (the
+    unlimited width of rosidl_runtime_py's message_to_yaml).  Without ``--full-length``,
+    ``ros2 topic echo`` cuts strings and sequences after 128 characters or items with
+    ``...``; this prints them whole.
 
     """
     return yaml.dump(message_to_ordered_dict(message), Dumper=_EchoDumper,
                      default_flow_style=False, allow_unicode=True, sort_keys=False,
-                     width=10_000)
+                     width=sys.maxsize)

@@ -18,12 +18,15 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_placement_interfaces.msg import SensorArray
+from sensor_placement_interfaces.srv import Localize
 from sensor_placement_ros.conversions import (deployment_to_sensor_array, deployment_to_tf,
-                                              instance_dict_to_request, PlacementDefaults,
+                                              instance_dict_to_request, message_to_yaml,
+                                              PlacementDefaults,
                                               request_data, request_to_instance)
 from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.instance import make_instance
 from tf2_msgs.msg import TFMessage
+import yaml
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 PILLAR = [[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]]
@@ -73,3 +76,13 @@ def test_points_given_as_numpy_arrays_make_the_same_request_as_lists():
     again = instance_dict_to_request(data)
     assert again == request
     assert np.array_equal(request_to_instance(again, defaults).targets, lists['targets'])
+
+
+def test_echo_prints_a_long_string_on_one_line_as_ros2_topic_echo_does():
+    # rosidl_runtime_py's message_to_yaml dumps with width=sys.maxsize; a width of 10,000 had
+    # folded a 15,000-character message over two lines.
+    response = Localize.Response()
+    response.message = ' '.join(['word'] * 3000)
+    lines = message_to_yaml(response).splitlines()
+    assert [line for line in lines if 'word' in line] == ['message: ' + response.message]
+    assert yaml.safe_load('\n'.join(lines))['message'] == response.message

@@ -35,15 +35,20 @@ IFACE_SRC="${ROOT}/interfaces/sensor_placement_interfaces"
 log() { printf '[setup] %s\n' "$*" >&2; }
 die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
 
-# Succeeds when "$1" runs and is CPython 3.10-3.13.
+# Succeeds when "$1" runs and is CPython 3.10-3.13 (it must say so: any program that
+# exits 0, such as /bin/true, is no Python).
 python_ok() {
-  "$1" -c 'import sys; sys.exit(0 if (3, 10) <= sys.version_info[:2] <= (3, 13) else 1)' \
-    >/dev/null 2>&1
+  [[ "$("$1" -c 'import sys; print("ok" if sys.implementation.name == "cpython" and \
+(3, 10) <= sys.version_info[:2] <= (3, 13) else "no")' 2>/dev/null)" == ok ]]
 }
+
+# A $PYTHON that is set must work, whether a .venv is to be made or checked against it.
+if [[ -n "${PYTHON:-}" ]] && ! python_ok "${PYTHON}"; then
+  die "PYTHON=${PYTHON} is not a working Python 3.10-3.13"
+fi
 
 pick_python() {
   if [[ -n "${PYTHON:-}" ]]; then
-    python_ok "${PYTHON}" || die "PYTHON=${PYTHON} is not a working Python 3.10-3.13"
     printf '%s\n' "${PYTHON}"
     return
   fi

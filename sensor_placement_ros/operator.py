@@ -33,7 +33,9 @@ the service answered with a failure (one line on stderr: the RESULT_* name and t
 3 when the service or the topic did not answer in time or its node went away before it
 answered (it stopped, crashed or restarted: a second after it exits, about 20 s after a
 SIGKILL, when DDS gives it up), 2 for a usage error (an invalid
-``--namespace``, ``--node-name``, ``--topic``, ``--ros-args`` or ``ROS_DOMAIN_ID`` too).
+``--namespace``, ``--node-name``, ``--topic``, ``--ros-args`` or ``ROS_DOMAIN_ID`` too),
+130 when Ctrl-C stops a command before its answer (143 for SIGTERM, 129 for SIGHUP; ``echo``
+stops with 0).
 ``plan`` sends the same request as a ``plan_placement`` goal: its feedback (stage, elapsed
 time, the solver's progress) goes to stderr line by line unless ``--quiet``, Ctrl-C (SIGTERM,
 SIGHUP unless ignored as under nohup) cancels the goal (the node stops the solve and deploys
@@ -64,7 +66,8 @@ EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_TIMEOUT = 3
-#: A command other than echo interrupted by Ctrl-C (128 + SIGINT, as shells report it).
+#: A command other than echo interrupted by Ctrl-C (128 + SIGINT, as shells report it); by
+#: SIGTERM or SIGHUP it is 128 + that signal's number (143, 129).
 EXIT_INTERRUPTED = 130
 
 
@@ -634,12 +637,26 @@ def _cause(interrupt: BaseException) -> str:
     return str(interrupt) or 'Ctrl-C'
 
 
-def _interrupted(command: str, cause: str = 'Ctrl-C') -> int:
-    """Return the exit code of a Ctrl-C: echo's way to stop (0), else EXIT_INTERRUPTED."""
+def _interrupted(command: str, interrupt: Optional[BaseException] = None) -> int:
+    """
+    Return the exit code of an interrupt: echo's way to stop (0), else 128 + the signal.
+
+    That is EXIT_INTERRUPTED (130) for Ctrl-C, 143 for SIGTERM and 129 for SIGHUP, as a
+    shell reports a command the signal ended.
+    """
     if command == 'echo':
         return EXIT_OK
+    cause = 'Ctrl-C' if interrupt is None else _cause(interrupt)
     _say(f'placement_operator: {command}: interrupted ({cause}) before an answer came')
-    return EXIT_INTERRUPTED
+    return 128 + getattr(interrupt, 'number', signal.SIGINT)
+
+
+class _SignalInterrupt(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, taking Ctrl-C's path; ``number`` is the signal's."""
+
+    def __init__(self, number: int) -> None:
+        super().__init__(f'signal {signal.Signals(number).name}')
+        self.number = int(number)
 
 
 class _Interrupts:
@@ -652,14 +669,15 @@ class _Interrupts:
     """
 
     def __init__(self) -> None:
-        self._held: Optional[List[str]] = None    # None: raise at once
+        self._held: Optional[List[KeyboardInterrupt]] = None    # None: raise at once
 
     def handler(self, number: int, frame: Any) -> None:
         """Raise KeyboardInterrupt for signal ``number``, or hold it."""
-        cause = '' if number == signal.SIGINT else f'signal {signal.Signals(number).name}'
+        interrupt = KeyboardInterrupt() if number == signal.SIGINT else \
+            _SignalInterrupt(number)
         if self._held is None:
-            raise KeyboardInterrupt(cause)
-        self._held.append(cause)
+            raise interrupt
+        self._held.append(interrupt)
 
     @contextlib.contextmanager
     def holding(self) -> Iterator[None]:
@@ -673,7 +691,7 @@ class _Interrupts:
     def check(self) -> None:
         """Raise the first interrupt held, if any."""
         if self._held:
-            raise KeyboardInterrupt(self._held.pop(0))
+            raise self._held.pop(0)
 
 
 _INTERRUPTS = _Interrupts()
@@ -802,7 +820,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         _say(f'placement_operator: {error}')
         code = EXIT_TIMEOUT
     except KeyboardInterrupt as interrupt:
-        code = _interrupted(args.command, _cause(interrupt))
+        code = _interrupted(args.command, interrupt)
     except NameValidationException as error:
         # A name _name_problem let through: a valid namespace too long for the service
         # names in it, say.

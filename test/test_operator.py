@@ -305,6 +305,28 @@ def test_a_wait_that_ctrl_c_cut_short_exits_0_or_130_and_a_real_rcl_error_is_rai
         operator_module.main(['--namespace', 'nobody', 'echo'])
 
 
+@pytest.mark.parametrize('number, code, cause', [(signal.SIGTERM, 143, 'signal SIGTERM'),
+                                                 (signal.SIGHUP, 129, 'signal SIGHUP'),
+                                                 (signal.SIGINT, 130, 'Ctrl-C')])
+def test_a_signal_that_stops_a_command_gives_128_plus_its_number(monkeypatch, capsys, number,
+                                                                 code, cause):
+    # SIGTERM (timeout, systemd, kill) takes Ctrl-C's path, but it had exited 130 as well.
+    from sensor_placement_ros import operator as operator_module
+
+    def signalled(operator, args, timeout_s):
+        os.kill(os.getpid(), number)
+        time.sleep(10.0)
+        raise AssertionError('the signal did not stop the command')
+
+    monkeypatch.setattr(operator_module, '_assign', signalled)
+    assert operator_module.main(['--namespace', 'nobody', 'assign', '1', '1']) == code
+    assert capsys.readouterr().err == \
+        f'placement_operator: assign: interrupted ({cause}) before an answer came\n'
+    # echo's way to stop is an interrupt: exit 0.
+    monkeypatch.setattr(operator_module, '_echo', signalled)
+    assert operator_module.main(['--namespace', 'nobody', 'echo']) == 0
+
+
 def test_localize_takes_bearings_in_the_cameras_frames(tmp_path):
     """A network of 90 deg cameras: bearings measured from each camera's heading."""
     room = tmp_path / 'room.yaml'

@@ -85,6 +85,9 @@ EDGES_RATE_HZ = 100.0
 #: Width of the windows at the compute's start and end [s].
 EDGES_WINDOW_S = 0.5
 
+#: A compute-edges call not answered this long after the sampling ends counts as lost [s].
+LOST_AFTER_S = 30.0
+
 
 def _isolated_env(log_dir: str) -> Dict[str, str]:
     env = dict(os.environ)
@@ -462,8 +465,10 @@ def _sample_compute_edges(send_localize: Callable[[], tuple],
         if pause > 0.0:
             time.sleep(pause)
     latencies: List[tuple] = []
+    replies_by = time.perf_counter() + LOST_AFTER_S
     for started, _, done, reply_time in sent:
-        done.wait(30.0)
+        done.wait(max(0.0, replies_by - time.perf_counter()))
+        # No reply by then: lost, its latency nan (counted apart, not a latency).
         latencies.append((started - compute_sent, 1e3 * (reply_time[0] - started)))
     answer = compute[0].result()
 
@@ -474,13 +479,21 @@ def _sample_compute_edges(send_localize: Callable[[], tuple],
 
 
 def _edge_windows(runs: List[tuple], window_s: float = EDGES_WINDOW_S) -> Dict[str, Any]:
-    """Return the windows' figures pooled over runs of (compute duration [s], timeline)."""
+    """
+    Return the windows' figures pooled over runs of (compute duration [s], timeline).
+
+    ``count`` is the calls sent in the window, ``lost`` those never answered (latency nan);
+    ``max_ms`` and ``p99_ms`` are over the answered ones.
+
+    """
     def window(low: Callable[[float], float],
                high: Callable[[float], float]) -> Dict[str, float]:
         values = [latency for duration, timeline in runs for offset, latency in timeline
                   if low(duration) <= offset < high(duration)]
-        return {'count': len(values), 'max_ms': max(values) if values else math.nan,
-                'p99_ms': _percentile(values, 0.99)}
+        answered = [latency for latency in values if not math.isnan(latency)]
+        return {'count': len(values), 'lost': len(values) - len(answered),
+                'max_ms': max(answered) if answered else math.nan,
+                'p99_ms': _percentile(answered, 0.99)}
 
     return {'before': window(lambda d: -math.inf, lambda d: 0.0),
             'start': window(lambda d: 0.0, lambda d: window_s),
@@ -525,7 +538,9 @@ def markdown(result: Dict[str, Any]) -> str:
                   f'true, greedy); windows by send time: before the request, start = first '
                   f'{EDGES_WINDOW_S:g} s, end = last {EDGES_WINDOW_S:g} s before the reply '
                   "and 0.2 s after, during = the whole compute. room_first: the node's "
-                  'first compute (nothing deployed: /localize is refused).', '',
+                  'first compute (nothing deployed: /localize is refused). Max and p99 are '
+                  f'over the answered calls; "lost": no reply {LOST_AFTER_S:g} s after the '
+                  'sampling ended.', '',
                   '| workspace | runs | compute [s] | window | calls | max [ms] | p99 [ms] | '
                   'max per run [ms] |', '|---|---:|---:|---|---:|---:|---:|---|']
         for name, figures in result['edges'].items():
@@ -533,8 +548,9 @@ def markdown(result: Dict[str, Any]) -> str:
                 row = figures[window]
                 per_run = ', '.join(f'{value:.1f}' for value in
                                     figures['per_run_max_ms'][window])
+                lost = f' ({row["lost"]} lost)' if row.get('lost') else ''
                 lines.append(f'| {name} | {figures["runs"]} | {figures["compute_s"]:.2f} | '
-                             f'{window} | {row["count"]} | {row["max_ms"]:.1f} | '
+                             f'{window} | {row["count"]}{lost} | {row["max_ms"]:.1f} | '
                              f'{row["p99_ms"]:.1f} | {per_run} |')
         for name, figures in result['edges'].items():
             lines.append(f'\n{name}: {figures["compute"]}')

@@ -83,3 +83,13 @@ def test_started_servers_are_stopped_when_the_measurement_fails(tmp_path) -> Non
             assert processes[0].poll() is None
             raise KeyboardInterrupt
     assert processes[0].returncode != 0 and _gone(int(pid_file.read_text()))
+
+
+def test_a_lost_localize_call_is_counted_not_a_latency() -> None:
+    """A call never answered (nan) is 'lost'; max and p99 are over the answered calls."""
+    timeline = [(-0.5, 2.0), (0.1, math.nan), (0.2, 5.0), (0.3, 4.0)]
+    windows = bench_service_latency._edge_windows([(1.0, timeline)], window_s=0.5)
+    assert windows['before'] == {'count': 1, 'lost': 0, 'max_ms': 2.0, 'p99_ms': 2.0}
+    assert windows['start'] == {'count': 3, 'lost': 1, 'max_ms': 5.0, 'p99_ms': 5.0}
+    lost_first = bench_service_latency._edge_windows([(1.0, [(0.2, 5.0), (0.1, math.nan)])])
+    assert lost_first['start']['max_ms'] == 5.0 and lost_first['start']['lost'] == 1

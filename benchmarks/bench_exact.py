@@ -349,7 +349,14 @@ def run(quick: bool = False, samplings: Sequence[str] = SAMPLINGS) -> Dict[str, 
 
 
 def _speedups(comparison: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
-    """Return paper time / windows time per (instance, solver), and paper / default."""
+    """
+    Return paper time / windows time per (instance, solver), and paper / default.
+
+    A pair with a failed side, or whose fast side was not proven optimal (stopped at its
+    time limit), has no speedup and says why in ``failed``; a paper side that stopped short
+    makes the speedup a lower bound (``speedup_is_lower_bound``).
+
+    """
     rows = []
     by_key = {(r['sampling'], r['num_targets'], r['num_candidates'], r['seed'], r['case']): r
               for r in comparison}
@@ -369,6 +376,10 @@ def _speedups(comparison: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
                    'speedup': None, 'speedup_is_lower_bound': False, 'failed': None}
             failed = [f'{side}: {r["error"]}' for side, r in (('paper', paper), ('fast', fast))
                       if 'error' in r]
+            if not failed and fast['status'] != STATUS_OPTIMAL:
+                # Its time is its limit, not a solve time: the ratio would be no bound at all.
+                failed = [f'fast: {fast["status"]}, not proven optimal within '
+                          f'{fast.get("time_limit_s", math.nan):g} s']
             if failed:
                 row['failed'] = '; '.join(failed)
             else:
@@ -531,7 +542,8 @@ def markdown(result: Dict[str, Any]) -> str:
         elif failed:
             lines.append(f'Smallest speedup, {what.replace("_", " ")} with {solver}: none '
                          f'measured{failures}.')
-    lines.append('"≥" marks a paper-formulation run that hit its time limit.  In the "same '
+    lines.append('"≥" marks a paper-formulation run that hit its time limit; a fast side '
+                 'that hit its limit gives no speedup (listed as failed).  In the "same '
                  'solver" rows the windows side shows its MIP rounds: "no MIP run" (0 rounds) '
                  'means the root LP (the HiGHS LP of this package) and the swap search proved '
                  'the optimum before the named MIP solver was called, so that row compares the '

@@ -23,7 +23,7 @@ REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
-from benchmarks import bench_service_latency  # noqa: E402
+from benchmarks import bench_exact, bench_service_latency  # noqa: E402
 import pytest  # noqa: E402
 
 
@@ -93,3 +93,18 @@ def test_a_lost_localize_call_is_counted_not_a_latency() -> None:
     assert windows['start'] == {'count': 3, 'lost': 1, 'max_ms': 5.0, 'p99_ms': 5.0}
     lost_first = bench_service_latency._edge_windows([(1.0, [(0.2, 5.0), (0.1, math.nan)])])
     assert lost_first['start']['max_ms'] == 5.0 and lost_first['start']['lost'] == 1
+
+
+def test_a_fast_side_stopped_at_its_limit_gives_no_speedup() -> None:
+    """A windows run that hit its limit is not a solve time: the pair has no speedup."""
+    base = {'sampling': 'grid', 'num_targets': 65, 'num_candidates': 80, 'seed': 3,
+            'time_limit_s': 30.0}
+    comparison = [dict(base, case='default', solve_s=0.07, status='optimal'),
+                  dict(base, case='cbc windows', solve_s=30.2, status='feasible', rounds=4),
+                  dict(base, case='cbc paper', solve_s=31.0, status='feasible')]
+    pairs = {p['kind']: p for p in bench_exact._speedups(comparison)}
+    same = pairs['same solver']
+    assert same['speedup'] is None and 'not proven optimal within 30 s' in same['failed']
+    default = pairs['default vs paper']
+    assert math.isclose(default['speedup'], 31.0 / 0.07) and default['speedup_is_lower_bound']
+    assert default['failed'] is None

@@ -17,17 +17,20 @@ placement_node's health on ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``
 
 As ROS's ``diagnostic_updater`` does it: the absolute topic ``/diagnostics`` (so
 ``rqt_robot_monitor`` and ``diagnostic_aggregator`` find every node's statuses there), one
-``DiagnosticStatus`` per task, named ``<node>: <task>`` (the node's fully qualified name
-without its leading slash, so the nodes of two floors stay apart), the host name as
-``hardware_id``, published once per period and at once when something changes.  Four tasks:
+``DiagnosticStatus`` per task, named ``<node>: <task>``, the host name as ``hardware_id``,
+published once per period and at once when something changes.  One difference: where
+diagnostic_updater's ``<node>`` is the node's plain name, here it is its fully qualified
+name without the leading slash (``floor1/placement_node``), so that the statuses of the
+nodes of two floors stay apart.  Four tasks:
 
 - ``network``: the deployed network.  OK with its size, model and achieved U; WARN when none
   is deployed (``localize`` and ``get_assignment`` refuse with ``RESULT_NO_DEPLOYMENT``),
   when it was loaded from the ``.bak`` copy because the file was damaged, or when
   ``workspace_file`` could not be read at start-up to check the loaded network against it
   (the loaded network is served; until the next deploy); ERROR when the last
-  deploy could not be written (the previous network stays deployed) or the deployment file
-  was unusable at start-up and no network could be loaded.
+  deploy could not be written (the previous network stays deployed) or no network could be
+  loaded at start-up: the deployment file was unusable, or the ``workspace_file``
+  computation failed with no network loaded.
 - ``planner``: ``compute_placement``.  OK while idle or computing (for how long); WARN while
   the last computation failed with an internal error (a bad request is the caller's and
   stays OK).

@@ -89,16 +89,25 @@ EDGES_WINDOW_S = 0.5
 LOST_AFTER_S = 30.0
 
 
-def _isolated_env(log_dir: str) -> Dict[str, str]:
-    env = dict(os.environ)
-    for name in ('ROS_LOCALHOST_ONLY', 'ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER',
-                 'FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
-                 'CYCLONEDDS_URI', 'RMW_IMPLEMENTATION'):
-        env.pop(name, None)
-    env.update({'ROS_DOMAIN_ID': str(1 + (os.getpid() + 50) % 101),
-                'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'ROS_HOME': log_dir,
-                'ROS_LOG_DIR': log_dir, 'PYTHONUNBUFFERED': '1'})
-    return env
+def _isolate(log_dir: str) -> Dict[str, str]:
+    """
+    Isolate this process (the client) like the tests do, in its own domain; return its env.
+
+    ``test/ros_helpers.apply_isolation`` drops the variables that would reach another graph
+    or middleware (static peers, a discovery server, DDS profiles, ``RMW_IMPLEMENTATION``,
+    security) and sets localhost-only discovery and ``log_dir`` for the logs; the domain is
+    ``1 + (pid + 50) % 101``, not the one ``bench_reliability`` uses in the same process.
+    The returned copy is what the servers are started with.
+
+    """
+    test_dir = os.path.join(REPO_ROOT, 'test')
+    if test_dir not in sys.path:
+        sys.path.insert(0, test_dir)
+    import ros_helpers
+
+    ros_helpers.apply_isolation(os.environ, log_dir)
+    os.environ['ROS_DOMAIN_ID'] = str(1 + (os.getpid() + 50) % 101)
+    return dict(os.environ)
 
 
 def trigger_server() -> None:
@@ -254,9 +263,7 @@ def run(calls: int = 300, solve: bool = True, solve_algorithm: str = 'exact',
     if quick:
         calls, solve_time_limit_s = min(calls, 100), min(solve_time_limit_s, 10.0)
     with tempfile.TemporaryDirectory(prefix='bench_latency_') as directory:
-        env = _isolated_env(directory)
-        os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
-                                               'ROS_HOME', 'ROS_LOG_DIR')})
+        env = _isolate(directory)
         servers = [(['-m', 'sensor_placement_ros.node', '--ros-args', '--params-file',
                      os.path.join(REPO_ROOT, 'config', 'placement_node.yaml'), '-p',
                      f'deployment_file:={os.path.join(directory, "deployment.json")}'],

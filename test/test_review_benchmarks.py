@@ -108,3 +108,31 @@ def test_a_fast_side_stopped_at_its_limit_gives_no_speedup() -> None:
     default = pairs['default vs paper']
     assert math.isclose(default['speedup'], 31.0 / 0.07) and default['speedup_is_lower_bound']
     assert default['failed'] is None
+
+
+_ISOLATION_VARIABLES = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_HOME',
+                        'ROS_LOG_DIR', 'RCUTILS_LOGGING_BUFFERED_STREAM', 'PYTHONUNBUFFERED',
+                        'ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER', 'RMW_IMPLEMENTATION',
+                        'FASTDDS_DEFAULT_PROFILES_FILE', 'ROS_LOCALHOST_ONLY')
+
+
+def test_the_latency_client_itself_is_isolated(tmp_path, monkeypatch) -> None:
+    """The measuring process drops static peers, discovery servers, another RMW, profiles."""
+    for name in _ISOLATION_VARIABLES:       # restored by monkeypatch after the test
+        if name in os.environ:
+            monkeypatch.setenv(name, os.environ[name])
+        else:
+            monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv('ROS_STATIC_PEERS', '192.0.2.7')
+    monkeypatch.setenv('ROS_DISCOVERY_SERVER', '192.0.2.7:11811')
+    monkeypatch.setenv('RMW_IMPLEMENTATION', 'rmw_cyclonedds_cpp')
+    monkeypatch.setenv('FASTDDS_DEFAULT_PROFILES_FILE', '/nonexistent.xml')
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
+    env = bench_service_latency._isolate(str(tmp_path))
+    for environ in (os.environ, env):
+        for name in ('ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER', 'RMW_IMPLEMENTATION',
+                     'FASTDDS_DEFAULT_PROFILES_FILE'):
+            assert name not in environ, name
+        assert environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+        assert environ['ROS_LOG_DIR'] == str(tmp_path) == environ['ROS_HOME']
+        assert environ['ROS_DOMAIN_ID'] == str(1 + (os.getpid() + 50) % 101)

@@ -14,6 +14,9 @@
 
 """Review of conversions.py and core/triangulation.py: defects found, and geometry properties."""
 
+import math
+import warnings
+
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -24,7 +27,9 @@ from sensor_placement_ros.conversions import (deployment_to_sensor_array, deploy
                                               PlacementDefaults,
                                               request_data, request_to_instance)
 from sensor_placement_ros.core.deployment import Deployment
+from sensor_placement_ros.core.errors import TriangulationError
 from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.triangulation import triangulate, triangulate_pair
 from tf2_msgs.msg import TFMessage
 import yaml
 
@@ -86,3 +91,28 @@ def test_echo_prints_a_long_string_on_one_line_as_ros2_topic_echo_does():
     lines = message_to_yaml(response).splitlines()
     assert [line for line in lines if 'word' in line] == ['message: ' + response.message]
     assert yaml.safe_load('\n'.join(lines))['message'] == response.message
+
+
+@pytest.mark.parametrize('third_bearing', [0.3, -2.0])
+def test_a_camera_at_the_robot_is_named_without_numpy_warnings(third_bearing):
+    # Cameras a, b and d see the robot at (5, 5), where camera c stands.  The seed (the
+    # best pair's intersection) lies on c: its Jacobian row divided by a zero range, numpy
+    # warned 'invalid value encountered in divide' and the error said 'Gauss-Newton reached
+    # a degenerate geometry (the estimate at a camera or collinear with all of them)' without
+    # naming c.
+    sensors = [[0.0, 0.0], [10.0, 0.0], [5.0, 5.0], [5.0, -5.0]]
+    bearings = [math.pi / 4, 3 * math.pi / 4, third_bearing, math.pi / 2]
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        with pytest.raises(TriangulationError,
+                           match=r'seed intersection is within min_range_m=1e-06 of camera\(s\) '
+                                 r'c$'):
+            triangulate(sensors, bearings, 1e-3, names=['a', 'b', 'c', 'd'])
+
+
+def test_a_pair_meeting_exactly_at_a_camera_is_too_close_not_behind():
+    # Ray b runs along the x axis through camera a: they meet at a (range exactly 0), which
+    # had been reported as 'behind camera a'.
+    with pytest.raises(TriangulationError,
+                       match=r'intersect too close to camera a \(range 0 m along its ray\)'):
+        triangulate_pair((10.0, 0.0), 0.3, (0.0, 0.0), 0.0, 1e-3, 1e-3)

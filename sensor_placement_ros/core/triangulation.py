@@ -80,8 +80,8 @@ Degenerate input
 * An intersection behind a camera or within ``min_range_m`` of it (``t <= min_range_m``) ->
   :class:`TriangulationError`.  For N rays: a seed intersection or final estimate whose
   bearing from some camera is more than pi/2 away from that camera's measurement (it lies
-  behind that camera), or no convergence within ``max_iterations`` ->
-  :class:`TriangulationError`.
+  behind that camera) or that is within ``min_range_m`` of a camera (named in the message),
+  or no convergence within ``max_iterations`` -> :class:`TriangulationError`.
 
 Visibility and workspace checks are not made here (they need the shapely workspace); the
 deployment / node layer applies them to the returned fix.  So is the lookup of sensor ids.
@@ -375,7 +375,7 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
     t_b = (wx * sa - wy * ca) / cross
     for name, t in ((names[0], t_a), (names[1], t_b)):
         if not t > min_range:
-            where = 'behind' if t <= 0.0 else 'too close to'
+            where = 'behind' if t < 0.0 else 'too close to'
             raise TriangulationError(
                 f'the rays intersect {where} camera {name} (range {t:.3g} m along its ray)')
     x = 0.5 * (ax + t_a * ca + bx + t_b * cb)
@@ -558,8 +558,9 @@ def _residuals(p: np.ndarray, sensors: np.ndarray, bearings: np.ndarray
 
 
 def _information(d: np.ndarray, r2: np.ndarray, weights: np.ndarray) -> Tuple[np.ndarray, ...]:
-    hx = -d[:, 1] / r2
-    hy = d[:, 0] / r2
+    with np.errstate(divide='ignore', invalid='ignore'):   # at a camera: NaN, caught by det
+        hx = -d[:, 1] / r2
+        hy = d[:, 0] / r2
     jxx = float(np.dot(weights * hx, hx))
     jxy = float(np.dot(weights * hx, hy))
     jyy = float(np.dot(weights * hy, hy))
@@ -579,6 +580,16 @@ def _check_in_front(res: np.ndarray, what: str, names: Optional[Sequence[str]]) 
         raise TriangulationError(
             f'the {what} lies behind camera(s) {_labels(names, behind)} '
             f'(bearing residuals {np.round(res[behind], 3).tolist()} rad)')
+
+
+def _check_clear(r2: np.ndarray, min_range: float, what: str,
+                 names: Optional[Sequence[str]]) -> None:
+    """Raise TriangulationError when the point is within ``min_range`` [m] of a camera."""
+    close = np.flatnonzero(~(np.sqrt(r2) > min_range))
+    if close.size:
+        raise TriangulationError(
+            f'the {what} is within min_range_m={min_range} of camera(s) '
+            f'{_labels(names, close)}')
 
 
 #: Pairs evaluated at once when :func:`triangulate` looks for its seed pair.
@@ -668,11 +679,12 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     if seed is None:
         raise TriangulationError(
             f'no pair of the {n} rays intersects validly ({parallel} pair(s) '
-            f'(anti-)parallel, {behind} behind a camera)')
+            f'(anti-)parallel, {behind} behind or at a camera)')
 
     weights = 1.0 / (sig * sig)
     scale = float(np.max(np.abs(sensors)))
     res, d, r2 = _residuals(p, sensors, theta)
+    _check_clear(r2, min_range, 'seed intersection', names)     # (no bearing at a camera)
     _check_in_front(res, 'seed intersection', names)
     cost = float(np.dot(weights, res * res))
     iterations = 0
@@ -684,9 +696,10 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
         gy = float(np.dot(weights * hy, res))
         det_j = jxx * jyy - jxy * jxy
         if not det_j > 0.0 or not math.isfinite(det_j):
+            _check_clear(r2, min_range, 'Gauss-Newton iterate', names)
             raise TriangulationError(
-                'Gauss-Newton reached a degenerate geometry (the estimate at a camera or '
-                'collinear with all of them)')
+                'Gauss-Newton reached a degenerate geometry (the estimate collinear with '
+                'all the cameras)')
         step = np.array([(jyy * gx - jxy * gy) / det_j, (jxx * gy - jxy * gx) / det_j])
         stop = max(tol, 64.0 * _EPS * max(1.0, scale, float(np.max(np.abs(p)))))
         alpha = 1.0
@@ -705,12 +718,8 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     if not converged:
         raise TriangulationError(f'Gauss-Newton did not converge in {max_iterations} steps')
 
+    _check_clear(r2, min_range, 'least-squares estimate', names)     # (no bearing at a camera)
     _check_in_front(res, 'least-squares estimate', names)
-    close = np.flatnonzero(~(np.sqrt(r2) > min_range))
-    if close.size:
-        raise TriangulationError(
-            f'the estimate is within min_range_m={min_range} of camera(s) '
-            f'{_labels(names, close)}')
     _, _, jxx, jxy, jyy = _information(d, r2, weights)
     det_j = jxx * jyy - jxy * jxy
     _, _, gxx, gxy, gyy = _information(d, r2, np.ones(n))

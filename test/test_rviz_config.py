@@ -19,6 +19,7 @@ RViz is not on PyPI, so the file is read, not opened in RViz; what it is checked
 from the node and the conversions themselves, so a renamed topic or namespace fails here.
 """
 
+import ast
 from pathlib import Path
 
 import numpy as np
@@ -38,11 +39,24 @@ def _displays():
     return manager, {display['Class']: display for display in manager['Displays']}
 
 
+def _marker_topic_of_the_node() -> str:
+    """Return the topic node.py creates its MarkerArray publisher on (read from its source)."""
+    tree = ast.parse((REPO / 'sensor_placement_ros' / 'node.py').read_text(encoding='utf-8'))
+    (topic,) = [call.args[1].value for call in ast.walk(tree) if isinstance(call, ast.Call)
+                and isinstance(call.func, ast.Attribute)
+                and call.func.attr == 'create_publisher' and len(call.args) >= 2
+                and isinstance(call.args[0], ast.Name) and call.args[0].id == 'MarkerArray'
+                and isinstance(call.args[1], ast.Constant)]
+    return topic
+
+
 def test_the_marker_display_subscribes_like_the_node_publishes():
     manager, displays = _displays()
     markers = displays['rviz_default_plugins/MarkerArray']
     topic = markers['Topic']
-    assert topic['Value'] == '/placement_markers'
+    # The node's name is relative: at the root namespace (the file's case) it is /<name>.
+    assert topic['Value'] == '/' + _marker_topic_of_the_node()
+    assert topic['Depth'] == LATCHED_QOS.depth
     assert LATCHED_QOS.durability == DurabilityPolicy.TRANSIENT_LOCAL
     assert topic['Durability Policy'] == 'Transient Local'
     assert LATCHED_QOS.reliability == ReliabilityPolicy.RELIABLE

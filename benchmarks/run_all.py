@@ -431,8 +431,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--only', nargs='+', default=(), metavar='NAME',
                         help='run only these benchmarks (e.g. exact greedy)')
     parser.add_argument('--output', type=Path, default=BENCH_DIR / 'results', metavar='DIR',
-                        help='where to write latest.md and scaling.png')
+                        help='where to write latest.md, latest.json and scaling.png')
     args = parser.parse_args(argv)
+    known = [path.stem.removeprefix('bench_') for path in discover()]
+    unknown = [name for name in args.only
+               if name.removeprefix('bench_').removesuffix('.py') not in known]
+    if unknown:     # a misspelt name would otherwise be skipped without a word
+        parser.error(f'no benchmark named {", ".join(unknown)} (known: {", ".join(known)})')
     files = discover(args.only)
     if not files:
         print('run_all: no benchmarks found', file=sys.stderr)

@@ -23,7 +23,7 @@ REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
-from benchmarks import bench_exact, bench_service_latency  # noqa: E402
+from benchmarks import bench_exact, bench_service_latency, run_all  # noqa: E402
 import pytest  # noqa: E402
 
 
@@ -136,3 +136,14 @@ def test_the_latency_client_itself_is_isolated(tmp_path, monkeypatch) -> None:
         assert environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
         assert environ['ROS_LOG_DIR'] == str(tmp_path) == environ['ROS_HOME']
         assert environ['ROS_DOMAIN_ID'] == str(1 + (os.getpid() + 50) % 101)
+
+
+def test_run_all_refuses_an_unknown_benchmark_name(tmp_path, capsys) -> None:
+    """--only with a misspelt name is a usage error, not a silently shorter run."""
+    with pytest.raises(SystemExit) as stopped:
+        run_all.main(['--only', 'triangulation', 'grredy', '--output', str(tmp_path)])
+    assert stopped.value.code == 2
+    assert 'no benchmark named grredy' in capsys.readouterr().err
+    assert not (tmp_path / 'latest.md').exists()
+    assert [p.stem for p in run_all.discover(['bench_exact.py', 'greedy'])] == [
+        'bench_exact', 'bench_greedy']

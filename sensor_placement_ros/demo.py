@@ -386,10 +386,21 @@ def summarize(errors: np.ndarray, covariances: np.ndarray) -> Dict[str, float]:
 
 # ----------------------------------------------------------------------------- ROS plumbing
 
-class _Graph:
-    """The demo's side of the ROS graph: one node in a private context, three clients."""
+#: Longest single wait of the demo's executor [s]: how soon a Ctrl-C or the node's exit is seen
+#: (a signal is handled only once the middleware's wait returns).
+_WAIT_SLICE_S = 0.2
 
-    def __init__(self) -> None:
+
+class _Graph:
+    """
+    The demo's side of the ROS graph: one node in a private context, three clients.
+
+    Every wait is cut into slices of _WAIT_SLICE_S: between two, a Ctrl-C is raised and the
+    node process (``node_process``, when given) is checked, so that neither waits for the
+    answer's timeout.
+    """
+
+    def __init__(self, node_process: Optional[subprocess.Popen] = None) -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
@@ -397,6 +408,7 @@ class _Graph:
         from sensor_placement_interfaces.msg import SensorArray
         from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
         self._rclpy = rclpy
+        self.node_process = node_process
         self.context = Context()
         rclpy.init(args=[], context=self.context)
         self.node = rclpy.create_node('placement_demo', context=self.context)
@@ -411,23 +423,36 @@ class _Graph:
         self.node.create_subscription(SensorArray, 'deployed_sensors', self.networks.append,
                                       latched)
 
-    def wait_for_services(self, node_process: subprocess.Popen, timeout_s: float) -> None:
+    def _check_node(self, waiting_for: str) -> None:
+        process = self.node_process
+        if process is not None and process.poll() is not None:
+            raise RuntimeError(f'placement_node exited with code {process.returncode} '
+                               f'{waiting_for}')
+
+    def wait_for_services(self, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
         for client in (self.compute, self.assign, self.localize):
-            while not client.wait_for_service(timeout_sec=0.2):
-                if node_process.poll() is not None:
-                    raise RuntimeError(f'placement_node exited with code '
-                                       f'{node_process.returncode} before its services came up')
+            while not client.wait_for_service(timeout_sec=_WAIT_SLICE_S):
+                self._check_node('before its services came up')
                 if time.monotonic() > deadline:
                     raise RuntimeError(f'service {client.srv_name} did not come up within '
                                        f'{timeout_s:g} s')
 
     def call(self, client: Any, request: Any, timeout_s: float) -> Any:
         future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout_s)
-        if not future.done():
-            future.cancel()
-            raise RuntimeError(f'{client.srv_name} gave no answer within {timeout_s:g} s')
+        deadline = time.monotonic() + timeout_s
+        try:
+            while not future.done():
+                self._check_node(f'before {client.srv_name} answered')
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    raise RuntimeError(f'{client.srv_name} gave no answer within '
+                                       f'{timeout_s:g} s')
+                self.executor.spin_until_future_complete(future,
+                                                         timeout_sec=min(_WAIT_SLICE_S, left))
+        finally:
+            if not future.done():
+                future.cancel()
         return future.result()
 
     def wait_for_network(self, num_sensors: int, timeout_s: float) -> Any:
@@ -436,6 +461,7 @@ class _Graph:
             matching = [m for m in self.networks if len(m.sensors) == num_sensors]
             if matching:
                 return matching[-1]
+            self._check_node('before it published the network')
             self.executor.spin_once(timeout_sec=0.1)
         raise RuntimeError(f'no network of {num_sensors} sensors on '
                            f'/deployed_sensors within {timeout_s:g} s')
@@ -652,8 +678,8 @@ def run(args: argparse.Namespace, out=None) -> int:
         try:
             process = _start_node(work_dir, node_log)
             print(f'   node pid {process.pid}', file=out, flush=True)
-            graph = _Graph()
-            graph.wait_for_services(process, _NODE_READY_TIMEOUT_S)
+            graph = _Graph(process)
+            graph.wait_for_services(_NODE_READY_TIMEOUT_S)
             print(f'\n== /compute_placement: {workspace_file.name}'
                   f'{" (quick: coarser grids)" if args.quick else ""}, {instance.num_targets} '
                   f'targets, {instance.num_candidates} candidates, algorithm {args.algorithm}, '

@@ -280,10 +280,10 @@ def test_ctrl_c_that_rclpy_lost_is_reported_as_an_interrupt_and_a_real_rcl_error
         started.append(start_node(work_dir, log_path))
         return started[-1]
 
-    def interrupted(graph, node_process, timeout_s):
+    def interrupted(graph, timeout_s):
         lose_ctrl_c(graph.context)
 
-    def failing(graph, node_process, timeout_s):
+    def failing(graph, timeout_s):
         raise rclpy_implementation.RCLError('failed to create a client')
 
     monkeypatch.setattr(demo, '_start_node', recording_start)

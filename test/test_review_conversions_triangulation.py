@@ -17,6 +17,8 @@
 import math
 import warnings
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -29,7 +31,9 @@ from sensor_placement_ros.conversions import (deployment_to_sensor_array, deploy
 from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.errors import TriangulationError
 from sensor_placement_ros.core.instance import make_instance
-from sensor_placement_ros.core.triangulation import triangulate, triangulate_pair
+from sensor_placement_ros.core.triangulation import (bearing_rad, covariance_to_pose_covariance,
+                                                     pair_covariance, triangulate,
+                                                     triangulate_pair)
 from tf2_msgs.msg import TFMessage
 import yaml
 
@@ -116,3 +120,119 @@ def test_a_pair_meeting_exactly_at_a_camera_is_too_close_not_behind():
     with pytest.raises(TriangulationError,
                        match=r'intersect too close to camera a \(range 0 m along its ray\)'):
         triangulate_pair((10.0, 0.0), 0.3, (0.0, 0.0), 0.0, 1e-3, 1e-3)
+
+
+# --------------------------------------------------------------------------- geometry properties
+
+@pytest.mark.parametrize('n', [3, 4, 5, 6])
+@pytest.mark.parametrize('radius_m, sigma_rad', [(4.0, 1e-3), (25.0, 2e-2)])
+def test_cameras_on_a_regular_polygon_hand_derived(n, radius_m, sigma_rad):
+    # n cameras at distance r around the robot, equally spaced: h_k = perp(u_k) / r and
+    # sum_k perp(u_k) perp(u_k)^T = (n / 2) I, so Sigma = (2 / n) sigma^2 r^2 I [m^2] and
+    # gdop = sqrt(det (H^T H)^-1) = 2 r^2 / n [m^2].  Bearings sent whole turns away from
+    # (-pi, pi] are the same rays.
+    robot = np.array([3.0, -2.0])
+    angles = 0.3 + 2.0 * math.pi * np.arange(n) / n
+    sensors = robot + radius_m * np.c_[np.cos(angles), np.sin(angles)]
+    bearings = bearing_rad(sensors, robot) + 2.0 * math.pi * np.array([(-1) ** k * k for k in
+                                                                       range(n)])
+    assert np.abs(bearings).max() > math.pi
+    fix = triangulate(sensors, bearings, sigma_rad)
+    np.testing.assert_allclose(fix.position, robot, atol=1e-9 * radius_m)
+    np.testing.assert_allclose(fix.covariance, 2.0 / n * sigma_rad ** 2 * radius_m ** 2
+                               * np.eye(2), rtol=1e-9, atol=1e-12 * sigma_rad ** 2 * radius_m ** 2)
+    assert fix.gdop == pytest.approx(2.0 * radius_m ** 2 / n, rel=1e-9)
+    assert fix.chi2 == pytest.approx(0.0, abs=1e-12)
+
+
+coordinate = st.floats(min_value=-40.0, max_value=40.0)
+geometry = st.tuples(
+    st.tuples(coordinate, coordinate),                                   # robot
+    st.floats(-math.pi, math.pi),                                        # first direction
+    st.lists(st.tuples(st.floats(1.0, 30.0), st.floats(-0.15, 0.15), st.booleans(),
+                       st.floats(-0.01, 0.01), st.floats(1e-3, 2e-2)),  # range, jitter, side,
+             min_size=2, max_size=5))                                   # noise, stddev
+
+
+def _cameras(robot, first, rows):
+    """
+    Return (sensors, noisy bearings, stddevs) of cameras around ``robot``.
+
+    Camera k's direction from the robot is first + k pi / n + jitter, on either side: every
+    pair's rays are at least pi / 5 - 0.3 = 0.33 rad from parallel.
+    """
+    robot = np.asarray(robot)
+    ranges, jitter, side, noise, stddevs = (np.array(column) for column in zip(*rows))
+    n = len(ranges)
+    angles = first + np.arange(n) * math.pi / n + jitter + math.pi * side
+    sensors = robot + ranges[:, None] * np.c_[np.cos(angles), np.sin(angles)]
+    return sensors, bearing_rad(sensors, robot) + noise, stddevs
+
+
+def _solve(sensors, bearings, stddevs):
+    if len(sensors) == 2:
+        return triangulate_pair(sensors[0], bearings[0], sensors[1], bearings[1], stddevs[0],
+                                stddevs[1])
+    return triangulate(sensors, bearings, stddevs)
+
+
+@settings(max_examples=150, deadline=None)
+@given(geometry, st.floats(-math.pi, math.pi), st.tuples(coordinate, coordinate),
+       st.integers(-3, 3))
+def test_a_rigid_motion_of_the_frame_moves_the_fix_and_rotates_its_covariance(
+        cameras, turn, shift, whole_turns):
+    # Rotating the frame by `turn` and moving it by `shift` adds `turn` to every bearing (here
+    # also whole turns, leaving (-pi, pi]) and gives the fix R p + shift, covariance
+    # R Sigma R^T [m^2], the same gdop [m^2] and chi2.
+    sensors, bearings, stddevs = _cameras(*cameras)
+    fix = _solve(sensors, bearings, stddevs)
+    rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    moved = _solve(sensors @ rotation.T + shift, bearings + turn + 2.0 * math.pi * whole_turns,
+                   stddevs)
+    np.testing.assert_allclose(moved.position, rotation @ fix.position + shift, atol=1e-7)
+    size = float(np.trace(fix.covariance))
+    np.testing.assert_allclose(moved.covariance, rotation @ fix.covariance @ rotation.T,
+                               rtol=1e-6, atol=1e-9 * size)
+    assert moved.gdop == pytest.approx(fix.gdop, rel=1e-6)
+    assert moved.chi2 == pytest.approx(fix.chi2, rel=1e-5, abs=1e-9)
+
+
+@settings(max_examples=150, deadline=None)
+@given(geometry, st.floats(1e-2, 1e3), st.floats(0.1, 2.0))
+def test_units_metres_squared_per_radian_squared(cameras, scale, noise_factor):
+    # Coordinates times s: position times s, covariance and gdop times s^2 (both m^2).  Every
+    # stddev times k: the covariance times k^2 (bearing variance in rad^2), the same fix.
+    sensors, bearings, stddevs = _cameras(*cameras)
+    fix = _solve(sensors, bearings, stddevs)
+    scaled = _solve(sensors * scale, bearings, stddevs)
+    np.testing.assert_allclose(scaled.position, fix.position * scale,
+                               atol=1e-8 * scale * (1.0 + np.abs(fix.position).max()))
+    size = float(np.trace(fix.covariance))
+    np.testing.assert_allclose(scaled.covariance, fix.covariance * scale ** 2, rtol=1e-6,
+                               atol=1e-9 * size * scale ** 2)
+    assert scaled.gdop == pytest.approx(fix.gdop * scale ** 2, rel=1e-6)
+    # (stddevs up to 0.04 rad: 3 (sigma_a + sigma_b) stays below the 0.33 rad between rays)
+    noisier = _solve(sensors, bearings, stddevs * noise_factor)
+    np.testing.assert_allclose(noisier.position, fix.position, atol=1e-8)
+    np.testing.assert_allclose(noisier.covariance, fix.covariance * noise_factor ** 2,
+                               rtol=1e-6, atol=1e-9 * size * noise_factor ** 2)
+
+
+@settings(max_examples=200, deadline=None)
+@given(geometry)
+def test_the_covariance_is_symmetric_positive_definite_and_posed_row_major(cameras):
+    sensors, bearings, stddevs = _cameras(*cameras)
+    fix = _solve(sensors, bearings, stddevs)
+    covariance = fix.covariance
+    assert covariance.shape == (2, 2) and covariance[0, 1] == covariance[1, 0]
+    assert np.isfinite(covariance).all() and np.linalg.eigvalsh(covariance).min() > 0.0
+    # All the rays carry at least the information of any two of them: at the estimate,
+    # det Sigma is no larger than that of any pair's first-order covariance there.
+    if len(sensors) > 2:
+        i, j = np.triu_indices(len(sensors), k=1)
+        pairs = pair_covariance(sensors[i], sensors[j], fix.position, stddevs[i], stddevs[j])
+        assert np.linalg.det(covariance) <= np.linalg.det(pairs).min() * (1.0 + 1e-9)
+    pose = np.array(covariance_to_pose_covariance(covariance)).reshape(6, 6)
+    np.testing.assert_array_equal(pose[:2, :2], covariance)   # rows x, y; columns x, y
+    pose[:2, :2] = 0.0
+    assert not pose.any()

@@ -95,11 +95,6 @@ STRUCTURE_TIMEOUT_S = 900.0
 FIT_SIZES = 3
 
 
-def _peak_rss_bytes() -> int:
-    """Return this process's peak resident set size [bytes] (Linux reports KiB)."""
-    return peak_rss_bytes()
-
-
 def measure_structure(num_targets: int, num_candidates: int, seed: int = 0,
                       sampling: str = 'uniform') -> Dict[str, Any]:
     """
@@ -171,7 +166,7 @@ def measure_solve(num_targets: int, num_candidates: int, seed: int, time_limit_s
             'search_s': details.get('search_time_s'), 'time_limit_s': time_limit_s,
             'nodes': details.get('nodes'), 'rounds': details.get('rounds'),
             'variables': details.get('variables'), 'valid': bool(result.check.valid),
-            'peak_rss_bytes': _peak_rss_bytes()}
+            'peak_rss_bytes': peak_rss_bytes()}
 
 
 _WARM = set()
@@ -469,7 +464,9 @@ def markdown(result: Dict[str, Any]) -> str:
               '(`build_coverage`, built before and passed in), the process start and imports, '
               'and the untimed warm-up solve.  "search" is the part under the time limit.  '
               'An instance run more than once (paper size: three runs in its process) shows the '
-              'median run in "solve" and its slowest run in "slowest".', '',
+              'median run in "solve" and its slowest run in "slowest".  "peak RSS" is the '
+              "process's lifetime peak (ru_maxrss: generating the instance, the warm-up and "
+              'every run included; the mark is not reset as in the structure table).', '',
               '| sampling | T × C | seed | status | sensors | lower bound | root LP | '
               'root node | gap | solve | slowest | search | limit | nodes | peak RSS |',
               '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']

@@ -485,25 +485,32 @@ def _start_node(work_dir: Path, log_path: Path) -> subprocess.Popen:
 
 
 def _stop_node(process: Optional[subprocess.Popen]) -> None:
-    """Stop the node: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL to its group."""
+    """
+    Stop the node: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL to its group.
+
+    An exception during the waits (a second Ctrl-C) goes straight to the SIGKILL, then on.
+
+    """
     if process is None:
         return
-    for action, wait_s in ((lambda: process.send_signal(signal.SIGINT), 10.0),
-                           (process.terminate, 5.0)):
-        if process.poll() is not None:
-            break
-        action()
-        try:
-            process.wait(timeout=wait_s)
-        except subprocess.TimeoutExpired:
-            continue
     try:
-        os.killpg(process.pid, signal.SIGKILL)   # its solver worker, if anything is left
-    except (ProcessLookupError, PermissionError):
-        pass
-    if process.poll() is None:
-        process.kill()
-    process.wait()
+        for action, wait_s in ((lambda: process.send_signal(signal.SIGINT), 10.0),
+                               (process.terminate, 5.0)):
+            if process.poll() is not None:
+                break
+            action()
+            try:
+                process.wait(timeout=wait_s)
+            except subprocess.TimeoutExpired:
+                continue
+    finally:
+        try:
+            os.killpg(process.pid, signal.SIGKILL)   # its solver worker, if anything is left
+        except (ProcessLookupError, PermissionError):
+            pass
+        if process.poll() is None:
+            process.kill()
+        process.wait()
 
 
 def _isolate(domain_id: Optional[int], work_dir: Path) -> int:
@@ -713,9 +720,11 @@ def run(args: argparse.Namespace, out=None) -> int:
                 raise KeyboardInterrupt from error   # Ctrl-C whose interrupt rclpy lost
             raise
         finally:
-            if graph is not None:
-                graph.close()
-            _stop_node(process)
+            try:
+                if graph is not None:
+                    graph.close()
+            finally:
+                _stop_node(process)
         print(f'   placement_node stopped (exit code {process.returncode})', file=out)
     print('', file=out)
     _print_table(rows, out)

@@ -21,10 +21,13 @@ and the units it prints; the heat map of a model whose U is 0 somewhere.
 
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
 import pytest
+import ros_helpers
 from sensor_placement_ros import demo
 
 
@@ -82,3 +85,85 @@ def test_a_node_that_dies_during_a_call_is_reported_at_once(tmp_path):
         if graph is not None:
             graph.close()
         demo._stop_node(process)
+
+
+# ----------------------------------------------------------------------------- clean-up
+
+# A stand-in for a node that is slow to stop: it ignores SIGINT and SIGTERM and has a child
+# in its process group (the node's solver worker).
+_STUBBORN = ('import signal, subprocess, sys, time\n'
+             'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
+             'signal.signal(signal.SIGTERM, signal.SIG_IGN)\n'
+             'subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])\n'
+             'print("ready", flush=True)\n'
+             'time.sleep(120)\n')
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+def test_a_second_ctrl_c_while_the_node_stops_kills_its_group():
+    # The demo gives the node 10 s for SIGINT and 5 s for SIGTERM; a second Ctrl-C in those
+    # waits had left _stop_node before its SIGKILL: node and solver worker kept running.
+    from test_demo import _processes_in_group
+    process = subprocess.Popen([sys.executable, '-c', _STUBBORN], stdout=subprocess.PIPE,
+                               text=True, start_new_session=True)
+    try:
+        assert process.stdout.readline() == 'ready\n'
+        assert len(_processes_in_group(process.pid)) == 2
+        timer = _interrupt_after(0.5)
+        started = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            demo._stop_node(process)
+        timer.join()
+        assert time.monotonic() - started < 3.0
+        assert process.returncode == -signal.SIGKILL
+        deadline = time.monotonic() + 5.0        # the orphaned child is reaped by init
+        while _processes_in_group(process.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _processes_in_group(process.pid) == []
+    finally:
+        _kill_group(process.pid)
+        process.wait()
+        process.stdout.close()
+
+
+@pytest.mark.ros_graph
+def test_the_node_is_stopped_when_closing_the_demo_graph_fails(tmp_path, monkeypatch,
+                                                               capsys):
+    from test_demo import _processes_in_group
+    for name in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_HOME', 'ROS_LOG_DIR',
+                 'PYTHONUNBUFFERED', 'MPLCONFIGDIR'):
+        monkeypatch.setenv(name, os.environ.get(name, ''))   # restored after the test
+    started = []
+    start_node = demo._start_node
+    close = demo._Graph.close
+
+    def recording_start(work_dir, log_path):
+        started.append(start_node(work_dir, log_path))
+        return started[-1]
+
+    def failing_start_up(graph, timeout_s):
+        raise RuntimeError('the services did not come up')
+
+    def failing_close(graph):
+        close(graph)
+        raise RuntimeError('closing the graph failed')
+
+    monkeypatch.setattr(demo, '_start_node', recording_start)
+    monkeypatch.setattr(demo._Graph, 'wait_for_services', failing_start_up)
+    monkeypatch.setattr(demo._Graph, 'close', failing_close)
+    try:
+        assert demo.main(['--quick', '--output', str(tmp_path / 'out'), '--domain-id',
+                          str(ros_helpers.DOMAIN_ID)]) == 1
+        assert capsys.readouterr().err == 'demo: error: closing the graph failed\n'
+        assert len(started) == 1 and started[0].poll() is not None
+        assert _processes_in_group(started[0].pid) == []
+    finally:
+        for process in started:
+            _kill_group(process.pid)
+            process.wait()

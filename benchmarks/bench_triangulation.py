@@ -20,7 +20,8 @@ Speed of the triangulation core (issue 5 targets).
 * ``triangulate`` with 4 bearings (Gauss-Newton), for information (no target).
 
 Each figure is the median over repeats measured with ``timeit``.  Run with
-``python benchmarks/bench_triangulation.py``; it prints a markdown table.
+``python benchmarks/bench_triangulation.py``; it prints the markdown table that
+``run_all.py`` reports (:func:`markdown`: each figure, its target and whether it is met).
 """
 
 import math
@@ -87,9 +88,9 @@ def run() -> Dict[str, float]:
     }
 
 
-def main() -> None:
-    """Print the figures as a markdown table."""
-    r = run()
+def markdown(result: Dict[str, float]) -> str:
+    """Render :func:`run`'s figures as a markdown table with the targets and verdicts."""
+    r = result
     rows = [
         (f'batch_triangulate_pairs, {int(r["batch_pairs"]):,} pairs', f'{r["batch_ms"]:.1f} ms',
          f'< {BATCH_TARGET_MS:.0f} ms', r['batch_ms'] < BATCH_TARGET_MS),
@@ -102,11 +103,16 @@ def main() -> None:
         (f'triangulate, 4 bearings ({int(r["n_ray_4_iterations"])} GN steps)',
          f'{r["n_ray_4_us"]:.0f} us', '', None),
     ]
-    print('| case | median | target | ok |')
-    print('|---|---|---|---|')
+    lines = ['| case | median | target | ok |', '|---|---|---|---|']
     for name, value, target, ok in rows:
         mark = '' if ok is None else ('yes' if ok else 'NO')
-        print(f'| {name} | {value} | {target} | {mark} |')
+        lines.append(f'| {name} | {value} | {target} | {mark} |')
+    return '\n'.join(lines)
+
+
+def main() -> None:
+    """Print the figures as a markdown table."""
+    print(markdown(run()))
 
 
 if __name__ == '__main__':

@@ -23,7 +23,8 @@ REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
-from benchmarks import bench_exact, bench_service_latency, run_all  # noqa: E402
+from benchmarks import (bench_exact, bench_service_latency,  # noqa: E402
+                        bench_triangulation, run_all)
 import pytest  # noqa: E402
 
 
@@ -147,3 +148,15 @@ def test_run_all_refuses_an_unknown_benchmark_name(tmp_path, capsys) -> None:
     assert not (tmp_path / 'latest.md').exists()
     assert [p.stem for p in run_all.discover(['bench_exact.py', 'greedy'])] == [
         'bench_exact', 'bench_greedy']
+
+
+def test_the_triangulation_report_judges_its_targets() -> None:
+    """run_all's report shows the targets and verdicts, not only the raw numbers."""
+    figures = {'batch_pairs': 100_000.0, 'batch_valid_fraction': 1.0, 'batch_ms': 150.0,
+               'batch_ns_per_pair': 1500.0, 'pair_us': 7.0, 'pair_numpy_args_us': 60.0,
+               'n_ray_4_us': 300.0, 'n_ray_4_iterations': 4.0}
+    rows = bench_triangulation.markdown(figures).splitlines()
+    assert rows[0] == '| case | median | target | ok |'
+    assert rows[2] == '| batch_triangulate_pairs, 100,000 pairs | 150.0 ms | < 100 ms | NO |'
+    assert rows[5] == '| triangulate_pair (float args) | 7.0 us | < 50 us | yes |'
+    assert rows[6].endswith('| 60.0 us | < 50 us | NO |')

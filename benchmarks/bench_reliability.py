@@ -300,11 +300,15 @@ def _load(client: Any, duration_s: float, solve: bool = True,
                           [[16.0, 5.0], [17.0, 5.0], [17.0, 11.0], [16.0, 11.0]]],
             'target_spacing': 0.5, 'candidate_spacing': 1.0, 'model': 'gdop',
             'max_uncertainty': 40.0}
-    robots = [subprocess.Popen(
-        [sys.executable, os.path.abspath(__file__), '--robot', str(k), '--duration',
-         str(duration_s)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-        env=dict(os.environ), start_new_session=True) for k in range(ROBOTS)]
+    robots: List[subprocess.Popen] = []
     try:
+        # Started inside the try: robots run in their own sessions (Ctrl-C does not reach
+        # them), so those already started must be stopped if a later start fails.
+        for k in range(ROBOTS):
+            robots.append(subprocess.Popen(
+                [sys.executable, os.path.abspath(__file__), '--robot', str(k), '--duration',
+                 str(duration_s)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                env=dict(os.environ), start_new_session=True))
         for process in robots:
             # Fast DDS may log to stdout first (e.g. a shared-memory port still locked by a
             # process that died; it falls back to another port): skip to the ready line.

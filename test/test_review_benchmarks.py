@@ -160,3 +160,22 @@ def test_the_triangulation_report_judges_its_targets() -> None:
     assert rows[2] == '| batch_triangulate_pairs, 100,000 pairs | 150.0 ms | < 100 ms | NO |'
     assert rows[5] == '| triangulate_pair (float args) | 7.0 us | < 50 us | yes |'
     assert rows[6].endswith('| 60.0 us | < 50 us | NO |')
+
+
+def test_robots_already_started_are_stopped_when_a_later_start_fails(monkeypatch) -> None:
+    """A robot start that fails (or Ctrl-C during the starts) stops the robots started."""
+    from benchmarks import bench_reliability
+
+    real_popen = bench_reliability.subprocess.Popen
+    started = []
+
+    def popen(*args, **kwargs):
+        if len(started) == 2:
+            raise OSError('fork failed')      # the third start fails
+        started.append(real_popen(*args, **kwargs))
+        return started[-1]
+    monkeypatch.setattr(bench_reliability.subprocess, 'Popen', popen)
+    with pytest.raises(OSError, match='fork failed'):
+        bench_reliability._load(None, 1.0, solve=False)
+    assert len(started) == 2
+    assert all(process.returncode is not None for process in started)

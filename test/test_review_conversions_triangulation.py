@@ -29,7 +29,7 @@ from sensor_placement_ros.conversions import (deployment_to_sensor_array, deploy
                                               PlacementDefaults,
                                               request_data, request_to_instance)
 from sensor_placement_ros.core.deployment import Deployment
-from sensor_placement_ros.core.errors import TriangulationError
+from sensor_placement_ros.core.errors import InvalidRequestError, TriangulationError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (bearing_rad, covariance_to_pose_covariance,
                                                      pair_covariance, triangulate,
@@ -120,6 +120,34 @@ def test_a_pair_meeting_exactly_at_a_camera_is_too_close_not_behind():
     with pytest.raises(TriangulationError,
                        match=r'intersect too close to camera a \(range 0 m along its ray\)'):
         triangulate_pair((10.0, 0.0), 0.3, (0.0, 0.0), 0.0, 1e-3, 1e-3)
+
+
+@pytest.mark.parametrize('max_iterations', [math.nan, math.inf, None])
+def test_a_max_iterations_that_is_no_integer_is_an_invalid_request(max_iterations):
+    # NaN had ended in ValueError ('cannot convert float NaN to integer'), inf in
+    # OverflowError, None in TypeError.
+    with pytest.raises(InvalidRequestError, match='max_iterations must be an integer >= 1'):
+        triangulate([[0.0, 0.0], [10.0, 0.0]], [0.7, 2.3], 1e-3, max_iterations=max_iterations)
+
+
+def test_a_sensor_position_that_is_a_mapping_is_an_invalid_request():
+    # len() of a two-key mapping is 2, then value[0] had raised KeyError.
+    with pytest.raises(InvalidRequestError, match=r'sensor_a_xy must be a pair of numbers'):
+        triangulate_pair({'x': 0.0, 'y': 0.0}, 0.7, (10.0, 0.0), 2.3, 1e-3, 1e-3)
+
+
+def test_names_of_the_wrong_count_are_refused_before_the_geometry():
+    # Parallel rays: the TriangulationError's message indexed names[1] (IndexError for one
+    # name, TypeError for None) or len() of an iterator (TypeError).
+    with pytest.raises(InvalidRequestError, match='names must name the 2 cameras, got 1'):
+        triangulate_pair((0.0, 0.0), 0.3, (5.0, 1.0), 0.3, 1e-3, 1e-3, names=('cam_00',))
+    with pytest.raises(TriangulationError, match='the rays of a and b are'):
+        triangulate_pair((0.0, 0.0), 0.3, (5.0, 1.0), 0.3, 1e-3, 1e-3, names=None)
+    sensors = [[0.0, 0.0], [10.0, 0.0], [5.0, -10.0]]
+    bearings = bearing_rad(np.array(sensors), np.array([5.0, 5.0]))
+    bearings[2] += math.pi
+    with pytest.raises(TriangulationError, match=r'behind camera\(s\) door'):
+        triangulate(sensors, bearings, 1e-3, names=iter(['left', 'right', 'door']))
 
 
 # --------------------------------------------------------------------------- geometry properties

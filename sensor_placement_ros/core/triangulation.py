@@ -230,10 +230,10 @@ def _xy(value: ArrayLike, name: str) -> Tuple[float, float]:
             raise InvalidRequestError(f'{name} must have 2 coordinates, got {len(value)}')
         x = float(value[0])
         y = float(value[1])
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, KeyError, IndexError) as exc:
         if isinstance(exc, InvalidRequestError):
             raise
-        raise InvalidRequestError(f'{name} must be a pair of numbers [m]: {exc}') from exc
+        raise InvalidRequestError(f'{name} must be a pair of numbers [m]: {exc!r}') from exc
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidRequestError(f'{name} is not finite: ({x}, {y})')
     return x, y
@@ -339,7 +339,7 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
                      stddev_a_rad: float, stddev_b_rad: float,
                      min_angle_rad: float = DEFAULT_MIN_ANGLE_RAD,
                      min_range_m: float = DEFAULT_MIN_RANGE_M,
-                     names: Sequence[str] = ('a', 'b')) -> Fix:
+                     names: Optional[Sequence[str]] = ('a', 'b')) -> Fix:
     """
     Intersect two bearing rays in closed form (scalar ``math`` path, a few microseconds).
 
@@ -347,10 +347,14 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
     (:data:`MAX_BEARING_ABS_RAD`) or a stddev outside [1e-9, pi] rad, TriangulationError when
     the rays are (anti-)parallel within :func:`parallel_limit_rad`
     or meet behind a camera (or within ``min_range_m`` of it); ``names`` label the two
-    cameras in its messages.  The fix's covariance is the first-order one at the
-    intersection.
+    cameras in its messages (None: ``a`` and ``b``; not two names: InvalidRequestError).
+    The fix's covariance is the first-order one at the intersection.
 
     """
+    if names is None:
+        names = ('a', 'b')
+    elif len(names) != 2:
+        raise InvalidRequestError(f'names must name the 2 cameras, got {len(names)}')
     ax, ay = _xy(sensor_a_xy, 'sensor_a_xy')
     bx, by = _xy(sensor_b_xy, 'sensor_b_xy')
     ta = _bearing(bearing_a_rad, 'bearing_a_rad')
@@ -624,8 +628,13 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     tol = _finite(tolerance_m, 'tolerance_m')
     if tol < 0.0:
         raise InvalidRequestError(f'tolerance_m must be >= 0, got {tol}')
-    if int(max_iterations) != max_iterations or max_iterations < 1:
-        raise InvalidRequestError(f'max_iterations must be an integer >= 1, got {max_iterations}')
+    try:
+        whole = int(max_iterations) == max_iterations and max_iterations >= 1
+    except (TypeError, ValueError, OverflowError):      # None, NaN, inf
+        whole = False
+    if not whole:
+        raise InvalidRequestError(
+            f'max_iterations must be an integer >= 1, got {max_iterations!r}')
     try:
         sensors = np.asarray(sensor_positions, dtype=float)
         theta = np.asarray(bearings, dtype=float)
@@ -651,8 +660,10 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
         raise InvalidRequestError(
             f'stddevs must be in [{MIN_BEARING_STDDEV_RAD:g}, pi] rad, got '
             f'{sig[~_stddevs_in_range(sig)].tolist()}')
-    if names is not None and len(names) != n:
-        raise InvalidRequestError(f'{len(names)} names for {n} bearings')
+    if names is not None:
+        names = list(names)
+        if len(names) != n:
+            raise InvalidRequestError(f'{len(names)} names for {n} bearings')
     if not (np.abs(theta) <= MAX_BEARING_ABS_RAD).all():
         far = np.flatnonzero(~(np.abs(theta) <= MAX_BEARING_ABS_RAD))
         raise InvalidRequestError(

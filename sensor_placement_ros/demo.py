@@ -34,7 +34,8 @@ The end-to-end demo behind ``make demo``: plan, deploy and use a camera network 
    86.5 %, 98.9 %;
 6. writes the placement picture with the robot path and its fixes, the echo and the table to
    the output directory (default ``demo_output/`` in the repository);
-7. stops the node (SIGINT, then SIGTERM, then SIGKILL to its process group) whatever happened.
+7. stops the node (SIGINT, then SIGTERM, then SIGKILL to its process group) whatever happened:
+   an error, Ctrl-C (exit code 130), SIGTERM or SIGHUP (128 + the signal's number).
 
 ``--quick`` uses coarser grids (2 m targets, 3 m candidates), fewer steps and a coarser
 picture, for CI.  Bad options are one line on stderr (exit code 2) before anything starts.
@@ -51,6 +52,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from typing import Any, Dict, List, Optional, Sequence
 
@@ -745,8 +747,30 @@ def run(args: argparse.Namespace, out=None) -> int:
     return 0 if located else 1
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread so that the node is stopped as on Ctrl-C."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise _Terminated(signum)
+
+
+#: Signals that end the demo like Ctrl-C (their default action would leave the node, which
+#: runs in a session of its own, running).
+_TERMINATING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the demo; return the exit code (0 when the network was deployed and used)."""
+    """
+    Run the demo; return the exit code (0 when the network was deployed and used).
+
+    Ctrl-C is 130; SIGTERM and SIGHUP stop the node too and are 128 + the signal's number.
+
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     from .core.errors import SensorPlacementError
@@ -755,14 +779,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             args.domain_id = _environment_domain()
         except ValueError as error:
             parser.error(str(error))
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {signum: signal.signal(signum, _raise_terminated)
+                    for signum in _TERMINATING_SIGNALS}
     try:
         return run(args)
-    except KeyboardInterrupt:
-        print('demo: interrupted; the node was stopped', file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as interrupt:
+        signum = interrupt.signum if isinstance(interrupt, _Terminated) else signal.SIGINT
+        what = 'interrupted' if signum == signal.SIGINT else \
+            f'terminated by {signal.Signals(signum).name}'
+        print(f'demo: {what}; the node was stopped', file=sys.stderr)
+        return 128 + signum
     except (SensorPlacementError, RuntimeError, ValueError, OSError) as error:
         print(f'demo: error: {error}', file=sys.stderr)
         return 1
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == '__main__':

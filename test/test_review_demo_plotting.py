@@ -167,3 +167,36 @@ def test_the_node_is_stopped_when_closing_the_demo_graph_fails(tmp_path, monkeyp
         for process in started:
             _kill_group(process.pid)
             process.wait()
+
+
+@pytest.mark.ros_graph
+@pytest.mark.parametrize('signum, when', [(signal.SIGTERM, '== Driving'),
+                                          (signal.SIGHUP, '   node pid')])
+def test_sigterm_and_sighup_stop_the_node_too(signum, when, tmp_path):
+    # Their default action had ended the demo at once and left the node (in a session of its
+    # own) and its solver worker running, with the temporary directory they use.
+    from test_demo import _processes_in_group
+    process = subprocess.Popen(
+        [sys.executable, '-m', 'sensor_placement_ros.demo', '--quick', '--steps', '20000',
+         '--output', str(tmp_path / 'out'), '--domain-id', str(ros_helpers.DOMAIN_ID)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=demo._REPO_DIR,
+        env=ros_helpers.isolated_env())
+    node_pid = None
+    try:
+        for line in process.stdout:
+            if line.startswith('   node pid '):
+                node_pid = int(line.split()[-1])
+            if line.startswith(when):
+                break
+        assert node_pid is not None and _processes_in_group(node_pid)
+        process.send_signal(signum)
+        _, err = process.communicate(timeout=60)
+        assert process.returncode == 128 + signum
+        assert err == f'demo: terminated by {signal.Signals(signum).name}; the node was stopped\n'
+        assert _processes_in_group(node_pid) == []
+    finally:
+        if process.poll() is None:
+            process.kill()
+        process.communicate()
+        if node_pid is not None:
+            _kill_group(node_pid)

@@ -510,9 +510,22 @@ def test_collinear_anti_parallel_facing_cameras():
         triangulate([[0, 0], [10, 0], [20, 0]], [0.0, math.pi, math.pi], 1e-3)
 
 
-def test_min_angle_is_respected_just_above():
-    fix = triangulate_pair((0, 0), 0.0, (0, 1), -2 * DEFAULT_MIN_ANGLE_RAD, 1e-3, 1e-3)
-    assert np.isfinite(fix.position).all() and fix.position[0] > 0
+@pytest.mark.parametrize('factor, accepted', [(1.001, True), (0.999, False)])
+def test_min_angle_is_respected_just_above(factor, accepted):
+    # Ray a runs along the x axis from (0, 0), ray b from (0, 1) at -delta: they meet at
+    # (1 / tan(delta), 0).  At 1e-3 rad the limit is min_angle_rad itself (3 x 2e-3 < 1e-2).
+    delta = factor * DEFAULT_MIN_ANGLE_RAD
+    _, _, valid, status = batch_triangulate_pairs(
+        [[0.0, 0.0]], [0.0], [[0.0, 1.0]], [-delta], 1e-3, 1e-3, return_status=True)
+    assert bool(valid[0]) == accepted
+    if not accepted:
+        assert status[0] == PAIR_PARALLEL
+        with pytest.raises(TriangulationError, match='parallel'):
+            triangulate_pair((0, 0), 0.0, (0, 1), -delta, 1e-3, 1e-3)
+        return
+    fix = triangulate_pair((0, 0), 0.0, (0, 1), -delta, 1e-3, 1e-3)
+    np.testing.assert_allclose(fix.position, [1.0 / math.tan(delta), 0.0], rtol=1e-12,
+                               atol=1e-12)
 
 
 @pytest.mark.parametrize('ta, tb, camera', [

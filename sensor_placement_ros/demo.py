@@ -87,6 +87,8 @@ def _default_output() -> Path:
 
 #: Largest accepted --time-limit [s] (one day).
 MAX_TIME_LIMIT_S = 86400.0
+#: Most robot path steps accepted: each is two service calls (a few ms) and a table row.
+MAX_STEPS = 100_000
 #: Largest DDS domain id accepted: 0..101 are the ids whose ports never clash on Linux.
 MAX_DOMAIN_ID = 101
 
@@ -103,7 +105,7 @@ def _integer(text: str, low: int, high: Optional[int] = None) -> int:
 
 
 def _steps(text: str) -> int:
-    return _integer(text, 2)
+    return _integer(text, 2, MAX_STEPS)
 
 
 def _seed(text: str) -> int:
@@ -134,7 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
         description='Plan a camera network with placement_node, deploy it and localize a '
         'simulated robot through its services.')
     parser.add_argument('--steps', type=_steps, default=None, metavar='N',
-                        help='robot path steps, at least 2 (default: 40, or 8 with --quick)')
+                        help=f'robot path steps, 2-{MAX_STEPS} (default: 40, or 8 with '
+                        f'--quick)')
     parser.add_argument('--workspace', type=Path, default=None, metavar='FILE',
                         help='instance file (default: the built-in office floor)')
     parser.add_argument('--output', type=Path, default=None, metavar='DIR',
@@ -668,8 +671,8 @@ def run(args: argparse.Namespace, out=None) -> int:
     from .shutdown import is_shutdown_error
     from sensor_placement_interfaces.srv import ComputePlacement
     steps = args.steps if args.steps is not None else (8 if args.quick else 40)
-    if steps < 2:
-        raise ValueError('--steps must be at least 2')
+    if not 2 <= steps <= MAX_STEPS:
+        raise ValueError(f'--steps must be from 2 to {MAX_STEPS}')
     if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= MAX_TIME_LIMIT_S):
         raise ValueError(f'--time-limit must be > 0 and at most {MAX_TIME_LIMIT_S:g} s')
     workspace_file = args.workspace or default_workspace_file()

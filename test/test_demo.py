@@ -338,7 +338,10 @@ def _one_line_error(capsys, *names) -> str:
     (['--time-limit', '-5'], ['--time-limit']),
     (['--time-limit', '86401'], ['--time-limit', '86400']),
     (['--steps', 'abc'], ['--steps', 'abc']),
-    (['--steps', '1'], ['--steps', 'at least 2']),
+    (['--steps', '1'], ['--steps', 'from 2 to 100000']),
+    # Unbounded, 10^10 steps had planned the network, then died in a MemoryError traceback.
+    (['--steps', '100001'], ['--steps', '100001', 'from 2 to 100000']),
+    (['--steps', '10000000000'], ['--steps', '10000000000']),
     (['--seed', '-1'], ['--seed', '-1']),
     (['--seed', '1.5'], ['--seed']),
     (['--domain-id', '300'], ['--domain-id', '300', '101']),

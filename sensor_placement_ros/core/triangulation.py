@@ -415,8 +415,8 @@ def _as_rows(value: ArrayLike, name: str, shape: Tuple[int, ...]) -> np.ndarray:
 
 def _pair_solve(a: np.ndarray, ta: np.ndarray, b: np.ndarray, tb: np.ndarray,
                 sig_a: np.ndarray, sig_b: np.ndarray, min_angle: float, min_range: float
-                ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Vectorised closed form; returns positions, covariances, status, gdop (raw, unfilled)."""
+                ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorised closed form; returns positions, covariances, status (raw, unfilled)."""
     with np.errstate(all='ignore'):
         finite = (np.isfinite(a).all(axis=-1) & np.isfinite(b).all(axis=-1)
                   & (np.abs(ta) <= MAX_BEARING_ABS_RAD) & (np.abs(tb) <= MAX_BEARING_ABS_RAD)
@@ -445,8 +445,7 @@ def _pair_solve(a: np.ndarray, ta: np.ndarray, b: np.ndarray, tb: np.ndarray,
         cov[..., 0, 0] = ka * cb * cb + kb * ca * ca
         cov[..., 0, 1] = cov[..., 1, 0] = ka * cb * sb + kb * ca * sa
         cov[..., 1, 1] = ka * sb * sb + kb * sa * sa
-        gdop = np.abs(t_a * t_b / cross)
-    return pos, cov, status, gdop
+    return pos, cov, status
 
 
 def batch_triangulate_pairs(sensor_a: ArrayLike, bearing_a: ArrayLike,
@@ -484,7 +483,7 @@ def batch_triangulate_pairs(sensor_a: ArrayLike, bearing_a: ArrayLike,
         raise InvalidRequestError('bearing_a and bearing_b must have shape (M,)')
     sig_a = _as_rows(stddev_a, 'stddev_a', (m,))
     sig_b = _as_rows(stddev_b, 'stddev_b', (m,))
-    pos, cov, status, _ = _pair_solve(a, ta, b, tb, sig_a, sig_b, min_angle, min_range)
+    pos, cov, status = _pair_solve(a, ta, b, tb, sig_a, sig_b, min_angle, min_range)
     valid = status == PAIR_OK
     bad = ~valid
     pos[bad] = np.nan
@@ -677,8 +676,8 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     parallel = behind = 0
     for low in range(0, len(ii), SEED_PAIRS_PER_SLICE):
         a, b = ii[low:low + SEED_PAIRS_PER_SLICE], jj[low:low + SEED_PAIRS_PER_SLICE]
-        pos, cov, status, _ = _pair_solve(sensors[a], theta[a], sensors[b], theta[b],
-                                          sig[a], sig[b], min_angle, min_range)
+        pos, cov, status = _pair_solve(sensors[a], theta[a], sensors[b], theta[b],
+                                       sig[a], sig[b], min_angle, min_range)
         parallel += int(np.count_nonzero(status == PAIR_PARALLEL))
         behind += int(np.count_nonzero(status == PAIR_BEHIND))
         with np.errstate(invalid='ignore', over='ignore'):     # invalid pairs: masked

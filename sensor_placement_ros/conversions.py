@@ -610,8 +610,8 @@ def message_to_ordered_dict(message: Any) -> Dict[str, Any]:
 def _plain(value: Any) -> Any:
     if hasattr(value, 'get_fields_and_field_types'):
         return message_to_ordered_dict(value)
-    if isinstance(value, (bytes, bytearray)):
-        return list(value)
+    if isinstance(value, (bytes, bytearray)):      # byte fields: characters, as ros2 prints
+        return ''.join(map(chr, value))
     if hasattr(value, 'tolist'):
         return value.tolist()
     if isinstance(value, (list, tuple)) or type(value).__name__ == 'array':
@@ -624,10 +624,10 @@ def message_to_yaml(message: Any) -> str:
     Render a ROS message the way ``ros2 topic echo --full-length`` prints it (no separator).
 
     Block YAML: field names in declaration order, nested messages indented by two spaces,
-    sequences as ``- `` items, NaN as ``.nan``, every scalar on one line however long (the
-    unlimited width of rosidl_runtime_py's message_to_yaml).  Without ``--full-length``,
-    ``ros2 topic echo`` cuts strings and sequences after 128 characters or items with
-    ``...``; this prints them whole.
+    sequences as ``- `` items, NaN as ``.nan``, a ``byte`` as its character (``data: A``),
+    every scalar on one line however long (the unlimited width of rosidl_runtime_py's
+    message_to_yaml).  Without ``--full-length``, ``ros2 topic echo`` cuts strings and
+    sequences after 128 characters or items with ``...``; this prints them whole.
 
     """
     return yaml.dump(message_to_ordered_dict(message), Dumper=_EchoDumper,

@@ -34,6 +34,7 @@ from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (bearing_rad, covariance_to_pose_covariance,
                                                      pair_covariance, triangulate,
                                                      triangulate_pair)
+from std_msgs.msg import Byte, ByteMultiArray
 from tf2_msgs.msg import TFMessage
 import yaml
 
@@ -95,6 +96,14 @@ def test_echo_prints_a_long_string_on_one_line_as_ros2_topic_echo_does():
     lines = message_to_yaml(response).splitlines()
     assert [line for line in lines if 'word' in line] == ['message: ' + response.message]
     assert yaml.safe_load('\n'.join(lines))['message'] == response.message
+
+
+def test_echo_prints_byte_fields_as_characters_as_ros2_topic_echo_does():
+    # rosidl_runtime_py turns a bytes value into ''.join(chr(c)); list(value) had printed a
+    # byte as a one-item list of its code ('data:\n- 65') and byte[] as nested lists.
+    assert message_to_yaml(Byte(data=b'A')) == 'data: A\n'
+    assert message_to_yaml(ByteMultiArray(data=[b'A', b'\x01'])).splitlines()[-3:] == [
+        'data:', '- A', '- "\\x01"']
 
 
 @pytest.mark.parametrize('third_bearing', [0.3, -2.0])

@@ -19,10 +19,11 @@ Both pictures show the workspace (boundary, obstacles filled grey), the sensors 
 and, optionally, the planning targets, a robot path and its position fixes:
 
 - :func:`plot_placement`: the achieved best-pair uncertainty min U(s_i, s_j, w) at every point
-  of the free space (log colour scale; m^2 for ``gdop``/``constrained``, dimensionless for
-  ``range``, no unit for a custom model unless the caller names one), with uncovered points
-  in red and a finite U* marked on the colour bar.  The planning guarantee holds on the
-  targets; the map is sampled finer, so it also shows what happens between them.
+  of the free space (log colour scale, a linear one when a custom model's U is 0 somewhere;
+  m^2 for ``gdop``/``constrained``, dimensionless for ``range``, no unit for a custom model
+  unless the caller names one), with uncovered points in red and a finite U* marked on the
+  colour bar.  The planning guarantee holds on the targets; the map is sampled finer, so it
+  also shows what happens between them.
 - :func:`plot_assignment_regions`: which pair assign(w, S) localises each point (the paper's
   Fig. 6, 8 and 9 in kind).  Each pair has one colour of an 18-colour palette; pairs whose
   regions share a border get different colours, and the palette is spread (each pair takes
@@ -381,17 +382,21 @@ def _draw_heat(fig, ax, instance: Instance, sensors: np.ndarray, names: list,
     u_star = instance.max_uncertainty
     if finite.size:
         low, high = float(finite.min()), float(finite.max())
+        # A custom model may give U = 0, which a log scale cannot show: then it is linear.
+        log = low > 0.0
         if not high > low * 1.0001:
-            low, high = low / 1.5, high * 1.5
+            low, high = (low / 1.5, high * 1.5) if log else (0.0, max(1.0, 1.5 * high))
         if math.isfinite(u_star) and u_star > 0.0:
             # Covered cells have U <= U*, so the map's own maximum never reaches U*.
             high = max(high, u_star)
+        norm = colors.LogNorm(vmin=low, vmax=high) if log else \
+            colors.Normalize(vmin=low, vmax=high)
         image = ax.imshow(values, origin='lower', extent=raster.extent,
-                          interpolation='nearest', cmap=_HEAT_CMAP,
-                          norm=colors.LogNorm(vmin=low, vmax=high), zorder=0)
+                          interpolation='nearest', cmap=_HEAT_CMAP, norm=norm, zorder=0)
         bar = fig.colorbar(image, cax=ax.inset_axes((1.02, 0.0, 0.022, 1.0)))
-        bar.set_label(f'best-pair uncertainty U [{unit}] (log scale)' if unit else
-                      'best-pair uncertainty U (log scale)')
+        scale = 'log scale' if log else 'linear scale'
+        bar.set_label(f'best-pair uncertainty U [{unit}] ({scale})' if unit else
+                      f'best-pair uncertainty U ({scale})')
         if math.isfinite(u_star) and low <= u_star <= high:
             bar.ax.axhline(u_star, color='white', linewidth=2.0)
             bar.ax.axhline(u_star, color='black', linewidth=1.0, linestyle='--')

@@ -424,3 +424,47 @@ def test_region_colours_spread_over_the_palette():
     colour = plotting._region_colours(raster)
     counts = np.bincount(colour, minlength=len(plotting._REGION_COLOURS))
     assert len(raster.pairs) == 39 and counts.min() >= 1 and counts.max() <= 4
+
+
+def test_a_model_whose_u_is_zero_somewhere_is_drawn_on_a_linear_scale(tmp_path, figures):
+    # make_model allows U >= 0; a U of 0 had made LogNorm(vmin=0) raise 'Invalid vmin or
+    # vmax' from the colour bar, so no picture at all.
+    from sensor_placement_ros.core.models import make_model, MODELS
+
+    def right_half_free(a, b, w):
+        return np.where(np.asarray(w)[..., 0] > 5.0, 0.0, MODELS['gdop'](a, b, w))
+
+    instance = make_instance(SQUARE, target_spacing_m=2.0, candidate_spacing_m=5.0,
+                             model=make_model('right_half_free', right_half_free),
+                             max_uncertainty=300.0)
+    sensors = np.array([[0.0, 0.0], [10.0, 0.0]])
+    plotting.plot_placement(instance, sensors, tmp_path / 'zero.png', resolution=20)
+    raster = plotting.rasterize_placement(instance, sensors, resolution=20)
+    assert np.all(raster.uncertainty[:, 10:] == 0.0) and np.all(raster.uncertainty[:, :10] > 0)
+    ax = figures[0].axes[0]
+    (heat,) = [image for image in ax.images if image.get_cmap().name == 'viridis']
+    assert type(heat.norm) is matplotlib.colors.Normalize
+    assert raster.max_uncertainty < 300.0
+    assert (heat.norm.vmin, heat.norm.vmax) == (0.0, 300.0)     # up to U*, marked there
+    (bar,) = ax.child_axes
+    assert bar.get_ylabel() == 'best-pair uncertainty U (linear scale)'
+    assert [text.get_text() for text in bar.texts] == [' U*']
+    # A cell where U = 0 has the colour map's lowest colour.
+    np.testing.assert_allclose(_pixel(figures[0], ax, 7.25, 5.25),
+                               matplotlib.colormaps['viridis'](0.0)[:3], atol=0.02)
+    # Every cell 0: still a picture, the bar from 0 up to U*.
+
+    def free(a, b, w):
+        return np.zeros(np.broadcast_shapes(np.shape(a), np.shape(b), np.shape(w))[:-1])
+
+    flat = make_instance(SQUARE, target_spacing_m=2.0, candidate_spacing_m=5.0,
+                         model=make_model('free', free), max_uncertainty=2.0)
+    _assert_picture(plotting.plot_placement(flat, sensors, tmp_path / 'flat.png', resolution=20),
+                    min_height=200)
+    (heat,) = [image for image in figures[1].axes[0].images
+               if image.get_cmap().name == 'viridis']
+    assert (heat.norm.vmin, heat.norm.vmax) == (0.0, 2.0)
+    # A positive U keeps the log scale.
+    plotting.plot_placement(_square(), sensors, tmp_path / 'gdop.png', resolution=20)
+    assert figures[2].axes[0].child_axes[0].get_ylabel() == \
+        'best-pair uncertainty U [m²] (log scale)'

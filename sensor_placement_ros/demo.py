@@ -559,10 +559,12 @@ def _load_workspace(path: Path, quick: bool) -> Dict[str, Any]:
     return data
 
 
-def _print_table(rows: List[Dict[str, Any]], out) -> None:
+def _print_table(rows: List[Dict[str, Any]], out, unit: str = '') -> None:
+    """Print one line per step; ``unit`` is U's, ' m^2' or '' (dimensionless), as cli's."""
+    u = f'U [{unit.strip()}]' if unit.strip() else 'U'
     header = (f'{"step":>4}  {"true x":>7} {"true y":>7}  {"pair":<15}  {"fix x":>7} '
               f'{"fix y":>7}  {"error [m]":>9}  {"RMS radius [m]":>14}  {"NEES":>6}  '
-              f'{"sqrt(NEES)":>10}  {"U":>7}')
+              f'{"sqrt(NEES)":>10}  {u:>7}')
     print(header, file=out)
     print('-' * len(header), file=out)
     for row in rows:
@@ -664,6 +666,7 @@ def _write_outputs(output: Path, echo: str, rows: List[Dict[str, Any]]) -> None:
 def run(args: argparse.Namespace, out=None) -> int:
     """Run the demo with parsed arguments, printing to ``out`` (stdout); return the exit code."""
     out = sys.stdout if out is None else out
+    from .cli import _unit
     from .conversions import instance_dict_to_request, message_to_yaml
     from .core.instance import instance_from_dict
     from .conversions import result_name
@@ -680,6 +683,7 @@ def run(args: argparse.Namespace, out=None) -> int:
     output.mkdir(parents=True, exist_ok=True)
     data = _load_workspace(workspace_file, args.quick)
     instance = instance_from_dict(data)
+    unit = _unit(instance)       # of U: ' m^2', or '' for the dimensionless range model
     with tempfile.TemporaryDirectory(prefix='sensor_placement_demo_') as work:
         work_dir = Path(work)
         domain = _isolate(args.domain_id, work_dir)
@@ -707,8 +711,8 @@ def run(args: argparse.Namespace, out=None) -> int:
                 return 1
             print(f'   {len(response.placement.sensors)} cameras, lower bound '
                   f'{response.lower_bound}, worst-case U on the targets '
-                  f'{response.max_uncertainty:.4g}, solve time {response.solve_time:.2f} s',
-                  file=out)
+                  f'{response.max_uncertainty:.4g}{unit}, solve time '
+                  f'{response.solve_time:.2f} s', file=out)
             network = graph.wait_for_network(len(response.placement.sensors), 10.0)
             echo = message_to_yaml(network) + '---\n'
             print('\n== The deployed network, as `ros2 topic echo /deployed_sensors` shows it:',
@@ -732,7 +736,7 @@ def run(args: argparse.Namespace, out=None) -> int:
                 _stop_node(process)
         print(f'   placement_node stopped (exit code {process.returncode})', file=out)
     print('', file=out)
-    _print_table(rows, out)
+    _print_table(rows, out, unit)
     located = [row for row in rows if row['fix_x'] is not None]
     summary = summarize(np.array([row['error'] for row in located]).reshape(-1, 2),
                         np.array([row['covariance'] for row in located]).reshape(-1, 2, 2))

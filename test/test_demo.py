@@ -194,7 +194,8 @@ def test_demo_end_to_end_quick(tmp_path):
     assert re.search(r'placement_node stopped \(exit code -?\d+\)', out)
 
     # The computed network, as echo prints it.
-    computed = re.search(r'(\d+) cameras, lower bound (\d+)', out)
+    computed = re.search(r'(\d+) cameras, lower bound (\d+), worst-case U on the targets '
+                         r'[0-9.e+]+ m\^2, solve time [0-9.]+ s', out)
     num_sensors, lower_bound = int(computed.group(1)), int(computed.group(2))
     assert 2 <= lower_bound <= num_sensors
     echo = out.split('as `ros2 topic echo /deployed_sensors` shows it:\n', 1)[1]
@@ -231,7 +232,7 @@ def test_demo_end_to_end_quick(tmp_path):
         assert line in out
     assert '1-sigma' not in out
     header = next(line for line in out.splitlines() if line.startswith('step '))
-    assert header.split()[-4:] == ['[m]', 'NEES', 'sqrt(NEES)', 'U']
+    assert header.split()[-4:] == ['NEES', 'sqrt(NEES)', 'U', '[m^2]']   # constrained
     assert 'RMS radius [m]' in header
 
     # The picture.

@@ -19,6 +19,8 @@ The demo's waits on the node, its clean-up on Ctrl-C, SIGTERM and errors, its op
 and the units it prints; the heat map of a model whose U is 0 somewhere.
 """
 
+import io
+import math
 import os
 import signal
 import subprocess
@@ -200,3 +202,22 @@ def test_sigterm_and_sighup_stop_the_node_too(signum, when, tmp_path):
         process.communicate()
         if node_pid is not None:
             _kill_group(node_pid)
+
+
+# ----------------------------------------------------------------------------- the report
+
+def test_the_table_and_the_plan_line_give_the_unit_of_u():
+    # U had no unit where every other column has one ([m]).
+    row = {'step': 3, 'true_x': 1.0, 'true_y': 2.0, 'pair': 'cam_00 + cam_01', 'fix_x': 1.01,
+           'fix_y': 1.98, 'error_m': 0.0224, 'rms_radius_m': 0.05, 'nees': 0.5,
+           'mahalanobis': math.sqrt(0.5), 'uncertainty': 12.5, 'note': ''}
+    failed = dict(row, step=4, pair='-', fix_x=None, note='get_assignment: no pair')
+    for unit, last in ((' m^2', 'U [m^2]'), ('', 'U')):
+        out = io.StringIO()
+        demo._print_table([row, failed], out, unit)
+        header, rule, line, note = out.getvalue().splitlines()
+        assert header.endswith(f'sqrt(NEES)  {last:>7}') and len(rule) == len(header)
+        assert line == ('   3     1.00    2.00  cam_00 + cam_01    1.010   1.980     0.0224'
+                        '          0.0500    0.50        0.71     12.5')
+        assert len(line) == len(header)
+        assert note == '   4     1.00    2.00  -                get_assignment: no pair'

@@ -468,3 +468,28 @@ def test_a_model_whose_u_is_zero_somewhere_is_drawn_on_a_linear_scale(tmp_path, 
     plotting.plot_placement(_square(), sensors, tmp_path / 'gdop.png', resolution=20)
     assert figures[2].axes[0].child_axes[0].get_ylabel() == \
         'best-pair uncertainty U [m²] (log scale)'
+
+
+def test_directional_cameras_are_drawn_with_their_fields_of_view(tmp_path, figures):
+    # Four corner cameras of 90 degrees facing into the room: one wedge each, centred on the
+    # camera, from heading - 45 to heading + 45 degrees, 5 % of the room's size long.
+    from matplotlib.patches import Wedge
+    headings = np.array([math.pi / 4.0, 3.0 * math.pi / 4.0, -3.0 * math.pi / 4.0,
+                         -math.pi / 4.0])
+    instance = make_instance(SQUARE, targets=[[x, y] for x in (2.0, 5.0, 8.0)
+                                              for y in (2.0, 5.0, 8.0)],
+                             candidates=SQUARE, model='constrained', min_angle_rad=math.pi / 6,
+                             max_distance_m=15.0, max_uncertainty=0.0,
+                             field_of_view_rad=math.pi / 2.0, candidate_headings_rad=headings)
+    sensors = np.array(SQUARE)
+    plotting.plot_placement(instance, sensors, tmp_path / 'views.png', resolution=20,
+                            headings_rad=headings)
+    wedges = [p for p in figures[0].axes[0].patches if isinstance(p, Wedge)]
+    assert len(wedges) == 4
+    for wedge, (x, y), heading in zip(wedges, sensors, np.degrees(headings)):
+        assert wedge.center == (x, y) and wedge.r == pytest.approx(0.5)
+        assert (wedge.theta1, wedge.theta2) == (pytest.approx(heading - 45.0),
+                                                pytest.approx(heading + 45.0))
+    # Omnidirectional cameras have none.
+    plotting.plot_placement(_square(), sensors, tmp_path / 'omni.png', resolution=20)
+    assert not [p for p in figures[1].axes[0].patches if isinstance(p, Wedge)]

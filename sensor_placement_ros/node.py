@@ -59,6 +59,7 @@ import gc
 import math
 import os
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -74,10 +75,12 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.context import Context
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException)
 from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
+from rclpy.utilities import remove_ros_args
 from sensor_placement_interfaces.action import PlanPlacement
 from sensor_placement_interfaces.msg import SensorArray
 from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Localize
@@ -104,6 +107,7 @@ from sensor_placement_ros.core.triangulation import (MAX_BEARING_STDDEV_RAD,
                                                      MIN_BEARING_STDDEV_RAD)
 from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth
 from sensor_placement_ros.diagnostics import TOPIC as DIAGNOSTICS_TOPIC
+from sensor_placement_ros.ros_arguments import arguments_problem, domain_problem
 from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from tf2_msgs.msg import TFMessage
@@ -1090,9 +1094,25 @@ class PlacementNode(Node):
         super().destroy_node()
 
 
-def main(args: Optional[List[str]] = None) -> None:
-    """Run placement_node on :func:`create_executor` until Ctrl-C or shutdown."""
-    rclpy.init(args=args)
+def main(args: Optional[List[str]] = None) -> int:
+    """
+    Run placement_node on :func:`create_executor` until Ctrl-C or shutdown; return 0.
+
+    ROS arguments that rcl refuses (``-p name:=`` with its value lost to shell quoting, an
+    unknown one) and a ROS_DOMAIN_ID that is not 0-232 are one line on stderr and exit 2.
+    """
+    problem = domain_problem(os.environ)
+    if problem is None:
+        try:
+            # remove_ros_args refuses what rclpy.init would, without rcl's log line first.
+            remove_ros_args(args)
+            rclpy.init(args=args)
+        except (rclpy_implementation.RCLError,
+                rclpy_implementation.UnknownROSArgsError) as error:
+            problem = arguments_problem(error)
+    if problem is not None:
+        print(f'placement_node: {problem}', file=sys.stderr)
+        return 2
     node = None
     try:
         node = PlacementNode()
@@ -1115,7 +1135,8 @@ def main(args: Optional[List[str]] = None) -> None:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

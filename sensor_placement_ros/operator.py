@@ -746,49 +746,24 @@ def _name_problem(args: argparse.Namespace) -> Optional[str]:
     return None
 
 
-#: Largest ROS_DOMAIN_ID the DDS ports allow (Fast DDS refuses the next ones' ports).
-MAX_DOMAIN_ID = 232
-
-
-def _domain_problem(environment: Any) -> Optional[str]:
-    """
-    Return the usage error of an invalid ROS_DOMAIN_ID in ``environment``, else None.
-
-    Unset or empty is the default domain; white space round the number is let through, as
-    rcl reads it.  rcl refuses a non-number with a traceback, takes -1 for the default
-    domain 0, and Fast DDS stops on an id above MAX_DOMAIN_ID (exit 1, its port errors
-    only): each is one line here.
-    """
-    text = environment.get('ROS_DOMAIN_ID', '')
-    if not text:
-        return None
-    number = text.strip()
-    if number.isascii() and number.isdigit() and int(number) <= MAX_DOMAIN_ID:
-        return None
-    return (f'environment variable ROS_DOMAIN_ID {text!r}: must be an integer from 0 to '
-            f'{MAX_DOMAIN_ID}')
-
-
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
-    import re
     from rclpy.exceptions import NameValidationException
     from rclpy.impl.implementation_singleton import rclpy_implementation
     from rclpy.utilities import remove_ros_args
+    from .ros_arguments import arguments_problem, domain_problem
     command_line = list(sys.argv if argv is None else ['placement_operator', *argv])
     try:
         arguments = remove_ros_args(command_line)[1:]
-    except rclpy_implementation.RCLInvalidROSArgsError as error:
-        # "Failed to parse ROS arguments: Couldn't parse remap rule: '-r x'. Error: ..., at
-        # /project/src/rcl/arguments.c:380": the first sentence.
-        message = re.split(r'\. Error:|, at /', ' '.join(str(error).split()))[0]
-        _say(f'placement_operator: {message}')
+    except (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError) as error:
+        # An unknown ROS argument, or a rule rcl cannot parse: its first sentence.
+        _say(f'placement_operator: {arguments_problem(error)}')
         return EXIT_USAGE
     args = build_parser().parse_args(arguments)
     if args.command == 'localize' and len(args.ids) != len(args.bearings):
         _say(f'localize: {len(args.ids)} ids but {len(args.bearings)} bearings')
         return EXIT_USAGE
-    problem = _name_problem(args) or _domain_problem(os.environ)
+    problem = _name_problem(args) or domain_problem(os.environ)
     if problem is not None:
         _say(f'placement_operator: {problem}')
         return EXIT_USAGE

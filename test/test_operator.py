@@ -641,6 +641,8 @@ def test_invalid_names_are_usage_errors(instance_file):
          "'/'"),
         (['assign', '1', '1', '--ros-args', '-r', 'bad~x:=y'], 'Failed to parse ROS '
          "arguments: Couldn't parse remap rule: '-r bad~x:=y'"),
+        # An unknown ROS argument had ended in rclpy's UnknownROSArgsError traceback (exit 1).
+        (['assign', '1', '1', '--ros-args', '--bogus'], "unknown ROS arguments: ['--bogus']"),
         # A valid namespace too long for the service names in it (rcl refuses the first).
         (['--namespace', 'a' * 240, '--timeout', '1', 'assign', '1', '1'], 'Invalid service '
          "name: topic length should not exceed '255U - 8U': '/" + 'a' * 240 + '/')]

@@ -136,7 +136,10 @@ def test_surveyed_ids_are_kept_and_checked():
                         (['a', 'b', 'c', ''], 'not a non-empty string'),
                         (['a', 'b', 'c', 'with space'], 'white space'),
                         (['a', 'b', 'c', 'x' * 65], 'longer than 64'),
-                        (['a', 'b', 'c', 'a'], 'must be unique')]:
+                        (['a', 'b', 'c', 'a'], 'must be unique'),
+                        # Its camera frame would have been a's ('/a' loses its '/'): two
+                        # transforms for one child frame on /tf_static.
+                        (['a', 'b', 'c', '/a'], 'starts with "/".*use \'a\'')]:
         with pytest.raises(InvalidRequestError, match=reason):
             Deployment.from_placement(instance, CAMERAS, 12.5, 0.01, ids=bad)
 
@@ -151,7 +154,7 @@ def test_a_file_with_a_bad_frame_or_id_is_refused_when_loaded(tmp_path):
         with pytest.raises(InvalidRequestError, match=reason):
             Deployment.from_dict({**data, field: value})
     for bad_id, reason in [('', 'not a non-empty string'), ('a b', 'white space'),
-                           ('cam\x7f1', 'control character')]:
+                           ('cam\x7f1', 'control character'), ('/cam_00', 'starts with "/"')]:
         sensors = [dict(row) for row in data['sensors']]
         sensors[1]['id'] = bad_id
         with pytest.raises(InvalidRequestError, match=reason):

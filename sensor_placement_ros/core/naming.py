@@ -19,7 +19,8 @@ Sensor ``k`` of a placement (in the order the placement lists them) is called
 ``cam_00``, ``cam_01``, ..., ``cam_99``, ``cam_100``, ...: two digits at least, so that
 ids sort the same way as numbers for every network of up to 100 cameras.  A surveyed network
 (``sensor-placement deploy``) may keep its own ids: non-empty, at most
-``MAX_SENSOR_ID_CHARS`` characters, no white space or control characters.  Frame ids follow
+``MAX_SENSOR_ID_CHARS`` characters, no white space or control characters, and no leading
+``/`` (the camera frames drop it, so ``/door`` and ``door`` would be one frame).  Frame ids follow
 tf2: no leading ``/``, no white space (nor control characters), and here at most
 ``MAX_FRAME_ID_CHARS`` characters (a frame id travels in every localize answer and every
 camera's transform).  A camera's tf2 frame is
@@ -68,6 +69,9 @@ def sensor_id_problem(name: object) -> Optional[str]:
         return f'{_shown(name)} holds white space'
     if not name.isprintable():
         return f'{_shown(name)} holds a control character'
+    if name.startswith('/'):
+        return (f'{_shown(name)} starts with "/"; a camera\'s tf2 frame is the prefix + its '
+                f'id without one (use {name.lstrip("/")!r})')
     return None
 
 

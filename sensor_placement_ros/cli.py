@@ -43,14 +43,15 @@ row has none); ``--bearing-stddev`` is the 1-sigma bearing noise of every camera
 An output path (``--output``, ``--plot``) that names an input file, or both options one
 file, is refused before anything is written (exit 2).
 
-Progress messages go to stderr unless ``--quiet``.  Every failure prints one line on stderr
-and exits non-zero:
+Progress messages go to stderr unless ``--quiet``.  Output into a pipe whose reader is gone
+(``| head -1``), or into a closed descriptor, is dropped and the exit code stays the
+command's.  Every failure prints one line on stderr and exits non-zero:
 
 ====  ===================================================================================
 code  meaning
 ====  ===================================================================================
 0     success (``evaluate``: every target has a valid pair)
-1     internal error (a solver failed, or a bug)
+1     internal error (a solver failed, or a bug), or stdout cannot be written (a full disk)
 2     invalid input: bad arguments, unreadable or malformed file, bad polygon, bad value
 3     infeasible: some targets cannot be covered by any pair of candidates
 4     too large: the instance exceeds a size limit, or an input file does (16 MiB, 4
@@ -78,6 +79,7 @@ from .core.deployment import Deployment, FORMAT_NAME as DEPLOYMENT_FORMAT
 from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
 from .core.errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
                           SensorPlacementError, TooLargeError)
+from .core.files import write_to_stream
 from .core.instance import Instance, load_instance, read_document
 from .core.naming import frame_id_problem, sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
@@ -531,14 +533,41 @@ def _solve_summary(instance: Instance, data: Mapping[str, Any]) -> str:
     return '\n'.join(lines)
 
 
+def _print(text: str) -> None:
+    """
+    Print the command's output on stdout; it is dropped if nobody reads it (``| head -1``).
+
+    Any other failure to write it (a full disk) is a SensorPlacementError (exit 1).
+    """
+    try:
+        write_to_stream(sys.stdout, text + '\n')
+    except OSError as error:
+        raise SensorPlacementError(f'cannot write to stdout: {error.strerror or error}') from None
+
+
+def _flush_stdout() -> None:
+    """Flush ``sys.stdout`` before descriptor 1 changes (a full disk shows in :func:`_print`)."""
+    try:
+        write_to_stream(sys.stdout, '')
+    except OSError:
+        pass
+
+
+def _say(line: str) -> None:
+    """Print one line on stderr; a stderr that cannot be written loses the line, not the run."""
+    try:
+        write_to_stream(sys.stderr, line + '\n')
+    except OSError:
+        pass
+
+
 def _progress(quiet: bool) -> Optional[Callable[[str], None]]:
     if quiet:
         return None
     started = time.monotonic()
 
     def report(message: str) -> None:
-        elapsed = time.monotonic() - started
-        print(f'{PROGRAM} [{elapsed:7.1f} s] {message}', file=sys.stderr, flush=True)
+        _say(f'{PROGRAM} [{time.monotonic() - started:7.1f} s] {message}')
 
     return report
 
@@ -577,18 +606,23 @@ def _native_stdout_to_stderr(quiet: bool) -> Iterator[None]:
     hold only the summary or the JSON.
 
     """
-    sys.stdout.flush()
+    _flush_stdout()
     try:
         saved = os.dup(1)
     except OSError:     # no usable file descriptor 1 (embedded use): leave it alone
         yield
         return
-    target = os.open(os.devnull, os.O_WRONLY) if quiet else os.dup(2)
+    try:
+        target = os.dup(2) if not quiet else None
+    except OSError:     # no file descriptor 2
+        target = None
+    if target is None:
+        target = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(target, 1)
         yield
     finally:
-        sys.stdout.flush()
+        _flush_stdout()
         os.dup2(saved, 1)
         os.close(saved)
         os.close(target)
@@ -688,7 +722,7 @@ def _run_solve(args: argparse.Namespace) -> int:
             if 'guaranteed_uncertainty' in data else None
         _plot(args.plot, instance, result.sensors, [row['id'] for row in data['sensors']],
               open_plane, progress, result.headings_rad)
-    print(json.dumps(data, indent=2) if args.json else _solve_summary(instance, data))
+    _print(json.dumps(data, indent=2) if args.json else _solve_summary(instance, data))
     return EXIT_OK
 
 
@@ -848,9 +882,9 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     if args.plot:
         _plot(args.plot, instance, sensors, ids, open_plane, progress, headings)
     if args.json:
-        print(json.dumps(data, indent=2))
+        _print(json.dumps(data, indent=2))
     else:
-        print('\n'.join(_evaluation_lines(args.placement, instance, data)))
+        _print('\n'.join(_evaluation_lines(args.placement, instance, data)))
     return EXIT_OK if data['valid'] else EXIT_NOT_COVERED
 
 
@@ -944,7 +978,7 @@ def _run_deploy(args: argparse.Namespace) -> int:
     data.update({'network_id': deployment.network_id, 'output': str(args.output),
                  'frame_id': deployment.frame_id, 'bearing_stddev': stddev})
     if args.json:
-        print(json.dumps(data, indent=2))
+        _print(json.dumps(data, indent=2))
     else:
         lines = _evaluation_lines(args.placement, instance, data)
         lines += [f'Network      network_id {deployment.network_id}, frame {deployment.frame_id}, '
@@ -952,7 +986,7 @@ def _run_deploy(args: argparse.Namespace) -> int:
         lines += _sensor_table(data['sensors'])
         lines.append(f'Written      {args.output} (start the node with -p '
                      f'deployment_file:={Path(args.output).resolve()})')
-        print('\n'.join(lines))
+        _print('\n'.join(lines))
     return EXIT_OK
 
 
@@ -985,21 +1019,41 @@ def _noting_interrupts() -> Iterator[None]:
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+def _fill_closed_standard_descriptors() -> None:
+    """
+    Open /dev/null on descriptors 0, 1 and 2 where they are closed (``>&-``, ``2>&-``).
+
+    Otherwise the next file opened takes the number: the copy of stdout that
+    :func:`_native_stdout_to_stderr` keeps became descriptor 2 and was handed to HiGHS as
+    stderr, so its banner went to stdout, and a solver's file could take descriptor 1 or 2
+    and receive another library's log lines.
+    """
+    for descriptor in (0, 1, 2):
+        try:
+            os.fstat(descriptor)
+        except OSError:
+            null = os.open(os.devnull, os.O_RDWR)
+            if null != descriptor:
+                os.dup2(null, descriptor)
+                os.close(null)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run ``sensor-placement``; return the exit code (see the module table)."""
+    _fill_closed_standard_descriptors()
     args = build_parser().parse_args(argv)
     try:
         with _noting_interrupts():
             return _COMMANDS[args.command](args)
     except SensorPlacementError as error:
         message = ' '.join(str(error).split()) or type(error).__name__
-        print(f'{PROGRAM}: error: {message}', file=sys.stderr)
+        _say(f'{PROGRAM}: error: {message}')
         return exit_code(error)
     except KeyboardInterrupt:
-        print(f'{PROGRAM}: interrupted', file=sys.stderr)
+        _say(f'{PROGRAM}: interrupted')
         return EXIT_INTERRUPTED
     except Exception as error:  # the promise: one line on stderr, never a traceback
-        print(f'{PROGRAM}: internal error: {type(error).__name__}: {error}', file=sys.stderr)
+        _say(f'{PROGRAM}: internal error: {type(error).__name__}: {error}')
         return EXIT_INTERNAL
 
 

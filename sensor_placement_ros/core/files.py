@@ -12,14 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Bounded reads of input files: regular files only, at most a given number of bytes."""
+"""
+Bounded reads of input files, and writes to standard streams whose reader may be gone.
+
+:func:`read_regular_file` reads regular files only, at most a given number of bytes;
+:func:`write_to_stream` writes to ``sys.stdout`` or ``sys.stderr`` and drops a stream nobody
+reads any more (``| head`` has read enough) instead of failing.
+"""
 
 import os
 from pathlib import Path
 import stat
-from typing import Optional
+from typing import Optional, TextIO
 
-__all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file']
+__all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file', 'write_to_stream']
 
 
 class NotRegularFileError(OSError):
@@ -66,3 +72,31 @@ def read_regular_file(path: str | Path, max_bytes: int) -> bytes:
         return b''.join(chunks)
     finally:
         os.close(descriptor)
+
+
+def write_to_stream(stream: Optional[TextIO], text: str) -> bool:
+    """
+    Write ``text`` to ``stream`` (``sys.stdout`` or ``sys.stderr``) and flush it.
+
+    Return False when nobody reads the stream: its reader is gone (a closed pipe, as after
+    ``| head -1`` has read its line, or a ``| tee`` ended by the same Ctrl-C) or there is no
+    stream (Python sets ``sys.stdout`` to None when it starts with descriptor 1 closed).  The
+    stream's descriptor then goes to /dev/null, so that later writes and the flush at exit
+    neither fail nor print 'Exception ignored'.  Other OSErrors (a full disk) are raised.
+    """
+    if stream is None:
+        return False
+    try:
+        stream.write(text)
+        stream.flush()
+        return True
+    except BrokenPipeError:
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            try:
+                os.dup2(null, stream.fileno())
+            finally:
+                os.close(null)
+        except (OSError, ValueError, AttributeError):   # no descriptor (a test's capture)
+            pass
+        return False

@@ -1,0 +1,109 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Tests from the review of ``sensor-placement``: its standard streams, outputs and options.
+
+Each runs the real ``python -m sensor_placement_ros.cli`` where the process's descriptors,
+exit code or stderr are what is checked, else :func:`sensor_placement_ros.cli.main`.
+"""
+
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+from sensor_placement_ros import cli
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_WORKSPACE = REPO / 'config' / 'default_workspace.yaml'
+COMMAND = [sys.executable, '-m', 'sensor_placement_ros.cli']
+
+
+def _write(path: Path, data) -> Path:
+    path.write_text(json.dumps(data), encoding='utf-8')
+    return path
+
+
+def _big_room(tmp_path: Path) -> Path:
+    """Return an instance of 9,604 targets: two cameras leave them all uncovered."""
+    return _write(tmp_path / 'big.json', {
+        'boundary': [[0, 0], [60, 0], [60, 40], [0, 40]], 'target_spacing': 0.5,
+        'candidate_spacing': 5.0, 'model': 'gdop', 'max_uncertainty': 4.0})
+
+
+def _run(*args, **options) -> subprocess.CompletedProcess:
+    streams = {'stdout': subprocess.PIPE, 'stderr': subprocess.PIPE}
+    streams.update(options)
+    return subprocess.run(COMMAND + [str(a) for a in args], text=True, timeout=300, cwd=REPO,
+                          **streams)
+
+
+def test_stdout_whose_reader_is_gone_keeps_the_exit_code_and_prints_no_error(tmp_path):
+    # evaluate --json | head -1 on 650 kB of output: 'internal error: BrokenPipeError', exit 1.
+    room, placement = _big_room(tmp_path), _write(tmp_path / 'two.json', [[1, 1], [2, 2]])
+    process = subprocess.Popen(COMMAND + ['evaluate', str(room), str(placement), '--json',
+                                          '--quiet'],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
+    assert process.stdout.readline() == b'{\n'
+    process.stdout.close()          # more than a pipe's 64 kB are still to come
+    code = process.wait(timeout=300)
+    assert process.stderr.read() == b''
+    assert code == cli.EXIT_NOT_COVERED
+
+
+def test_stderr_whose_reader_is_gone_does_not_end_the_command():
+    # solve ... 2>&1 >out | head -1: the first progress line raised BrokenPipeError, exit 1.
+    process = subprocess.Popen(COMMAND + ['solve', str(DEFAULT_WORKSPACE), '--algorithm',
+                                          'greedy'],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO)
+    process.stderr.close()          # before the first progress line (imports take longer)
+    out, _ = process.communicate(timeout=300)
+    assert process.returncode == cli.EXIT_OK
+    assert out.startswith(b'Instance     default_office_floor')
+
+
+def test_a_closed_stdout_is_no_internal_error():
+    # solve ... >&-: 'internal error: AttributeError: 'NoneType' object has no attribute
+    # 'flush'', exit 1.
+    process = _run('solve', DEFAULT_WORKSPACE, '--algorithm', 'greedy', '--quiet',
+                   preexec_fn=lambda: os.close(1))
+    assert process.returncode == cli.EXIT_OK, process.stderr
+    assert process.stderr == ''
+
+
+@pytest.mark.skipif(not os.path.exists('/dev/full'), reason='needs /dev/full')
+def test_a_stdout_that_cannot_be_written_is_named():
+    # It was 'internal error: OSError: [Errno 28] No space left on device'.
+    with open('/dev/full', 'w') as full:
+        process = _run('solve', DEFAULT_WORKSPACE, '--algorithm', 'greedy', '--quiet',
+                       stdout=full)
+    assert process.returncode == cli.EXIT_INTERNAL
+    assert process.stderr.splitlines() == [
+        'sensor-placement: error: cannot write to stdout: No space left on device']
+
+
+def test_a_closed_stderr_sends_no_solver_log_to_stdout():
+    # solve ... 2>&-: the saved copy of stdout took descriptor 2 and HiGHS, given it as
+    # stderr, wrote its banner into the summary.
+    from sensor_placement_ros.core.placement.exact import available_solvers
+    if 'highs' not in available_solvers():
+        pytest.skip('needs highspy')
+    process = _run('solve', DEFAULT_WORKSPACE, '--algorithm', 'exact', '--solver', 'highs',
+                   preexec_fn=lambda: os.close(2))
+    assert process.returncode == cli.EXIT_OK
+    assert process.stdout.startswith('Instance     default_office_floor')
+    assert 'HiGHS' not in process.stdout

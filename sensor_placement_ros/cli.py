@@ -108,6 +108,54 @@ def exit_code(error: SensorPlacementError) -> int:
     return _EXIT_BY_CODE.get(getattr(error, 'code', ''), EXIT_INTERNAL)
 
 
+#: What each exit code means, as ``--help`` lists them (the module table in full).
+_EXIT_MEANINGS = {
+    EXIT_OK: 'success',
+    EXIT_INTERNAL: 'internal error (a solver failed, or a bug), or stdout cannot be written',
+    EXIT_INVALID: 'invalid input: bad arguments, unreadable or malformed file, bad value',
+    EXIT_INFEASIBLE: 'infeasible: some targets cannot be covered by any pair of candidates',
+    EXIT_TOO_LARGE: 'too large: the instance or an input file exceeds a size limit',
+    EXIT_NOT_COVERED: 'the placement leaves targets without a valid pair',
+    EXIT_INTERRUPTED: 'interrupted (Ctrl-C)',
+}
+
+#: The exit codes of each command, with the meanings that differ from _EXIT_MEANINGS.
+_COMMAND_EXITS = {
+    None: (tuple(_EXIT_MEANINGS), {
+        EXIT_OK: 'success (evaluate: every target has a valid pair)',
+        EXIT_NOT_COVERED: 'evaluate: the placement leaves targets uncovered; deploy: '
+                          'refused for that'}),
+    'solve': ((EXIT_OK, EXIT_INTERNAL, EXIT_INVALID, EXIT_INFEASIBLE, EXIT_TOO_LARGE,
+               EXIT_INTERRUPTED), {}),
+    'evaluate': ((EXIT_OK, EXIT_INTERNAL, EXIT_INVALID, EXIT_TOO_LARGE, EXIT_NOT_COVERED,
+                  EXIT_INTERRUPTED), {EXIT_OK: 'success: every target has a valid pair'}),
+    'deploy': ((EXIT_OK, EXIT_INTERNAL, EXIT_INVALID, EXIT_TOO_LARGE, EXIT_NOT_COVERED,
+                EXIT_INTERRUPTED),
+               {EXIT_OK: 'success: the deployment file is written',
+                EXIT_NOT_COVERED: 'refused: targets without a valid pair (see '
+                                  '--allow-uncovered)'}),
+}
+
+
+def _exit_epilog(command: Optional[str]) -> str:
+    """Return the ``--help`` epilog of ``command`` (None: the program): its exit codes."""
+    codes, meanings = _COMMAND_EXITS[command]
+    lines = ['exit codes (every failure is one line on stderr):']
+    lines += [f'  {code:<4} {meanings.get(code, _EXIT_MEANINGS[code])}' for code in codes]
+    lines.append('Output into a pipe whose reader is gone (| head -1) is dropped; the exit '
+                 'code stays the same.')
+    return '\n'.join(lines)
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    """Fill each line of a description or epilog on its own; keep indented lines as they are."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        return '\n'.join(indent + line if line.startswith(' ') else
+                         super(_HelpFormatter, self)._fill_text(line, width, indent)
+                         for line in text.splitlines())
+
+
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr and exit code 2."""
 
@@ -167,12 +215,14 @@ def _output_path(text: str) -> str:
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``sensor-placement``."""
     parser = _Parser(prog=PROGRAM, description='Plan and check camera placements for '
-                     'triangulation-based localization (no ROS needed).')
+                     'triangulation-based localization (no ROS needed).',
+                     epilog=_exit_epilog(None), formatter_class=_HelpFormatter)
     commands = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
     commands.required = True
     solve_parser = commands.add_parser(
         'solve', help='compute a placement for an instance file',
-        description='Compute a placement for an instance file and print a summary.')
+        description='Compute a placement for an instance file and print a summary.',
+        epilog=_exit_epilog('solve'), formatter_class=_HelpFormatter)
     solve_parser.add_argument('instance', metavar='INSTANCE',
                               help='instance file (JSON or YAML)')
     solve_parser.add_argument('--algorithm', choices=ALGORITHMS, default='auto',
@@ -224,7 +274,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _placement_command(commands: Any, name: str, summary: str, description: str,
                        placement_help: str) -> argparse.ArgumentParser:
     """Add a subcommand that takes INSTANCE and PLACEMENT; return its parser."""
-    parser = commands.add_parser(name, help=summary, description=description)
+    parser = commands.add_parser(name, help=summary, description=description,
+                                 epilog=_exit_epilog(name), formatter_class=_HelpFormatter)
     parser.add_argument('instance', metavar='INSTANCE', help='instance file (JSON or YAML)')
     parser.add_argument('placement', metavar='PLACEMENT', help=placement_help)
     return parser

@@ -107,3 +107,28 @@ def test_a_closed_stderr_sends_no_solver_log_to_stdout():
     assert process.returncode == cli.EXIT_OK
     assert process.stdout.startswith('Instance     default_office_floor')
     assert 'HiGHS' not in process.stdout
+
+
+@pytest.mark.parametrize('command, codes', [
+    ([], (0, 1, 2, 3, 4, 5, 130)),
+    (['solve'], (0, 1, 2, 3, 4, 130)),
+    (['evaluate'], (0, 1, 2, 4, 5, 130)),
+    (['deploy'], (0, 1, 2, 4, 5, 130)),
+])
+def test_help_lists_the_exit_codes_of_each_command(capsys, command, codes):
+    # The exit codes were documented in the module docstring only, not in --help.
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(command + ['--help'])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    table = out[out.index('exit codes'):].splitlines()[1:]
+    listed = tuple(int(line.split()[0]) for line in table if line.startswith('  '))
+    assert listed == codes
+    assert 'closed' in out or 'reader is gone' in out
+
+
+def test_the_module_table_names_every_exit_code():
+    constants = {value for name, value in vars(cli).items() if name.startswith('EXIT_')}
+    table = [line.split()[0] for line in cli.__doc__.splitlines()
+             if line[:1].isdigit()]
+    assert {int(code) for code in table} == constants

@@ -702,11 +702,32 @@ def _plot(path: str, instance: Instance, sensors: np.ndarray, ids: Sequence[str]
         raise InvalidRequestError(f'cannot write {path}: {error.strerror or error}') from None
 
 
-def _refuse_directories(*paths: Optional[str]) -> None:
-    """Raise InvalidRequestError for an output path that is a directory."""
+def _refuse_unwritable(*paths: Optional[str]) -> None:
+    """
+    Raise InvalidRequestError for an output path that cannot be written, before any work.
+
+    Refused: a directory, a file that may not be written, a path below a file, and one whose
+    nearest existing directory may not be written (missing directories are created when the
+    file is written, so nothing is created here).  They were found after the solve, which
+    was lost with its time.
+    """
     for path in paths:
-        if path and Path(path).is_dir():
+        if not path:
+            continue
+        target = Path(path).absolute()
+        if target.is_dir():
             raise InvalidRequestError(f'cannot write {path}: it is a directory')
+        if os.path.exists(target):
+            if not os.access(target, os.W_OK):
+                raise InvalidRequestError(f'cannot write {path}: permission denied')
+            continue
+        ancestor = target.parent
+        while not os.path.exists(ancestor) and ancestor != ancestor.parent:
+            ancestor = ancestor.parent
+        if not ancestor.is_dir():
+            raise InvalidRequestError(f'cannot write {path}: {ancestor} is not a directory')
+        if not os.access(ancestor, os.W_OK | os.X_OK):
+            raise InvalidRequestError(f'cannot write {path}: permission denied in {ancestor}')
 
 
 def _same_file(first: str, second: str) -> bool:
@@ -747,7 +768,7 @@ def _run_solve(args: argparse.Namespace) -> int:
         if args.solver not in available_solvers():
             raise InvalidRequestError(f'solver {args.solver!r} is not available; installed: '
                                       f'{", ".join(available_solvers())}')
-    _refuse_directories(args.output, args.plot)
+    _refuse_unwritable(args.output, args.plot)
     _refuse_overwriting({'--output': args.output, '--plot': args.plot},
                         {'instance': args.instance})
     header = _Deferred(progress, f'{args.instance}: {instance.num_targets} targets, '
@@ -926,6 +947,7 @@ def _evaluation_lines(placement: str, instance: Instance, data: Mapping[str, Any
 
 def _run_evaluate(args: argparse.Namespace) -> int:
     progress = _progress(args.quiet)
+    _refuse_unwritable(args.plot)
     _refuse_overwriting({'--plot': args.plot},
                         {'instance': args.instance, 'placement': args.placement})
     instance, sensors, ids, open_plane, data, headings = _check_placement_file(args, progress)
@@ -998,7 +1020,7 @@ def _deploy_bearing_stddev(args: argparse.Namespace,
 
 def _run_deploy(args: argparse.Namespace) -> int:
     held = _Held(_progress(args.quiet))
-    _refuse_directories(args.output)
+    _refuse_unwritable(args.output)
     _refuse_overwriting({'--output': args.output},
                         {'instance': args.instance, 'placement': args.placement})
     instance, sensors, ids, _, data, headings = _check_placement_file(

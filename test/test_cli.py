@@ -778,7 +778,7 @@ def test_deploy_refuses_outputs_it_cannot_write(tmp_path, capsys):
     blocker = _write(tmp_path / 'blocker.yaml', [])
     code, _, err = _run(capsys, 'deploy', square, survey, '--output', blocker / 'd.json')
     assert code == cli.EXIT_INVALID
-    _assert_one_error_line(err, 'cannot write deployment file')
+    _assert_one_error_line(err, 'cannot write', 'blocker.yaml is not a directory')
 
 
 def test_evaluate_states_the_worst_u_between_samples_and_both_counts(tmp_path, capsys):

@@ -132,3 +132,60 @@ def test_the_module_table_names_every_exit_code():
     table = [line.split()[0] for line in cli.__doc__.splitlines()
              if line[:1].isdigit()]
     assert {int(code) for code in table} == constants
+
+
+def _one_error_line(err: str, *fragments: str) -> None:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('sensor-placement: error: '), err
+    for fragment in fragments:
+        assert fragment in lines[0], err
+
+
+def _main(capsys, *args) -> tuple:
+    code = cli.main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def _placement(tmp_path: Path) -> Path:
+    return _write(tmp_path / 'placement.json', [[0, 0], [20, 0], [20, 12], [0, 12]])
+
+
+@pytest.mark.parametrize('command', [
+    ['solve', DEFAULT_WORKSPACE, '--output'],
+    ['solve', DEFAULT_WORKSPACE, '--plot'],
+    ['evaluate', DEFAULT_WORKSPACE, 'PLACEMENT', '--plot'],
+    ['deploy', DEFAULT_WORKSPACE, 'PLACEMENT', '--allow-uncovered', '--output'],
+])
+def test_an_output_below_a_file_is_refused_before_the_work(tmp_path, capsys, command):
+    # It was found once the solve (up to its whole time limit) or the check had run, after
+    # their progress lines; deploy named it 'File exists'.
+    placement = _placement(tmp_path)
+    args = [placement if arg == 'PLACEMENT' else arg for arg in command]
+    code, out, err = _main(capsys, *args, placement / 'sub' / 'out.json')
+    assert code == cli.EXIT_INVALID and out == ''
+    _one_error_line(err, 'cannot write', f'{placement} is not a directory')
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason='root may write anywhere')
+def test_an_output_in_a_directory_that_may_not_be_written_is_refused_before_the_solve(
+        tmp_path, capsys):
+    locked = tmp_path / 'locked'
+    locked.mkdir()
+    locked.chmod(0o555)
+    try:
+        code, out, err = _main(capsys, 'solve', DEFAULT_WORKSPACE, '--output',
+                               locked / 'new' / 'placement.json')
+    finally:
+        locked.chmod(0o755)
+    assert code == cli.EXIT_INVALID and out == ''
+    _one_error_line(err, 'permission denied', str(locked))
+
+
+def test_outputs_in_missing_directories_are_still_written(tmp_path, capsys):
+    placement = _placement(tmp_path)
+    target = tmp_path / 'a' / 'b' / 'placement.png'
+    code, _, _ = _main(capsys, 'evaluate', DEFAULT_WORKSPACE, placement, '--quiet', '--plot',
+                       target)
+    assert code == cli.EXIT_NOT_COVERED     # (four corners of a floor with walls)
+    assert target.read_bytes().startswith(b'\x89PNG')

@@ -235,8 +235,10 @@ def build_parser() -> argparse.ArgumentParser:
     solve_parser.add_argument('--time-limit', type=_seconds, default=60.0, metavar='S',
                               help='time limit for the whole solve [s] (default: 60)')
     solve_parser.add_argument('--threads', type=_threads, default=None, metavar='N',
-                              help='threads of the exact tree search (default: the cores '
-                              'this process may use, at most 2, from 150 candidates up)')
+                              help='threads of the exact tree search of the bc solver '
+                              '(what auto picks; not for greedy, constant_factor or the MIP '
+                              'back-ends; default: the cores this process may use, at most '
+                              '2, from 150 candidates up)')
     solve_parser.add_argument('--output', type=_output_path, metavar='PLACEMENT.json',
                               help='write the placement (JSON, readable by evaluate)')
     _add_common(solve_parser)
@@ -759,7 +761,21 @@ def _refuse_overwriting(outputs: Mapping[str, Optional[str]],
                                           f'them different paths')
 
 
+def _refuse_ignored_options(args: argparse.Namespace) -> None:
+    """Raise InvalidRequestError for a --solver or --threads the chosen algorithm ignores."""
+    if args.algorithm in ('greedy', 'constant_factor'):
+        for option, value, default in (('--solver', args.solver, 'auto'),
+                                       ('--threads', args.threads, None)):
+            if value != default:
+                raise InvalidRequestError(f'{option} is for --algorithm exact or auto; '
+                                          f'{args.algorithm} runs no ILP solver')
+    if args.threads is not None and args.solver not in ('auto', 'bc'):
+        raise InvalidRequestError(f'--threads is for the bc solver (what auto picks); '
+                                  f'{args.solver} does not take it')
+
+
 def _run_solve(args: argparse.Namespace) -> int:
+    _refuse_ignored_options(args)
     progress = _progress(args.quiet)
     instance = load_instance(args.instance)
     if args.solver != 'auto':

@@ -189,3 +189,24 @@ def test_outputs_in_missing_directories_are_still_written(tmp_path, capsys):
                        target)
     assert code == cli.EXIT_NOT_COVERED     # (four corners of a floor with walls)
     assert target.read_bytes().startswith(b'\x89PNG')
+
+
+@pytest.mark.parametrize('args, fragment', [
+    (['--algorithm', 'greedy', '--solver', 'bc'], '--solver is for --algorithm exact or auto'),
+    (['--algorithm', 'constant_factor', '--threads', '2'],
+     '--threads is for --algorithm exact or auto'),
+    (['--algorithm', 'exact', '--solver', 'highs', '--threads', '2'],
+     '--threads is for the bc solver'),
+])
+def test_options_the_algorithm_would_ignore_are_refused(capsys, args, fragment):
+    # They were ignored without a word: greedy with --solver highs, HiGHS with --threads 2.
+    code, out, err = _main(capsys, 'solve', DEFAULT_WORKSPACE, *args)
+    assert code == cli.EXIT_INVALID and out == ''
+    _one_error_line(err, fragment)
+
+
+def test_threads_are_taken_with_the_solver_auto_picks(capsys):
+    code, out, _ = _main(capsys, 'solve', DEFAULT_WORKSPACE, '--solver', 'bc', '--threads',
+                         '2', '--quiet', '--json')
+    assert code == cli.EXIT_OK and json.loads(out)['solver'] == 'bc'
+

@@ -171,7 +171,7 @@ def _positive(text: str, units: str, what: str, unit: str) -> float:
     except ValueError:
         raise argparse.ArgumentTypeError(f'{text!r} is not a number of {units}') from None
     if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f'{text!r}: the {what} must be > 0 {unit}')
+        raise argparse.ArgumentTypeError(f'{text!r}: the {what} must be > 0 {unit} and finite')
     return value
 
 

@@ -210,3 +210,14 @@ def test_threads_are_taken_with_the_solver_auto_picks(capsys):
                          '2', '--quiet', '--json')
     assert code == cli.EXIT_OK and json.loads(out)['solver'] == 'bc'
 
+
+@pytest.mark.parametrize('option, value', [('--time-limit', '1e400'), ('--time-limit', 'inf'),
+                                           ('--bearing-stddev', 'inf')])
+def test_an_infinite_number_is_refused_as_not_finite(capsys, option, value):
+    # '1e400: the time limit must be > 0 s' (it is > 0).
+    command = (['solve', DEFAULT_WORKSPACE] if option == '--time-limit' else
+               ['deploy', DEFAULT_WORKSPACE, 'p.json', '--output', 'd.json'])
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main([str(a) for a in command] + [option, value])
+    assert exit_info.value.code == cli.EXIT_INVALID
+    assert 'and finite' in capsys.readouterr().err

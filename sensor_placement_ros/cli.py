@@ -1135,15 +1135,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         with _noting_interrupts():
             return _COMMANDS[args.command](args)
     except SensorPlacementError as error:
-        message = ' '.join(str(error).split()) or type(error).__name__
-        _say(f'{PROGRAM}: error: {message}')
+        _say(f'{PROGRAM}: error: {_one_line(error)}')
         return exit_code(error)
     except KeyboardInterrupt:
         _say(f'{PROGRAM}: interrupted')
         return EXIT_INTERRUPTED
     except Exception as error:  # the promise: one line on stderr, never a traceback
-        _say(f'{PROGRAM}: internal error: {type(error).__name__}: {error}')
+        _say(f'{PROGRAM}: internal error: {type(error).__name__}: {_one_line(error)}')
         return EXIT_INTERNAL
+
+
+def _one_line(error: Exception) -> str:
+    """Return the message of ``error`` on one line (its class name if it has none)."""
+    return ' '.join(str(error).split()) or type(error).__name__
 
 
 if __name__ == '__main__':

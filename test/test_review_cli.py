@@ -221,3 +221,15 @@ def test_an_infinite_number_is_refused_as_not_finite(capsys, option, value):
         cli.main([str(a) for a in command] + [option, value])
     assert exit_info.value.code == cli.EXIT_INVALID
     assert 'and finite' in capsys.readouterr().err
+
+
+def test_an_internal_error_with_a_message_of_several_lines_is_one_line(capsys, monkeypatch):
+    # A library's multi-line message was printed as it was: several lines on stderr.
+    def failing_solve(*args, **kwargs):
+        raise RuntimeError('the back end failed:\n  line two\n  line three')
+
+    monkeypatch.setattr(cli, 'solve', failing_solve)
+    code, out, err = _main(capsys, 'solve', DEFAULT_WORKSPACE, '--quiet')
+    assert code == cli.EXIT_INTERNAL and out == ''
+    assert err.splitlines() == ['sensor-placement: internal error: RuntimeError: the back end '
+                                'failed: line two line three']

@@ -407,8 +407,14 @@ def _position(entry: Any, index: int) -> Tuple[Optional[str], float, float, floa
         if not isinstance(point, Mapping) or 'x' not in point or 'y' not in point:
             raise InvalidRequestError(f'sensor {index}: expected x and y (or position: {{x, y}})')
         values = (point['x'], point['y'])
-    elif isinstance(entry, (list, tuple)) and len(entry) in (2, 3):
-        values = entry[:2]
+    elif isinstance(entry, (list, tuple)) and len(entry) == 2:
+        values = entry
+    elif isinstance(entry, (list, tuple)) and len(entry) == 3:
+        # A third value was dropped unread, whatever it was ("x" too); a heading in it was
+        # then reported missing.
+        raise InvalidRequestError(f'sensor {index}: expected [x, y], got three values '
+                                  f'{shown(entry)}; a heading [rad] is given as '
+                                  f'{{x, y, heading}}')
     else:
         raise InvalidRequestError(f'sensor {index}: expected [x, y] or {{x, y}}, got {entry!r}')
     message = f'sensor {index}: coordinates must be numbers'

@@ -233,3 +233,12 @@ def test_an_internal_error_with_a_message_of_several_lines_is_one_line(capsys, m
     assert code == cli.EXIT_INTERNAL and out == ''
     assert err.splitlines() == ['sensor-placement: internal error: RuntimeError: the back end '
                                 'failed: line two line three']
+
+
+@pytest.mark.parametrize('row', [[1.0, 2.0, 'x'], [1.0, 2.0, 0.5]])
+def test_a_row_of_three_values_is_refused_not_cut_to_two(tmp_path, capsys, row):
+    # [x, y, anything] was read as [x, y]: a heading given there was dropped unread.
+    placement = _write(tmp_path / 'placement.json', [row, [3.0, 4.0]])
+    code, out, err = _main(capsys, 'evaluate', DEFAULT_WORKSPACE, placement, '--quiet')
+    assert code == cli.EXIT_INVALID and out == ''
+    _one_error_line(err, 'sensor 0: expected [x, y], got three values', '{x, y, heading}')

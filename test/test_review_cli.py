@@ -242,3 +242,20 @@ def test_a_row_of_three_values_is_refused_not_cut_to_two(tmp_path, capsys, row):
     code, out, err = _main(capsys, 'evaluate', DEFAULT_WORKSPACE, placement, '--quiet')
     assert code == cli.EXIT_INVALID and out == ''
     _one_error_line(err, 'sensor 0: expected [x, y], got three values', '{x, y, heading}')
+
+
+@pytest.mark.parametrize('frame, hint', [('/map', " (use 'map')"), ('//a/b', " (use 'a/b')"),
+                                         ('/', ''), ('/ map', '')])
+def test_a_leading_slash_is_answered_with_a_usable_frame_id_or_none(frame, hint):
+    # '/' was told to use '' and '/ map' to use ' map', neither a frame id.
+    from sensor_placement_ros.core.naming import frame_id_problem
+    assert frame_id_problem(frame) == f'{frame!r} starts with "/"; tf2 frame ids have none{hint}'
+
+
+def test_deploy_frame_id_slash_gets_no_empty_suggestion(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(['deploy', str(DEFAULT_WORKSPACE), 'p.json', '--output', 'd.json',
+                  '--frame-id', '/'])
+    assert exit_info.value.code == cli.EXIT_INVALID
+    err = capsys.readouterr().err
+    assert 'starts with "/"' in err and "use ''" not in err

@@ -82,8 +82,10 @@ def frame_id_problem(frame_id: str) -> Optional[str]:
     if len(frame_id) > MAX_FRAME_ID_CHARS:
         return f'{_shown(frame_id)} is longer than {MAX_FRAME_ID_CHARS} characters'
     if frame_id.startswith('/'):
-        return (f'{_shown(frame_id)} starts with "/"; tf2 frame ids have none (use '
-                f'{frame_id.lstrip("/")!r})')
+        stripped = frame_id.lstrip('/')
+        # ('/' and '/ map' must not be told to use '' and ' map')
+        hint = '' if frame_id_problem(stripped) else f' (use {stripped!r})'
+        return f'{_shown(frame_id)} starts with "/"; tf2 frame ids have none{hint}'
     if any(character.isspace() for character in frame_id):
         return f'{_shown(frame_id)} holds white space'
     if not frame_id.isprintable():

@@ -29,6 +29,8 @@ camera's transform).  A camera's tf2 frame is
 
 from typing import List, Optional
 
+from .values import shown
+
 __all__ = ['SENSOR_ID_PREFIX', 'MAX_SENSOR_ID_CHARS', 'MAX_FRAME_ID_CHARS', 'sensor_id',
            'sensor_ids',
            'sensor_id_problem', 'frame_id_problem', 'camera_frame_id']
@@ -55,22 +57,18 @@ def sensor_ids(count: int) -> List[str]:
     return [sensor_id(index) for index in range(int(count))]
 
 
-def _shown(text: str) -> str:
-    return repr(text) if len(text) <= 40 else repr(text[:37] + '...')
-
-
 def sensor_id_problem(name: object) -> Optional[str]:
     """Return why ``name`` is not a usable sensor id (see the module notes), or None."""
     if not isinstance(name, str) or not name:
-        return f'{_shown(str(name))} is not a non-empty string'
+        return f'{shown(str(name))} is not a non-empty string'
     if len(name) > MAX_SENSOR_ID_CHARS:
-        return f'{_shown(name)} is longer than {MAX_SENSOR_ID_CHARS} characters'
+        return f'{shown(name)} is longer than {MAX_SENSOR_ID_CHARS} characters'
     if any(character.isspace() for character in name):
-        return f'{_shown(name)} holds white space'
+        return f'{shown(name)} holds white space'
     if not name.isprintable():
-        return f'{_shown(name)} holds a control character'
+        return f'{shown(name)} holds a control character'
     if name.startswith('/'):
-        return (f'{_shown(name)} starts with "/"; a camera\'s tf2 frame is the prefix + its '
+        return (f'{shown(name)} starts with "/"; a camera\'s tf2 frame is the prefix + its '
                 f'id without one (use {name.lstrip("/")!r})')
     return None
 
@@ -80,16 +78,16 @@ def frame_id_problem(frame_id: str) -> Optional[str]:
     if not frame_id:
         return 'is empty'
     if len(frame_id) > MAX_FRAME_ID_CHARS:
-        return f'{_shown(frame_id)} is longer than {MAX_FRAME_ID_CHARS} characters'
+        return f'{shown(frame_id)} is longer than {MAX_FRAME_ID_CHARS} characters'
     if frame_id.startswith('/'):
         stripped = frame_id.lstrip('/')
         # ('/' and '/ map' must not be told to use '' and ' map')
         hint = '' if frame_id_problem(stripped) else f' (use {stripped!r})'
-        return f'{_shown(frame_id)} starts with "/"; tf2 frame ids have none{hint}'
+        return f'{shown(frame_id)} starts with "/"; tf2 frame ids have none{hint}'
     if any(character.isspace() for character in frame_id):
-        return f'{_shown(frame_id)} holds white space'
+        return f'{shown(frame_id)} holds white space'
     if not frame_id.isprintable():
-        return f'{_shown(frame_id)} holds a control character'
+        return f'{shown(frame_id)} holds a control character'
     return None
 
 

@@ -259,3 +259,10 @@ def test_deploy_frame_id_slash_gets_no_empty_suggestion(capsys):
     assert exit_info.value.code == cli.EXIT_INVALID
     err = capsys.readouterr().err
     assert 'starts with "/"' in err and "use ''" not in err
+
+
+@pytest.mark.parametrize('name, hint', [('/door', " (use 'door')"), ('/', '')])
+def test_a_sensor_id_with_a_leading_slash_is_answered_with_a_usable_id_or_none(name, hint):
+    # '/' was told to use '', which is no sensor id either.
+    from sensor_placement_ros.core.naming import sensor_id_problem
+    assert sensor_id_problem(name).endswith(f'id without one{hint}')

@@ -68,8 +68,10 @@ def sensor_id_problem(name: object) -> Optional[str]:
     if not name.isprintable():
         return f'{shown(name)} holds a control character'
     if name.startswith('/'):
+        stripped = name.lstrip('/')
+        hint = '' if sensor_id_problem(stripped) else f' (use {stripped!r})'
         return (f'{shown(name)} starts with "/"; a camera\'s tf2 frame is the prefix + its '
-                f'id without one (use {name.lstrip("/")!r})')
+                f'id without one{hint}')
     return None
 
 

@@ -179,6 +179,40 @@ def test_size_limits():
     assert _make(limits=SizeLimits(max_targets=20, max_candidates=8, max_pairs=160))
 
 
+def _circle(count, radius=1.0, centre=(0.0, 0.0)):
+    angles = 2.0 * math.pi * np.arange(count) / count
+    return np.column_stack([centre[0] + radius * np.cos(angles),
+                            centre[1] + radius * np.sin(angles)]).tolist()
+
+
+def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path):
+    # Instance files had no vertex limit (only the node's requests had max_vertices): a
+    # boundary of 10^5 vertices was built and sampled, and each sight line then tested
+    # against all 10^5 edges.  Now the count is refused before any polygon is built.
+    boundary = _circle(100_000, radius=10.0)
+    obstacles = [_circle(3, 0.5, (2.0, 2.0)), _circle(4, 0.5, (-2.0, -2.0))]
+    data = {'boundary': boundary, 'obstacles': obstacles, 'target_spacing': 2.0,
+            'candidate_spacing': 4.0, 'model': 'gdop', 'max_uncertainty': 100.0}
+    message = 'the boundary and 2 obstacles have 100007 vertices, more than the limit of 2000'
+    path = tmp_path / 'round.json'
+    path.write_text(json.dumps(data), encoding='utf-8')
+    for build in (lambda: check_instance_format(data), lambda: instance_from_dict(data),
+                  lambda: load_instance(path),
+                  lambda: make_instance(boundary, obstacles, target_spacing_m=2.0,
+                                        candidate_spacing_m=4.0, max_uncertainty=100.0)):
+        start = time.monotonic()
+        with pytest.raises(TooLargeError, match=message):
+            build()
+        assert time.monotonic() - start < 1.0
+    # At the limit it is accepted; the limit is one of the SizeLimits.
+    data['boundary'] = _circle(1993, radius=10.0)
+    assert len(instance_from_dict(data).workspace.boundary.exterior.coords) == 1994
+    with pytest.raises(TooLargeError, match='have 2000 vertices, more than the limit of 1999'):
+        instance_from_dict(data, limits=SizeLimits(max_vertices=1999))
+    with pytest.raises(TooLargeError, match='limit of 1999'):
+        check_instance_format(data, limits=SizeLimits(max_vertices=1999))
+
+
 def test_explicit_points():
     instance = _make(targets=[[0.1, 0.1], [0.9, 0.9]], candidates=[[0, 0], [1, 0], [0.5, 1]])
     assert instance.targets.tolist() == [[0.1, 0.1], [0.9, 0.9]]

@@ -414,3 +414,20 @@ def test_property_arbitrary_numbers_give_typed_errors(boundary, obstacles):
     except InvalidWorkspaceError:
         return
     assert workspace.area_m2 > 0.0 and math.isfinite(workspace.area_m2)
+
+
+def test_max_vertices_counts_the_boundary_and_every_obstacle_before_building():
+    obstacles = (square for square in [_square(0.1, 0.1, 0.2, 0.2), _square(0.5, 0.5, 0.6, 0.6)])
+    with pytest.raises(TooLargeError, match='the boundary and 2 obstacles have 12 vertices, '
+                                            'more than the limit of 11'):
+        Workspace.from_coordinates(UNIT_SQUARE, obstacles, max_vertices=11)
+    # A generator of obstacles is read once: counted, then built.
+    obstacles = (square for square in [_square(0.1, 0.1, 0.2, 0.2), _square(0.5, 0.5, 0.6, 0.6)])
+    workspace = Workspace.from_coordinates(UNIT_SQUARE, obstacles, max_vertices=12)
+    assert len(workspace.obstacles) == 2
+    # The count comes first: a bad polygon beyond the limit is too large, not invalid.
+    with pytest.raises(TooLargeError):
+        Workspace.from_coordinates([[0, 0], [1, 1], [1, 0], [0, 1]], [], max_vertices=3)
+    # What is no list of vertices counts as none and is refused by the validation.
+    with pytest.raises(InvalidWorkspaceError, match='obstacle 0'):
+        Workspace.from_coordinates(UNIT_SQUARE, [5], max_vertices=4)

@@ -21,7 +21,8 @@ thresholds.  Instance files are JSON or YAML with these keys (SI units, angles i
 
     name: office_floor            # optional, free text
     boundary: [[x, y], ...]       # outer polygon [m], at least 3 vertices
-    obstacles: [[[x, y], ...], ...]   # occluding polygons [m], optional
+    obstacles: [[[x, y], ...], ...]   # occluding polygons [m], optional; with the boundary
+                                  # at most SizeLimits.max_vertices (2,000) vertices
     targets: [[x, y], ...]        # optional; overrides the target grid
     candidates: [[x, y], ...]     # optional; overrides the candidate grid
     target_spacing: 0.5           # [m] grid of targets in free space
@@ -88,6 +89,7 @@ class SizeLimits:
     max_targets: int = 20_000
     max_candidates: int = 5_000
     max_pairs: int = 40_000_000   # targets x candidates
+    max_vertices: int = 2_000     # of the boundary and the obstacles, in all
 
 
 DEFAULT_LIMITS = SizeLimits()
@@ -281,11 +283,13 @@ def make_instance(boundary: Sequence[Sequence[float]],
     omnidirectional cameras; below 2π each candidate location is tried at ``num_headings``
     headings (0 or None: :func:`default_num_headings`).  ``candidate_headings_rad`` (None or
     empty: none) instead fixes one heading per explicit candidate (``fixed_headings``).
-    Size is checked against ``limits`` before any grid is allocated (TooLargeError); the
-    candidates counted are the location × heading ones.
+    Size is checked against ``limits`` before any grid is allocated, the vertices of the
+    boundary and obstacles before any polygon is built (TooLargeError); the candidates
+    counted are the location × heading ones.
 
     """
-    workspace = Workspace.from_coordinates(boundary, obstacles)
+    workspace = Workspace.from_coordinates(boundary, obstacles,
+                                           max_vertices=limits.max_vertices)
     uncertainty_model = model if isinstance(model, UncertaintyModel) else get_model(model)
     u_star = read_threshold(max_uncertainty, 'max_uncertainty', zero_means_none=True)
     alpha = real_number(min_angle_rad, InvalidRequestError,
@@ -520,12 +524,13 @@ _NUMBER_KEYS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_a
                 'max_distance')
 
 
-def check_instance_format(data: Any) -> None:
+def check_instance_format(data: Any, limits: SizeLimits = DEFAULT_LIMITS) -> None:
     """
     Check an instance mapping's format without building it; InvalidRequestError if bad.
 
     The documented keys only, a string name (or null), a valid boundary and obstacles (see
-    :meth:`Workspace.from_coordinates`), [x, y] point lists, finite numbers (no booleans)
+    :meth:`Workspace.from_coordinates`) of at most ``limits.max_vertices`` vertices
+    (TooLargeError), [x, y] point lists, finite numbers (no booleans)
     > 0 for the spacings and >= 0 for the thresholds, a true/false
     include_boundary_vertices, explicit candidates listed once each (with
     candidate_headings: each location and heading once), and candidate_headings that fit
@@ -544,7 +549,8 @@ def check_instance_format(data: Any) -> None:
         raise InvalidRequestError(f'name must be a string, got {shown(data["name"])}')
     if 'boundary' not in data:
         raise InvalidRequestError('an instance needs a boundary: [[x, y], ...]')
-    Workspace.from_coordinates(data['boundary'], _given(data, 'obstacles', ()))
+    Workspace.from_coordinates(data['boundary'], _given(data, 'obstacles', ()),
+                               max_vertices=limits.max_vertices)
     for key in ('targets', 'candidates'):
         if data.get(key) is not None:
             _points(data[key], key)
@@ -572,7 +578,7 @@ def check_instance_format(data: Any) -> None:
 def instance_from_dict(data: Mapping[str, Any],
                        limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
     """Build an instance from the documented file format (see the module docstring)."""
-    check_instance_format(data)
+    check_instance_format(data, limits)
     instance = make_instance(
         boundary=data['boundary'], obstacles=_given(data, 'obstacles', ()),
         targets=data.get('targets'), candidates=data.get('candidates'),

@@ -27,7 +27,7 @@ polygon and the problem (shapely's own validity explanation for self-intersectio
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Iterable, Mapping, Sequence, Tuple
+from typing import Any, Iterable, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import shapely
@@ -224,13 +224,28 @@ class Workspace:
 
     @classmethod
     def from_coordinates(cls, boundary: Sequence[Sequence[float]],
-                         obstacles: Iterable[Sequence[Sequence[float]]] = ()) -> 'Workspace':
-        """Validate ``boundary`` [[x, y], ...] and ``obstacles`` [[[x, y], ...], ...] [m]."""
-        outer = polygon_from_coordinates(boundary, 'boundary')
-        occluders = []
+                         obstacles: Iterable[Sequence[Sequence[float]]] = (),
+                         max_vertices: Optional[int] = None) -> 'Workspace':
+        """
+        Validate ``boundary`` [[x, y], ...] and ``obstacles`` [[[x, y], ...], ...] [m].
+
+        With ``max_vertices``, a boundary and obstacles of more vertices in all are refused
+        with TooLargeError before any polygon is built: validating, uniting and, above all,
+        testing lines of sight cost time in proportion to the edges.
+
+        """
         if isinstance(obstacles, (str, bytes, Mapping)) or not isinstance(obstacles, Iterable):
             raise InvalidWorkspaceError(
                 f'obstacles: expected a list of polygons [[[x, y], ...], ...], got {obstacles!r}')
+        obstacles = list(obstacles)
+        if max_vertices is not None:
+            count = _length(boundary) + sum(_length(obstacle) for obstacle in obstacles)
+            if count > max_vertices:
+                raise TooLargeError(
+                    f'the boundary and {len(obstacles)} obstacles have {count} vertices, more '
+                    f'than the limit of {max_vertices}')
+        outer = polygon_from_coordinates(boundary, 'boundary')
+        occluders = []
         for index, obstacle in enumerate(obstacles):
             polygon = polygon_from_coordinates(obstacle, f'obstacle {index}')
             if not polygon.intersects(outer) or polygon.intersection(outer).area == 0.0:
@@ -311,6 +326,16 @@ class Workspace:
         if include_boundary_vertices:
             points = unique_rows(np.vstack([points, self.boundary_vertices()]))
         return points
+
+
+def _length(vertices: Any) -> int:
+    """Return how many vertices a polygon's value lists (0 if it is no list: refused later)."""
+    if isinstance(vertices, (str, bytes, Mapping)):
+        return 0
+    try:
+        return len(vertices)
+    except TypeError:
+        return 0
 
 
 def _oriented(geometry: Polygon | MultiPolygon) -> Polygon | MultiPolygon:

@@ -849,10 +849,7 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
             f'{args.placement} is a constant_factor placement, which is defined for the gdop '
             f'model only; {args.instance} uses {instance.model.name}')
     if open_plane:
-        guaranteed = extra.get('guaranteed_uncertainty')
-        if not isinstance(guaranteed, (int, float)) or not guaranteed > 0.0:
-            guaranteed = instance.max_uncertainty
-        model_instance = _open_plane(instance, sensors, float(guaranteed))
+        model_instance = _open_plane(instance, sensors, _guarantee(args, instance, extra))
     if progress is not None:
         progress(f'checking {len(sensors)} sensors against {instance.num_targets} targets'
                  + (f' (open plane as for constant_factor: walls do not occlude, U <= '
@@ -872,6 +869,25 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
     data['frame_id'] = _file_frame_id(extra, args.placement)
     data['sensor_bearing_stddevs'] = extra.get('sensor_bearing_stddevs')
     return instance, sensors, ids, (model_instance if open_plane else None), data, headings
+
+
+def _guarantee(args: argparse.Namespace, instance: Instance, extra: Mapping[str, Any]) -> float:
+    """
+    Return the U bound a constant_factor placement file is checked against.
+
+    Its ``guaranteed_uncertainty`` (alpha * U*, as ``solve`` writes it), else U*.  A value
+    that is not a finite number > 0 is refused: true was read as 1, and -5 or "abc" were
+    replaced by U* without a word.
+    """
+    value = extra.get('guaranteed_uncertainty')
+    if value is None:
+        return float(instance.max_uncertainty)
+    message = (f'{args.placement}: guaranteed_uncertainty (the constant_factor bound alpha * '
+               f'U*) must be a number > 0 and finite, got {shown(value)}')
+    number = real_number(value, InvalidRequestError, message)
+    if not (math.isfinite(number) and number > 0.0):
+        raise InvalidRequestError(message)
+    return number
 
 
 def _placement_headings(args: argparse.Namespace, instance: Instance, ids: Sequence[str],

@@ -268,17 +268,15 @@ def test_a_sensor_id_with_a_leading_slash_is_answered_with_a_usable_id_or_none(n
     assert sensor_id_problem(name).endswith(f'id without one{hint}')
 
 
-@pytest.mark.parametrize('value', [True, -5.0, 0.0, 'abc', 1e999])
+@pytest.mark.parametrize('value', ['true', '-5.0', '0.0', '"abc"', '1e999'])
 def test_a_bad_constant_factor_guarantee_in_a_placement_file_is_refused(tmp_path, capsys, value):
     # true was read as 1 and -5, 0 or 'abc' replaced by U* without a word.
     room = _write(tmp_path / 'room.json', {
         'boundary': [[0, 0], [10, 0], [10, 10], [0, 10]], 'target_spacing': 2.0,
         'candidate_spacing': 2.5, 'model': 'gdop', 'max_uncertainty': 20.0})
     placement = tmp_path / 'cf.json'
-    placement.write_text(json.dumps({'algorithm': 'constant_factor',
-                                     'sensors': [[1, 1], [9, 1], [5, 9]]})[:-1]
-                         + f', "guaranteed_uncertainty": {json.dumps(value) if value != 1e999 else "1e999"}}}',
-                         encoding='utf-8')
+    placement.write_text('{"algorithm": "constant_factor", "sensors": [[1, 1], [9, 1], [5, 9]], '
+                         f'"guaranteed_uncertainty": {value}}}', encoding='utf-8')
     code, out, err = _main(capsys, 'evaluate', room, placement, '--quiet')
     assert code == cli.EXIT_INVALID and out == ''
     _one_error_line(err, 'guaranteed_uncertainty', 'must be a number > 0 and finite')

@@ -1059,7 +1059,8 @@ def _deploy_bearing_stddev(args: argparse.Namespace,
 def _run_deploy(args: argparse.Namespace) -> int:
     held = _Held(_progress(args.quiet))
     _refuse_unwritable(args.output)
-    _refuse_overwriting({'--output': args.output},
+    # (the .bak copy is written too: it must not be an input either)
+    _refuse_overwriting({'--output': args.output, '--output .bak copy': args.output + '.bak'},
                         {'instance': args.instance, 'placement': args.placement})
     instance, sensors, ids, _, data, headings = _check_placement_file(
         args, held, open_plane_allowed=False)

@@ -280,3 +280,17 @@ def test_a_bad_constant_factor_guarantee_in_a_placement_file_is_refused(tmp_path
     code, out, err = _main(capsys, 'evaluate', room, placement, '--quiet')
     assert code == cli.EXIT_INVALID and out == ''
     _one_error_line(err, 'guaranteed_uncertainty', 'must be a number > 0 and finite')
+
+
+def test_deploy_refuses_a_backup_copy_that_would_overwrite_the_placement(tmp_path, capsys):
+    # deploy ... net.json.bak --output net.json wrote the deployment's .bak copy over the
+    # surveyed placement file it had read.
+    placement = tmp_path / 'net.json.bak'
+    text = json.dumps([[0, 0], [20, 0], [20, 12], [0, 12]])
+    placement.write_text(text, encoding='utf-8')
+    code, out, err = _main(capsys, 'deploy', DEFAULT_WORKSPACE, placement, '--allow-uncovered',
+                           '--output', tmp_path / 'net.json')
+    assert code == cli.EXIT_INVALID and out == ''
+    _one_error_line(err, '--output .bak copy', 'is the placement file')
+    assert placement.read_text(encoding='utf-8') == text
+    assert not (tmp_path / 'net.json').exists()

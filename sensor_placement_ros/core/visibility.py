@@ -15,6 +15,16 @@
 """
 Who sees whom: a sensor sees a target when the segment between them lies in free space.
 
+The free space is closed: walls and obstacle edges belong to it.  So a segment that grazes
+an obstacle's edge, runs along a wall, or touches an obstacle's corner is seen; a sensor or
+target on a wall or on an obstacle's edge sees (and is seen) along every segment that does
+not cross into an obstacle or out of the boundary; a segment that passes through the inside
+of an obstacle, or across a notch of the boundary, is not; a point outside the free space
+sees nothing.  This is ``shapely.covers(free_space, segment)`` (for a sensor on the target:
+whether the point lies in the free space), which up to 64 segments decide; beyond, the two
+can differ only for a segment that passes within a rounding error (1e-14 m at 1 km from the
+origin) of a vertex.
+
 :func:`visibility_matrix` evaluates all target × sensor pairs at once.  It is exact: a
 segment whose end points lie in the closed free space leaves it only by properly crossing an
 edge of the free space, or by touching the boundary (through a vertex, along an edge).  Proper

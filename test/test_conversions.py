@@ -211,14 +211,16 @@ def test_static_frames_of_the_cameras():
     assert (third.rotation.x, third.rotation.y, third.rotation.z, third.rotation.w) == \
         (0.0, 0.0, 0.0, 1.0)                    # omnidirectional (heading NaN): no yaw
     # A heading of pi/2 is the yaw quaternion (0, 0, sin(pi/4), cos(pi/4)); no prefix at the
-    # root namespace; a camera named like the network's frame is left out, a leading '/'
-    # of a surveyed id dropped.
+    # root namespace (a prefix of '/' is dropped); a camera named like the network's frame is
+    # left out.  (A surveyed id may not start with '/': see test_deployment.)
     sensors = list(network.sensors)
     sensors[0] = dataclasses.replace(sensors[0], heading_rad=math.pi / 2.0)
     sensors[1] = dataclasses.replace(sensors[1], sensor_id='floor')
-    sensors[2] = dataclasses.replace(sensors[2], sensor_id='/door')
-    frames = deployment_to_tf(dataclasses.replace(network, sensors=tuple(sensors))).transforms
-    assert [t.child_frame_id for t in frames] == ['cam_00', 'door', 'cam_03']
+    sensors[2] = dataclasses.replace(sensors[2], sensor_id='door')
+    surveyed = dataclasses.replace(network, sensors=tuple(sensors))
+    for prefix in ('', '/'):
+        frames = deployment_to_tf(surveyed, prefix).transforms
+        assert [t.child_frame_id for t in frames] == ['cam_00', 'door', 'cam_03']
     rotation = frames[0].transform.rotation
     assert (rotation.x, rotation.y) == (0.0, 0.0)
     assert rotation.z == pytest.approx(math.sqrt(0.5)) and \

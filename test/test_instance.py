@@ -196,7 +196,8 @@ def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path):
     message = 'the boundary and 2 obstacles have 100007 vertices, more than the limit of 2000'
     path = tmp_path / 'round.json'
     path.write_text(json.dumps(data), encoding='utf-8')
-    for build in (lambda: check_instance_format(data), lambda: instance_from_dict(data),
+    for build in (lambda: check_instance_format(data, limits=SizeLimits()),
+                  lambda: instance_from_dict(data),
                   lambda: load_instance(path),
                   lambda: make_instance(boundary, obstacles, target_spacing_m=2.0,
                                         candidate_spacing_m=4.0, max_uncertainty=100.0)):
@@ -211,6 +212,10 @@ def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path):
         instance_from_dict(data, limits=SizeLimits(max_vertices=1999))
     with pytest.raises(TooLargeError, match='limit of 1999'):
         check_instance_format(data, limits=SizeLimits(max_vertices=1999))
+    # Without limits the format check leaves them to the receiver (the operator sends a
+    # file to a node, whose max_vertices may be larger).
+    data['boundary'] = boundary
+    check_instance_format(data)
 
 
 def test_explicit_points():

@@ -524,13 +524,14 @@ _NUMBER_KEYS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_a
                 'max_distance')
 
 
-def check_instance_format(data: Any, limits: SizeLimits = DEFAULT_LIMITS) -> None:
+def check_instance_format(data: Any, limits: Optional[SizeLimits] = None) -> None:
     """
     Check an instance mapping's format without building it; InvalidRequestError if bad.
 
     The documented keys only, a string name (or null), a valid boundary and obstacles (see
-    :meth:`Workspace.from_coordinates`) of at most ``limits.max_vertices`` vertices
-    (TooLargeError), [x, y] point lists, finite numbers (no booleans)
+    :meth:`Workspace.from_coordinates`; with ``limits``, of at most ``limits.max_vertices``
+    vertices, else TooLargeError; without, the limits are the receiver's, such as a
+    node's), [x, y] point lists, finite numbers (no booleans)
     > 0 for the spacings and >= 0 for the thresholds, a true/false
     include_boundary_vertices, explicit candidates listed once each (with
     candidate_headings: each location and heading once), and candidate_headings that fit
@@ -550,7 +551,7 @@ def check_instance_format(data: Any, limits: SizeLimits = DEFAULT_LIMITS) -> Non
     if 'boundary' not in data:
         raise InvalidRequestError('an instance needs a boundary: [[x, y], ...]')
     Workspace.from_coordinates(data['boundary'], _given(data, 'obstacles', ()),
-                               max_vertices=limits.max_vertices)
+                               max_vertices=None if limits is None else limits.max_vertices)
     for key in ('targets', 'candidates'):
         if data.get(key) is not None:
             _points(data[key], key)

@@ -60,6 +60,8 @@ from typing import Any, Iterator, List, Optional, Sequence, Tuple
 
 import yaml
 
+from .core.files import write_to_stream
+
 __all__ = ['main', 'build_parser']
 
 EXIT_OK = 0
@@ -302,19 +304,7 @@ def _emit(stream_name: str, text: str) -> bool:
     ``| tee`` ended by the same Ctrl-C): the stream then goes to /dev/null, so that the
     command carries on (plan still cancels its goal) and nothing fails at exit.
     """
-    stream = getattr(sys, stream_name)
-    try:
-        stream.write(text)
-        stream.flush()
-        return True
-    except BrokenPipeError:
-        try:
-            null = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(null, stream.fileno())
-            os.close(null)
-        except (OSError, ValueError, AttributeError):   # no descriptor (a test's capture)
-            pass
-        return False
+    return write_to_stream(getattr(sys, stream_name), text)
 
 
 def _say(line: str) -> None:

@@ -73,8 +73,7 @@ class PlacementDefaults:
     candidate_spacing_m: float = 2.0
     algorithm: str = 'auto'
     time_limit_s: float = 30.0
-    limits: SizeLimits = field(default_factory=SizeLimits)
-    max_vertices: int = 2000
+    limits: SizeLimits = field(default_factory=SizeLimits)   # max_vertices too
 
 
 def _polygon_xy(polygon: Polygon) -> List[List[float]]:
@@ -110,12 +109,12 @@ def request_data(request: ComputePlacement.Request,
     needs no ROS types (the node runs it in its solver process).
 
     """
+    limits = defaults.limits
     vertices = len(request.boundary.points) + sum(len(o.points) for o in request.obstacles)
-    if vertices > defaults.max_vertices:
+    if vertices > limits.max_vertices:
         raise TooLargeError(
             f'the boundary and {len(request.obstacles)} obstacles have {vertices} vertices, '
-            f'more than the limit of {defaults.max_vertices} (parameter max_vertices)')
-    limits = defaults.limits
+            f'more than the limit of {limits.max_vertices} (parameter max_vertices)')
     for points, what, limit in ((request.targets, 'targets', limits.max_targets),
                                 (request.candidates, 'candidates', limits.max_candidates)):
         if len(points) > limit:

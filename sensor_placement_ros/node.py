@@ -554,8 +554,8 @@ class PlacementNode(Node):
             time_limit_s=values['time_limit'],
             limits=SizeLimits(max_targets=values['max_targets'],
                               max_candidates=values['max_candidates'],
-                              max_pairs=values['max_pairs']),
-            max_vertices=values['max_vertices'])
+                              max_pairs=values['max_pairs'],
+                              max_vertices=values['max_vertices']))
 
     # ------------------------------------------------------------------ state
 

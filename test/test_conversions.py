@@ -111,9 +111,19 @@ def test_fixed_candidate_headings_go_from_file_to_request_to_instance():
 def test_limits_are_checked_before_anything_is_built():
     circle = [[5 + 5 * math.cos(a), 5 + 5 * math.sin(a)]
               for a in np.linspace(0.0, 2 * math.pi, 50, endpoint=False)]
-    small = PlacementDefaults(max_vertices=40)
+    small = PlacementDefaults(limits=SizeLimits(max_vertices=40))
     with pytest.raises(TooLargeError, match='50 vertices, more than the limit of 40'):
         request_to_instance(instance_dict_to_request({'boundary': circle}), small)
+    # A max_vertices above the core's default of 2,000 holds for the whole build: the request
+    # check read the node's parameter, the instance build SizeLimits' own 2,000.
+    ring = [[5 + 5 * math.cos(a), 5 + 5 * math.sin(a)]
+            for a in np.linspace(0.0, 2 * math.pi, 2500, endpoint=False)]
+    request = instance_dict_to_request({'boundary': ring, 'targets': [[5.0, 5.0]],
+                                        'candidates': [[4.0, 5.0], [5.0, 4.0]]})
+    large = PlacementDefaults(limits=SizeLimits(max_vertices=3000))
+    assert request_to_instance(request, large).workspace.boundary_vertices().shape == (2500, 2)
+    with pytest.raises(TooLargeError, match='2500 vertices, more than the limit of 2000'):
+        request_to_instance(request, PlacementDefaults())
     few = PlacementDefaults(limits=SizeLimits(max_targets=1, max_candidates=2))
     with pytest.raises(TooLargeError, match='2 targets exceed the limit of 1'):
         request_to_instance(request_for(targets=[[1.0, 1.0], [2.0, 2.0]]), few)

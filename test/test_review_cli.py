@@ -167,12 +167,23 @@ def test_an_output_below_a_file_is_refused_before_the_work(tmp_path, capsys, com
     _one_error_line(err, 'cannot write', f'{placement} is not a directory')
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason='root may write anywhere')
+def _access_as_owner(path, mode, **_):
+    """os.access as the owner of ``path`` (not root) sees it: by its owner permission bits."""
+    if not os.path.exists(path):
+        return False
+    owner = (os.stat(path).st_mode >> 6) & 0o7
+    need = (4 if mode & os.R_OK else 0) | (2 if mode & os.W_OK else 0) | \
+        (1 if mode & os.X_OK else 0)
+    return owner & need == need
+
+
 def test_an_output_in_a_directory_that_may_not_be_written_is_refused_before_the_solve(
-        tmp_path, capsys):
+        tmp_path, capsys, monkeypatch):
     locked = tmp_path / 'locked'
     locked.mkdir()
     locked.chmod(0o555)
+    if os.geteuid() == 0:   # root may write anywhere: ask as the directory's owner would
+        monkeypatch.setattr(os, 'access', _access_as_owner)
     try:
         code, out, err = _main(capsys, 'solve', DEFAULT_WORKSPACE, '--output',
                                locked / 'new' / 'placement.json')

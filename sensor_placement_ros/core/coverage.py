@@ -591,35 +591,75 @@ def _lattice_near(targets: np.ndarray, reach: np.ndarray, spacing: float, origin
     last = np.floor((targets + reach[:, None] - origin) / spacing).astype(np.int64)
     sides = last - first + 1
     cells = sides[:, 0] * sides[:, 1]
+    limit = reach * (1.0 + 1e-9)
+    # Squared bounds clear of the limit (where their squares neither underflow nor overflow).
+    fast = (limit > 1e-140) & (limit < 1e140)
+    inner = np.where(fast, (limit * (1.0 - 1e-9)) ** 2, -np.inf)
+    outer = np.where(fast, (limit * (1.0 + 1e-9)) ** 2, np.inf)
     keys = []
     start = 0
     while start < len(targets):
         totals = np.cumsum(cells[start:])
         stop = start + max(1, int(np.searchsorted(totals, chunk_rows, 'right')))
         rows = np.arange(start, stop)
-        count = cells[rows]
-        owner = np.repeat(rows, count)
-        offsets = np.cumsum(count) - count
-        local = np.arange(int(count.sum()), dtype=np.int64) - np.repeat(offsets, count)
-        ix = first[owner, 0] + local % sides[owner, 0]
-        iy = first[owner, 1] + local // sides[owner, 0]
-        x = origin[0] + (ix + 0.5) * spacing
-        y = origin[1] + (iy + 0.5) * spacing
-        close = np.hypot(x - targets[owner, 0], y - targets[owner, 1]) <= \
-            reach[owner] * (1.0 + 1e-9)
-        keys.append(_unique_cells(ix[close], iy[close]))
+        # The columns and the rows of each target's box, then its cells row by row: a cell's
+        # squared offset is its column's plus its row's, the same sum of the same terms as
+        # from its own coordinates.
+        span, height = sides[rows, 0], sides[rows, 1]
+        column_ix, column_dx = _lattice_axis(rows, span, first[:, 0], targets[:, 0],
+                                             origin[0], spacing)
+        row_iy, row_dy = _lattice_axis(rows, height, first[:, 1], targets[:, 1], origin[1],
+                                       spacing)
+        row_owner = np.repeat(np.arange(len(rows)), height)
+        width = span[row_owner]
+        row_index = np.repeat(np.arange(len(row_owner)), width)
+        column_index = np.arange(int(width.sum()), dtype=np.int64) - np.repeat(
+            np.cumsum(width) - width - (np.cumsum(span) - span)[row_owner], width)
+        squared = (column_dx * column_dx)[column_index] + (row_dy * row_dy)[row_index]
+        owner = rows[row_owner]
+        # The test is hypot <= limit; the squared distance settles every cell but those
+        # within 1e-9 of the limit, far beyond its rounding (hypot costs 10x more).
+        close = squared <= np.repeat(inner[owner], width)
+        near = np.flatnonzero(~close & (squared <= np.repeat(outer[owner], width)))
+        close[near] = np.hypot(column_dx[column_index[near]], row_dy[row_index[near]]) \
+            <= limit[owner[row_index[near]]]
+        ix, iy = column_ix[column_index[close]], row_iy[row_index[close]]
+        keys.append(_unique_cells(ix, iy))
         start = stop
     if not keys:
         return np.zeros((0, 2))
-    cell = _unique_cells(*np.concatenate(keys).T)
+    cell = keys[0] if len(keys) == 1 else _unique_cells(*np.concatenate(keys).T)
     return origin + (cell + 0.5) * spacing
 
 
+def _lattice_axis(rows: np.ndarray, sides: np.ndarray, first: np.ndarray, target: np.ndarray,
+                  origin: float, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Return the cell indices along one axis of the boxes of ``rows`` and their offsets."""
+    owner = np.repeat(rows, sides)
+    index = first[owner] + np.arange(len(owner), dtype=np.int64) \
+        - np.repeat(np.cumsum(sides) - sides, sides)
+    return index, origin + (index + 0.5) * spacing - target[owner]
+
+
 def _unique_cells(ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
-    """Return the distinct (ix, iy) >= 0 as (N, 2) int64, by one 62-bit key when they fit."""
-    if len(ix) and max(int(ix.max()), int(iy.max())) < 2 ** 31:
-        key = np.unique(ix * (2 ** 31) + iy)
-        return np.column_stack([key // (2 ** 31), key % (2 ** 31)])
+    """
+    Return the distinct (ix, iy) >= 0 as (N, 2) int64, sorted by ix, then iy.
+
+    Marked on a bitmap of their bounding box when it is small (at most 8 cells per given
+    one), else sorted by one 62-bit key when they fit.
+    """
+    if len(ix):
+        low_x, low_y = int(ix.min()), int(iy.min())
+        rows, columns = int(ix.max()) - low_x + 1, int(iy.max()) - low_y + 1
+        if rows * columns <= max(1 << 16, 8 * len(ix)):
+            mark = np.zeros(rows * columns, dtype=bool)
+            mark[(ix - low_x) * columns + (iy - low_y)] = True
+            flat = np.flatnonzero(mark)
+            return np.column_stack([flat // columns + low_x, flat % columns + low_y])
+        if low_x + rows <= 2 ** 31 and low_y + columns <= 2 ** 31:
+            key = np.sort(ix * (2 ** 31) + iy)   # np.unique's hashing took 8x the sort
+            key = key[np.concatenate([[True], key[1:] != key[:-1]])]
+            return np.column_stack([key // (2 ** 31), key % (2 ** 31)])
     return np.unique(np.column_stack([ix, iy]), axis=0).reshape(-1, 2)
 
 

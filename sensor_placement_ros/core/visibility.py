@@ -53,6 +53,8 @@ _ORIENTATION_TOLERANCE = 1e-12
 _SHAPELY_SEGMENTS = 64
 #: Segments tested per pass, to bound the memory of the per-edge arrays.
 _PAIRS_PER_PASS = 4_000_000
+#: Edges x segments of one box test: edges are taken together up to this many.
+_EDGE_BLOCK_ELEMENTS = 65_536
 
 
 def segments_in_free_space(workspace: Workspace, starts: np.ndarray, ends: np.ndarray,
@@ -79,14 +81,33 @@ def segments_in_free_space(workspace: Workspace, starts: np.ndarray, ends: np.nd
     direction = ends - starts
     seg_min = np.minimum(starts, ends)
     seg_max = np.maximum(starts, ends)
-    # Python floats: arithmetic with numpy scalars costs more per operation.
-    for (ax, ay), (bx, by) in workspace.edges().tolist():
+    # Contiguous copies of the columns: the box test runs over edges x segments.
+    low_x, low_y = seg_min[:, 0].copy(), seg_min[:, 1].copy()
+    high_x, high_y = seg_max[:, 0].copy(), seg_max[:, 1].copy()
+    edges = workspace.edges()
+    margin = 1e-12 * scale
+    edge_low = np.minimum(edges[:, 0], edges[:, 1]) - margin
+    edge_high = np.maximum(edges[:, 0], edges[:, 1]) + margin
+    # Edges at a time when there are few segments (the per-edge numpy calls cost more than
+    # the arithmetic), one at a time when there are many (later edges skip blocked ones).
+    block = max(1, _EDGE_BLOCK_ELEMENTS // count)
+    for first in range(0, len(edges), block):
         # Bounding-box rejection first: most pairs are far from most edges.
-        near = ((seg_max[:, 0] >= min(ax, bx) - 1e-12 * scale)
-                & (seg_min[:, 0] <= max(ax, bx) + 1e-12 * scale)
-                & (seg_max[:, 1] >= min(ay, by) - 1e-12 * scale)
-                & (seg_min[:, 1] <= max(ay, by) + 1e-12 * scale))
-        index = np.flatnonzero(near & ~blocked)
+        if block == 1:      # Python floats: arithmetic with numpy scalars costs more
+            (ax, ay), (bx, by) = edges[first].tolist()
+            (lx, ly), (hx, hy) = edge_low[first].tolist(), edge_high[first].tolist()
+            near = (high_x >= lx) & (low_x <= hx) & (high_y >= ly) & (low_y <= hy)
+            index = np.flatnonzero(near & ~blocked)
+        else:
+            part = slice(first, first + block)
+            near = ((high_x >= edge_low[part, 0, None]) & (low_x <= edge_high[part, 0, None])
+                    & (high_y >= edge_low[part, 1, None]) & (low_y <= edge_high[part, 1, None]))
+            if first:
+                near &= ~blocked
+            edge, index = np.nonzero(near)
+            edge += first
+            ax, ay = edges[edge, 0, 0], edges[edge, 0, 1]
+            bx, by = edges[edge, 1, 0], edges[edge, 1, 1]
         if len(index) == 0:
             continue
         p = starts[index]

@@ -237,13 +237,13 @@ class _ActiveLp:
         run_lp(highs)
         self.lp_time_s += time.perf_counter() - started
         self.solves += 1
-        info = highs.getInfo()
-        self.iterations += int(info.simplex_iteration_count)
+        # Two values of the info rather than getInfo(), which copies every record (~10 µs).
+        self.iterations += int(highs.getInfoValue('simplex_iteration_count')[1])
         if highs.getModelStatus() != self._highspy.HighsModelStatus.kOptimal:
             return None
         solution = highs.getSolution()
         values = np.clip(np.asarray(solution.col_value, dtype=float), 0.0, 1.0)
-        return (float(info.objective_function_value), values,
+        return (float(highs.getInfoValue('objective_function_value')[1]), values,
                 np.asarray(solution.col_dual, dtype=float))
 
     def status_name(self) -> str:
@@ -277,10 +277,7 @@ class _ActiveLp:
         targets = targets[~self.in_cover[targets]]
         if len(entries) + len(targets) == 0:
             return 0
-        window_starts, window_index = self.oracle.window_rows(entries)
-        cover_starts, cover_index = self.oracle.cover_rows(targets)
-        starts = np.concatenate([window_starts[:-1], window_starts[-1] + cover_starts])
-        index = np.concatenate([window_index, cover_index])
+        starts, index = self.oracle.rows(entries, targets)
         kinds = np.concatenate([np.full(len(entries), self.KIND_WINDOW, dtype=np.int8),
                                 np.full(len(targets), self.KIND_COVER, dtype=np.int8)])
         lows = np.concatenate([np.ones(len(entries)), np.full(len(targets), 2.0)])
@@ -421,16 +418,32 @@ class _ActiveLp:
         self.row_id = self.row_id[keep]
 
     def snapshot(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return the current basis as (column status, row ids, row status) int8 arrays."""
-        basis = self.highs.getBasis()
-        columns = np.array([status.value for status in basis.col_status], dtype=np.int8)
-        rows = np.array([status.value for status in basis.row_status], dtype=np.int8)
+        """
+        Return the current basis as (column status, row ids, row status) int8 arrays.
+
+        Every row is Σ a·y ≥ low with no upper bound, so its status is basic or at its lower
+        bound (kLower): the row statuses follow from the basic variables (one numpy array)
+        rather than from the basis's list of enum objects, the slowest part of this call.
+
+        """
+        highs = self.highs
+        columns = np.array([status.value for status in highs.getBasis().col_status],
+                           dtype=np.int8)
+        found, basic = highs.getBasicVariables()
+        if found != self._highspy.HighsStatus.kOk:
+            rows = np.array([status.value for status in highs.getBasis().row_status],
+                            dtype=np.int8)
+        else:
+            basic = np.asarray(basic, dtype=np.int64)
+            rows = np.zeros(len(self.row_id), dtype=np.int8)     # kLower
+            rows[-1 - basic[basic < 0]] = _BASIC
         return columns, self.row_id.copy(), rows
 
     def pin(self, snapshot: Tuple[np.ndarray, np.ndarray, np.ndarray], count: int) -> None:
         """Keep the rows that are nonbasic in ``snapshot`` for ``count`` more open nodes."""
         _, ids, statuses = snapshot
-        np.add.at(self._pins, ids[statuses != _BASIC], count)
+        # Row ids are unique, so a plain fancy-index update counts each once (as np.add.at).
+        self._pins[ids[statuses != _BASIC]] += count
 
     def restore(self, snapshot: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> bool:
         """
@@ -444,10 +457,10 @@ class _ActiveLp:
         columns, ids, statuses = snapshot
         rows = np.ones(len(self.row_id), dtype=np.int8)
         if len(ids):
-            where = np.clip(np.searchsorted(ids, self.row_id), 0, len(ids) - 1)
+            where = np.minimum(np.searchsorted(ids, self.row_id), len(ids) - 1)
             found = ids[where] == self.row_id
             rows[found] = statuses[where[found]]
-        if int((columns == _BASIC).sum() + (rows == _BASIC).sum()) != len(rows):
+        if np.count_nonzero(columns == _BASIC) + np.count_nonzero(rows == _BASIC) != len(rows):
             self.restore_failures += 1
             return False
         table = self._statuses
@@ -455,6 +468,10 @@ class _ActiveLp:
         basis.col_status = [table[v] for v in columns.tolist()]
         basis.row_status = [table[v] for v in rows.tolist()]
         basis.valid = True
+        # Not alien: the basis is one HiGHS had (with basic rows added or deleted since, which
+        # keeps it nonsingular), so it need not be factorised (and checked) here as well as by
+        # the next run.
+        basis.alien = False
         ok = self.highs.setBasis(basis) == self._highspy.HighsStatus.kOk
         self.restores += ok
         self.restore_failures += not ok

@@ -143,6 +143,11 @@ class CutOracle:
         self._first_copy = self._base + local
         self._second_copy = self._first_copy + size
         self._window_stop = self._base + end
+        # Per-call constants of the dense separation.
+        self._nonempty = self.counts > 0
+        self._nonempty_starts = self.starts[self._nonempty]
+        self._nonempty_counts = self.counts[self._nonempty]
+        self._not_maximal = np.flatnonzero(~self.maximal)
         first_maximal = np.full(self.num_targets, np.iinfo(np.int64).max, dtype=np.int64)
         np.minimum.at(first_maximal, self.entry_target[self.maximal],
                       np.flatnonzero(self.maximal))
@@ -180,8 +185,10 @@ class CutOracle:
     def masses(self, values: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Return (window mass per entry, Σ_{V(u)} y per target) for candidate values y."""
         weight = values[self._doubled_candidate]
-        cumulative = np.concatenate([[0.0], np.cumsum(weight)])
-        window = cumulative[self._base + self.window_end] - cumulative[self._base + self._local]
+        cumulative = np.empty(len(weight) + 1)
+        cumulative[0] = 0.0
+        np.cumsum(weight, out=cumulative[1:])
+        window = cumulative[self._window_stop] - cumulative[self._first_copy]
         total = np.bincount(self.entry_target, weights=values[self.entry_candidate],
                             minlength=self.num_targets)
         return window, total
@@ -204,7 +211,7 @@ class CutOracle:
             sparse = len(self.entry_target) > SPARSE_SEPARATION_ENTRIES
         evaluate = self._violated_sparse if sparse else self._violated_dense
         entries, violation, total = evaluate(values, tolerance)
-        targets = np.flatnonzero((self.counts > 0) & (total < 2.0 - tolerance))
+        targets = np.flatnonzero(self._nonempty & (total < 2.0 - tolerance))
         if limit is not None and len(entries) + len(targets) > limit:
             score = np.concatenate([violation, 2.0 - total[targets]])
             noise = (rng or np.random.default_rng(0)).random(len(score))
@@ -218,12 +225,11 @@ class CutOracle:
         """Return (most violated maximal window per target, its violation, Σ_{V(u)} y)."""
         window, total = self.masses(values)
         violation = window - (total[self.entry_target] - 1.0)
-        violation = np.where(self.maximal, violation, -np.inf)
+        violation[self._not_maximal] = -np.inf
         entries = np.zeros(0, dtype=np.int64)
-        nonempty = self.counts > 0
         if len(violation):
-            best = np.maximum.reduceat(violation, self.starts[nonempty])
-            spread = np.repeat(best, self.counts[nonempty])
+            best = np.maximum.reduceat(violation, self._nonempty_starts)
+            spread = np.repeat(best, self._nonempty_counts)
             candidates = np.flatnonzero((violation == spread) & (violation > tolerance))
             owner = self.entry_target[candidates]
             keep = np.ones(len(candidates), dtype=bool)
@@ -285,6 +291,23 @@ class CutOracle:
         entries = np.asarray(entries, dtype=np.int64)
         low = self._base[entries] + self.window_end[entries]
         high = self._base[entries] + self._local[entries] + self._size[entries]
+        return self._ranges(self._doubled_candidate, low, high)
+
+    def rows(self, entries: np.ndarray,
+             targets: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return CSR (starts, candidate indices) of the window rows, then the cover rows.
+
+        The same rows as :meth:`window_rows` of ``entries`` followed by :meth:`cover_rows` of
+        ``targets``, in one pass: a target's visible candidates in orientation order are the
+        first copy of its doubled list.
+
+        """
+        entries = np.asarray(entries, dtype=np.int64)
+        targets = np.asarray(targets, dtype=np.int64)
+        cover_low = 2 * self.starts[targets]
+        low = np.concatenate([self._window_stop[entries], cover_low])
+        high = np.concatenate([self._second_copy[entries], cover_low + self.counts[targets]])
         return self._ranges(self._doubled_candidate, low, high)
 
     def cover_rows(self, targets: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

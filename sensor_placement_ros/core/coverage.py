@@ -106,11 +106,11 @@ class Coverage:
         Return a (T,) mask: targets that some pair of candidates can cover at all.
 
         Exact.  A vectorised first pass tests, for every target at once, the pairs among
-        ``probes`` visible candidates spread evenly in direction and its ``probes`` nearest
-        visible ones; that settles almost every coverable target.  Only the targets it
-        leaves open are tested on all their visible pairs, vectorised too, at most
-        ``chunk_elements`` pairs at a time (a per-target loop took 3.3 s for the 11,412
-        uncoverable targets of a 20,000-target corridor).
+        ``probes`` visible candidates spread evenly in direction (for the targets these leave
+        open, with its ``probes`` nearest visible ones too); that settles almost every
+        coverable target.  Only the targets it leaves open are tested on all their visible
+        pairs, vectorised too, at most ``chunk_elements`` pairs at a time (a per-target loop
+        took 3.3 s for the 11,412 uncoverable targets of a 20,000-target corridor).
 
         """
         visible = self.visible
@@ -124,6 +124,14 @@ class Coverage:
             by_direction = np.argsort(orientation, axis=1, kind='stable')
             ranks = (np.arange(count)[None, :] * counts[rows][:, None]) // count
             spread = np.take_along_axis(by_direction, ranks, axis=1)
+            # The pairs among the spread ones settle most targets; only those left open are
+            # tried on the pairs with their nearest ones too.
+            first, second = np.triu_indices(count, k=1)
+            settled = self.pair_valid(rows[:, None], spread[:, first],
+                                      spread[:, second]).any(axis=1)
+            coverable[rows[settled]] = True
+            rows, spread = rows[~settled], spread[~settled]
+        if len(rows):
             offset = (self.instance.candidates[None, :, :]
                       - self.instance.targets[rows][:, None, :])
             distance = np.where(visible[rows], np.hypot(offset[..., 0], offset[..., 1]),

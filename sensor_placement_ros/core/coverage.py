@@ -340,9 +340,14 @@ class _Best:
     def __init__(self, count: int) -> None:
         self.value = np.full(count, np.inf)
         self.pair = np.full((count, 2), -1, dtype=np.int64)
+        self.fresh = True
 
     def merge(self, rows: np.ndarray, value: np.ndarray, pair: np.ndarray) -> None:
         """Keep, at ``rows``, the pair with the smaller U, on a tie the smaller (i, j)."""
+        if self.fresh:      # nothing held: every finite U is kept, inf leaves (-1, -1)
+            self.fresh = False
+            self.value[rows], self.pair[rows] = value, pair
+            return
         held, held_pair = self.value[rows], self.pair[rows]
         smaller = (pair[:, 0] < held_pair[:, 0]) | \
             ((pair[:, 0] == held_pair[:, 0]) & (pair[:, 1] < held_pair[:, 1]))
@@ -386,9 +391,13 @@ class _PairRule:
         """
         instance = self.instance
         count = len(chunk)
+        # The x and y components apart (contiguous), the same arithmetic as on (.., 2) rows.
+        sensor_x, sensor_y = sensors[:, 0].copy(), sensors[:, 1].copy()
+        point_x, point_y = chunk[:, 0, None], chunk[:, 1, None]
         if width < len(sensors):
-            offset = sensors[None, :, :] - chunk[:, None, :]
-            distance = np.where(seen, np.hypot(offset[..., 0], offset[..., 1]), np.inf)
+            distance = sensor_x - point_x
+            np.hypot(distance, sensor_y - point_y, out=distance)
+            distance[~seen] = np.inf
             order = np.argpartition(distance, width, axis=1)
             nearest = np.sort(order[:, :width], axis=1)
             left_out = np.take_along_axis(distance, order[:, width:width + 1], axis=1)[:, 0]
@@ -403,27 +412,36 @@ class _PairRule:
             nearest = np.broadcast_to(np.arange(width), (count, width))
             bound = np.full(count, np.inf)
         local_i, local_j = np.triu_indices(width, k=1)
-        vectors = sensors[nearest] - chunk[:, None, :]
-        length = np.hypot(vectors[..., 0], vectors[..., 1])
+        vector_x, vector_y = sensor_x[nearest], sensor_y[nearest]
+        vector_x -= point_x
+        vector_y -= point_y
+        length = np.hypot(vector_x, vector_y)
         usable = np.take_along_axis(seen, nearest, axis=1) & (length > 0.0) & \
             (length <= self.d_limit)
-        a, b = vectors[:, local_i], vectors[:, local_j]
-        cross = np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
-        product = length[:, local_i] * length[:, local_j]
+        a_x, a_y, b_x, b_y = (vector_x[:, local_i], vector_y[:, local_i], vector_x[:, local_j],
+                              vector_y[:, local_j])
+        cross = a_x * b_y
+        cross -= a_y * b_x
+        np.abs(cross, out=cross)
+        product = length[:, local_i]
+        product *= length[:, local_j]
         valid = usable[:, local_i] & usable[:, local_j] & (cross > 0.0)
         if self.builtin:
             # The formulas of models.gdop_uncertainty / range_uncertainty to the last bit, so
             # that equal U tie here as in Deployment.assign.
             if self.gdop:
-                squared = vectors[..., 0] ** 2 + vectors[..., 1] ** 2
-                product_u = squared[:, local_i] * squared[:, local_j]
+                squared = vector_x ** 2 + vector_y ** 2
+                product_u = squared[:, local_i]
+                product_u *= squared[:, local_j]
             with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
-                value = product_u / cross if self.gdop else product / cross
+                value = np.divide(product_u, cross, out=product_u) if self.gdop \
+                    else product / cross
         else:
             value = instance.model(sensors[nearest[:, local_i]], sensors[nearest[:, local_j]],
                                    chunk[:, None, :])
         valid &= np.isfinite(value)
-        dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+        dot = np.multiply(a_x, b_x, out=a_x)      # a and b are not needed beyond
+        dot += np.multiply(a_y, b_y, out=a_y)
         masks = []
         # Without a U* (the constrained model's usual case) the two results are one.
         same = not math.isfinite(instance.max_uncertainty) and \
@@ -790,12 +808,28 @@ def check_placement(instance: Instance, sensors: np.ndarray, verification_factor
 
     """
     sensors = _xy_rows(sensors, 'sensors')
-    on_targets = evaluate_placement(instance, sensors, headings_rad=headings_rad)
-    uncovered = np.flatnonzero(~on_targets.covered)
+    # A built-in U: the targets and the fine points in one pass (the result at each point
+    # is exact, whatever the points beside it); a user's U, which may refuse a pair, as
+    # before: the targets first.
+    together = instance.model.function in (gdop_uncertainty, range_uncertainty)
+    if together:    # the targets' evaluation's checks, which raise first
+        _evaluate(instance, sensors, np.zeros((0, 2)), 4_000_000, 16, headings_rad, False)
+    else:
+        on_targets = evaluate_placement(instance, sensors, headings_rad=headings_rad)
     grid = verification_grid(instance, verification_factor) if fine_points is None \
         else fine_points
     points = grid.points if isinstance(grid, VerificationGrid) else grid
-    fine, loose = _evaluate(instance, sensors, points, 4_000_000, 16, headings_rad, True)
+    if together:
+        targets, points = instance.targets, _xy_rows(points, 'points')
+        capped, loose = _evaluate(instance, sensors, np.concatenate([targets, points]),
+                                  4_000_000, 16, headings_rad, True)
+        count = len(targets)
+        on_targets = Evaluation(targets, capped.uncertainty[:count], capped.best_pair[:count])
+        fine = Evaluation(points, capped.uncertainty[count:], capped.best_pair[count:])
+        loose = Evaluation(points, loose.uncertainty[count:], loose.best_pair[count:])
+    else:
+        fine, loose = _evaluate(instance, sensors, points, 4_000_000, 16, headings_rad, True)
+    uncovered = np.flatnonzero(~on_targets.covered)
     fine_covered = fine.uncertainty[fine.covered]
     with_pair = loose.uncertainty[loose.covered]
     no_pair = int((~loose.covered).sum())

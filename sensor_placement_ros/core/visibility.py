@@ -198,8 +198,8 @@ def visibility_matrix(workspace: Workspace, targets: np.ndarray, sensors: np.nda
     ranges = np.broadcast_to(np.asarray(max_range_m, dtype=float), (len(sensors),))
     if np.any(np.isnan(ranges)) or np.any(ranges <= 0.0):
         raise InvalidRequestError('max_range_m must be positive (inf = unlimited)')
-    distance = np.hypot(targets[:, None, 0] - sensors[None, :, 0],
-                        targets[:, None, 1] - sensors[None, :, 1])
+    distance = targets[:, None, 0] - sensors[None, :, 0]
+    np.hypot(distance, targets[:, None, 1] - sensors[None, :, 1], out=distance)
     candidate = distance <= ranges[None, :] * (1.0 + 1e-12)
     candidate &= workspace.contains(targets)[:, None] & workspace.contains(sensors)[None, :]
     if headings_rad is not None:

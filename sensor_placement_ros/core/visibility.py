@@ -28,11 +28,12 @@ origin) of a vertex.
 :func:`visibility_matrix` evaluates all target × sensor pairs at once.  It is exact: a
 segment whose end points lie in the closed free space leaves it only by properly crossing an
 edge of the free space, or by touching the boundary (through a vertex, along an edge).  Proper
-crossings are found with vectorised orientation tests, one numpy pass per edge over all pairs;
-a segment that touches an edge only at one of its end points and leaves it towards the free
-side (a sensor or target on a wall) is decided there too; the few other pairs that touch the
-boundary are decided by shapely's ``covers`` on just those segments.  Cameras with a heading
-and field of view, and a maximum range, restrict it further.
+crossings are found with vectorised orientation tests, one numpy pass per edge over all pairs
+(over all edges at once when the pairs are few); a segment that touches an edge only at one of
+its end points and leaves it towards the free side (a sensor or target on a wall) is decided
+there too; the few other pairs that touch the boundary are decided by shapely's ``covers`` on
+just those segments.  Cameras with a heading and field of view, and a maximum range, restrict
+it further.
 """
 
 import math

@@ -614,7 +614,9 @@ def test_lemma1_argument():
 # ---------------------------------------------------------------------------------------------
 # Bad input
 
-@pytest.mark.parametrize('threshold', [0.0, -1.0, math.nan, math.inf, True, '4', None])
+# A numpy complex number had been taken (float() dropped its imaginary part, with a warning).
+@pytest.mark.parametrize('threshold', [0.0, -1.0, math.nan, math.inf, True, '4', None,
+                                       np.complex128(4.0), np.bool_(True)])
 def test_bad_threshold(threshold):
     with pytest.raises(InvalidRequestError, match='max_uncertainty'):
         constant_factor_placement([[0.0, 0.0]], threshold)

@@ -89,7 +89,7 @@ from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_ABS_RAD,
                             MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD,
                             standardised_residuals, triangulate, triangulate_pair)
-from .values import float_array, real_number, shown, xy_rows
+from .values import float_array, is_real, real_number, shown, xy_rows
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -342,8 +342,7 @@ class Deployment:
         network = _finite_or_zero(max_distance_m)
         for sensor in self.sensors:
             value = sensor.max_range_m
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value < 0.0:
+            if not is_real(value) or not math.isfinite(value) or value < 0.0:
                 raise InvalidRequestError(f'the max_range of {sensor.sensor_id} must be a '
                                           f'finite number >= 0 m (0: unlimited), got {value!r}')
             if abs(value - network) > 1e-9 * max(1.0, network):

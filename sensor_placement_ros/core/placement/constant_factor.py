@@ -98,6 +98,7 @@ import numpy as np
 
 from ..errors import InvalidRequestError, TooLargeError
 from ..models import gdop_uncertainty
+from ..values import is_real
 
 __all__ = [
     'CAMERA_ANGLES_RAD', 'CAMERA_RADIUS_RATIO', 'CENTER_SEPARATION_SLACK', 'COVERING_CENTERS',
@@ -622,7 +623,7 @@ def _as_targets(targets) -> np.ndarray:
 
 
 def _number(value, name: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+    if not is_real(value):      # (no booleans, no complex numbers)
         raise InvalidRequestError(f'{name} must be a number, got {value!r}')
     return float(value)
 

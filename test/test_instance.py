@@ -185,10 +185,19 @@ def _circle(count, radius=1.0, centre=(0.0, 0.0)):
                             centre[1] + radius * np.sin(angles)]).tolist()
 
 
-def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path):
+def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path, monkeypatch):
     # Instance files had no vertex limit (only the node's requests had max_vertices): a
     # boundary of 10^5 vertices was built and sampled, and each sight line then tested
     # against all 10^5 edges.  Now the count is refused before any polygon is built.
+    from sensor_placement_ros.core import workspace as workspace_module
+    built = []
+    real_polygon = workspace_module.polygon_from_coordinates
+
+    def recording_polygon(coordinates, what):
+        built.append(what)
+        return real_polygon(coordinates, what)
+
+    monkeypatch.setattr(workspace_module, 'polygon_from_coordinates', recording_polygon)
     boundary = _circle(100_000, radius=10.0)
     obstacles = [_circle(3, 0.5, (2.0, 2.0)), _circle(4, 0.5, (-2.0, -2.0))]
     data = {'boundary': boundary, 'obstacles': obstacles, 'target_spacing': 2.0,
@@ -201,13 +210,13 @@ def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path):
                   lambda: load_instance(path),
                   lambda: make_instance(boundary, obstacles, target_spacing_m=2.0,
                                         candidate_spacing_m=4.0, max_uncertainty=100.0)):
-        start = time.monotonic()
         with pytest.raises(TooLargeError, match=message):
             build()
-        assert time.monotonic() - start < 1.0
+        assert built == []
     # At the limit it is accepted; the limit is one of the SizeLimits.
     data['boundary'] = _circle(1993, radius=10.0)
     assert len(instance_from_dict(data).workspace.boundary.exterior.coords) == 1994
+    assert {'boundary', 'obstacle 0', 'obstacle 1'} <= set(built)     # (the spy sees builds)
     with pytest.raises(TooLargeError, match='have 2000 vertices, more than the limit of 1999'):
         instance_from_dict(data, limits=SizeLimits(max_vertices=1999))
     with pytest.raises(TooLargeError, match='limit of 1999'):

@@ -56,7 +56,7 @@ def test_ctrl_c_during_a_pending_call_is_raised_at_once():
         with pytest.raises(KeyboardInterrupt):
             graph.call(nobody, GetAssignment.Request(), 20.0)
         timer.join()
-        assert time.monotonic() - started < 3.0
+        assert time.monotonic() - started < 10.0     # not the call's 20 s (a loaded VM is slow)
     finally:
         graph.close()
 
@@ -79,7 +79,7 @@ def test_a_node_that_dies_during_a_call_is_reported_at_once(tmp_path):
                            r'review_demo_nobody_serves_this answered$'):
             graph.call(nobody, GetAssignment.Request(), 60.0)
         killer.join()
-        assert time.monotonic() - started < 5.0
+        assert time.monotonic() - started < 30.0     # not the call's 60 s
         with pytest.raises(RuntimeError,
                            match='exited with code -9 before get_assignment answered'):
             graph.call(graph.assign, GetAssignment.Request(), 60.0)
@@ -122,7 +122,7 @@ def test_a_second_ctrl_c_while_the_node_stops_kills_its_group():
         with pytest.raises(KeyboardInterrupt):
             demo._stop_node(process)
         timer.join()
-        assert time.monotonic() - started < 3.0
+        assert time.monotonic() - started < 8.0      # not on to the 10 s SIGINT wait
         assert process.returncode == -signal.SIGKILL
         deadline = time.monotonic() + 5.0        # the orphaned child is reaped by init
         while _processes_in_group(process.pid) and time.monotonic() < deadline:

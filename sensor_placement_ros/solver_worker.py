@@ -400,6 +400,8 @@ class SolverWorker:
         self._connection: Optional[Connection] = None
         self._ready = False
         self._lock = threading.Lock()
+        # Set by stop(), cleared by start(): a child lost after stop() is not replaced.
+        self._stopped = False
         # The one thread that starts children (see the module notes on PR_SET_PDEATHSIG).
         self._launcher = concurrent.futures.ThreadPoolExecutor(
             max_workers=1, thread_name_prefix='solver_launcher')
@@ -412,7 +414,13 @@ class SolverWorker:
 
     def start(self) -> None:
         """Start the child if it is not running (returns at once; it imports in the background)."""
+        self._start(replacing=False)
+
+    def _start(self, replacing: bool) -> None:
         with self._lock:
+            if replacing and self._stopped:
+                return
+            self._stopped = False
             if self._process is not None and self._process.is_alive():
                 return
             self._stop_locked()
@@ -447,7 +455,7 @@ class SolverWorker:
 
         Raises SolverError when the child dies, is silent for ``2 * time_limit_s + grace``,
         has not answered after ``2 * time_limit_s +`` :data:`JOB_HARD_LIMIT_EXTRA_S` or
-        cannot be started.
+        cannot be started; such a child is killed and a replacement started at once.
 
         """
         return self._run((instance, algorithm, solver, float(time_limit_s)),
@@ -464,7 +472,7 @@ class SolverWorker:
         built it (``{'num_targets', 'num_candidates', 'model'}``), then with each progress
         line of the solver (``{'message'}``).  The time limit of the answer covers the whole
         job.  ``should_stop`` is polled every CANCEL_POLL_S: once it returns True the child
-        is stopped (it is restarted for the next job) and CanceledError is raised.
+        is stopped (and replaced at once) and CanceledError is raised.
 
         """
         return self._run(job, float(job.time_limit_s), startup_timeout_s, progress,
@@ -503,18 +511,18 @@ class SolverWorker:
                     except Exception:  # noqa: B902 - a report must not break the protocol
                         pass
         except CanceledError:
-            self.stop()         # the child may be deep in a solve: it is replaced, and the
-            self.start()        # new one warms up at once, not when the next job comes
+            self._replace()     # the child may be deep in a solve
             raise
         except TimeoutError:
             ready = self._ready
-            self.stop()
             if not ready:   # a warm-up that slow would fail every restart the same way
                 self._warm_up = False
+            self._replace()
+            if not ready:
                 raise SolverError(
                     f'the solver process was not ready within {startup_timeout_s:g} s '
-                    f'(its imports and warm-up); it was stopped and will be restarted for '
-                    f'the next request') from None
+                    f'(its imports and warm-up); it was stopped and a new one, without the '
+                    f'warm-up, started') from None
             if time.monotonic() >= hard_limit:
                 raise SolverError(
                     f'the solver gave no answer within {time.monotonic() - started:.0f} s '
@@ -531,18 +539,33 @@ class SolverWorker:
             code = process.exitcode if process is not None else None
             if not self._ready:     # it died before it was ready: no warm-up next time
                 self._warm_up = False
-            self.stop()
+            self._replace()
             raise SolverError(f'the solver process died ({_exit_text(code)}); '
-                              f'it will be restarted for the next request') from None
+                              f'a new one was started') from None
         except BaseException:
             # Anything else (a should_stop or a Ctrl-C that raised, a reply that could not be
             # read whole) leaves the child in the middle of this job, with its progress, beats
             # and result still to come: the next job would read them as its own.
-            self.stop()
+            with self._lock:
+                self._stop_locked()
             raise
         if kind == 'ok':
             return payload
         raise RemoteError(*payload)
+
+    def _replace(self) -> None:
+        """
+        Stop the child and start its replacement at once, unless :meth:`stop` was called.
+
+        The replacement imports and warms up while no job waits for it.  One that cannot be
+        started is left to the next job's :meth:`start`, which raises the reason.
+        """
+        with self._lock:
+            self._stop_locked()
+        try:
+            self._start(replacing=True)
+        except Exception:  # noqa: B902 - the failure of the job is the answer here
+            pass
 
     def _stop_locked(self) -> None:
         process, connection = self._process, self._connection
@@ -562,8 +585,9 @@ class SolverWorker:
                 process.join(timeout=5.0)
 
     def stop(self) -> None:
-        """Stop the child (kill it if it does not exit at once)."""
+        """Stop the child (kill it if it does not exit at once); none replaces it until start()."""
         with self._lock:
+            self._stopped = True
             self._stop_locked()
 
     @property

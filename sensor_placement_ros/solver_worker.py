@@ -436,6 +436,10 @@ class SolverWorker:
                 self._on_start(process.pid)
 
     def _receive(self, deadline: float, should_stop: Optional[Callable[[], bool]] = None):
+        # (read once: stop() from another thread clears them; a closed one raises OSError)
+        connection, process = self._connection, self._process
+        if connection is None or process is None:
+            raise EOFError
         while True:
             if should_stop is not None and should_stop():
                 raise CanceledError()
@@ -443,9 +447,9 @@ class SolverWorker:
             if remaining <= 0.0:
                 raise TimeoutError
             poll_s = CANCEL_POLL_S if should_stop is not None else 0.5
-            if self._connection.poll(min(remaining, poll_s)):
-                return self._connection.recv()
-            if not self._process.is_alive():
+            if connection.poll(min(remaining, poll_s)):
+                return connection.recv()
+            if not process.is_alive():
                 raise EOFError
 
     def solve(self, instance: Instance, algorithm: str, solver: str,
@@ -533,6 +537,9 @@ class SolverWorker:
                 f'{2.0 * time_limit_s + self._grace_s:.0f} s (time limit {time_limit_s:g} s); '
                 f'it was stopped') from None
         except (EOFError, OSError, BrokenPipeError):
+            if self._stopped:
+                raise SolverError('the solver process was stopped (stop() was called '
+                                  'during the job)') from None
             process = self._process
             if process is not None:
                 process.join(timeout=1.0)       # the exit code is known once it is reaped

@@ -249,3 +249,21 @@ def test_a_worker_replaces_a_killed_child_at_once():
         assert worker.pid is not None and worker.pid != pid
     finally:
         worker.stop()
+
+
+def test_stop_during_a_job_fails_the_job_with_a_solver_error_and_starts_no_child():
+    # stop() is what the node calls as it shuts down, while a computation thread waits: the
+    # wait read the connection stop() had cleared (AttributeError: 'NoneType' ... 'recv').
+    worker = SolverWorker()
+    try:
+        worker.solve(small_instance(), 'constant_factor', 'auto', 30.0)     # ready
+        stopper = threading.Timer(0.5, worker.stop)
+        stopper.start()
+        with pytest.raises(SolverError, match='stopped'):
+            worker.solve(big_instance(), 'constant_factor', 'auto', 60.0)
+        stopper.join()
+        time.sleep(0.5)
+        assert worker.pid is None
+        assert worker.solve(small_instance(), 'constant_factor', 'auto', 30.0).num_sensors >= 2
+    finally:
+        worker.stop()

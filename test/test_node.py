@@ -110,13 +110,18 @@ def client(node):
     helper.close()
 
 
-@pytest.fixture(scope='module')
-def deployed(client):
-    """Compute and deploy the small room once; return the response."""
+def deploy_small_room(client):
+    """Compute and deploy the small room through ``client``; return the response."""
     response = client.call(ComputePlacement, 'compute_placement', compute_request(),
                            timeout_s=120.0)
     assert response.success, response.message
     return response
+
+
+@pytest.fixture(scope='module')
+def deployed(client):
+    """Compute and deploy the small room once; return the response."""
+    return deploy_small_room(client)
 
 
 def test_no_network_before_the_first_deployment(client):

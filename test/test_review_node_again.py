@@ -37,7 +37,8 @@ from sensor_placement_interfaces.srv import ComputePlacement, GetAssignment, Loc
 from sensor_placement_ros.core.errors import SolverError
 from sensor_placement_ros.node import SERVICE_QOS
 from sensor_placement_ros.solver_worker import SolverWorker
-from test_node import (_long_instance, assignment_request, bearings_from, compute_request)
+from test_node import (_long_instance, assignment_request, bearings_from, compute_request,
+                       deploy_small_room)
 from test_solver_worker import big_instance, small_instance
 
 pytestmark = pytest.mark.ros_graph
@@ -65,10 +66,7 @@ def client(node):
 @pytest.fixture(scope='module')
 def deployed(client):
     """Deploy the small room once; return the response."""
-    response = client.call(ComputePlacement, 'compute_placement', compute_request(),
-                           timeout_s=120.0)
-    assert response.success, response.message
-    return response
+    return deploy_small_room(client)
 
 
 def _value(value):

@@ -79,7 +79,7 @@ from .core.deployment import Deployment, FORMAT_NAME as DEPLOYMENT_FORMAT
 from .core.deployment import MAX_SENSORS as MAX_PLACEMENT_SENSORS
 from .core.errors import (DeploymentFileError, InvalidRequestError, NotCoveredError,
                           SensorPlacementError, TooLargeError)
-from .core.files import write_to_stream
+from .core.files import write_atomically, write_to_stream
 from .core.instance import Instance, load_instance, read_document
 from .core.naming import frame_id_problem, sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
@@ -688,11 +688,10 @@ def _native_stdout_to_stderr(quiet: bool) -> Iterator[None]:
 
 
 def _write_json(path: str, data: Mapping[str, Any]) -> None:
+    """Write ``data`` to ``path`` atomically: a failed write leaves an older file as it was."""
     target = Path(path)
     try:
-        if target.parent and not target.parent.exists():
-            target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(json.dumps(data, indent=2) + '\n', encoding='utf-8')
+        write_atomically(target, (json.dumps(data, indent=2) + '\n').encode('utf-8'))
     except OSError as error:
         raise InvalidRequestError(f'cannot write {target}: {error.strerror}') from None
 

@@ -305,3 +305,36 @@ def test_deploy_refuses_a_backup_copy_that_would_overwrite_the_placement(tmp_pat
     _one_error_line(err, '--output .bak copy', 'is the placement file')
     assert placement.read_text(encoding='utf-8') == text
     assert not (tmp_path / 'net.json').exists()
+
+
+def _limit_file_size_to(max_bytes: int):
+    """Return a preexec_fn: files grow to at most ``max_bytes`` (EFBIG beyond, as a full disk)."""
+    import resource
+    import signal
+
+    def limit() -> None:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)     # EFBIG instead of a killed process
+        resource.setrlimit(resource.RLIMIT_FSIZE, (max_bytes, max_bytes))
+    return limit
+
+
+def test_a_placement_that_cannot_be_written_in_full_leaves_the_old_file(tmp_path):
+    # solve --output truncated the old file and wrote what fitted: a full disk left half a
+    # JSON document where a good placement had been.  Now the old file stays as it was.
+    room = _write(tmp_path / 'room.json', {
+        'boundary': [[0, 0], [4, 0], [4, 4], [0, 4]], 'target_spacing': 1.0,
+        'candidate_spacing': 2.0, 'model': 'range', 'max_uncertainty': 2.0})
+    output = tmp_path / 'placement.json'
+    old = json.dumps({'sensors': [[0.0, 0.0]], 'note': 'a placement of an earlier run'})
+    output.write_text(old, encoding='utf-8')
+    written = _run('solve', room, '--output', output, '--quiet')
+    assert written.returncode == 0, written.stderr
+    size = len(output.read_bytes())
+    assert size > len(old) + 100
+    output.write_text(old, encoding='utf-8')
+    process = _run('solve', room, '--output', output, '--quiet',
+                   preexec_fn=_limit_file_size_to(size - 100))
+    assert process.returncode == 2      # an output that cannot be written, as before the solve
+    _one_error_line(process.stderr, f'cannot write {output}', 'File too large')
+    assert output.read_text(encoding='utf-8') == old
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['placement.json', 'room.json']

@@ -67,7 +67,6 @@ import json
 import math
 import os
 from pathlib import Path
-import tempfile
 import threading
 import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypeVar
@@ -81,7 +80,7 @@ from .coverage import evaluate_placement
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      UnknownSensorError)
-from .files import FileTooLargeError, NotRegularFileError, read_regular_file
+from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
 from .instance import Instance, instance_to_dict, model_settings_problem, read_threshold
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty, UncertaintyModel)
@@ -1212,19 +1211,6 @@ def _nearest_free_point(workspace: Workspace, point: np.ndarray) -> Optional[np.
     return np.array([nearest.x, nearest.y])
 
 
-def _fsync_directory(directory: Path) -> None:
-    try:
-        descriptor = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(descriptor)
-    except OSError:
-        pass
-    finally:
-        os.close(descriptor)
-
-
 def remove_stale_temporaries(path: str | os.PathLike, min_age_s: float = 60.0) -> List[Path]:
     """
     Delete the temporary files a save of ``path`` left behind; return their paths.
@@ -1252,32 +1238,12 @@ def remove_stale_temporaries(path: str | os.PathLike, min_age_s: float = 60.0) -
 
 def _atomic_write(path: Path, data: bytes,
                   before_commit: Optional[Callable[[], None]] = None) -> None:
-    """Write ``data`` to ``path`` via a temporary file, fsync and rename (DeploymentFileError)."""
-    directory = path.parent if str(path.parent) else Path('.')
-    temporary = None
+    """Write ``data`` to ``path`` with :func:`.files.write_atomically` (DeploymentFileError)."""
     try:
-        directory.mkdir(parents=True, exist_ok=True)
-        descriptor, temporary = tempfile.mkstemp(prefix=f'.{path.name}.', suffix='.tmp',
-                                                 dir=directory)
-        with os.fdopen(descriptor, 'wb') as stream:
-            os.fchmod(stream.fileno(), 0o644)
-            stream.write(data)
-            stream.flush()
-            os.fsync(stream.fileno())
-        if before_commit is not None:
-            before_commit()
-        os.replace(temporary, path)
-        temporary = None
-        _fsync_directory(directory)
+        write_atomically(path, data, before_commit)
     except OSError as error:
         raise DeploymentFileError(
             f'cannot write deployment file {path}: {error.strerror or error}') from None
-    finally:
-        if temporary is not None:
-            try:
-                os.unlink(temporary)
-            except OSError:
-                pass
 
 
 def _read_regular_file(path: Path) -> bytes:

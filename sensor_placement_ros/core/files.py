@@ -13,9 +13,10 @@
 # limitations under the License.
 
 """
-Bounded reads of input files, and writes to standard streams whose reader may be gone.
+Bounded reads of input files, atomic writes of output files, and writes to standard streams.
 
 :func:`read_regular_file` reads regular files only, at most a given number of bytes;
+:func:`write_atomically` replaces a file by a complete new one or leaves it as it was;
 :func:`write_to_stream` writes to ``sys.stdout`` or ``sys.stderr`` and drops a stream nobody
 reads any more (``| head`` has read enough) instead of failing.
 """
@@ -23,9 +24,11 @@ reads any more (``| head`` has read enough) instead of failing.
 import os
 from pathlib import Path
 import stat
-from typing import Optional, TextIO
+import tempfile
+from typing import Callable, Optional, TextIO
 
-__all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file', 'write_to_stream']
+__all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file', 'write_atomically',
+           'write_to_stream']
 
 
 class NotRegularFileError(OSError):
@@ -70,6 +73,56 @@ def read_regular_file(path: str | Path, max_bytes: int) -> bytes:
         if total > max_bytes:
             raise FileTooLargeError(None)
         return b''.join(chunks)
+    finally:
+        os.close(descriptor)
+
+
+def write_atomically(path: str | Path, data: bytes,
+                     before_commit: Optional[Callable[[], None]] = None) -> None:
+    """
+    Write ``data`` to ``path`` so that ``path`` holds either its old content or all of ``data``.
+
+    The bytes go to a temporary file ``.<name>.<random>.tmp`` in the same directory (created
+    with its parents if missing), which is fsynced and renamed over ``path``; the directory is
+    fsynced after.  A full disk, a killed process or a failing ``before_commit`` (called just
+    before the rename) leave ``path`` untouched and remove the temporary file, unless the
+    process died.  The new file has mode 0644.  Failures are the OSError raised.
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path('.')
+    temporary = None
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        descriptor, temporary = tempfile.mkstemp(prefix=f'.{path.name}.', suffix='.tmp',
+                                                 dir=directory)
+        with os.fdopen(descriptor, 'wb') as stream:
+            os.fchmod(stream.fileno(), 0o644)
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        if before_commit is not None:
+            before_commit()
+        os.replace(temporary, path)
+        temporary = None
+        _fsync_directory(directory)
+    finally:
+        if temporary is not None:
+            try:
+                os.unlink(temporary)
+            except OSError:
+                pass
+
+
+def _fsync_directory(directory: Path) -> None:
+    """Make a rename in ``directory`` durable; a directory that cannot be opened is left."""
+    try:
+        descriptor = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(descriptor)
+    except OSError:
+        pass
     finally:
         os.close(descriptor)
 

@@ -70,7 +70,7 @@ from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
 from ..models import ANGLE_TOLERANCE_RAD, angle_window_mask, pair_geometry, pair_is_valid
-from ..values import is_real
+from ..values import is_real, shown
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
            'remove_redundant', 'packing_lower_bound', 'VARIANTS', 'STATUS_HALF_WINDOW']
@@ -536,13 +536,20 @@ class _Engine:
 
     # -- pruning --------------------------------------------------------------------------
     def prune(self, solution: _Solution) -> _Solution:
-        """Remove redundant sensors one at a time, the one in the fewest pairs first."""
+        """
+        Remove redundant sensors one at a time, the one in the fewest pairs first.
+
+        A sensor is redundant when every target the solution covers stays covered without
+        it (targets it leaves uncovered do not count, so a partial cover is pruned too); the
+        covered set never changes, so it is taken once.
+
+        """
         solution = solution.copy()
-        coverable = self.coverable
+        covered = solution.pairs > 0
         while True:
             chosen = np.flatnonzero(solution.selected)
             involved = solution.partners[:, chosen]
-            left = solution.pairs[coverable, None] - involved[coverable]
+            left = solution.pairs[covered, None] - involved[covered]
             removable = (left >= 1).all(axis=0)
             if not removable.any():
                 return solution
@@ -641,12 +648,20 @@ def remove_redundant(coverage: Coverage, selected_indices: np.ndarray,
     Drop sensors whose removal leaves every covered target covered; return sorted indices.
 
     Sensors are removed one at a time, the one in the fewest valid pairs first, until each
-    remaining sensor is the only way to cover some target.  ``table`` may pass a prebuilt
-    :class:`PairTable` of the same coverage.
+    remaining sensor is the only way to cover some target the selection covers (a partial
+    cover is pruned too; the targets it leaves uncovered stay so).  ``table`` may pass a
+    prebuilt :class:`PairTable` of the same coverage.  Raises InvalidRequestError for
+    indices that are not candidate indices.
 
     """
     table = build_pair_table(coverage) if table is None else table
-    selected = _mask(selected_indices, table.num_candidates)
+    indices = np.asarray(selected_indices)
+    if indices.size and (indices.dtype.kind not in 'iu' or indices.min() < 0
+                         or indices.max() >= table.num_candidates):
+        raise InvalidRequestError(
+            f'selected_indices must be candidate indices 0..{table.num_candidates - 1}, '
+            f'got {shown(selected_indices)}')
+    selected = _mask(indices, table.num_candidates)
     engine = _Engine(table, np.random.default_rng(0))
     return np.flatnonzero(engine.prune(engine.start(selected)).selected)
 

@@ -1,0 +1,93 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Review of the approximation algorithms (constant_factor.py, greedy.py) against the paper.
+
+Each test here failed on the code before the commit that fixed what it checks, or checks a
+guarantee against the exact solver on tiny instances.
+"""
+
+from hypothesis import given, HealthCheck, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+
+from sensor_placement_ros.core.coverage import build_coverage
+from sensor_placement_ros.core.errors import InvalidRequestError
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.placement.greedy import build_pair_table, remove_redundant
+
+SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+
+unit = st.floats(min_value=0.0, max_value=1.0, allow_nan=False)
+point = st.tuples(unit, unit)
+
+
+def _covered(table, indices):
+    """Return the mask of targets with a valid pair inside ``indices``."""
+    mask = np.zeros(table.num_candidates, dtype=bool)
+    mask[np.asarray(indices, dtype=np.int64)] = True
+    return table.covered_counts(mask) > 0
+
+
+# ---------------------------------------------------------------------------------------------
+# remove_redundant
+
+def test_remove_redundant_prunes_a_partial_cover():
+    # Target 0 at (2, 5) has the right-angle pairs (0, 1) and (1, 4) among the selection
+    # (0, 4 are collinear with it); target 1 at (8, 5) is coverable by candidates 2, 3 only,
+    # which are not selected.  One of 0 and 4 is redundant.  The pruning had counted the
+    # uncovered target 1 as one every removal must keep covered, so it removed nothing.
+    instance = make_instance(SQUARE, (), targets=[[2.0, 5.0], [8.0, 5.0]],
+                             candidates=[[2.0, 3.0], [4.0, 5.0], [8.0, 3.0], [6.0, 5.0],
+                                         [2.0, 7.0]],
+                             model='constrained', min_angle_rad=0.5, max_distance_m=2.5)
+    kept = remove_redundant(build_coverage(instance), [0, 1, 4])
+    assert len(kept) == 2 and 1 in kept
+    table = build_pair_table(build_coverage(instance))
+    assert _covered(table, kept).tolist() == [True, False]
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(point, min_size=1, max_size=8, unique=True),
+       st.lists(point, min_size=2, max_size=9, unique=True),
+       st.floats(0.1, 1.2), st.floats(0.3, 1.5), st.integers(0, 2 ** 32 - 1))
+def test_remove_redundant_keeps_what_a_selection_covers_and_nothing_more(
+        targets, candidates, alpha, distance, seed):
+    unit_square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    instance = make_instance(unit_square, (), targets=targets, candidates=candidates,
+                             model='constrained', min_angle_rad=alpha, max_distance_m=distance)
+    coverage = build_coverage(instance)
+    table = build_pair_table(coverage)
+    rng = np.random.default_rng(seed)
+    selection = np.flatnonzero(rng.random(instance.num_candidates) < 0.6)
+    kept = remove_redundant(coverage, selection, table)
+    assert set(kept) <= set(selection)
+    covered = _covered(table, selection)
+    assert np.array_equal(_covered(table, kept), covered)
+    # Each kept sensor is the only way to cover some target the selection covers.
+    for index in range(len(kept)):
+        assert not _covered(table, np.delete(kept, index))[covered].all()
+
+
+@pytest.mark.parametrize('indices', [[-1], [5], [0.0, 1.0], [True, False]])
+def test_remove_redundant_refuses_what_are_not_candidate_indices(indices):
+    # -1 had silently selected the last candidate, 5 raised IndexError.
+    instance = make_instance(SQUARE, (), targets=[[5.0, 5.0]],
+                             candidates=[[1.0, 1.0], [9.0, 1.0], [1.0, 9.0], [9.0, 9.0],
+                                         [5.0, 1.0]],
+                             model='constrained', min_angle_rad=0.5)
+    with pytest.raises(InvalidRequestError, match='candidate indices 0..4'):
+        remove_redundant(build_coverage(instance), indices)

@@ -27,6 +27,8 @@ import pytest
 from sensor_placement_ros.core.coverage import build_coverage
 from sensor_placement_ros.core.errors import InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.placement import solve
+from sensor_placement_ros.core.placement.constant_factor import constant_factor_placement, factors
 from sensor_placement_ros.core.placement.greedy import build_pair_table, remove_redundant
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
@@ -91,3 +93,33 @@ def test_remove_redundant_refuses_what_are_not_candidate_indices(indices):
                              model='constrained', min_angle_rad=0.5)
     with pytest.raises(InvalidRequestError, match='candidate indices 0..4'):
         remove_redundant(build_coverage(instance), indices)
+
+
+# ---------------------------------------------------------------------------------------------
+# constant_factor: the guarantee must be a number
+
+@pytest.mark.parametrize('threshold, margin', [(1e308, 0.0), (1.7e308, 0.0), (1.0, 1e160),
+                                               (1.0, 1e308), (4.0, 1e300)])
+def test_a_guarantee_that_overflows_is_refused_by_name(threshold, margin):
+    # alpha * U* = inf had been reported as the guarantee (U* = 1e308), and a huge margin had
+    # raised OverflowError from alpha's ** (after an overflow warning in U).
+    with pytest.raises(InvalidRequestError, match='overflows a double'):
+        constant_factor_placement([[0.0, 0.0], [1.0, 0.0]], threshold, margin_m=margin)
+    with pytest.raises(InvalidRequestError, match='overflows a double'):
+        factors(1, margin, threshold)
+
+
+def test_the_largest_representable_guarantee_is_kept():
+    placement = constant_factor_placement([[0.0, 0.0], [1.0, 0.0]], 2.9e307)
+    assert placement.guaranteed_uncertainty == pytest.approx(6.0 * 2.9e307)
+    assert placement.achieved_uncertainty <= placement.guaranteed_uncertainty
+
+
+def test_solve_names_the_overflowing_guarantee_not_a_missing_threshold():
+    # solve had answered "model 'gdop' needs a positive finite max_uncertainty (U*)" for the
+    # finite U* = 1e308, when the checker's instance got U* = inf.
+    instance = make_instance(SQUARE, (), targets=[[5.0, 5.0], [6.0, 5.0]],
+                             candidates=[[1.0, 1.0], [9.0, 1.0]], model='gdop',
+                             max_uncertainty=1e308)
+    with pytest.raises(InvalidRequestError, match='overflows a double'):
+        solve(instance, algorithm='constant_factor')

@@ -224,12 +224,20 @@ def factors(cover_disks: int = 1, margin_m: float = 0.0,
 
     α = 6·(r(k) + margin/(2R))² with R = √U* (α = 6·r(k)² without a margin), β = 3·k' where
     k' is the number of disks the configuration actually uses (k' = k except k' = 1 for k = 2).
+    Raises InvalidRequestError when α or the guarantee α·U* overflows a double (U* near the
+    largest double, or a margin of that order against R).
 
     """
     k = _check_cover_disks(cover_disks)
-    radius = math.sqrt(_positive_finite(max_uncertainty, 'max_uncertainty'))
+    threshold = _positive_finite(max_uncertainty, 'max_uncertainty')
+    radius = math.sqrt(threshold)
     margin = _non_negative_finite(margin_m, 'margin_m')
-    alpha = 4.0 * LEMMA2_BOUND * (COVERING_RADII[k] + margin / (2.0 * radius)) ** 2
+    scaled = COVERING_RADII[k] + margin / (2.0 * radius)
+    alpha = 4.0 * LEMMA2_BOUND * scaled * scaled    # (inf on overflow, where ** raises)
+    if not math.isfinite(alpha * threshold):
+        raise InvalidRequestError(
+            f'the guarantee alpha*U* ({alpha:g} x {threshold:g} m^2) overflows a double: '
+            f'lower max_uncertainty' + (' or margin_m' if margin > 0.0 else ''))
     return alpha, 3 * len(COVERING_CENTERS[k])
 
 
@@ -378,6 +386,7 @@ def constant_factor_placement(targets: np.ndarray, max_uncertainty: float,
     k = _check_cover_disks(cover_disks)
     margin = _non_negative_finite(margin_m, 'margin_m')
     radius = math.sqrt(threshold)
+    alpha, beta = factors(k, margin, threshold)
     center_indices, nearest, distance, _ = _select_centers(points, radius)
     centers = points[center_indices]
     center_radii = _group_max(distance, nearest, len(centers))
@@ -415,7 +424,6 @@ def constant_factor_placement(targets: np.ndarray, max_uncertainty: float,
         relative = (points - origin) / scale[:, None]
     uncertainty = scale ** 2 * np.min(np.stack([gdop_uncertainty(own[:, a], own[:, b], relative)
                                                 for a, b in _PAIRS]), axis=0)
-    alpha, beta = factors(k, margin, threshold)
     return ConstantFactorPlacement(
         centers=centers, center_radii_m=center_radii, sensors=cameras.reshape(-1, 2),
         lower_bound=int(len(centers)), uncertainty_factor=alpha, count_factor=beta,

@@ -28,7 +28,8 @@ from sensor_placement_ros.core.coverage import build_coverage
 from sensor_placement_ros.core.errors import InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import solve
-from sensor_placement_ros.core.placement.constant_factor import constant_factor_placement, factors
+from sensor_placement_ros.core.placement.constant_factor import (
+    constant_factor_placement, factors, place_sensors, select_centers)
 from sensor_placement_ros.core.placement.greedy import build_pair_table, remove_redundant
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
@@ -123,3 +124,16 @@ def test_solve_names_the_overflowing_guarantee_not_a_missing_threshold():
                              max_uncertainty=1e308)
     with pytest.raises(InvalidRequestError, match='overflows a double'):
         solve(instance, algorithm='constant_factor')
+
+
+@pytest.mark.parametrize('targets', [np.array([[1.0 + 2.0j, 0.0]]), [[1j, 0.0], [0.0, 0.0]],
+                                     [[True, False]], np.ones((2, 2), dtype=bool)])
+def test_complex_and_boolean_coordinates_are_refused(targets):
+    # They had been read by np.asarray(dtype=float): the imaginary part dropped with only a
+    # ComplexWarning, True taken as 1 m.  values.xy_rows is the package's one reading.
+    with pytest.raises(InvalidRequestError, match='targets'):
+        constant_factor_placement(targets, 1.0)
+    with pytest.raises(InvalidRequestError, match='targets'):
+        select_centers(targets, 1.0)
+    with pytest.raises(InvalidRequestError, match='centers'):
+        place_sensors([[0.0, 0.0]], np.asarray(targets), 1.0)

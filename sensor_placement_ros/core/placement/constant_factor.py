@@ -98,7 +98,7 @@ import numpy as np
 
 from ..errors import InvalidRequestError, TooLargeError
 from ..models import gdop_uncertainty
-from ..values import is_real
+from ..values import is_real, xy_rows
 
 __all__ = [
     'CAMERA_ANGLES_RAD', 'CAMERA_RADIUS_RATIO', 'CENTER_SEPARATION_SLACK', 'COVERING_CENTERS',
@@ -613,16 +613,10 @@ def _nearest_center(points: np.ndarray, centers: np.ndarray,
 
 
 def _as_points(array, what: str) -> np.ndarray:
-    try:
-        points = np.asarray(array, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidRequestError(f'{what} must be an (N, 2) array of numbers') from None
-    if points.ndim != 2 or points.shape[1] != 2:
-        raise InvalidRequestError(f'{what} must be an (N, 2) array, got shape {points.shape}')
+    """Return ``array`` as finite (N, 2) rows, N > 0 (values.xy_rows: no complex, no bool)."""
+    points = xy_rows(array, InvalidRequestError, what)
     if len(points) == 0:
         raise InvalidRequestError(f'{what} is empty')
-    if not np.all(np.isfinite(points)):
-        raise InvalidRequestError(f'{what} contain NaN or infinite coordinates')
     return points
 
 

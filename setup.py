@@ -53,8 +53,8 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'placement_node = sensor_placement_ros.node:main',
-            'sensor-placement = sensor_placement_ros.cli:main',
+            'placement_node = sensor_placement_ros.entry_points:node',
+            'sensor-placement = sensor_placement_ros.entry_points:cli',
             'placement_operator = sensor_placement_ros.operator:main',
         ],
     },

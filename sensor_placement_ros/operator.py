@@ -738,10 +738,16 @@ def _name_problem(args: argparse.Namespace) -> Optional[str]:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one operator command; return (and exit with) its exit code."""
-    from rclpy.exceptions import NameValidationException
-    from rclpy.impl.implementation_singleton import rclpy_implementation
-    from rclpy.utilities import remove_ros_args
-    from .ros_arguments import arguments_problem, domain_problem
+    try:
+        # rclpy takes 0.1-0.3 s to import, before the Ctrl-C handlers below: a Ctrl-C then
+        # is the one line of any other, not a KeyboardInterrupt traceback from rclpy.
+        from rclpy.exceptions import NameValidationException
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+        from rclpy.utilities import remove_ros_args
+        from .ros_arguments import arguments_problem, domain_problem
+    except KeyboardInterrupt:
+        _say('placement_operator: interrupted (Ctrl-C)')
+        return EXIT_INTERRUPTED
     command_line = list(sys.argv if argv is None else ['placement_operator', *argv])
     try:
         arguments = remove_ros_args(command_line)[1:]

@@ -31,7 +31,7 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from sensor_placement_ros import cli
+from sensor_placement_ros import cli, entry_points
 from sensor_placement_ros.conversions import message_to_yaml
 from sensor_placement_ros.core.coverage import check_placement
 from sensor_placement_ros.core.deployment import load_deployment
@@ -395,8 +395,8 @@ def test_evaluate_plot_writes_a_png(tmp_path, capsys):
 def test_console_script_entry_point():
     scripts = importlib.metadata.entry_points(group='console_scripts')
     entry = [e for e in scripts if e.name == 'sensor-placement']
-    assert len(entry) == 1 and entry[0].value == 'sensor_placement_ros.cli:main'
-    assert entry[0].load() is cli.main
+    assert len(entry) == 1 and entry[0].value == 'sensor_placement_ros.entry_points:cli'
+    assert entry[0].load() is entry_points.cli
 
 
 def test_constant_factor_is_checked_in_the_open_plane(tmp_path, capsys):

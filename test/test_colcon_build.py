@@ -168,9 +168,9 @@ def test_overlay_imports_from_the_install_space(colcon_install, tmp_path):
                for path in report['libraries']), report
     assert report['prefixes'] == {name: install for name in PACKAGES}, report
     assert report['entry_points'] == [
-        'placement_node = sensor_placement_ros.node:main',
+        'placement_node = sensor_placement_ros.entry_points:node',
         'placement_operator = sensor_placement_ros.operator:main',
-        'sensor-placement = sensor_placement_ros.cli:main',
+        'sensor-placement = sensor_placement_ros.entry_points:cli',
     ], report
     assert report['distribution_files'].startswith(site), report
 

@@ -349,7 +349,9 @@ def _exit_text(code: Optional[int]) -> str:
             name = signal.Signals(-code).name
         except ValueError:
             name = f'signal {-code}'
-        hint = ': out of memory?' if -code == signal.SIGKILL else ''
+        # SIGKILL comes from the kernel's out-of-memory killer or from someone's kill -9;
+        # nothing in the exit code tells which.
+        hint = ': out of memory, or a kill -9' if -code == signal.SIGKILL else ''
         return f'killed by {name}{hint}'
     return f'exit code {code}'
 

@@ -188,7 +188,8 @@ def test_a_killed_child_is_reported_and_replaced(worker):
     killer.start()
     started = time.monotonic()
     # The answer says how it died (it had said 'exit code None': read before the reaping).
-    with pytest.raises(SolverError, match='died \\(killed by SIGKILL: out of memory\\?\\)'):
+    with pytest.raises(SolverError,
+                       match='died \\(killed by SIGKILL: out of memory, or a kill -9\\)'):
         worker.solve(big, 'constant_factor', 'auto', 60.0)
     assert time.monotonic() - started < 10.0
     killer.join()

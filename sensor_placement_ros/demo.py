@@ -23,7 +23,7 @@ The end-to-end demo behind ``make demo``: plan, deploy and use a camera network 
 2. calls ``/compute_placement`` with the workspace file (default: the built-in office floor,
    ``config/default_workspace.yaml``) and ``deploy: true``;
 3. prints the deployed network received on ``/deployed_sensors`` the way
-   ``ros2 topic echo`` prints it;
+   ``ros2 topic echo --full-length`` prints it;
 4. drives a simulated robot along a path through every part of the workspace; at each step it
    asks ``/get_assignment`` for the best camera pair, simulates the two cameras' bearings with
    Gaussian noise of each camera's ``bearing_stddev`` and calls ``/localize``;
@@ -715,8 +715,8 @@ def run(args: argparse.Namespace, out=None) -> int:
                   f'{response.solve_time:.2f} s', file=out)
             network = graph.wait_for_network(len(response.placement.sensors), 10.0)
             echo = message_to_yaml(network) + '---\n'
-            print('\n== The deployed network, as `ros2 topic echo /deployed_sensors` shows it:',
-                  file=out)
+            print('\n== The deployed network, as `ros2 topic echo --full-length '
+                  '/deployed_sensors` shows it:', file=out)
             out.write(echo)
             tour = robot_tour(instance)      # computed once: the steps and the drawn line
             path = resample(tour, steps)

@@ -198,7 +198,8 @@ def test_demo_end_to_end_quick(tmp_path):
                          r'[0-9.e+]+ m\^2, solve time [0-9.]+ s', out)
     num_sensors, lower_bound = int(computed.group(1)), int(computed.group(2))
     assert 2 <= lower_bound <= num_sensors
-    echo = out.split('as `ros2 topic echo /deployed_sensors` shows it:\n', 1)[1]
+    echo = out.split('as `ros2 topic echo --full-length /deployed_sensors` shows it:\n',
+                     1)[1]
     echo = echo.split('\n---\n', 1)[0]
     network = yaml.safe_load(echo)
     assert list(network) == ['header', 'sensors', 'model', 'max_uncertainty', 'network_id']

@@ -19,23 +19,39 @@ Each test here failed on the code before the commit that fixed what it checks, o
 guarantee against the exact solver on tiny instances.
 """
 
-from hypothesis import given, HealthCheck, settings
+from hypothesis import assume, event, given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 
 from sensor_placement_ros.core.coverage import build_coverage
-from sensor_placement_ros.core.errors import InvalidRequestError
+from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import solve
 from sensor_placement_ros.core.placement.constant_factor import (
     constant_factor_placement, factors, place_sensors, select_centers)
-from sensor_placement_ros.core.placement.greedy import build_pair_table, remove_redundant
+from sensor_placement_ros.core.placement.exact import solve_exact
+from sensor_placement_ros.core.placement.greedy import (
+    build_pair_table, remove_redundant, solve_greedy, two_stage_set_cover)
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 
 unit = st.floats(min_value=0.0, max_value=1.0, allow_nan=False)
 point = st.tuples(unit, unit)
+
+
+def _separated(points, gap=1e-6):
+    """
+    Return whether the points are pairwise more than ``gap`` apart.
+
+    coverage.verification_grid, which every solve runs, raises ZeroDivisionError for
+    explicit targets some 1e-300 m apart (reported to the coverage review); these tests keep
+    clear of that.
+    """
+    points = np.asarray(points, dtype=float)
+    offset = points[:, None, :] - points[None, :, :]
+    distance = np.hypot(offset[..., 0], offset[..., 1])
+    return bool(np.all(distance[np.triu_indices(len(points), 1)] > gap))
 
 
 def _covered(table, indices):
@@ -137,3 +153,81 @@ def test_complex_and_boolean_coordinates_are_refused(targets):
         select_centers(targets, 1.0)
     with pytest.raises(InvalidRequestError, match='centers'):
         place_sensors([[0.0, 0.0]], np.asarray(targets), 1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# The proven factors against the exact solver on tiny instances
+
+@st.composite
+def open_gdop_rooms(draw):
+    """A small obstacle-free room, 1..6 explicit targets, 9..12 candidates, a gdop U*."""
+    width = draw(st.floats(2.0, 12.0))
+    height = draw(st.floats(2.0, 12.0))
+    inside_x = st.floats(0.0, width, allow_nan=False)
+    inside_y = st.floats(0.0, height, allow_nan=False)
+    targets = draw(st.lists(st.tuples(inside_x, inside_y), min_size=1, max_size=6,
+                            unique=True))
+    # The 3 x 3 lattice of the room (feasible for most U*) and up to 3 drawn points.
+    lattice = [(width * (0.15 + 0.35 * i), height * (0.15 + 0.35 * j))
+               for i in range(3) for j in range(3)]
+    candidates = lattice + draw(st.lists(st.tuples(inside_x, inside_y), max_size=3)
+                                .filter(lambda extra: not set(extra) & set(lattice)))
+    assume(len(set(candidates)) == len(candidates))
+    assume(_separated(targets))
+    boundary = [[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]]
+    return make_instance(boundary, (), targets=targets, candidates=candidates, model='gdop',
+                         max_uncertainty=draw(st.floats(0.5, 100.0)))
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(open_gdop_rooms(), st.integers(1, 7))
+def test_constant_factor_is_within_its_factors_of_the_exact_optimum(instance, k):
+    """|C| <= OPT <= ... and |S| <= beta*OPT, U(S, W) <= alpha*U* by the checker."""
+    try:
+        optimum = solve_exact(instance, time_limit_s=30.0)
+    except InfeasibleError:
+        optimum = None
+    result = solve(instance, algorithm='constant_factor', cover_disks=k)
+    assert result.check.valid
+    assert result.check.max_uncertainty <= result.details['guaranteed_uncertainty']
+    alpha, beta = factors(k, 0.0, instance.max_uncertainty)
+    assert result.details['uncertainty_factor'] == alpha
+    assert result.details['count_factor'] == beta
+    event('infeasible for the candidates' if optimum is None else 'feasible')
+    if optimum is None:
+        return
+    assert optimum.status == 'optimal'
+    # Lemma 1 holds against any candidate set, so against this one's optimum too.
+    assert result.lower_bound <= optimum.num_sensors
+    assert result.num_sensors <= beta * result.lower_bound <= beta * optimum.num_sensors
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(point, min_size=1, max_size=8, unique=True),
+       st.lists(point, min_size=4, max_size=10, unique=True),
+       st.floats(0.1, 1.0), st.floats(0.6, 1.5), st.booleans())
+def test_two_stage_and_fast_mode_against_the_exact_optimum(targets, candidates, alpha, distance,
+                                                          first_stage_free):
+    """Two-stage: |S| <= (H(n1) + H(n2))*OPT; both: lower bound <= OPT <= |S|."""
+    assume(_separated(targets))
+    unit_square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    instance = make_instance(unit_square, (), targets=targets, candidates=candidates,
+                             model='constrained', min_angle_rad=alpha, max_distance_m=distance)
+    try:
+        optimum = solve_exact(instance, time_limit_s=30.0)
+    except InfeasibleError:
+        event('infeasible')
+        with pytest.raises(InfeasibleError):
+            two_stage_set_cover(instance)
+        return
+    event('feasible')
+    assert optimum.status == 'optimal'
+    two = two_stage_set_cover(instance, first_stage_free=first_stage_free)
+    assert two.num_sensors <= two.details['count_factor'] * optimum.num_sensors
+    assert two.lower_bound <= optimum.num_sensors
+    if two.check.valid:
+        assert two.num_sensors >= optimum.num_sensors
+    fast = solve_greedy(instance, time_limit_s=0.05)
+    assert fast.check.valid
+    assert fast.lower_bound <= optimum.num_sensors <= fast.num_sensors

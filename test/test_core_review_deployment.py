@@ -93,6 +93,28 @@ def test_valid_settings_still_load_and_serve():
     assert gdop.instance.max_uncertainty == 200.0
 
 
+@pytest.mark.parametrize('stamp', [1.7e12, 1.7e18, 2.0 ** 31, -1.0, math.nan, math.inf])
+def test_a_stamp_that_is_no_ros_time_in_seconds_is_refused(tmp_path, stamp):
+    # A file stamped in ms (1.7e12) loaded, published the last Time a message holds (2038)
+    # and /diagnostics gave a computed_at in the year 55,000.
+    data = payload()
+    data['stamp'] = stamp
+    with pytest.raises(InvalidRequestError, match='not a time in seconds from 0 to 2'):
+        Deployment.from_dict(data)
+    if math.isfinite(stamp):
+        path = tmp_path / 'deployment.json'
+        write_with_checksum(path, data)
+        with pytest.raises(DeploymentFileError, match='milliseconds or nanoseconds'):
+            load_deployment(path, fallback=False)
+
+
+def test_stamps_of_a_ros_time_load():
+    for stamp in (0.0, 1.7e9, 2.0 ** 31 - 1e-3):
+        data = payload()
+        data['stamp'] = stamp
+        assert Deployment.from_dict(data).stamp_s == stamp
+
+
 @pytest.mark.parametrize('where', ['sensor', 'instance'])
 def test_numbers_a_double_cannot_hold_are_a_deployment_file_error(tmp_path, where):
     data = payload()

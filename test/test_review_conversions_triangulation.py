@@ -55,8 +55,10 @@ def network(stamp_s: float) -> Deployment:
 def test_a_stamp_past_2038_is_sent_as_the_last_time_not_wrapped(stamp_s):
     # Time.sec is an int32: 1e10 s had been sent as 1410065408 s, 2**31 s as -2**31 s (the
     # message does not refuse it, serialising wraps), 1e300 s failed the publish with a
-    # SystemError.  A stamp in ms or ns in a deployment file is such a stamp.
-    deployment = network(stamp_s)
+    # SystemError.  A Deployment refuses such a stamp (a file's in ms or ns) since 2026-12-25;
+    # the conversion still gives the last time for one set afterwards.
+    deployment = network(1.0)
+    deployment.stamp_s = stamp_s
     for message, kind in ((deployment_to_sensor_array(deployment), SensorArray),
                           (deployment_to_tf(deployment), TFMessage)):
         sent = deserialize_message(serialize_message(message), kind)

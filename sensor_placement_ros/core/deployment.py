@@ -94,9 +94,8 @@ from .workspace import open_plane_workspace, Workspace
 
 __all__ = ['DeployedSensor', 'Deployment', 'Localization', 'load_deployment', 'major_axis_m',
            'remove_stale_temporaries',
-           'FORMAT_NAME',
-           'FORMAT_VERSION', 'MAX_FILE_BYTES', 'MAX_SENSORS', 'MAX_BEARINGS', 'LOCALIZE_MODES',
-           'DEFAULT_CONSISTENCY_P']
+           'FORMAT_NAME', 'FORMAT_VERSION', 'MAX_FILE_BYTES', 'MAX_SENSORS', 'MAX_STAMP_S',
+           'MAX_BEARINGS', 'LOCALIZE_MODES', 'DEFAULT_CONSISTENCY_P']
 
 FORMAT_NAME = 'sensor_placement_ros.deployment'
 FORMAT_VERSION = 1
@@ -104,6 +103,9 @@ FORMAT_VERSION = 1
 MAX_FILE_BYTES = 64 * 1024 * 1024
 #: A deployment with more sensors than this is refused (a placement never needs so many).
 MAX_SENSORS = 10_000
+#: A deployment's stamp is at least 0 and below this [s since the epoch]: a builtin_interfaces
+#: Time's ``sec`` is an int32.
+MAX_STAMP_S = 2.0 ** 31
 #: Most bearings one localize request may carry (the N-ray fix seeds from all pairs).
 MAX_BEARINGS = 64
 #: Which fix :meth:`Deployment.localize` returns with more than two bearings.
@@ -259,6 +261,12 @@ class Deployment:
                          else f'{self.frame_id!r} is not a string')
         if frame_problem:
             raise InvalidRequestError(f'frame_id {frame_problem} (tf2 cannot use it)')
+        if not (is_real(self.stamp_s) and 0.0 <= self.stamp_s < MAX_STAMP_S):
+            # A stamp in ms or ns (1.7e12, 1.7e18) would go out as the last time a ROS Time
+            # holds (2038) and /diagnostics would say it was computed in the year 55,000.
+            raise InvalidRequestError(
+                f'stamp {shown(self.stamp_s)} is not a time in seconds from 0 to 2**31 (a ROS '
+                f'Time); milliseconds or nanoseconds?')
         self.positions = np.array([[s.x_m, s.y_m] for s in self.sensors], dtype=float)
         #: Headings [rad] (NaN: omnidirectional) and fields of view [rad] of the sensors.
         self.headings = np.array([s.heading_rad for s in self.sensors], dtype=float)

@@ -160,7 +160,7 @@ def test_complex_and_boolean_coordinates_are_refused(targets):
 
 @st.composite
 def open_gdop_rooms(draw):
-    """A small obstacle-free room, 1..6 explicit targets, 9..12 candidates, a gdop U*."""
+    """Draw a small obstacle-free room: 1..6 targets, 9..12 candidates, a gdop U*."""
     width = draw(st.floats(2.0, 12.0))
     height = draw(st.floats(2.0, 12.0))
     inside_x = st.floats(0.0, width, allow_nan=False)
@@ -207,8 +207,8 @@ def test_constant_factor_is_within_its_factors_of_the_exact_optimum(instance, k)
 @given(st.lists(point, min_size=1, max_size=8, unique=True),
        st.lists(point, min_size=4, max_size=10, unique=True),
        st.floats(0.1, 1.0), st.floats(0.6, 1.5), st.booleans())
-def test_two_stage_and_fast_mode_against_the_exact_optimum(targets, candidates, alpha, distance,
-                                                          first_stage_free):
+def test_two_stage_and_fast_mode_against_the_exact_optimum(
+        targets, candidates, alpha, distance, first_stage_free):
     """Two-stage: |S| <= (H(n1) + H(n2))*OPT; both: lower bound <= OPT <= |S|."""
     assume(_separated(targets))
     unit_square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]

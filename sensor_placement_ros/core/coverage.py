@@ -305,8 +305,7 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
     results = [_Best(count) for _ in range(2 if uncapped else 1)]
     if len(sensors) < 2 or count == 0:
         return _evaluations(points, results, uncapped)
-    visible = visibility_matrix(instance.workspace, points, sensors,
-                                max_range_m=instance.max_distance_m, **view)
+    visible = _visibility_in_blocks(instance, points, sensors, view, _VISIBILITY_ELEMENTS)
     pairs = _PairRule(instance)
     seen_count = visible.sum(axis=1)
     pending = np.arange(count)
@@ -314,7 +313,9 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
     # among them and the result is exact).
     width = min(len(sensors), int(max_sensors_per_point), max(2, int(seen_count.max())))
     while len(pending):
-        step = max(1, chunk_elements // (width * (width - 1) * 2))
+        # Each pair array holds a quarter of chunk_elements, and so does the points x
+        # sensors distance array of the nearest-sensor search.
+        step = max(1, chunk_elements // max(width * (width - 1) * 2, 4 * len(sensors)))
         bound = np.full(len(pending), np.inf)
         for start in range(0, len(pending), step):
             rows = pending[start:start + step]
@@ -332,6 +333,24 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
         if len(pending):
             width = min(2 * width, int(seen_count[pending].max()))
     return _evaluations(points, results, uncapped)
+
+
+#: Points x sensors whose visibility :func:`evaluate_placement` decides at a time: the
+#: (points, sensors) distances and the segment tests of a block are held at once (the whole
+#: verification grid at once had taken 1.5 GB for 36,000 points and 800 sensors).
+_VISIBILITY_ELEMENTS = 1_000_000
+
+
+def _visibility_in_blocks(instance: Instance, points: np.ndarray, sensors: np.ndarray,
+                          view: dict, elements: int) -> np.ndarray:
+    """Return visibility_matrix of ``points`` x ``sensors``, at most ``elements`` at a time."""
+    block = max(1, elements // max(1, len(sensors)))
+    visible = np.empty((len(points), len(sensors)), dtype=bool)
+    for start in range(0, len(points), block):
+        visible[start:start + block] = visibility_matrix(
+            instance.workspace, points[start:start + block], sensors,
+            max_range_m=instance.max_distance_m, **view)
+    return visible
 
 
 class _Best:

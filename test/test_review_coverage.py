@@ -1,0 +1,253 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The checker against a plain reference (review of the coverage and model code).
+
+``_reference`` decides every point x pair on its own with scalar Python and shapely: the
+segment point-sensor covered by the free space, the distance to D*, the field of view, the
+angle window (models.angle_window_mask, the package's one angle test, on scalars), the
+model's U and U*; the best pair is the first of the smallest U in (i, j), i < j, order.
+evaluate_placement, its uncapped twin and check_placement must give the same values and
+pairs to the last bit, whatever the blocking, the first width tried or the points beside.
+"""
+
+import itertools
+import math
+import tracemalloc
+
+from hypothesis import given, HealthCheck, settings
+from hypothesis import strategies as st
+import numpy as np
+from sensor_placement_ros.core.coverage import (
+    _evaluate, _lattice_near, check_placement, evaluate_placement, verification_grid)
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.models import (
+    angle_window_mask, effective_min_angle, make_model)
+from sensor_placement_ros.core.visibility import angle_off_heading
+import shapely
+
+ROOM = [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]
+OBSTACLES = [[[1.0, 1.0], [2.0, 1.2], [1.6, 2.2]],
+             [[2.5, 0.5], [3.2, 0.5], [3.2, 1.5], [2.5, 1.5]]]
+
+
+def _asymmetric(sensor_a, sensor_b, targets):
+    """Return a user U that is not symmetric in its sensors: d_a + 2 d_b [m]."""
+    to_a = np.asarray(sensor_a, dtype=float) - targets
+    to_b = np.asarray(sensor_b, dtype=float) - targets
+    return np.hypot(to_a[..., 0], to_a[..., 1]) + 2.0 * np.hypot(to_b[..., 0], to_b[..., 1])
+
+
+USER = make_model('asymmetric', _asymmetric)
+
+
+def _sees(instance, sensor, point, heading):
+    """Return whether ``sensor`` (heading [rad] or None/NaN: omni) sees ``point``."""
+    distance = math.hypot(sensor[0] - point[0], sensor[1] - point[1])
+    if distance > instance.max_distance_m * (1.0 + 1e-12):
+        return False
+    if heading is not None and not math.isnan(heading) and distance > 0.0:
+        bearing = math.atan2(point[1] - sensor[1], point[0] - sensor[0])
+        if angle_off_heading(bearing, heading) > 0.5 * instance.field_of_view_rad + 1e-12:
+            return False
+    free = instance.workspace.free_space
+    if distance == 0.0:
+        return bool(free.covers(shapely.Point(point)))
+    return bool(free.covers(shapely.LineString([point, sensor])))
+
+
+def _reference(instance, sensors, points, headings=None, uncapped=False):
+    """Return (best U, best pair) per point, every pair tested on its own."""
+    model = instance.model
+    alpha = instance.min_angle_rad if uncapped else effective_min_angle(
+        model, instance.max_uncertainty, instance.min_angle_rad)
+    values, pairs = [], []
+    for point in points:
+        seen = [_sees(instance, sensor, point, None if headings is None else headings[k])
+                for k, sensor in enumerate(sensors)]
+        best, best_pair = math.inf, (-1, -1)
+        for i, j in itertools.combinations(range(len(sensors)), 2):
+            if not (seen[i] and seen[j]):
+                continue
+            a, b = sensors[i] - point, sensors[j] - point
+            length_a, length_b = math.hypot(*a), math.hypot(*b)
+            if length_a == 0.0 or length_b == 0.0:
+                continue
+            cross = abs(a[0] * b[1] - a[1] * b[0])
+            dot = a[0] * b[0] + a[1] * b[1]
+            if not angle_window_mask(np.array(cross), np.array(dot),
+                                     np.array(length_a * length_b), alpha):
+                continue
+            value = float(model(sensors[i], sensors[j], point))
+            if not math.isfinite(value):
+                continue
+            if not uncapped and math.isfinite(instance.max_uncertainty) and \
+                    value > instance.max_uncertainty * (1.0 + 1e-12):
+                continue
+            if value < best:
+                best, best_pair = value, (i, j)
+        values.append(best)
+        pairs.append(best_pair)
+    return np.array(values), np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def _assert_same(evaluation, expected):
+    values, pairs = expected
+    assert evaluation.uncertainty.tolist() == values.tolist()
+    assert evaluation.best_pair.tolist() == pairs.tolist()
+
+
+@st.composite
+def _cases(draw):
+    """Draw (instance, sensors, headings, points): obstacles, every model, every limit."""
+    model = draw(st.sampled_from(['gdop', 'range', 'constrained', USER]))
+    settings_ = {}
+    if model == 'range':
+        settings_['max_uncertainty'] = draw(st.floats(1.0, 3.0))
+    elif model != 'constrained' or draw(st.booleans()):
+        settings_['max_uncertainty'] = draw(st.floats(0.5, 20.0))
+    if draw(st.booleans()):
+        settings_['min_angle_rad'] = draw(st.sampled_from(
+            [0.0, math.pi / 4, math.pi / 2 - 1e-9, 1.2]) | st.floats(0.0, 1.5))
+    if model == 'constrained' or draw(st.booleans()):
+        settings_['max_distance_m'] = draw(st.floats(0.3, 5.0))
+    directional = draw(st.booleans())
+    if directional:
+        settings_['field_of_view_rad'] = draw(st.floats(0.5, 6.0))
+    instance = make_instance(ROOM, OBSTACLES, target_spacing_m=0.7, candidate_spacing_m=1.0,
+                             model=model, **settings_)
+    count = draw(st.integers(0, 9))
+    coordinate = st.floats(-0.3, 4.3) | st.sampled_from([0.0, 1.0, 2.5, 3.2, 4.0])
+    sensors = np.array(draw(st.lists(st.tuples(coordinate, coordinate), min_size=count,
+                                     max_size=count)), dtype=float).reshape(-1, 2)
+    if count >= 4 and draw(st.booleans()):
+        sensors[1] = sensors[0]                     # a duplicate
+        sensors[2] = instance.targets[0]            # on a target
+        sensors[3] = OBSTACLES[1][0]                # on an obstacle's vertex
+    headings = None
+    if directional:
+        headings = np.array(draw(st.lists(st.floats(-4.0, 4.0) | st.just(math.nan),
+                                          min_size=count, max_size=count)))
+    # Targets, wall and obstacle vertices and points on their edges, points inside obstacles.
+    edges = instance.workspace.edges()
+    points = np.vstack([instance.targets, edges[:, 0], 0.5 * (edges[:, 0] + edges[:, 1]),
+                        [[1.5, 1.4], [2.8, 1.0], [-1.0, 1.0]]])
+    return instance, sensors, headings, points
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases(), st.sampled_from([2, 3, 16]), st.sampled_from([1, 37, 4_000_000]))
+def test_evaluate_placement_equals_the_reference_to_the_last_bit(case, width, chunk):
+    instance, sensors, headings, points = case
+    capped, loose = _evaluate(instance, sensors, points, chunk, width, headings, True)
+    _assert_same(capped, _reference(instance, sensors, points, headings))
+    _assert_same(loose, _reference(instance, sensors, points, headings, uncapped=True))
+    alone = evaluate_placement(instance, sensors, points, max_sensors_per_point=width,
+                               headings_rad=headings)
+    _assert_same(alone, _reference(instance, sensors, points, headings))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases(), st.booleans())
+def test_check_placement_equals_the_reference(case, explicit):
+    instance, sensors, headings, points = case
+    if explicit:    # explicit targets: the verification grid round them
+        instance = instance.with_points(targets=points[instance.workspace.contains(points)])
+    grid = verification_grid(instance, 2)
+    check = check_placement(instance, sensors, 2, headings_rad=headings)
+    values, pairs = _reference(instance, sensors, instance.targets, headings)
+    fine, fine_pairs = _reference(instance, sensors, grid.points, headings)
+    loose, loose_pairs = _reference(instance, sensors, grid.points, headings, uncapped=True)
+    covered, fine_covered, with_pair = pairs[:, 0] >= 0, fine_pairs[:, 0] >= 0, \
+        loose_pairs[:, 0] >= 0
+    assert check.valid == bool(covered.all())
+    assert check.uncovered_targets.tolist() == np.flatnonzero(~covered).tolist()
+    assert check.max_uncertainty == float(values.max())
+    assert check.verification_points == len(grid.points)
+    assert check.verification_uncovered == int((~fine_covered).sum())
+    assert check.verification_no_pair == int((~with_pair).sum())
+    assert check.verification_above_threshold == int((~fine_covered).sum() - (~with_pair).sum())
+    assert check.verification_max_uncertainty == (
+        float(fine[fine_covered].max()) if fine_covered.any() else math.inf)
+    assert check.verification_worst_uncertainty == (
+        float(loose[with_pair].max()) if with_pair.any() else math.inf)
+    assert check.verification_spacing_m == grid.spacing_m
+    if covered.any():
+        a = sensors[pairs[covered, 0]] - instance.targets[covered]
+        b = sensors[pairs[covered, 1]] - instance.targets[covered]
+        angle = np.arctan2(np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]),
+                           np.einsum('ij,ij->i', a, b))
+        assert check.min_angle_achieved_rad == float(np.min(np.minimum(angle, np.pi - angle)))
+
+
+def _cells_near(targets, reach, spacing, origin):
+    """Return the lattice cell centres within reach of some target, target by target."""
+    cells = set()
+    for (x, y), radius in zip(targets.tolist(), reach.tolist()):
+        for ix in range(math.floor((x - radius - origin[0]) / spacing),
+                        math.floor((x + radius - origin[0]) / spacing) + 1):
+            for iy in range(math.floor((y - radius - origin[1]) / spacing),
+                            math.floor((y + radius - origin[1]) / spacing) + 1):
+                centre = origin + (np.array([ix, iy]) + 0.5) * spacing
+                if np.hypot(*(centre - (x, y))) <= radius * (1.0 + 1e-9):
+                    cells.add((ix, iy))
+    cells = np.array(sorted(cells), dtype=np.int64).reshape(-1, 2)
+    return origin + (cells + 0.5) * spacing
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2 ** 32 - 1), st.floats(-6.0, 6.0), st.integers(1, 400))
+def test_the_verification_lattice_equals_a_cell_by_cell_reference(seed, exponent, chunk):
+    # The per-row and per-column sums of _lattice_near against hypot cell by cell, at any
+    # scale (the squared bounds switch off below 1e-140 and above 1e140 m).
+    rng = np.random.default_rng(seed)
+    scale = 10.0 ** exponent
+    targets = rng.uniform(-1.0, 1.0, (int(rng.integers(1, 10)), 2)) * scale
+    if rng.random() < 0.5:      # on a lattice: cells exactly at the reach
+        targets = np.round(targets * 4.0 / scale) * scale / 4.0
+    reach = rng.choice([0.25, 0.5, 1.0], len(targets)) * scale if rng.random() < 0.5 \
+        else rng.uniform(0.05, 1.0, len(targets)) * scale
+    spacing = scale * float(rng.choice([0.125, 0.25, 0.1, 0.3]))
+    origin = (targets - reach[:, None]).min(axis=0)
+    got = _lattice_near(targets, reach, spacing, origin, chunk_rows=chunk)
+    expected = _cells_near(targets, reach, spacing, origin)
+    assert got.tolist() == expected.tolist()
+
+
+def test_a_large_check_holds_the_visibility_of_a_block_of_points_at_a_time():
+    # 20,000 points x 200 sensors in a room with an obstacle: visibility_matrix of all the
+    # points at once held their (points, sensors) distances, the pair indices and the
+    # segment arrays of 4,000,000 pairs: 660 MB traced (1.5 GB for a verification grid of
+    # 36,000 points and 800 sensors), now at most 1,000,000 points x sensors at a time.
+    rng = np.random.default_rng(1)
+    room = [[0.0, 0.0], [20.0, 0.0], [20.0, 10.0], [0.0, 10.0]]
+    instance = make_instance(room, [[[9.0, 4.0], [11.0, 4.0], [11.0, 6.0], [9.0, 6.0]]],
+                             target_spacing_m=1.0, candidate_spacing_m=2.0,
+                             max_uncertainty=50.0)
+    points = rng.uniform([0.0, 0.0], [20.0, 10.0], (20_000, 2))
+    sensors = rng.uniform([0.0, 0.0], [20.0, 10.0], (200, 2))
+    tracemalloc.start()
+    try:
+        evaluation = evaluate_placement(instance, sensors, points)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 300e6, f'{peak / 1e6:.0f} MB'
+    assert 0.9 * len(points) < evaluation.covered.sum() < len(points)
+    # The same as in blocks of a few points (visibility of a point is its own business).
+    some = rng.choice(len(points), 300, replace=False)
+    small = evaluate_placement(instance, sensors, points[some])
+    assert small.uncertainty.tolist() == evaluation.uncertainty[some].tolist()
+    assert small.best_pair.tolist() == evaluation.best_pair[some].tolist()

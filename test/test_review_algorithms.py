@@ -27,6 +27,7 @@ import pytest
 from sensor_placement_ros.core.coverage import build_coverage
 from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.models import gdop_uncertainty
 from sensor_placement_ros.core.placement import solve
 from sensor_placement_ros.core.placement.constant_factor import (
     constant_factor_placement, factors, place_sensors, select_centers)
@@ -231,3 +232,45 @@ def test_two_stage_and_fast_mode_against_the_exact_optimum(
     fast = solve_greedy(instance, time_limit_s=0.05)
     assert fast.check.valid
     assert fast.lower_bound <= optimum.num_sensors <= fast.num_sensors
+
+
+# ---------------------------------------------------------------------------------------------
+# constant_factor: placeSensors takes selectCenters' centers
+
+def test_place_sensors_takes_the_centers_of_select_centers_on_a_2r_lattice():
+    # select_centers drops a target exactly 2R away (its slack, so no two centers are 2R
+    # apart); place_sensors had then refused that target as 'not closer than 2R'.
+    points = np.array([[0.0, 0.0], [2.0, 0.0]])
+    centers = points[select_centers(points, 1.0)]
+    assert len(centers) == 1
+    sensors, radii = place_sensors(points, centers, 1.0)
+    assert radii.tolist() == [2.0] and sensors.shape == (3, 2)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 6), st.integers(1, 12), st.integers(1, 12),
+       st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.sampled_from([0.1, 0.25, 0.3, 1.0, 7.0]))
+def test_place_sensors_serves_every_target_from_select_centers(divisor, columns, rows, x0, y0,
+                                                               radius):
+    """On lattices whose spacing divides 2R, the paper's two phases chain without error."""
+    spacing = 2.0 * radius / divisor
+    xs, ys = np.meshgrid(x0 + spacing * np.arange(columns), y0 + spacing * np.arange(rows))
+    points = np.column_stack([xs.ravel(), ys.ravel()])
+    centers = points[select_centers(points, radius)]
+    sensors, radii = place_sensors(points, centers, radius)
+    assert len(sensors) == 3 * len(centers)
+    assert np.all(radii <= 2.0 * radius * (1.0 + 1e-12))
+    # Lemma 2: every target lies in some center's disk, whose cameras give U < 1.5 r².
+    triples = sensors.reshape(-1, 3, 2)
+    offset = points[:, None, :] - centers[None, :, :]
+    inside = np.hypot(offset[..., 0], offset[..., 1]) <= radii * (1.0 + 1e-12)
+    best = np.min([gdop_uncertainty(triples[None, :, a], triples[None, :, b],
+                                    points[:, None, :]) for a, b in ((0, 1), (0, 2), (1, 2))],
+                  axis=0)
+    assert np.all(np.where(inside, best, np.inf).min(axis=1)
+                  <= 6.0 * radius * radius * (1.0 + 1e-12))
+
+
+def test_a_radius_whose_square_underflows_is_refused_by_place_sensors():
+    with pytest.raises(InvalidRequestError, match='radius_m'):
+        place_sensors([[0.0, 0.0]], [[0.0, 0.0]], 1e-200)

@@ -257,9 +257,12 @@ def select_centers(targets: np.ndarray, radius_m: float) -> np.ndarray:
 
 
 def _removal_limit(radius: float) -> float:
-    """Return the squared removal distance (2R)²·(1 + slack) [m²] of selectCenters."""
+    """Return the squared removal distance (2R)²·(1 + slack) [m²] of selectCenters (> 0)."""
     spacing = 2.0 * radius
-    return spacing * spacing * (1.0 + CENTER_SEPARATION_SLACK)
+    limit = spacing * spacing * (1.0 + CENTER_SEPARATION_SLACK)
+    if not limit > 0.0:
+        raise InvalidRequestError(f'radius_m {radius!r} is too small: (2R)^2 underflows')
+    return limit
 
 
 def _select_centers(points: np.ndarray,
@@ -283,8 +286,6 @@ def _select_centers(points: np.ndarray,
 
     """
     limit = _removal_limit(radius)
-    if not limit > 0.0:
-        raise InvalidRequestError(f'radius_m {radius!r} is too small: (2R)^2 underflows')
     cell = math.sqrt(limit) * (1.0 + _CELL_MARGIN)
     keys, row = _grid_keys(points, *_bounds(points), cell)
     order = np.argsort(keys, kind='stable')
@@ -355,7 +356,8 @@ def place_sensors(targets: np.ndarray, centers: np.ndarray, radius_m: float, *,
     """
     Return (sensors (3K, 2) [m], radii (K,) [m]) of the paper's ``placeSensors``.
 
-    Every target is served by its nearest center, which must be closer than 2R; r_i is the
+    Every target is served by its nearest center, which must be closer than 2R (2R as in
+    :func:`select_centers`, so that its centers always serve every target); r_i is the
     farthest target served by c_i plus ``margin_m``, at least the floor (R, but at most
     max(the targets' extent, :data:`FLOOR_CAP_M`); see the module docstring), and cameras
     3i..3i+2 sit on circle(c_i, ∛(1/4)·r_i) at angles π/2, 7π/6, 11π/6.
@@ -365,7 +367,7 @@ def place_sensors(targets: np.ndarray, centers: np.ndarray, radius_m: float, *,
     center_points = _as_points(centers, 'centers')
     radius = _positive_finite(radius_m, 'radius_m')
     margin = _non_negative_finite(margin_m, 'margin_m')
-    nearest, distance = _nearest_center(points, center_points, 2.0 * radius)
+    nearest, distance = _nearest_center(points, center_points, _removal_limit(radius))
     raw = _group_max(distance, nearest, len(center_points))
     radii = np.maximum(raw + margin, _floor_radius(points, radius))
     return _cameras(center_points, radii).reshape(-1, 2), radii
@@ -562,19 +564,22 @@ def _grid_keys(points: np.ndarray, low: np.ndarray, high: np.ndarray,
 
 
 def _nearest_center(points: np.ndarray, centers: np.ndarray,
-                    spacing: float) -> Tuple[np.ndarray, np.ndarray]:
+                    limit: float) -> Tuple[np.ndarray, np.ndarray]:
     """
-    Return (index, distance [m]) of the nearest center closer than ``spacing`` to each point.
+    Return (index, distance [m]) of the nearest center with d² < ``limit`` to each point.
 
-    Uses a grid of ``spacing`` cells: each occupied cell gets the list of centers in its 3 × 3
-    neighbourhood, and each point is compared with its cell's list only.  Raises
-    InvalidRequestError when some point has no center closer than ``spacing``.
+    Uses a grid of cells a little wider than √limit (as :func:`_select_centers`, the margin
+    absorbs the rounding of the binning): each occupied cell gets the list of centers in its
+    3 × 3 neighbourhood, and each point is compared with its cell's list only.  Raises
+    InvalidRequestError when some point has no center that close.
 
     """
+    reach = math.sqrt(limit)
+    cell = reach * (1.0 + _CELL_MARGIN)
     both = np.vstack([points, centers])
     low, high = _bounds(both)
-    keys, row = _grid_keys(points, low, high, spacing)
-    center_keys, _ = _grid_keys(centers, low, high, spacing)
+    keys, row = _grid_keys(points, low, high, cell)
+    center_keys, _ = _grid_keys(centers, low, high, cell)
     order = np.argsort(center_keys, kind='stable')
     center_cells, cell_start, cell_count = np.unique(center_keys[order], return_index=True,
                                                      return_counts=True)
@@ -604,10 +609,10 @@ def _nearest_center(points: np.ndarray, centers: np.ndarray,
         rows = np.arange(len(points))
         best = candidates[rows, pick]
         best_squared = squared[rows, pick]
-    far = np.flatnonzero(~(best_squared < spacing * spacing))
+    far = np.flatnonzero(~(best_squared < limit))
     if far.size:
         raise InvalidRequestError(
-            f'{far.size} targets are not closer than 2R = {spacing:g} m to any center '
+            f'{far.size} targets are not closer than 2R = {reach:g} m to any center '
             f'(first index {int(far[0])})')
     return best, np.sqrt(best_squared)
 

@@ -27,10 +27,13 @@ import math
 import os
 import time
 
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from sensor_placement_ros.core.coverage import evaluate_placement
-from sensor_placement_ros.core.deployment import (_canonical, Deployment, load_deployment,
+from sensor_placement_ros.core.deployment import (_canonical, _most_perpendicular_pairs,
+                                                  Deployment, load_deployment,
                                                   remove_stale_temporaries)
 from sensor_placement_ros.core.errors import DeploymentFileError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
@@ -193,6 +196,58 @@ def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkey
     assert max(evaluated) < 2000 and sum(evaluated) < 20 * 2000
 
 
+def test_assign_of_the_range_model_tries_the_most_perpendicular_pairs_not_all(monkeypatch):
+    # The range model's U (1/|sin|) does not grow with distance, so the nearest-pairs rule
+    # of the GDOP does not apply: all pairs were tried, 3.2 s and 880 MB per get_assignment
+    # at 3,000 cameras (10,000 are allowed).  Now the pairs near the best angle only.
+    from sensor_placement_ros.core import deployment as module
+    deployment, rng = many_camera_deployment('range', count=2000, max_uncertainty=1.5)
+    evaluated = []
+    original = module.pair_is_valid
+
+    def counting(sensor_a, *args, **kwargs):
+        evaluated.append(len(sensor_a))
+        return original(sensor_a, *args, **kwargs)
+
+    monkeypatch.setattr(module, 'pair_is_valid', counting)
+    points = rng.uniform(5.0, 55.0, (20, 2))
+    found = [deployment._assign_at(point) for point in points]
+    assert len(evaluated) == 20 and max(evaluated) < 100
+    monkeypatch.setattr(module, 'pair_is_valid', original)
+    expected = evaluate_placement(deployment.instance, deployment.positions, points)
+    assert found == [(pair[0], pair[1], value)
+                     for pair, value in zip(expected.best_pair, expected.uncertainty)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(cameras=st.lists(st.tuples(st.integers(0, 12), st.integers(0, 12)), min_size=2,
+                        max_size=60),
+       point=st.tuples(st.floats(0.0, 12.0), st.floats(0.0, 12.0)),
+       max_uncertainty=st.sampled_from([1.0, 1.2, 3.0, 1e6]),
+       min_angle_rad=st.sampled_from([0.0, 0.5, math.pi / 4, 1.5]),
+       max_distance_m=st.sampled_from([None, 4.0]))
+def test_the_range_models_assign_is_the_checkers_on_lattices(
+        cameras, point, max_uncertainty, min_angle_rad, max_distance_m):
+    # Cameras on a 1 m lattice (many exact ties, collinear rows, repeated positions) and
+    # points on it or between: the most perpendicular pairs hold the checker's best pair.
+    cameras = np.array(sorted(set(cameras)), dtype=float)
+    assume(len(cameras) >= 2)
+    room = [[0.0, 0.0], [12.0, 0.0], [12.0, 12.0], [0.0, 12.0]]
+    instance = make_instance(room, [], targets=[[1.0, 1.0]], candidates=[[2.0, 2.0], [3.0, 2.5]],
+                             model='range', max_uncertainty=max_uncertainty,
+                             min_angle_rad=min_angle_rad, max_distance_m=max_distance_m)
+    deployment = Deployment.from_placement(instance, cameras, 1.0, 0.01)
+    for where in (np.array(point), np.round(np.array(point))):
+        expected = evaluate_placement(deployment.instance, cameras, where[None, :])
+        pair, value = expected.best_pair[0], expected.uncertainty[0]
+        seen = np.arange(len(cameras))
+        if math.isfinite(instance.max_distance_m):
+            seen = seen[np.hypot(*(cameras - where).T) <= instance.max_distance_m * (1 + 1e-12)]
+        got = deployment._best_pair_of(where, seen,
+                                       _most_perpendicular_pairs(cameras, where, seen))
+        assert got == (pair[0], pair[1], value)
+
+
 @pytest.mark.parametrize('position', [
     [5.0, 10 ** 400],                   # OverflowError had escaped
     [True, 5.0],                        # had been assigned at (1, 5)
@@ -219,6 +274,9 @@ def test_from_placement_refuses_sensors_that_are_not_xy_rows(sensors):
     ('gdop', {'max_uncertainty': 1e4}),
     ('gdop', {'max_uncertainty': 1.0}),            # only the 1 m right angles are valid
     ('constrained', {'max_uncertainty': 0.0, 'min_angle_rad': 1.0}),
+    ('range', {'max_uncertainty': 1.5}),
+    ('range', {'max_uncertainty': 1.0}),           # only the right angles are valid
+    ('range', {'max_uncertainty': 4.0, 'max_distance_m': 3.0, 'min_angle_rad': 0.9}),
 ])
 def test_assign_breaks_ties_among_hundreds_of_cameras_as_the_checker(model, kwargs):
     # 400 cameras on a 1 m lattice: at lattice points and cell centres many pairs tie, and

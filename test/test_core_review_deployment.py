@@ -177,12 +177,9 @@ def test_assign_with_hundreds_of_cameras_is_the_checkers_best_pair(model, obstac
         assert (i, j) == tuple(pair) and got == value
 
 
-def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkeypatch):
-    # 300 cameras in sight of every point: all pairs were 44,850 evaluations per call (24 ms
-    # at 400 cameras, 0.34 s at 2,000, for every get_assignment).  A pair whose farther
-    # camera lies beyond the nearest k has U >= d_1 d_(k+1), which the nearest pairs beat.
+def count_pair_evaluations(monkeypatch) -> list:
+    """Make deployment's pair_is_valid append the number of pairs of each call to the list."""
     from sensor_placement_ros.core import deployment as module
-    deployment, rng = many_camera_deployment('gdop', max_uncertainty=1e4)
     evaluated = []
     original = module.pair_is_valid
 
@@ -191,6 +188,15 @@ def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkey
         return original(sensor_a, *args, **kwargs)
 
     monkeypatch.setattr(module, 'pair_is_valid', counting)
+    return evaluated
+
+
+def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkeypatch):
+    # 300 cameras in sight of every point: all pairs were 44,850 evaluations per call (24 ms
+    # at 400 cameras, 0.34 s at 2,000, for every get_assignment).  A pair whose farther
+    # camera lies beyond the nearest k has U >= d_1 d_(k+1), which the nearest pairs beat.
+    deployment, rng = many_camera_deployment('gdop', max_uncertainty=1e4)
+    evaluated = count_pair_evaluations(monkeypatch)
     for point in rng.uniform(5.0, 55.0, (20, 2)):
         deployment.assign(point)
     assert max(evaluated) < 2000 and sum(evaluated) < 20 * 2000
@@ -200,20 +206,12 @@ def test_assign_of_the_range_model_tries_the_most_perpendicular_pairs_not_all(mo
     # The range model's U (1/|sin|) does not grow with distance, so the nearest-pairs rule
     # of the GDOP does not apply: all pairs were tried, 3.2 s and 880 MB per get_assignment
     # at 3,000 cameras (10,000 are allowed).  Now the pairs near the best angle only.
-    from sensor_placement_ros.core import deployment as module
     deployment, rng = many_camera_deployment('range', count=2000, max_uncertainty=1.5)
-    evaluated = []
-    original = module.pair_is_valid
-
-    def counting(sensor_a, *args, **kwargs):
-        evaluated.append(len(sensor_a))
-        return original(sensor_a, *args, **kwargs)
-
-    monkeypatch.setattr(module, 'pair_is_valid', counting)
+    evaluated = count_pair_evaluations(monkeypatch)
     points = rng.uniform(5.0, 55.0, (20, 2))
     found = [deployment._assign_at(point) for point in points]
     assert len(evaluated) == 20 and max(evaluated) < 100
-    monkeypatch.setattr(module, 'pair_is_valid', original)
+    monkeypatch.undo()
     expected = evaluate_placement(deployment.instance, deployment.positions, points)
     assert found == [(pair[0], pair[1], value)
                      for pair, value in zip(expected.best_pair, expected.uncertainty)]

@@ -105,6 +105,18 @@ def test_nearly_collinear_pairs_overflow_to_inf_quietly():
     assert not valid and np.isposinf(value)
 
 
+def test_sensors_so_far_that_the_products_overflow_give_inf_quietly():
+    # |a|^2 |b|^2 and a x b past 1e308: an unusable pair, without an overflow warning.
+    a, b, w = np.array([1e200, 0.0]), np.array([0.0, 1e200]), np.zeros(2)
+    with np.errstate(all='raise'):
+        for model in (GDOP, RANGE, CONSTRAINED):
+            assert np.isposinf(model(a, b, w)) and np.isposinf(model.function(a, b, w))
+        valid, value = pair_is_valid(a, b, w, GDOP, max_uncertainty=10.0)
+        d_a, d_b, angle = pair_geometry(a, b, w)
+    assert not valid and np.isposinf(value)
+    assert d_a == d_b == 1e200
+
+
 def test_broadcasting_shapes_and_values():
     rng = np.random.default_rng(3)
     sensors_a = rng.uniform(-5, 5, (3, 1, 2))

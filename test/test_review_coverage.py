@@ -251,3 +251,21 @@ def test_a_large_check_holds_the_visibility_of_a_block_of_points_at_a_time():
     small = evaluate_placement(instance, sensors, points[some])
     assert small.uncertainty.tolist() == evaluation.uncertainty[some].tolist()
     assert small.best_pair.tolist() == evaluation.best_pair[some].tolist()
+
+
+def test_products_that_overflow_make_an_unusable_pair_quietly():
+    # A room 4e100 m wide (its extent squared is finite, so it is a valid workspace): the
+    # camera GDOP d_a^2 d_b^2 / |cross| overflows to the intended inf, which printed
+    # 'RuntimeWarning: overflow encountered in multiply' (the CLI's evaluate too).
+    room = [[0.0, 0.0], [4e100, 0.0], [4e100, 3e100], [0.0, 3e100]]
+    instance = make_instance(room, targets=[[1e100, 1e100]],
+                             candidates=[[1e99, 1e99], [4e100, 1e99]], max_uncertainty=5.0)
+    with np.errstate(all='raise'):
+        check = check_placement(instance, instance.candidates)
+        far = evaluate_placement(make_instance(ROOM, target_spacing_m=1.0,
+                                               candidate_spacing_m=1.0, max_uncertainty=9.0),
+                                 [[0.5, 0.5], [3.5, 0.5], [1e200, 0.0]], [[2.0, 2.5]],
+                                 max_sensors_per_point=3)
+    assert not check.valid and check.verification_worst_uncertainty == math.inf
+    assert far.best_pair.tolist() == [[0, 1]]       # the sensor 1e200 m away sees nothing
+    assert far.uncertainty.tolist() == [6.25 * 6.25 / 6.0]

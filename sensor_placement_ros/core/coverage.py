@@ -424,7 +424,8 @@ class _PairRule:
             # (Less 1e-12 relative: the rounded U of a right angle may fall just below.)
             if self.gdop:
                 bound = np.full(count, np.inf)  # U = d_a d_b / sin ≥ d_a d_b
-                bound[left] = distance[left].min(axis=1) * left_out[left] * (1.0 - 1e-12)
+                with np.errstate(over='ignore'):
+                    bound[left] = distance[left].min(axis=1) * left_out[left] * (1.0 - 1e-12)
             else:  # 1/sin ≥ 1
                 bound = np.where(left, (1.0 - 1e-12) if self.builtin else -np.inf, np.inf)
         else:
@@ -439,28 +440,33 @@ class _PairRule:
             (length <= self.d_limit)
         a_x, a_y, b_x, b_y = (vector_x[:, local_i], vector_y[:, local_i], vector_x[:, local_j],
                               vector_y[:, local_j])
-        cross = a_x * b_y
-        cross -= a_y * b_x
-        np.abs(cross, out=cross)
-        product = length[:, local_i]
-        product *= length[:, local_j]
+        # Products past 1e308 (sensors 1e154 m away) overflow: U is the intended inf, the pair
+        # unusable, quietly (as in models).
+        quiet = {'divide': 'ignore', 'over': 'ignore', 'invalid': 'ignore'}
+        with np.errstate(**quiet):
+            cross = a_x * b_y
+            cross -= a_y * b_x
+            np.abs(cross, out=cross)
+            product = length[:, local_i]
+            product *= length[:, local_j]
         valid = usable[:, local_i] & usable[:, local_j] & (cross > 0.0)
         if self.builtin:
             # The formulas of models.gdop_uncertainty / range_uncertainty to the last bit, so
             # that equal U tie here as in Deployment.assign.
-            if self.gdop:
-                squared = vector_x ** 2 + vector_y ** 2
-                product_u = squared[:, local_i]
-                product_u *= squared[:, local_j]
-            with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
+            with np.errstate(**quiet):
+                if self.gdop:
+                    squared = vector_x ** 2 + vector_y ** 2
+                    product_u = squared[:, local_i]
+                    product_u *= squared[:, local_j]
                 value = np.divide(product_u, cross, out=product_u) if self.gdop \
                     else product / cross
         else:
             value = instance.model(sensors[nearest[:, local_i]], sensors[nearest[:, local_j]],
                                    chunk[:, None, :])
         valid &= np.isfinite(value)
-        dot = np.multiply(a_x, b_x, out=a_x)      # a and b are not needed beyond
-        dot += np.multiply(a_y, b_y, out=a_y)
+        with np.errstate(**quiet):
+            dot = np.multiply(a_x, b_x, out=a_x)      # a and b are not needed beyond
+            dot += np.multiply(a_y, b_y, out=a_y)
         masks = []
         # Without a U* (the constrained model's usual case) the two results are one.
         same = not math.isfinite(instance.max_uncertainty) and \

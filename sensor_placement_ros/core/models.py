@@ -64,8 +64,9 @@ def pair_geometry(sensor_a: np.ndarray, sensor_b: np.ndarray,
     to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
     distance_a = np.hypot(to_a[..., 0], to_a[..., 1])
     distance_b = np.hypot(to_b[..., 0], to_b[..., 1])
-    cross = to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0]
-    dot = to_a[..., 0] * to_b[..., 0] + to_a[..., 1] * to_b[..., 1]
+    with np.errstate(over='ignore', invalid='ignore'):
+        cross = to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0]
+        dot = to_a[..., 0] * to_b[..., 0] + to_a[..., 1] * to_b[..., 1]
     angle = np.arctan2(np.abs(cross), dot)
     return distance_a, distance_b, angle
 
@@ -75,11 +76,13 @@ def gdop_uncertainty(sensor_a: np.ndarray, sensor_b: np.ndarray,
     """Camera GDOP d_a·d_b/|sin∠| [m^2] (paper Eq. 1); inf where it is undefined."""
     to_a = np.asarray(sensor_a, dtype=float) - np.asarray(targets, dtype=float)
     to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
-    cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
-    squared = (to_a[..., 0] ** 2 + to_a[..., 1] ** 2) * (to_b[..., 0] ** 2 + to_b[..., 1] ** 2)
+    # Past 1e308 the products overflow: U is the intended inf (an unusable pair), quietly.
     with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
+        cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
+        squared = (to_a[..., 0] ** 2 + to_a[..., 1] ** 2) * \
+            (to_b[..., 0] ** 2 + to_b[..., 1] ** 2)
         value = squared / cross
-    return np.where(cross > 0.0, value, np.inf)
+    return np.where((cross > 0.0) & ~np.isnan(value), value, np.inf)   # (inf / inf: NaN)
 
 
 def range_uncertainty(sensor_a: np.ndarray, sensor_b: np.ndarray,
@@ -87,11 +90,11 @@ def range_uncertainty(sensor_a: np.ndarray, sensor_b: np.ndarray,
     """Range-sensor uncertainty 1/|sin∠| [-] (paper Eq. 2); inf where it is undefined."""
     to_a = np.asarray(sensor_a, dtype=float) - np.asarray(targets, dtype=float)
     to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
-    cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
-    product = np.hypot(to_a[..., 0], to_a[..., 1]) * np.hypot(to_b[..., 0], to_b[..., 1])
     with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
+        cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
+        product = np.hypot(to_a[..., 0], to_a[..., 1]) * np.hypot(to_b[..., 0], to_b[..., 1])
         value = product / cross
-    return np.where(cross > 0.0, value, np.inf)
+    return np.where((cross > 0.0) & ~np.isnan(value), value, np.inf)
 
 
 @dataclass(frozen=True)
@@ -266,11 +269,13 @@ def pair_is_valid(sensor_a: np.ndarray, sensor_b: np.ndarray, targets: np.ndarra
     to_b = np.asarray(sensor_b, dtype=float) - np.asarray(targets, dtype=float)
     distance_a = np.hypot(to_a[..., 0], to_a[..., 1])
     distance_b = np.hypot(to_b[..., 0], to_b[..., 1])
-    cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
-    dot = to_a[..., 0] * to_b[..., 0] + to_a[..., 1] * to_b[..., 1]
+    with np.errstate(over='ignore', invalid='ignore'):    # overflow: U is inf, not valid
+        cross = np.abs(to_a[..., 0] * to_b[..., 1] - to_a[..., 1] * to_b[..., 0])
+        dot = to_a[..., 0] * to_b[..., 0] + to_a[..., 1] * to_b[..., 1]
+        product = distance_a * distance_b
     value = model(sensor_a, sensor_b, targets)
-    valid = np.isfinite(value) & angle_window_mask(cross, dot, distance_a * distance_b,
-                                                   min_angle_rad, angle_tolerance_rad)
+    valid = np.isfinite(value) & angle_window_mask(cross, dot, product, min_angle_rad,
+                                                   angle_tolerance_rad)
     if np.isfinite(max_uncertainty) and max_uncertainty > 0.0:
         valid &= value <= max_uncertainty * (1.0 + 1e-12)
     if np.isfinite(max_distance_m):

@@ -420,6 +420,13 @@ def test_coverage_arguments_out_of_range_are_refused():
         verification_points(instance, factor=-1)
     with pytest.raises(InvalidRequestError, match='max_sensors_per_point must be an integer'):
         evaluate_placement(instance, SENSORS, max_sensors_per_point=1)
+    # (ZeroDivisionError, 'math domain error' and TypeError before.)
+    for max_points in (0, -1, 'x', 2.5, True, None):
+        with pytest.raises(InvalidRequestError, match='max_points must be an integer >= 1'):
+            verification_points(instance, max_points=max_points)
+    for chunk in (0, None, '4', 1e6):
+        with pytest.raises(InvalidRequestError, match='chunk_elements must be an integer >= 1'):
+            evaluate_placement(instance, SENSORS, chunk_elements=chunk)
     with pytest.raises(InvalidRequestError, match=r'point: expected \[x, y\], got shape'):
         assign(instance, SENSORS, np.zeros(3))
     # The documented forms still work: (2,) and (1, 2) points, an empty placement.

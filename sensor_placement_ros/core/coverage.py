@@ -249,6 +249,12 @@ def _headings(value: Any) -> np.ndarray:
     return headings
 
 
+def _integer_at_least(value: Any, low: int, what: str) -> None:
+    """Raise InvalidRequestError unless ``value`` is an integer >= ``low`` (not a bool)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise InvalidRequestError(f'{what} must be an integer >= {low}, got {shown(value)}')
+
+
 def _xy_rows(value: Any, what: str) -> np.ndarray:
     """Return ``value`` as finite (K, 2) positions [m] (empty: (0, 2)), or raise."""
     return xy_rows(value, InvalidRequestError, what)
@@ -295,11 +301,8 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
     if instance.directional and headings_rad is None:
         raise InvalidRequestError('a placement of directional cameras needs their headings')
     points = instance.targets if points is None else _xy_rows(points, 'points')
-    if isinstance(max_sensors_per_point, bool) \
-            or not isinstance(max_sensors_per_point, (int, np.integer)) \
-            or max_sensors_per_point < 2:
-        raise InvalidRequestError(f'max_sensors_per_point must be an integer >= 2, got '
-                                  f'{max_sensors_per_point!r}')
+    _integer_at_least(max_sensors_per_point, 2, 'max_sensors_per_point')
+    _integer_at_least(chunk_elements, 1, 'chunk_elements')
     view = _field_of_view(instance, headings_rad, len(sensors))
     count = len(points)
     results = [_Best(count) for _ in range(2 if uncapped else 1)]
@@ -572,9 +575,8 @@ def verification_grid(instance: Instance, factor: int = 4,
     the spacing round the dense targets) the result says so (``coarsened``).
 
     """
-    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
-        raise InvalidRequestError(f'the verification factor must be an integer >= 1, got '
-                                  f'{factor!r}')
+    _integer_at_least(factor, 1, 'the verification factor')
+    _integer_at_least(max_points, 1, 'max_points')
     workspace = instance.workspace
     planning = instance.target_spacing_m
     if planning is not None:

@@ -19,6 +19,8 @@ Each test here failed on the code before the commit that fixed what it checks, o
 guarantee against the exact solver on tiny instances.
 """
 
+import tracemalloc
+
 from hypothesis import assume, event, given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -30,7 +32,8 @@ from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import gdop_uncertainty
 from sensor_placement_ros.core.placement import solve
 from sensor_placement_ros.core.placement.constant_factor import (
-    constant_factor_placement, factors, place_sensors, select_centers)
+    _nearest_center, _removal_limit, constant_factor_placement, factors, place_sensors,
+    select_centers)
 from sensor_placement_ros.core.placement.exact import solve_exact
 from sensor_placement_ros.core.placement.greedy import (
     build_pair_table, remove_redundant, solve_greedy, two_stage_set_cover)
@@ -274,3 +277,41 @@ def test_place_sensors_serves_every_target_from_select_centers(divisor, columns,
 def test_a_radius_whose_square_underflows_is_refused_by_place_sensors():
     with pytest.raises(InvalidRequestError, match='radius_m'):
         place_sensors([[0.0, 0.0]], [[0.0, 0.0]], 1e-200)
+
+
+def test_place_sensors_with_centers_packed_closer_than_2r_stays_small():
+    # Every target a center (allowed: centers need not be 2R apart): the nearest-center
+    # search had built an (N, centers in the neighbourhood) table, 641 MB for 4,000 targets
+    # in a 10 m square at R = 10 m (1.45 GB for 6,000); it now works in bounded chunks.
+    points = np.random.default_rng(0).uniform(0.0, 10.0, (4000, 2))
+    tracemalloc.start()
+    try:
+        sensors, radii = place_sensors(points, points, 10.0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 150e6
+    assert len(sensors) == 3 * len(points)
+    # Each target is its own nearest center (distance 0): every disk has the floor radius.
+    np.testing.assert_array_equal(radii, np.full(len(points), 10.0))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 60), st.integers(1, 40), st.floats(0.05, 5.0), st.integers(0, 2 ** 32 - 1),
+       st.sampled_from([1, 3, 1_000_000]))
+def test_nearest_center_agrees_with_brute_force(num_points, num_centers, radius, seed, chunk):
+    """Any centers (duplicates too), in chunks of one comparison or of all."""
+    rng = np.random.default_rng(seed)
+    centers = np.round(rng.uniform(-10.0, 10.0, (num_centers, 2)), 1)
+    points = np.vstack([centers, np.round(rng.uniform(-10.0, 10.0, (num_points, 2)), 1)])
+    limit = _removal_limit(radius)
+    offset = points[:, None, :] - centers[None, :, :]
+    squared = offset[..., 0] ** 2 + offset[..., 1] ** 2
+    reachable = squared.min(axis=1) < limit
+    points = points[reachable]
+    index, distance = _nearest_center(points, centers, limit, chunk_pairs=chunk)
+    np.testing.assert_array_equal(distance ** 2 <= limit * (1 + 1e-15), True)
+    np.testing.assert_allclose(distance, np.sqrt(squared[reachable].min(axis=1)), rtol=1e-15)
+    np.testing.assert_allclose(np.hypot(*(points - centers[index]).T), distance, rtol=1e-15)
+    with pytest.raises(InvalidRequestError, match='not closer than 2R'):
+        _nearest_center(np.vstack([points, [[100.0, 100.0]]]), centers, limit)

@@ -563,52 +563,66 @@ def _grid_keys(points: np.ndarray, low: np.ndarray, high: np.ndarray,
     return (cells[:, 1] + 1) * row + cells[:, 0] + 1, row
 
 
-def _nearest_center(points: np.ndarray, centers: np.ndarray,
-                    limit: float) -> Tuple[np.ndarray, np.ndarray]:
+def _nearest_center(points: np.ndarray, centers: np.ndarray, limit: float,
+                    chunk_pairs: int = 1_000_000) -> Tuple[np.ndarray, np.ndarray]:
     """
     Return (index, distance [m]) of the nearest center with d² < ``limit`` to each point.
 
     Uses a grid of cells a little wider than √limit (as :func:`_select_centers`, the margin
-    absorbs the rounding of the binning): each occupied cell gets the list of centers in its
-    3 × 3 neighbourhood, and each point is compared with its cell's list only.  Raises
+    absorbs the rounding of the binning), the centers sorted by cell: the three cells of each
+    row of a point's 3 × 3 neighbourhood are one contiguous run of them, and the point is
+    compared with those runs only, in chunks of points of at most ``chunk_pairs``
+    comparisons (or one point), so that centers packed closer than 2R (any centers are
+    allowed) cost time, not memory.  Ties go to the center first in cell order.  Raises
     InvalidRequestError when some point has no center that close.
 
     """
     reach = math.sqrt(limit)
     cell = reach * (1.0 + _CELL_MARGIN)
-    both = np.vstack([points, centers])
-    low, high = _bounds(both)
+    low, high = _bounds(np.vstack([points, centers]))
     keys, row = _grid_keys(points, low, high, cell)
     center_keys, _ = _grid_keys(centers, low, high, cell)
     order = np.argsort(center_keys, kind='stable')
-    center_cells, cell_start, cell_count = np.unique(center_keys[order], return_index=True,
-                                                     return_counts=True)
+    sorted_keys = center_keys[order]
+    # Per occupied cell, then per point: the first sorted center and the length of each run.
     cells, cell_of = np.unique(keys, return_inverse=True)
-    columns = []
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            query = cells + dy * row + dx
-            slot = np.minimum(np.searchsorted(center_cells, query), len(center_cells) - 1)
-            count = np.where(center_cells[slot] == query, cell_count[slot], 0)
-            for rank in range(int(count.max(initial=0))):
-                index = np.minimum(cell_start[slot] + rank, len(order) - 1)
-                columns.append(np.where(count > rank, order[index], -1))
+    row_keys = cells[:, None] + np.array([-row, 0, row])[None, :]
+    first = np.searchsorted(sorted_keys, row_keys - 1, side='left')
+    length = (np.searchsorted(sorted_keys, row_keys + 1, side='right') - first)[cell_of]
+    first = first[cell_of]
+    per_point = length.sum(axis=1)
     best = np.full(len(points), -1, dtype=np.int64)
     best_squared = np.full(len(points), np.inf)
-    if columns:
-        table = np.column_stack(columns)
-        # Valid entries first, then drop the columns that are -1 everywhere.
-        table = -np.sort(-table, axis=1)
-        table = table[:, :int(np.max(np.sum(table >= 0, axis=1)))]
-        candidates = table[cell_of]
-        safe = np.maximum(candidates, 0)
-        squared = ((points[:, 0, None] - centers[safe, 0]) ** 2
-                   + (points[:, 1, None] - centers[safe, 1]) ** 2)
-        squared[candidates < 0] = np.inf
-        pick = np.argmin(squared, axis=1)
-        rows = np.arange(len(points))
-        best = candidates[rows, pick]
-        best_squared = squared[rows, pick]
+    totals = np.cumsum(per_point)
+    # Contiguous columns: gathers from them are several times faster than from (N, 2) rows.
+    xs, ys = points[:, 0].copy(), points[:, 1].copy()
+    center_xs, center_ys = centers[:, 0].copy(), centers[:, 1].copy()
+    start = 0
+    while start < len(points):
+        done = totals[start - 1] if start else 0
+        stop = max(start + 1, int(np.searchsorted(totals, done + chunk_pairs, side='right')))
+        runs = length[start:stop].ravel()
+        count = int(runs.sum())
+        if count:
+            # Sorted positions of every (point, center) comparison, grouped by point.
+            position = np.repeat(first[start:stop].ravel() - (np.cumsum(runs) - runs), runs)
+            position += np.arange(count)
+            center = order[position]
+            some = per_point[start:stop]
+            owner = np.repeat(np.arange(start, stop), some)
+            dx = xs[owner]
+            dx -= center_xs[center]
+            dy = ys[owner]
+            dy -= center_ys[center]
+            squared = dx * dx
+            squared += dy * dy
+            lowest = np.minimum.reduceat(squared, (np.cumsum(some) - some)[some > 0])
+            hit = np.flatnonzero(squared == np.repeat(lowest, some[some > 0]))
+            # The first hit of each point (hits are grouped by point).
+            hit = hit[np.concatenate([[True], owner[hit[1:]] != owner[hit[:-1]]])]
+            best[owner[hit]] = center[hit]
+            best_squared[owner[hit]] = squared[hit]
+        start = stop
     far = np.flatnonzero(~(best_squared < limit))
     if far.size:
         raise InvalidRequestError(

@@ -31,7 +31,8 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 from sensor_placement_ros.core.coverage import (
-    _evaluate, _lattice_near, check_placement, evaluate_placement, verification_grid)
+    _evaluate, _lattice_near, build_coverage, check_placement, evaluate_placement,
+    verification_grid)
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import (
     angle_window_mask, effective_min_angle, make_model)
@@ -68,36 +69,41 @@ def _sees(instance, sensor, point, heading):
     return bool(free.covers(shapely.LineString([point, sensor])))
 
 
-def _reference(instance, sensors, points, headings=None, uncapped=False):
-    """Return (best U, best pair) per point, every pair tested on its own."""
+def _pair_value(instance, sensor_a, sensor_b, point, uncapped=False):
+    """Return U of a pair both of whose sensors see ``point``, or None if it is not valid."""
     model = instance.model
     alpha = instance.min_angle_rad if uncapped else effective_min_angle(
         model, instance.max_uncertainty, instance.min_angle_rad)
+    a, b = sensor_a - point, sensor_b - point
+    length_a, length_b = math.hypot(*a), math.hypot(*b)
+    if length_a == 0.0 or length_b == 0.0:
+        return None
+    cross = abs(a[0] * b[1] - a[1] * b[0])
+    dot = a[0] * b[0] + a[1] * b[1]
+    if not angle_window_mask(np.array(cross), np.array(dot), np.array(length_a * length_b),
+                             alpha):
+        return None
+    value = float(model(sensor_a, sensor_b, point))
+    if not math.isfinite(value):
+        return None
+    if not uncapped and math.isfinite(instance.max_uncertainty) and \
+            value > instance.max_uncertainty * (1.0 + 1e-12):
+        return None
+    return value
+
+
+def _reference(instance, sensors, points, headings=None, uncapped=False):
+    """Return (best U, best pair) per point, every pair tested on its own."""
     values, pairs = [], []
     for point in points:
         seen = [_sees(instance, sensor, point, None if headings is None else headings[k])
                 for k, sensor in enumerate(sensors)]
         best, best_pair = math.inf, (-1, -1)
         for i, j in itertools.combinations(range(len(sensors)), 2):
-            if not (seen[i] and seen[j]):
-                continue
-            a, b = sensors[i] - point, sensors[j] - point
-            length_a, length_b = math.hypot(*a), math.hypot(*b)
-            if length_a == 0.0 or length_b == 0.0:
-                continue
-            cross = abs(a[0] * b[1] - a[1] * b[0])
-            dot = a[0] * b[0] + a[1] * b[1]
-            if not angle_window_mask(np.array(cross), np.array(dot),
-                                     np.array(length_a * length_b), alpha):
-                continue
-            value = float(model(sensors[i], sensors[j], point))
-            if not math.isfinite(value):
-                continue
-            if not uncapped and math.isfinite(instance.max_uncertainty) and \
-                    value > instance.max_uncertainty * (1.0 + 1e-12):
-                continue
-            if value < best:
-                best, best_pair = value, (i, j)
+            if seen[i] and seen[j]:
+                value = _pair_value(instance, sensors[i], sensors[j], point, uncapped)
+                if value is not None and value < best:
+                    best, best_pair = value, (i, j)
         values.append(best)
         pairs.append(best_pair)
     return np.array(values), np.array(pairs, dtype=np.int64).reshape(-1, 2)
@@ -126,6 +132,7 @@ def _cases(draw):
     directional = draw(st.booleans())
     if directional:
         settings_['field_of_view_rad'] = draw(st.floats(0.5, 6.0))
+        settings_['num_headings'] = draw(st.integers(1, 4))     # (few candidates)
     instance = make_instance(ROOM, OBSTACLES, target_spacing_m=0.7, candidate_spacing_m=1.0,
                              model=model, **settings_)
     count = draw(st.integers(0, 9))
@@ -190,6 +197,32 @@ def test_check_placement_equals_the_reference(case, explicit):
         angle = np.arctan2(np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]),
                            np.einsum('ij,ij->i', a, b))
         assert check.min_angle_achieved_rad == float(np.min(np.minimum(angle, np.pi - angle)))
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases(), st.integers(0, 9), st.integers(1, 300))
+def test_the_coverage_structure_equals_the_reference(case, probes, chunk):
+    # build_coverage + Coverage.pair_valid on every (target, i, j), and coverable_targets
+    # (its probe passes and the chunked rest) against the pairs tested one at a time.
+    instance = case[0]
+    structure = build_coverage(instance)
+    headings = instance.candidate_headings_rad
+    candidates, targets = instance.candidates, instance.targets
+    seen = np.array([[_sees(instance, candidate, target, None if headings is None
+                            else headings[c]) and np.any(candidate != target)
+                      for c, candidate in enumerate(candidates)] for target in targets])
+    assert structure.visible.tolist() == seen.tolist()
+    count = len(candidates)
+    expected = np.zeros((len(targets), count, count), dtype=bool)
+    for t, target in enumerate(targets):
+        for i, j in itertools.combinations(np.flatnonzero(seen[t]).tolist(), 2):
+            expected[t, i, j] = expected[t, j, i] = _pair_value(
+                instance, candidates[i], candidates[j], target) is not None
+    t, i, j = np.meshgrid(np.arange(len(targets)), np.arange(count), np.arange(count),
+                          indexing='ij')
+    assert structure.pair_valid(t, i, j).tolist() == expected.tolist()
+    assert structure.coverable_targets(probes, chunk).tolist() == \
+        expected.any(axis=(1, 2)).tolist()
 
 
 def _cells_near(targets, reach, spacing, origin):

@@ -315,3 +315,17 @@ def test_nearest_center_agrees_with_brute_force(num_points, num_centers, radius,
     np.testing.assert_allclose(np.hypot(*(points - centers[index]).T), distance, rtol=1e-15)
     with pytest.raises(InvalidRequestError, match='not closer than 2R'):
         _nearest_center(np.vstack([points, [[100.0, 100.0]]]), centers, limit)
+
+
+@pytest.mark.parametrize('keyword, value', [('seed', -1), ('seed', 'a'), ('seed', 1.5),
+                                            ('seed', True), ('patience', 'x'),
+                                            ('patience', None), ('patience', -1)])
+def test_solve_greedy_refuses_a_bad_seed_or_patience(keyword, value):
+    # They had raised numpy's ValueError / TypeError from default_rng, or a TypeError from
+    # the search loop's comparison; True was taken as seed 1.
+    instance = make_instance(SQUARE, (), targets=[[5.0, 5.0]],
+                             candidates=[[1.0, 1.0], [9.0, 1.0], [1.0, 9.0], [9.0, 9.0]],
+                             model='constrained', min_angle_rad=0.5)
+    with pytest.raises(InvalidRequestError, match=keyword):
+        solve_greedy(instance, **{keyword: value})
+    assert solve_greedy(instance, **{keyword: np.int64(3)}).check.valid

@@ -762,6 +762,10 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
                                          and math.isfinite(time_limit_s) and time_limit_s >= 0):
         raise InvalidRequestError(f'time_limit_s must be a non-negative number of seconds, '
                                   f'got {time_limit_s!r}')
+    for name, value in (('seed', seed), ('patience', patience)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+                or value < 0:
+            raise InvalidRequestError(f'{name} must be an integer >= 0, got {shown(value)}')
     started = time.monotonic()
     budget = DEFAULT_SEARCH_TIME_S if time_limit_s is None else float(time_limit_s)
     coverage = build_coverage(instance) if coverage is None else coverage

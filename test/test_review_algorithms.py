@@ -329,3 +329,12 @@ def test_solve_greedy_refuses_a_bad_seed_or_patience(keyword, value):
     with pytest.raises(InvalidRequestError, match=keyword):
         solve_greedy(instance, **{keyword: value})
     assert solve_greedy(instance, **{keyword: np.int64(3)}).check.valid
+
+
+def test_the_capped_floor_radius_can_reach_2_sqrt2_times_the_papers_radius():
+    # The module docstring had said 'at most twice it': a center with targets 1 m away on
+    # four sides has r_i = 1 m and extent 2*sqrt(2) m, the radius its disk gets.
+    placement = constant_factor_placement(
+        [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]], 1e6)
+    assert placement.center_radii_m.tolist() == [1.0]
+    assert placement.disk_radii_m[0] == pytest.approx(2.0 * np.sqrt(2.0))

@@ -80,7 +80,8 @@ diagonal of their bounding box) or :data:`FLOOR_CAP_M`, whichever is larger: the
 stay a sensible distance away (U at the center is 0.46·floor²) and the guarantee is
 unchanged, since any radius up to 2R·r(k) satisfies it.  The cap matters only where all
 targets lie within r(k)·R of one another (one center): there the radius is about the paper's
-r_i (at most twice it, or 1 m), not R, which for a large U* had put the cameras far outside
+r_i (at most 2√2 times it, the diagonal of a square round the disk of radius r_i, or
+1 m), not R, which for a large U* had put the cameras far outside
 the workspace (630 m away from a 10 m room at U* = 10⁶ m²) and, beyond U* ≈ 10¹⁵⁴ m², so far
 that U overflowed to inf.
 

@@ -30,9 +30,11 @@ import tracemalloc
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
+import pytest
 from sensor_placement_ros.core.coverage import (
     _evaluate, _lattice_near, build_coverage, check_placement, evaluate_placement,
     verification_grid)
+from sensor_placement_ros.core.errors import InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import (
     angle_window_mask, effective_min_angle, make_model)
@@ -200,7 +202,7 @@ def test_check_placement_equals_the_reference(case, explicit):
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(_cases(), st.integers(0, 9), st.integers(1, 300))
+@given(_cases(), st.integers(1, 9), st.integers(1, 300))
 def test_the_coverage_structure_equals_the_reference(case, probes, chunk):
     # build_coverage + Coverage.pair_valid on every (target, i, j), and coverable_targets
     # (its probe passes and the chunked rest) against the pairs tested one at a time.
@@ -302,3 +304,15 @@ def test_products_that_overflow_make_an_unusable_pair_quietly():
     assert not check.valid and check.verification_worst_uncertainty == math.inf
     assert far.best_pair.tolist() == [[0, 1]]       # the sensor 1e200 m away sees nothing
     assert far.uncertainty.tolist() == [6.25 * 6.25 / 6.0]
+
+
+@pytest.mark.parametrize('probes, chunk', [(-1, 100), (0, 100), ('8', 100), (2.5, 100),
+                                           (None, 100), (True, 100), (8, 0), (8, None)])
+def test_coverable_targets_refuses_what_is_not_a_positive_integer(probes, chunk):
+    # probes=-1 sliced all but the last candidate off as 'nearest' and tried all their
+    # pairs at once: 4.3 GB for 144 targets x 544 candidates; strings, floats and None
+    # raised TypeError or IndexError.
+    structure = build_coverage(make_instance(ROOM, target_spacing_m=1.0,
+                                             candidate_spacing_m=1.0, max_uncertainty=5.0))
+    with pytest.raises(InvalidRequestError, match='must be an integer >= 1'):
+        structure.coverable_targets(probes, chunk)

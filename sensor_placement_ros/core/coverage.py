@@ -113,6 +113,8 @@ class Coverage:
         took 3.3 s for the 11,412 uncoverable targets of a 20,000-target corridor).
 
         """
+        _integer_at_least(probes, 1, 'probes')
+        _integer_at_least(chunk_elements, 1, 'chunk_elements')
         visible = self.visible
         coverable = np.zeros(self.instance.num_targets, dtype=bool)
         counts = visible.sum(axis=1)

@@ -807,15 +807,35 @@ def _visibility_cover(visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     first_cover = np.full(num_targets, -1, dtype=np.int64)
     pending = visible.any(axis=1)
     chosen = []
-    weights = visible.astype(np.int32)
+    gains, retire = _cover_gains(visible, pending)
     while pending.any():
-        gains = pending.astype(np.int32) @ weights
         best = int(np.argmax(gains))
         newly = pending & visible[:, best]
         first_cover[newly] = best
         pending &= ~newly
+        retire(newly)
         chosen.append(best)
     return np.asarray(chosen, dtype=np.int64), first_cover
+
+
+def _cover_gains(sets: np.ndarray, pending: np.ndarray) -> tuple[np.ndarray, Callable]:
+    """
+    Return (gains, retire) for a greedy set cover by the columns of the (T, C) ``sets``.
+
+    ``gains[c]`` counts the ``pending`` targets in set c; ``retire(newly)`` subtracts the
+    targets of the ``newly`` mask once they are covered, from the nonzero entries of their
+    rows only, so a whole cover costs O(nonzeros), not O(T·C) per pick (a dense
+    matrix-vector product each step had taken 5 s at 10,000 × 2,000).
+    """
+    rows, cols = np.nonzero(sets)
+    start = _starts(rows, sets.shape[0])
+    gains = np.bincount(cols[pending[rows]], minlength=sets.shape[1])
+
+    def retire(newly: np.ndarray) -> None:
+        gains[:] -= np.bincount(cols[_ranges(start, np.flatnonzero(newly))],
+                                minlength=sets.shape[1])
+
+    return gains, retire
 
 
 def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None, *,
@@ -848,11 +868,16 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     half_angle = 0.5 * coverage.min_angle_rad
     c1, s1 = _visibility_cover(coverage.visible)
     targets, candidates = instance.targets, instance.candidates
-    # R''(s) of the paper: s sees w within D* and makes the half window with s1(w).
-    guard, _ = pair_is_valid(candidates[s1][:, None, :], candidates[None, :, :],
-                             targets[:, None, :], instance.model, math.inf, half_angle,
-                             instance.max_distance_m, ANGLE_TOLERANCE_RAD)
-    guard &= coverage.visible & (np.arange(instance.num_candidates)[None, :] != s1[:, None])
+    # R''(s) of the paper: s sees w within D* and makes the half window with s1(w); tested
+    # on the visible (target, candidate) entries only.
+    rows, cols = np.nonzero(coverage.visible)
+    other = cols != s1[rows]
+    rows, cols = rows[other], cols[other]
+    valid, _ = pair_is_valid(candidates[s1[rows]], candidates[cols], targets[rows],
+                             instance.model, math.inf, half_angle, instance.max_distance_m,
+                             ANGLE_TOLERANCE_RAD)
+    guard = np.zeros(coverage.visible.shape, dtype=bool)
+    guard[rows[valid], cols[valid]] = True
     placed = _mask(c1, instance.num_candidates)
     pending = ~(guard & placed[None, :]).any(axis=1) if first_stage_free \
         else np.ones(instance.num_targets, dtype=bool)
@@ -860,13 +885,14 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     # |C1| <= H(n1)·OPT and |C2| <= H(n2)·OPT, n the largest set of each system.
     count_factor = _harmonic(int(coverage.visible.sum(axis=0).max())) \
         + _harmonic(int(guard.sum(axis=0).max()))
-    weights = guard.astype(np.int32)
+    gains, retire = _cover_gains(guard, pending)
     while pending.any():
-        gains = pending.astype(np.int32) @ weights
         best = int(np.argmax(gains))
         if gains[best] == 0:  # pragma: no cover - Lemma 3 rules this out
             raise SolverError('two-stage set cover: a target has no half-window partner')
-        pending &= ~guard[:, best]
+        newly = pending & guard[:, best]
+        pending &= ~newly
+        retire(newly)
         if not placed[best]:
             c2.append(best)
         placed[best] = True

@@ -30,7 +30,7 @@ from sensor_placement_ros.core.coverage import build_coverage
 from sensor_placement_ros.core.errors import InfeasibleError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import gdop_uncertainty
-from sensor_placement_ros.core.placement import solve
+from sensor_placement_ros.core.placement import greedy, solve
 from sensor_placement_ros.core.placement.constant_factor import (
     _nearest_center, _removal_limit, constant_factor_placement, factors, place_sensors,
     select_centers)
@@ -338,3 +338,20 @@ def test_the_capped_floor_radius_can_reach_2_sqrt2_times_the_papers_radius():
         [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]], 1e6)
     assert placement.center_radii_m.tolist() == [1.0]
     assert placement.disk_radii_m[0] == pytest.approx(2.0 * np.sqrt(2.0))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from([np.int16, np.int32, np.int64]), st.integers(1, 40),
+       st.integers(0, 300), st.integers(0, 2 ** 32 - 1))
+def test_csr_starts_of_sorted_targets(dtype, num_targets, size, seed):
+    targets = np.sort(np.random.default_rng(seed).integers(0, num_targets, size)).astype(dtype)
+    expected = np.concatenate([[0], np.cumsum(np.bincount(targets, minlength=num_targets))])
+    starts = greedy._starts(targets, num_targets)
+    assert starts.dtype == np.int64
+    np.testing.assert_array_equal(starts, expected)
+
+
+def test_csr_starts_at_the_int16_limit():
+    targets = np.array([0, 0, 32766, 32766], dtype=np.int16)
+    starts = greedy._starts(targets, 32767)
+    assert starts[0] == 0 and starts[1] == 2 and starts[32766] == 2 and starts[32767] == 4

@@ -621,8 +621,16 @@ def _weighted_search(engine: _Engine, solution: _Solution, deadline: float,
 
 
 def _starts(sorted_targets: np.ndarray, num_targets: int) -> np.ndarray:
-    per_target = np.bincount(sorted_targets, minlength=num_targets)
-    return np.concatenate([[0], np.cumsum(per_target)]).astype(np.int64)
+    """
+    Return the (num_targets + 1,) CSR starts of an ascending array of target indices.
+
+    A binary search per target, in the array's own type: a bincount had widened the table's
+    int16 targets to int64 first (360 MB and some 0.2-0.4 s for 45 million pairs).
+    """
+    bounds = np.arange(num_targets + 1, dtype=np.int64)
+    if sorted_targets.dtype != np.int64 and num_targets <= np.iinfo(sorted_targets.dtype).max:
+        bounds = bounds.astype(sorted_targets.dtype)
+    return np.searchsorted(sorted_targets, bounds).astype(np.int64)
 
 
 def _mask(indices: np.ndarray, size: int) -> np.ndarray:

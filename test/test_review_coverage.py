@@ -32,8 +32,8 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 from sensor_placement_ros.core.coverage import (
-    _evaluate, _lattice_near, build_coverage, check_placement, evaluate_placement,
-    verification_grid)
+    _evaluate, _lattice_near, _PairRule, build_coverage, check_placement, evaluate_placement,
+    Evaluation, verification_grid)
 from sensor_placement_ros.core.errors import InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import (
@@ -316,3 +316,56 @@ def test_coverable_targets_refuses_what_is_not_a_positive_integer(probes, chunk)
                                              candidate_spacing_m=1.0, max_uncertainty=5.0))
     with pytest.raises(InvalidRequestError, match='must be an integer >= 1'):
         structure.coverable_targets(probes, chunk)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2 ** 32 - 1), st.integers(10, 40), st.sampled_from([2, 5, 16]),
+       st.sampled_from([1.0, 1.0001, 1.01, 1.2, 3.0]), st.booleans())
+def test_the_range_model_with_many_sensors_equals_the_reference(
+        seed, count, width, u_star, lattice):
+    # The range model's columns are chosen by direction, with a bound from the best partner
+    # of each sensor left out; on a half-metre lattice many pairs are exact right angles
+    # and tie, which the bound must not close early.
+    rng = np.random.default_rng(seed)
+    settings_ = {'max_uncertainty': u_star}
+    if rng.random() < 0.5:
+        settings_['min_angle_rad'] = float(rng.uniform(0.0, 1.5))
+    if rng.random() < 0.5:
+        settings_['max_distance_m'] = float(rng.uniform(0.5, 4.0))
+    instance = make_instance(ROOM, OBSTACLES, target_spacing_m=0.8, candidate_spacing_m=1.0,
+                             model='range', **settings_)
+    sensors = rng.uniform([-0.2, -0.2], [4.2, 3.2], size=(count, 2))
+    if lattice:
+        sensors = np.round(sensors * 2.0) / 2.0
+    points = np.vstack([instance.targets,
+                        np.round(rng.uniform([0.0, 0.0], [4.0, 3.0], (8, 2)) * 4.0) / 4.0])
+    capped, loose = _evaluate(instance, sensors, points, 50, width, None, True)
+    _assert_same(capped, _reference(instance, sensors, points))
+    _assert_same(loose, _reference(instance, sensors, points, uncapped=True))
+
+
+def test_the_range_model_tries_the_pairs_near_perpendicular_not_all_of_them(monkeypatch):
+    # U = 1/|sin| >= 1 was the range model's only bound, which closes no point: every point
+    # went on to all pairs of the sensors it sees (2,000 points x 800 sensors: 25 s, a
+    # 23,444-point verification grid with 200 sensors: 43 s; now 0.9 s and 2.5 s).
+    rng = np.random.default_rng(4)
+    instance = make_instance(ROOM, target_spacing_m=0.5, candidate_spacing_m=1.0,
+                             model='range', max_uncertainty=2.0)
+    sensors = rng.uniform([0.0, 0.0], [4.0, 3.0], size=(150, 2))
+    tried = []
+    best = _PairRule.best
+
+    def counted(self, sensors, chunk, seen, width, uncapped=False):
+        tried.append(len(chunk) * width * (width - 1) // 2)
+        return best(self, sensors, chunk, seen, width, uncapped)
+
+    monkeypatch.setattr(_PairRule, 'best', counted)
+    evaluation = evaluate_placement(instance, sensors)
+    monkeypatch.undo()
+    assert evaluation.covered.all()
+    every = instance.num_targets * 150 * 149 // 2
+    assert sum(tried) < every / 10, (sum(tried), every)
+    some = rng.choice(instance.num_targets, 10, replace=False)
+    _assert_same(Evaluation(instance.targets[some], evaluation.uncertainty[some],
+                            evaluation.best_pair[some]),
+                 _reference(instance, sensors, instance.targets[some]))

@@ -275,8 +275,10 @@ def evaluate_placement(instance: Instance, sensors: np.ndarray,
     the pairs among the nearest ``max_sensors_per_point`` sensors a point sees are tried
     first, and a point that sees more sensors is tried again with twice as many until
     no pair with a farther sensor can do as well (for the camera GDOP, U ≥ d_a·d_b ≥ the
-    nearest distance times the nearest left-out one; for the range model U ≥ 1; a user model
-    goes on to every sensor the point sees) or, for a point still without a valid pair, be
+    nearest distance times the nearest left-out one; for the range model, whose U depends on
+    directions alone, the sensors tried are those whose best partner is nearest to
+    perpendicular, and U ≥ 1/|sin| of a left-out one's best partner; a user model goes on to
+    every sensor the point sees) or, for a point still without a valid pair, be
     valid at all under U*.  Equal U resolve to the pair (i, j), i < j, that comes first in
     sensor index order, as in :meth:`~.deployment.Deployment.assign`.  ``headings_rad``
     (one per sensor, NaN = omnidirectional) restricts what each sees to the instance's field
@@ -316,7 +318,8 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
     pending = np.arange(count)
     # No point needs more columns than the most any point sees (then every seen sensor is
     # among them and the result is exact).
-    width = min(len(sensors), int(max_sensors_per_point), max(2, int(seen_count.max())))
+    width = pairs.width(min(len(sensors), int(max_sensors_per_point),
+                            max(2, int(seen_count.max()))), len(sensors))
     while len(pending):
         # Each pair array holds a quarter of chunk_elements, and so does the points x
         # sensors distance array of the nearest-sensor search.
@@ -336,7 +339,7 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
             open_ |= more & (results[1].value[pending] >= bound)
         pending = pending[open_]
         if len(pending):
-            width = min(2 * width, int(seen_count[pending].max()))
+            width = pairs.width(min(2 * width, int(seen_count[pending].max())), len(sensors))
     return _evaluations(points, results, uncapped)
 
 
@@ -401,6 +404,14 @@ class _PairRule:
         function = instance.model.function
         self.gdop = function is gdop_uncertainty
         self.builtin = self.gdop or function is range_uncertainty
+        self.widest = function is range_uncertainty     # columns by direction, not distance
+
+    def width(self, width: int, sensors: int) -> int:
+        """Return the columns to try: ``width``, or all sensors where that costs as much."""
+        # (The range model's first pass rarely settles a point: a pair with a sensor left out
+        # can be as near to perpendicular.  Up to twice as many sensors, all pairs at once
+        # cost less than a pass and the next.)
+        return sensors if self.widest and sensors <= 2 * width else width
 
     def best(self, sensors: np.ndarray, chunk: np.ndarray, seen: np.ndarray, width: int,
              uncapped: bool = False) -> tuple[list, np.ndarray]:
@@ -408,9 +419,10 @@ class _PairRule:
         Return ([(best U, its pair)], a lower bound on U of pairs left out) per point.
 
         The list holds the result under every threshold and, with ``uncapped``, a second
-        one without U*.  Only pairs among the ``width`` nearest sensors each point sees are
-        tried, in sensor index order (so that the first of equal U is the smallest (i, j));
-        the bound is inf where no seen sensor was left out.
+        one without U*.  Only pairs among the ``width`` nearest sensors each point sees (for
+        the range model: see :func:`_widest_columns`) are tried, in sensor index order (so
+        that the first of equal U is the smallest (i, j)); the bound is inf where no seen
+        sensor was left out.
 
         """
         instance = self.instance
@@ -418,7 +430,9 @@ class _PairRule:
         # The x and y components apart (contiguous), the same arithmetic as on (.., 2) rows.
         sensor_x, sensor_y = sensors[:, 0].copy(), sensors[:, 1].copy()
         point_x, point_y = chunk[:, 0, None], chunk[:, 1, None]
-        if width < len(sensors):
+        if width < len(sensors) and self.widest:
+            nearest, bound = _widest_columns(sensor_x - point_x, sensor_y - point_y, seen, width)
+        elif width < len(sensors):
             distance = sensor_x - point_x
             np.hypot(distance, sensor_y - point_y, out=distance)
             distance[~seen] = np.inf
@@ -431,8 +445,8 @@ class _PairRule:
                 bound = np.full(count, np.inf)  # U = d_a d_b / sin ≥ d_a d_b
                 with np.errstate(over='ignore'):
                     bound[left] = distance[left].min(axis=1) * left_out[left] * (1.0 - 1e-12)
-            else:  # 1/sin ≥ 1
-                bound = np.where(left, (1.0 - 1e-12) if self.builtin else -np.inf, np.inf)
+            else:       # a user's U: no bound
+                bound = np.where(left, -np.inf, np.inf)
         else:
             nearest = np.broadcast_to(np.arange(width), (count, width))
             bound = np.full(count, np.inf)
@@ -495,6 +509,59 @@ class _PairRule:
         if uncapped and same:
             found.append(found[0])
         return found, bound
+
+
+def _widest_columns(offset_x: np.ndarray, offset_y: np.ndarray, seen: np.ndarray,
+                    width: int) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Return the range model's (columns, bound) for points x sensors offsets [m].
+
+    U = 1/|sin| depends on the rays' directions alone, so the nearest sensors say nothing
+    about it: the columns are the ``width`` sensors (by index) whose best partner among the
+    seen ones is nearest to perpendicular, and the bound is 1/|sin| of the best pair of a
+    sensor left out, less 1e-12 in |sin| and relative (far beyond the rounding of the
+    directions and of U), inf where no seen sensor was left out.
+
+    """
+    usable = seen & ((offset_x != 0.0) | (offset_y != 0.0))
+    direction = np.mod(np.arctan2(offset_y, offset_x), np.pi)    # [0, π]
+    sine = _widest_sines(direction, usable)
+    order = np.argpartition(-sine, width, axis=1)
+    columns = np.sort(order[:, :width], axis=1)
+    left = np.take_along_axis(sine, order[:, width:width + 1], axis=1)[:, 0]
+    bound = np.full(len(left), np.inf)
+    out = np.isfinite(left)     # a seen sensor was left out
+    bound[out] = (1.0 - 1e-12) / np.minimum(1.0, np.maximum(left[out], 0.0) + 1e-12)
+    return columns, bound
+
+
+def _widest_sines(direction: np.ndarray, usable: np.ndarray) -> np.ndarray:
+    """
+    Return, per point and sensor, max |sin| with another usable sensor (-inf: unusable).
+
+    ``direction`` holds the rays' directions mod π [rad].  Every direction d sits on the
+    line [0, 2π] twice (d, d + π), so the one nearest to d_k + π/2 mod π is the nearer of
+    the two that enclose d_k + π/2 there (d_k below it and d_k + π above it are among
+    them): one sort of each point's directions and queries, O(S log S) per point instead
+    of the S^2 pairs.
+
+    """
+    count, sensors = direction.shape
+    keys = np.where(usable, direction, np.inf)
+    line = np.sort(np.concatenate([keys, keys + np.pi], axis=1), axis=1)
+    order = np.argsort(np.concatenate([line, keys + 0.5 * np.pi], axis=1), axis=1,
+                       kind='stable')
+    # A query's place in ``line``: how many directions are sorted before it (equal ones too).
+    before = np.cumsum(order < 2 * sensors, axis=1)
+    row, position = np.nonzero(order >= 2 * sensors)
+    sensor = order[row, position] - 2 * sensors
+    keep = usable[row, sensor]
+    row, sensor, above = row[keep], sensor[keep], before[row[keep], position[keep]]
+    own = direction[row, sensor]
+    sine = np.full((count, sensors), -np.inf)
+    sine[row, sensor] = np.maximum(np.abs(np.sin(line[row, above] - own)),
+                                   np.abs(np.sin(line[row, above - 1] - own)))
+    return sine
 
 
 def assign(instance: Instance, sensors: np.ndarray, point: np.ndarray,

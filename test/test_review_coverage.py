@@ -369,3 +369,21 @@ def test_the_range_model_tries_the_pairs_near_perpendicular_not_all_of_them(monk
     _assert_same(Evaluation(instance.targets[some], evaluation.uncertainty[some],
                             evaluation.best_pair[some]),
                  _reference(instance, sensors, instance.targets[some]))
+
+
+@pytest.mark.parametrize('offset', [2.22507386e-311, 1e-170, 3e-160])
+def test_targets_closer_than_geos_can_square_get_a_grid_at_their_scale(offset):
+    # GEOS's distance of two targets 2.2e-311 m apart is 0 (its squares underflow): the
+    # planning spacing was 0 and verification_grid raised ZeroDivisionError (found by
+    # test_greedy's hypothesis search, which then failed on every run), with 'invalid value'
+    # RuntimeWarnings on the way.  Squared spacings that underflow count the discs' cells.
+    targets = [[0.0, 0.0], [0.0, offset]]
+    instance = make_instance([[0, 0], [1, 0], [1, 1], [0, 1]], targets=targets,
+                             candidates=[[0, 1], [1, 0]], max_uncertainty=1.0)
+    with np.errstate(divide='raise', over='raise', invalid='raise'):
+        grid = verification_grid(instance)
+        check = check_placement(instance, instance.candidates)
+    assert grid.planning_spacing_m == 2.0 * offset      # twice their median nearest distance
+    assert grid.spacing_m == grid.planning_spacing_m / 4 and not grid.coarsened
+    assert 2 < len(grid.points) < 1000
+    assert check.verification_points == len(grid.points)

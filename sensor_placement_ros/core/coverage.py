@@ -28,6 +28,7 @@ verification grid several times finer than the planning grid.
 
 from dataclasses import dataclass, field
 import math
+import sys
 from typing import Any, Optional
 
 import numpy as np
@@ -686,7 +687,13 @@ def verification_grid(instance: Instance, factor: int = 4,
         levels.append((k, mine))
         kept_areas.append(min(box.area, float(np.sum(np.pi * reach[mine] ** 2))))
     fine = planning / factor
-    needed = sum(area / (fine * 2.0 ** k) ** 2 for (k, _), area in zip(levels, kept_areas))
+    needed = 0.0
+    for (k, mine), area in zip(levels, kept_areas):
+        unit = fine * 2.0 ** k
+        if unit * unit >= sys.float_info.min:
+            needed += area / unit ** 2
+        else:   # a spacing whose square underflows (targets 1e-154 m apart): the discs' cells
+            needed += float(np.sum(np.pi * (reach[mine] / unit) ** 2))
     spacing = fine * max(1.0, math.sqrt(needed / max_points))
     points = np.vstack([_lattice_near(targets[mine], reach[mine], spacing * 2.0 ** k, low)
                         for k, mine in levels])
@@ -792,13 +799,20 @@ def verification_points(instance: Instance, factor: int = 4,
 
 
 def _nearest_distances(points: np.ndarray) -> np.ndarray:
-    """Return each of distinct points' distance to its nearest other one [m] (inf if alone)."""
+    """
+    Return each of distinct points' distance to its nearest other one [m] (inf if alone).
+
+    The distance is numpy's hypot: GEOS's underflows to 0 for points less than about 1e-162 m
+    apart (it squares the offsets), and the nearest ones it finds then are every point at
+    that 0, all of which it returns (a little above it, nearest within its rounding).
+
+    """
     nearest = np.full(len(points), np.inf)
     if len(points) >= 2:
         geometries = shapely.points(points)
-        pairs, distance = shapely.STRtree(geometries).query_nearest(
-            geometries, exclusive=True, return_distance=True)
-        np.minimum.at(nearest, pairs[0], distance)
+        pairs = shapely.STRtree(geometries).query_nearest(geometries, exclusive=True)
+        offset = points[pairs[1]] - points[pairs[0]]
+        np.minimum.at(nearest, pairs[0], np.hypot(offset[:, 0], offset[:, 1]))
     return nearest
 
 

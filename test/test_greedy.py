@@ -244,8 +244,6 @@ def test_sparse_validity_answers_as_the_dense_one(instance, seed):
     num_t, num_c = table.num_targets, table.num_candidates
     first, second = rng.integers(0, num_c, 12), rng.integers(0, num_c, 12)
     assert np.array_equal(sparse.pair_targets(first, second), dense.pair_targets(first, second))
-    mask = rng.random(num_t) < 0.5
-    assert np.array_equal(sparse.pair_counts(mask), dense.pair_counts(mask))
     for candidate in range(num_c):
         rows = engine.reach[engine.reach_start[candidate]:engine.reach_start[candidate + 1]]
         by_dense = np.zeros((num_t, num_c), engine.count_type)
@@ -317,8 +315,8 @@ def test_a_narrow_table_answers_as_an_int64_one(monkeypatch):
     expected = np.zeros((num_c, num_c), dtype=np.int64)
     in_mask = mask[wide.target]
     np.add.at(expected, (wide.first[in_mask], wide.second[in_mask]), 1)
-    assert np.array_equal(greedy._SparseValidity(narrow).pair_counts(mask),
-                          expected + expected.T)
+    counts = np.bincount(narrow.pair_keys(mask), minlength=num_c * num_c)
+    assert np.array_equal(counts.reshape(num_c, num_c), expected)
     monkeypatch.setattr(greedy, 'DENSE_LIMIT_BYTES', 0)
     solutions = []
     for table in (narrow, wide):

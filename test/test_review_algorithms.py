@@ -19,6 +19,7 @@ Each test here failed on the code before the commit that fixed what it checks, o
 guarantee against the exact solver on tiny instances.
 """
 
+import sys
 import tracemalloc
 
 from hypothesis import assume, event, given, HealthCheck, settings
@@ -355,3 +356,29 @@ def test_csr_starts_at_the_int16_limit():
     targets = np.array([0, 0, 32766, 32766], dtype=np.int16)
     starts = greedy._starts(targets, 32767)
     assert starts[0] == 0 and starts[1] == 2 and starts[32766] == 2 and starts[32767] == 4
+
+
+def test_the_greedy_step_looks_at_the_pairs_that_cover_targets_not_at_all_c_squared(
+        monkeypatch):
+    # Each greedy step had built, partitioned and updated a C x C bound: at 4,000 x 5,000
+    # (D* 0.1 m) 44 of the greedy's 48 s.  A pair covering no pending target alone can never
+    # beat two single moves, so only the pairs of the table are ranked now.
+    rng = np.random.default_rng(7)
+    candidates = rng.uniform(0.5, 9.5, (600, 2))
+    targets = rng.uniform(1.0, 9.0, (60, 2))
+    instance = make_instance(SQUARE, (), targets=targets, candidates=candidates,
+                             model='constrained', min_angle_rad=0.6, max_distance_m=1.5)
+    table = build_pair_table(build_coverage(instance))
+    assert table.num_pairs < 600 * 600 / 4
+    sizes = []
+    partition = np.argpartition
+
+    def recording(array, *args, **kwargs):
+        if sys._getframe(1).f_code.co_name == '_best_move':
+            sizes.append(np.size(array))
+        return partition(array, *args, **kwargs)
+
+    monkeypatch.setattr(np, 'argpartition', recording)
+    result = solve_greedy(instance, local_search=False)
+    assert result.check.valid
+    assert sizes and max(sizes) <= table.num_pairs

@@ -139,6 +139,11 @@ class PairTable:
         """Return the indices of the pairs whose both candidates are ``selected``."""
         return np.flatnonzero(selected[self.first] & selected[self.second])
 
+    def pair_keys(self, targets: np.ndarray) -> np.ndarray:
+        """Return first·C + second (int64) of every pair of the ``targets`` mask."""
+        pairs = self.pairs_of(np.flatnonzero(targets))
+        return _flat_index(self.first[pairs], self.second[pairs], self.num_candidates)
+
 
 def _index_type(count: int) -> type:
     """Return the narrowest signed integer type holding the indices 0, ..., count − 1."""
@@ -325,11 +330,6 @@ class _DenseValidity:
         else:
             partners[rows] -= block
 
-    def pair_counts(self, targets: np.ndarray) -> np.ndarray:
-        """Return (C, C): for how many of the ``targets`` mask the pair (i, j) is valid."""
-        dtype = np.uint16 if len(targets) < 2 ** 16 else np.int64
-        return self.valid[targets].view(np.uint8).sum(axis=0, dtype=dtype).astype(np.int64)
-
     def pair_targets(self, first: np.ndarray, second: np.ndarray) -> np.ndarray:
         """Return (K, T): is the pair (first[k], second[k]) valid for target t."""
         return self.valid[:, first, second].T
@@ -361,15 +361,6 @@ class _SparseValidity:
         """Add ``step`` to ``partners[t, j]`` for every valid pair (candidate, j) of t."""
         span = slice(self.start[candidate], self.start[candidate + 1])
         partners[self.target[span], self.partner[span]] += step  # (t, j) are distinct
-
-    def pair_counts(self, targets: np.ndarray) -> np.ndarray:
-        """Return (C, C): for how many of the ``targets`` mask the pair (i, j) is valid."""
-        table = self.table
-        num_c = table.num_candidates
-        pairs = table.pairs_of(np.flatnonzero(targets))
-        counts = np.bincount(_flat_index(table.first[pairs], table.second[pairs], num_c),
-                             minlength=num_c * num_c).reshape(num_c, num_c)
-        return counts + counts.T
 
     def pair_targets(self, first: np.ndarray, second: np.ndarray) -> np.ndarray:
         """Return (K, T): is the pair (first[k], second[k]) valid for target t."""
@@ -482,57 +473,66 @@ class _Engine:
         A move adds one sensor (cost 1) or two (cost 2); the move with the most newly covered
         targets per new sensor wins, ties going to the single sensor.  A pair's gain is
         bounded by what it covers alone plus what each of its sensors completes with the
-        placed ones; the most promising pairs by that bound get their exact gain.
+        placed ones; the most promising pairs by that bound get their exact gain.  A pair
+        that covers no pending target alone gains at most what its two sensors gain singly,
+        never more than twice the best single move, so only the pairs that do are looked at:
+        the work of a step follows those pairs, not C² (at 4,000 × 5,000 the C² bound, its
+        partition and the count's update had taken 44 of the greedy's 48 s).
 
         """
         solution = solution.copy()
         pending = np.zeros(self.table.num_targets, dtype=bool)
         pending[targets] = True
         pending &= self.uncovered(solution)
+        if not pending.any():
+            return solution
         closed = solution.selected.copy()
-        # pair_count[i, j]: pending targets that the pair (i, j) covers on its own.
-        pair_count = self.validity.pair_counts(pending) if pending.any() else None
+        # pair_count[i·C + j], i < j: pending targets that the pair (i, j) covers on its own;
+        # live: the pairs (keys) that may still have a count and two open candidates.
+        num_c = self.table.num_candidates
+        pair_count = np.bincount(self.table.pair_keys(pending), minlength=num_c * num_c)
+        live = np.flatnonzero(pair_count)
         while pending.any():
-            for candidate in self._best_move(solution, pending, closed, pair_count):
+            move, live = self._best_move(solution, pending, closed, pair_count, live)
+            for candidate in move:
                 self.add(solution, candidate)
                 closed[candidate] = True
             newly = pending & (solution.pairs > 0)
             pending &= ~newly
             if newly.any() and pending.any():
-                pair_count -= self.validity.pair_counts(newly)
+                np.subtract.at(pair_count, self.table.pair_keys(newly), 1)
             if report is not None:
                 report(lambda: f'fast mode: greedy cover of {solution.size} sensors, '
                                f'{int(pending.sum()):,} targets to go')
         return solution
 
     def _best_move(self, solution: _Solution, pending: np.ndarray, closed: np.ndarray,
-                   pair_count: np.ndarray) -> tuple:
+                   pair_count: np.ndarray, live: np.ndarray) -> tuple:
+        """Return (the sensors of the best move, the pairs still live) (see :meth:`greedy`)."""
         num_c = len(closed)
         gain = np.count_nonzero(solution.partners[pending] > 0, axis=0).astype(float)
         gain[closed] = -1.0
         best_single = int(np.argmax(gain))
         single_score = float(gain[best_single])
-        if (~closed).sum() >= 2:
-            bound = pair_count + gain[:, None] + gain[None, :]
-            bound[closed, :] = -np.inf
-            bound[:, closed] = -np.inf
-            np.fill_diagonal(bound, -np.inf)
+        first, second = np.divmod(live, num_c)
+        keep = (pair_count[live] > 0) & ~closed[first] & ~closed[second]
+        live, first, second = live[keep], first[keep], second[keep]
+        if live.size:
+            bound = pair_count[live] + gain[first] + gain[second]
             if bound.max() > 2.0 * single_score:
-                flat = bound.ravel()
-                top = min(_TOP_PAIRS, len(flat))
-                best = np.argpartition(-flat, top - 1)[:top]
-                best = best[np.isfinite(flat[best])]
-                pair_i, pair_j = best // num_c, best % num_c
+                top = min(_TOP_PAIRS, len(bound))
+                best = np.argpartition(-bound, top - 1)[:top]
+                pair_i, pair_j = first[best], second[best]
                 covered = (self.validity.pair_targets(pair_i, pair_j)
                            | (solution.partners[:, pair_i] > 0).T
                            | (solution.partners[:, pair_j] > 0).T)
                 exact = np.count_nonzero(covered & pending[None, :], axis=1).astype(float)
                 winner = int(np.argmax(exact))
                 if exact[winner] > 2.0 * single_score:
-                    return int(pair_i[winner]), int(pair_j[winner])
+                    return (int(pair_i[winner]), int(pair_j[winner])), live
         if single_score <= 0.0:  # pragma: no cover - a pending target always has a pair
             raise SolverError('greedy found no move although targets remain coverable')
-        return (best_single,)
+        return (best_single,), live
 
     # -- pruning --------------------------------------------------------------------------
     def prune(self, solution: _Solution) -> _Solution:

@@ -387,3 +387,20 @@ def test_targets_closer_than_geos_can_square_get_a_grid_at_their_scale(offset):
     assert grid.spacing_m == grid.planning_spacing_m / 4 and not grid.coarsened
     assert 2 < len(grid.points) < 1000
     assert check.verification_points == len(grid.points)
+
+
+@pytest.mark.parametrize('targets, side', [
+    ([[0.0, 0.0], [0.0, 1e-12], [1e7, 1e7]], 1e7),
+    ([[0.0, 0.0], [0.0, 1e-311], [0.5, 0.5]], 1.0)])
+def test_a_lattice_too_fine_for_its_extent_is_coarsened_and_says_so(targets, side):
+    # Cells numbered from one origin 2.8e7 m away at 5e-13 m: 5.6e19 > 2^63, the casts to
+    # int64 wrapped ('invalid value encountered in cast') and the grid claimed 5e-13 m round
+    # the pair it had no point of; a spacing ratio past 1e308 overflowed in the levels.
+    instance = make_instance([[0, 0], [side, 0], [side, side], [0, side]], targets=targets,
+                             candidates=[[0, side], [side, 0]], max_uncertainty=1e20)
+    with np.errstate(divide='raise', over='raise', invalid='raise'):
+        grid = verification_grid(instance)
+        check_placement(instance, instance.candidates)
+    assert grid.coarsened and grid.spacing_m > grid.planning_spacing_m / 4
+    assert grid.spacing_m >= 2.0 * side * 2.0 ** -50
+    assert 0 < len(grid.points) <= 200_000

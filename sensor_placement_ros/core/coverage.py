@@ -642,7 +642,10 @@ def verification_grid(instance: Instance, factor: int = 4,
     finer than its own spacing, so that it costs the point limit little.  The point count
     so estimated (the area kept at each spacing, at most the sum of those discs) is at most
     ``max_points``: when that makes the grid coarser than h / ``factor`` (``spacing_m``,
-    the spacing round the dense targets) the result says so (``coarsened``).
+    the spacing round the dense targets) the result says so (``coarsened``), as it does
+    when that spacing would be below 2^-50 of the extent of the region sampled (targets
+    1e-12 m apart and one 10,000 km away), where the lattice's cell indices would no
+    longer be exact.
 
     """
     _integer_at_least(factor, 1, 'the verification factor')
@@ -674,7 +677,8 @@ def verification_grid(instance: Instance, factor: int = 4,
     own = np.where(np.isfinite(nearest), nearest, planning)
     scale = np.maximum(planning, own)
     reach = NEAR_TARGET_SPACINGS * scale
-    level = np.maximum(0, np.floor(np.log2(scale / planning)) - SPARSE_LEVEL_OFFSET)
+    with np.errstate(over='ignore'):   # (a ratio past 1e308: capped at 2^1000)
+        level = np.maximum(0, np.floor(np.log2(scale / planning)) - SPARSE_LEVEL_OFFSET)
     level = np.minimum(level, 1000).astype(np.int64)
     low = (targets - reach[:, None]).min(axis=0)
     levels, kept_areas = [], []
@@ -695,8 +699,13 @@ def verification_grid(instance: Instance, factor: int = 4,
         else:   # a spacing whose square underflows (targets 1e-154 m apart): the discs' cells
             needed += float(np.sum(np.pi * (reach[mine] / unit) ** 2))
     spacing = fine * max(1.0, math.sqrt(needed / max_points))
-    points = np.vstack([_lattice_near(targets[mine], reach[mine], spacing * 2.0 ** k, low)
+    # The cells are numbered from one origin: at most 2^50 across, so that the indices (and
+    # the points, origin + index x spacing) stay exact.
+    finest = float(np.max((targets + reach[:, None]).max(axis=0) - low)) * 2.0 ** -50
+    points = np.vstack([_lattice_near(targets[mine], reach[mine],
+                                      max(spacing * 2.0 ** k, finest), low)
                         for k, mine in levels])
+    spacing = max(spacing, finest)
     if len(levels) > 1:
         points = unique_rows(points)
     points = points[workspace.contains(points)]

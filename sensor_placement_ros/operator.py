@@ -40,7 +40,8 @@ stops with 0).
 time, the solver's progress) goes to stderr line by line unless ``--quiet``, Ctrl-C (SIGTERM,
 SIGHUP unless ignored as under nohup) cancels the goal (the node stops the solve and deploys
 nothing) and the result is printed as compute's response is; a canceled goal exits 1 with
-RESULT_CANCELED.  A goal the node takes only after ``--timeout`` is canceled when it does
+RESULT_CANCELED, and so does any goal the server did not end SUCCEEDED, whatever its result
+says.  A goal the node takes only after ``--timeout`` is canceled when it does
 (exit 3).  ROS arguments
 after ``--ros-args`` apply (``-r __ns:=/floor1`` as ``--namespace floor1``, remaps, ...).
 ``compute`` waits three times the solver time limit plus 60 s for the answer: ``--time-limit``,
@@ -410,7 +411,6 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
 def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
                timeout_s: float, answer_timeout: float, on_feedback: Any) -> int:
     """Send the goal of plan, wait for its result; cancel it on Ctrl-C or a timeout."""
-    from sensor_placement_interfaces.action import PlanPlacement
     goal = _Goal(operator, client.send_goal_async(goal_message, feedback_callback=on_feedback),
                  client, name)
     try:
@@ -447,7 +447,44 @@ def _plan_goal(operator: _Operator, client: Any, goal_message: Any, name: str,
                 _say(f'plan_placement: Ctrl-C again before the node took the goal; '
                      f'{_NOT_CANCELED}')
             return EXIT_FAILED
-    return _report(PlanPlacement, 'plan_placement', goal.result.result().result)
+    return _report_goal(goal.result.result())
+
+
+def _report_goal(response: Any) -> int:
+    """
+    Print a goal's result; exit 0 only when the goal SUCCEEDED and its result says success.
+
+    The goal's status is the action server's verdict, so a goal it ABORTED or CANCELED fails
+    whatever its result holds: placement_node's own have a failed result with its RESULT_*
+    and message, which the stderr line gives as ``compute`` gives a refusal; for a result
+    that says success, or has no message (rclpy aborts a goal whose execute callback raised
+    with an empty result, whose ``result`` 0 reads RESULT_OPTIMAL), the line names the status.
+    """
+    from action_msgs.msg import GoalStatus
+    from sensor_placement_interfaces.action import PlanPlacement
+    from sensor_placement_ros.conversions import result_name
+    result = response.result
+    if response.status == GoalStatus.STATUS_SUCCEEDED or (not result.success and
+                                                          result.message):
+        return _report(PlanPlacement, 'plan_placement', result)
+    _print_response(result)
+    status = _status_name(response.status)
+    if result.success:
+        _say(f'plan_placement failed: the goal ended {status}, though its result says '
+             f'success: {result_name(PlanPlacement, result.result)}: {result.message}')
+    else:
+        _say(f'plan_placement failed: the goal ended {status} with an empty result (the '
+             f'action server failed?)')
+    return EXIT_FAILED
+
+
+def _status_name(status: int) -> str:
+    """Return a GoalStatus value's name: ABORTED, CANCELED, ... (``status N`` if unknown)."""
+    from action_msgs.msg import GoalStatus
+    for name in dir(GoalStatus):
+        if name.startswith('STATUS_') and getattr(GoalStatus, name) == status:
+            return name[len('STATUS_'):]
+    return f'status {status}'
 
 
 _REJECTED = 'plan_placement failed: the goal was rejected'
@@ -518,7 +555,7 @@ def _cancel_outcome(result: Any) -> str:
         return 'the cancel came too late: the goal succeeded'
     if status == GoalStatus.STATUS_ABORTED:
         return 'the goal was aborted'
-    return f'the goal ended with status {status}'
+    return f'the goal ended {_status_name(status)}'
 
 
 def _localize(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> int:

@@ -22,14 +22,16 @@ dash-separated tag whose words are:
 * ``late``: the answer to the goal request comes ``--late`` seconds late (default 2.5);
 * ``reject``: the goal is rejected, else accepted;
 * ``never``: the goal request is never answered;
-* ``stubborn``: a cancel is accepted but the goal runs on.
+* ``stubborn``: a cancel is accepted but the goal runs on;
+* ``abort``: the goal ends ABORTED, its result saying success (a server not placement_node);
+* ``raise``: the execute callback raises, so that rclpy aborts the goal with an empty result.
 
 An accepted goal runs ``--run`` seconds (default 3) and succeeds (a real node would have
 deployed its network), unless a cancel stops it.  The server prints one line per event,
 ending in the goal's tag, so that a test can await it: ``plan server: ready``, ``goal request
 received: TAG``, ``goal accepted: TAG`` / ``goal rejected: TAG``, ``goal executing: TAG``
 (the acceptance has been sent), ``cancel request received: TAG``, ``outcome: canceled: TAG`` /
-``outcome: succeeded: TAG``.
+``outcome: succeeded: TAG`` / ``outcome: aborted: TAG`` / ``outcome: raised: TAG``.
 
 """
 
@@ -98,10 +100,17 @@ def main() -> None:
                 result.message = 'canceled'
                 return result
             time.sleep(0.02)
-        handle.succeed()
-        say(f'outcome: succeeded: {tag}')
+        if 'raise' in tag.split('-'):
+            say(f'outcome: raised: {tag}')
+            raise RuntimeError('the execute callback failed')
         result.success = True
         result.message = 'deployed'
+        if 'abort' in tag.split('-'):
+            handle.abort()
+            say(f'outcome: aborted: {tag}')
+            return result
+        handle.succeed()
+        say(f'outcome: succeeded: {tag}')
         return result
 
     # Goals blocked in on_goal ('never', 'late') hold a thread each.

@@ -567,6 +567,29 @@ def test_plan_cancels_its_goal_when_its_output_pipe_is_gone(plan_server, instanc
     assert outcome(plan_server, 'piped') == 'canceled'
 
 
+def test_plan_fails_when_the_server_aborts_the_goal_whatever_its_result_says(plan_server,
+                                                                             instance_file):
+    # Only the result message decided: a goal that the server ABORTED with a result saying
+    # success exited 0, and one whose execute callback raised (rclpy aborts it with an empty
+    # result, whose result 0 reads RESULT_OPTIMAL) said 'plan_placement failed:
+    # RESULT_OPTIMAL: ' and nothing more.
+    aborted = start_plan(instance_file, 'abort')
+    raised = start_plan(instance_file, 'raise')
+    with killed_at_the_end(aborted, raised):
+        out, err = aborted.communicate(timeout=60.0)
+        out_raised, err_raised = raised.communicate(timeout=60.0)
+    assert outcome(plan_server, 'abort') == 'aborted'
+    assert (aborted.returncode, err) == (1, 'plan_placement failed: the goal ended ABORTED, '
+                                            'though its result says success: RESULT_OPTIMAL: '
+                                            'deployed\n')
+    assert documents(out)[0]['success'] is True    # (the result is printed as it came)
+    assert outcome(plan_server, 'raise') == 'raised'
+    assert (raised.returncode, err_raised) == (1, 'plan_placement failed: the goal ended '
+                                                  'ABORTED with an empty result (the action '
+                                                  'server failed?)\n')
+    assert documents(out_raised)[0]['message'] == ''
+
+
 def test_echo_stops_with_0_when_its_reader_is_gone(computed):
     # echo | head: once head had read enough, echo died in BrokenPipeError's traceback (exit 1).
     write_end = closed_pipe()

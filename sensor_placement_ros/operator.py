@@ -27,9 +27,11 @@
     placement_operator status
     placement_operator status --ros-args -r __ns:=/floor1
 
-Responses and messages are printed as YAML the way ``ros2 topic echo`` prints them (field
-names in order, nested, ``---`` after each message).  The exit code is 0 on success, 1 when
-the service answered with a failure (one line on stderr: the RESULT_* name and the message),
+``--namespace``, ``--node-name`` and ``--timeout`` go before the command or after it (given
+after it, they win).  Responses and messages are printed as YAML the way ``ros2 topic echo``
+prints them (field names in order, nested, ``---`` after each message).  The exit code is 0
+on success, 1 when the service answered with a failure (one line on stderr: the RESULT_* name
+and the message),
 3 when the service or the topic did not answer in time or its node went away before it
 answered (it stopped, crashed or restarted: a second after it exits, about 20 s after a
 SIGKILL, when DDS gives it up), 2 for a usage error (an invalid
@@ -136,26 +138,22 @@ def build_parser() -> argparse.ArgumentParser:
         prog='placement_operator',
         description='Call placement_node (compute_placement, localize, get_assignment) and '
                     'print its deployed network, without ros2cli.')
-    parser.add_argument('--namespace', default='',
-                        help='namespace of the placement_node (e.g. floor1); default: none')
-    parser.add_argument('--node-name', default='placement_node',
-                        help='name of the placement_node, relative to --namespace or '
-                             'absolute (default: placement_node); its '
-                             'time_limit sets how long compute waits, status reads its '
-                             'statuses')
-    parser.add_argument('--timeout', type=_seconds, default=None,
-                        help='seconds to wait for the service or the first message '
-                             '(default: 10; compute also waits for its time limit; echo '
-                             'without --once: 0 waits for ever)')
+    _add_common_arguments(parser, {'namespace': '', 'node_name': 'placement_node',
+                                   'timeout': None})
+    # The same options after the command (echo --once --timeout 5): given there, they win.
+    common = argparse.ArgumentParser(add_help=False)
+    _add_common_arguments(common, {})
     commands = parser.add_subparsers(dest='command', required=True)
-    compute = commands.add_parser('compute', help='compute (and deploy) a placement for an '
-                                                  'instance file')
+    compute = commands.add_parser('compute', parents=[common],
+                                  help='compute (and deploy) a placement for an instance file')
     _add_placement_arguments(compute)
-    plan = commands.add_parser('plan', help='compute (and deploy) a placement as a '
-                                            'plan_placement goal: feedback, Ctrl-C cancels')
+    plan = commands.add_parser('plan', parents=[common],
+                               help='compute (and deploy) a placement as a plan_placement '
+                                    'goal: feedback, Ctrl-C cancels')
     _add_placement_arguments(plan)
     plan.add_argument('--quiet', action='store_true', help='do not print the feedback')
-    localize = commands.add_parser('localize', help='triangulate from bearings')
+    localize = commands.add_parser('localize', parents=[common],
+                                   help='triangulate from bearings')
     localize.add_argument('--ids', nargs='+', required=True, help='sensor ids, e.g. cam_00')
     localize.add_argument('--bearings', nargs='+', type=float, required=True,
                           help='bearing of each ray sensor -> robot [rad]')
@@ -168,19 +166,45 @@ def build_parser() -> argparse.ArgumentParser:
                                "frame on /tf_static), not from the network frame's x axis")
     localize.add_argument('--network-id', default='',
                           help='network_id the ids come from (default: any network)')
-    assign = commands.add_parser('assign', help='which sensor pair serves a position best')
+    assign = commands.add_parser('assign', parents=[common],
+                                 help='which sensor pair serves a position best')
     assign.add_argument('x', type=float, help='x [m]')
     assign.add_argument('y', type=float, help='y [m]')
     assign.add_argument('--frame-id', default='', help='frame of the position')
     assign.add_argument('--network-id', default='',
                         help='network_id the caller knows (default: any network)')
-    echo = commands.add_parser('echo', help='print the deployed network (deployed_sensors)')
+    echo = commands.add_parser('echo', parents=[common],
+                               help='print the deployed network (deployed_sensors)')
     echo.add_argument('--once', action='store_true', help='print one message and exit')
     echo.add_argument('--topic', default='deployed_sensors',
                       help='deployed_sensors (default) or placement_markers')
-    commands.add_parser('status', help='print the statuses of the node on /diagnostics (exit 1 '
-                                       'when one is not OK)')
+    commands.add_parser('status', parents=[common],
+                        help='print the statuses of the node on /diagnostics (exit 1 when '
+                             'one is not OK)')
     return parser
+
+
+def _add_common_arguments(parser: argparse.ArgumentParser, defaults: dict) -> None:
+    """
+    Add --namespace, --node-name and --timeout, with ``defaults`` (by destination).
+
+    Without a default an option is left out of the result unless given (so that, given
+    after the command, it replaces the value given or defaulted before it).
+    """
+    def default(key: str) -> Any:
+        return defaults.get(key, argparse.SUPPRESS)
+
+    parser.add_argument('--namespace', default=default('namespace'),
+                        help='namespace of the placement_node (e.g. floor1); default: none')
+    parser.add_argument('--node-name', default=default('node_name'),
+                        help='name of the placement_node, relative to --namespace or '
+                             'absolute (default: placement_node); its '
+                             'time_limit sets how long compute waits, status reads its '
+                             'statuses')
+    parser.add_argument('--timeout', type=_seconds, default=default('timeout'),
+                        help='seconds to wait for the service or the first message '
+                             '(default: 10; compute also waits for its time limit; echo '
+                             'without --once: 0 waits for ever)')
 
 
 def _seconds(text: str) -> float:

@@ -45,20 +45,6 @@ unit = st.floats(min_value=0.0, max_value=1.0, allow_nan=False)
 point = st.tuples(unit, unit)
 
 
-def _separated(points, gap=1e-6):
-    """
-    Return whether the points are pairwise more than ``gap`` apart.
-
-    coverage.verification_grid, which every solve runs, raises ZeroDivisionError for
-    explicit targets some 1e-300 m apart (reported to the coverage review); these tests keep
-    clear of that.
-    """
-    points = np.asarray(points, dtype=float)
-    offset = points[:, None, :] - points[None, :, :]
-    distance = np.hypot(offset[..., 0], offset[..., 1])
-    return bool(np.all(distance[np.triu_indices(len(points), 1)] > gap))
-
-
 def _covered(table, indices):
     """Return the mask of targets with a valid pair inside ``indices``."""
     mask = np.zeros(table.num_candidates, dtype=bool)
@@ -178,7 +164,6 @@ def open_gdop_rooms(draw):
     candidates = lattice + draw(st.lists(st.tuples(inside_x, inside_y), max_size=3)
                                 .filter(lambda extra: not set(extra) & set(lattice)))
     assume(len(set(candidates)) == len(candidates))
-    assume(_separated(targets))
     boundary = [[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]]
     return make_instance(boundary, (), targets=targets, candidates=candidates, model='gdop',
                          max_uncertainty=draw(st.floats(0.5, 100.0)))
@@ -215,7 +200,6 @@ def test_constant_factor_is_within_its_factors_of_the_exact_optimum(instance, k)
 def test_two_stage_and_fast_mode_against_the_exact_optimum(
         targets, candidates, alpha, distance, first_stage_free):
     """Two-stage: |S| <= (H(n1) + H(n2))*OPT; both: lower bound <= OPT <= |S|."""
-    assume(_separated(targets))
     unit_square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
     instance = make_instance(unit_square, (), targets=targets, candidates=candidates,
                              model='constrained', min_angle_rad=alpha, max_distance_m=distance)

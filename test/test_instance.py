@@ -126,22 +126,29 @@ def test_custom_model_object_accepted():
 
 
 def test_an_instance_with_a_custom_model_is_not_written_as_a_built_in_one(tmp_path):
-    # Only the model's name is written; a custom model named like a built-in one (possible
-    # through UncertaintyModel itself) came back from the file as the built-in model.
+    # Only the model's name is written: a custom model cannot be stored.
     from sensor_placement_ros.core.deployment import Deployment
-    from sensor_placement_ros.core.models import UncertaintyModel
-    for model in (make_model('sum', _sum_of_distances),
-                  UncertaintyModel('gdop', _sum_of_distances)):
-        instance = _make(model=model, max_uncertainty=1.5)
-        with pytest.raises(InvalidRequestError, match=f'custom uncertainty model '
-                                                      f"'{model.name}' cannot be written"):
-            instance_to_dict(instance)
-        with pytest.raises(InvalidRequestError, match='cannot be written'):
-            save_instance(instance, tmp_path / 'room.yaml')
-        with pytest.raises(InvalidRequestError, match='cannot be written to a file or deployed'):
-            Deployment.from_placement(instance, [[0.1, 0.1], [0.9, 0.1]], 1.0, 0.01)
+    instance = _make(model=make_model('sum', _sum_of_distances), max_uncertainty=1.5)
+    with pytest.raises(InvalidRequestError, match="custom uncertainty model 'sum' cannot be "
+                                                  'written'):
+        instance_to_dict(instance)
+    with pytest.raises(InvalidRequestError, match='cannot be written'):
+        save_instance(instance, tmp_path / 'room.yaml')
+    with pytest.raises(InvalidRequestError, match='cannot be written to a file or deployed'):
+        Deployment.from_placement(instance, [[0.1, 0.1], [0.9, 0.1]], 1.0, 0.01)
     assert not (tmp_path / 'room.yaml').exists()
     assert instance_to_dict(_make())['model'] == 'gdop'
+
+
+@pytest.mark.parametrize('name', ['gdop', 'range', 'constrained'])
+def test_a_custom_model_under_a_built_in_name_is_refused(name):
+    # UncertaintyModel('gdop', f) built by hand passed make_model's refusal of built-in
+    # names: solve(algorithm='constant_factor'), which goes by the name, placed GDOP cameras
+    # and the checker judged them by f.
+    from sensor_placement_ros.core.models import get_model, UncertaintyModel
+    with pytest.raises(InvalidRequestError, match=f"may not be called '{name}'"):
+        _make(model=UncertaintyModel(name, _sum_of_distances), max_uncertainty=1.5)
+    assert _make(model=get_model(name), max_uncertainty=1.5).model is get_model(name)
 
 
 def test_errors_are_typed():

@@ -291,6 +291,12 @@ def make_instance(boundary: Sequence[Sequence[float]],
     workspace = Workspace.from_coordinates(boundary, obstacles,
                                            max_vertices=limits.max_vertices)
     uncertainty_model = model if isinstance(model, UncertaintyModel) else get_model(model)
+    if uncertainty_model.name in MODELS and uncertainty_model != MODELS[uncertainty_model.name]:
+        # UncertaintyModel('gdop', f) built by hand, past make_model's refusal: planners
+        # that go by the name (constant_factor, files, deployments) would take it as gdop.
+        raise InvalidRequestError(
+            f'a custom uncertainty model may not be called {uncertainty_model.name!r}, a '
+            f'built-in model\'s name (use models.make_model with another name)')
     u_star = read_threshold(max_uncertainty, 'max_uncertainty', zero_means_none=True)
     alpha = real_number(min_angle_rad, InvalidRequestError,
                         f'min_angle must be a number, got {shown(min_angle_rad)}')

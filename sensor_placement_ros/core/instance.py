@@ -295,8 +295,8 @@ def make_instance(boundary: Sequence[Sequence[float]],
         # UncertaintyModel('gdop', f) built by hand, past make_model's refusal: planners
         # that go by the name (constant_factor, files, deployments) would take it as gdop.
         raise InvalidRequestError(
-            f'a custom uncertainty model may not be called {uncertainty_model.name!r}, a '
-            f'built-in model\'s name (use models.make_model with another name)')
+            f'a custom uncertainty model may not be called {uncertainty_model.name!r}, the '
+            f'name of a built-in model (use models.make_model with another name)')
     u_star = read_threshold(max_uncertainty, 'max_uncertainty', zero_means_none=True)
     alpha = real_number(min_angle_rad, InvalidRequestError,
                         f'min_angle must be a number, got {shown(min_angle_rad)}')

@@ -32,8 +32,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 from sensor_placement_ros.core.coverage import evaluate_placement
-from sensor_placement_ros.core.deployment import (_canonical, _most_perpendicular_pairs,
-                                                  Deployment, load_deployment,
+from sensor_placement_ros.core.deployment import (_canonical, Deployment, load_deployment,
                                                   remove_stale_temporaries)
 from sensor_placement_ros.core.errors import DeploymentFileError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
@@ -205,12 +204,14 @@ def test_assign_among_hundreds_of_cameras_tries_the_nearest_pairs_not_all(monkey
 def test_assign_of_the_range_model_tries_the_most_perpendicular_pairs_not_all(monkeypatch):
     # The range model's U (1/|sin|) does not grow with distance, so the nearest-pairs rule
     # of the GDOP does not apply: all pairs were tried, 3.2 s and 880 MB per get_assignment
-    # at 3,000 cameras (10,000 are allowed).  Now the pairs near the best angle only.
+    # at 3,000 cameras (10,000 are allowed).  Now those of the checker's rule: the sensors
+    # whose best partner is most nearly perpendicular, then more while one left out could
+    # do as well.
     deployment, rng = many_camera_deployment('range', count=2000, max_uncertainty=1.5)
     evaluated = count_pair_evaluations(monkeypatch)
     points = rng.uniform(5.0, 55.0, (20, 2))
     found = [deployment._assign_at(point) for point in points]
-    assert len(evaluated) == 20 and max(evaluated) < 100
+    assert evaluated == [16 * 15 // 2] * 20      # one pass of the first 16 sensors each
     monkeypatch.undo()
     expected = evaluate_placement(deployment.instance, deployment.positions, points)
     assert found == [(pair[0], pair[1], value)
@@ -218,18 +219,18 @@ def test_assign_of_the_range_model_tries_the_most_perpendicular_pairs_not_all(mo
 
 
 @settings(max_examples=60, deadline=None)
-@given(cameras=st.lists(st.tuples(st.integers(0, 12), st.integers(0, 12)), min_size=2,
-                        max_size=60),
+@given(cameras=st.lists(st.tuples(st.integers(0, 12), st.integers(0, 12)), min_size=17,
+                        max_size=80),
        point=st.tuples(st.floats(0.0, 12.0), st.floats(0.0, 12.0)),
        max_uncertainty=st.sampled_from([1.0, 1.2, 3.0, 1e6]),
        min_angle_rad=st.sampled_from([0.0, 0.5, math.pi / 4, 1.5]),
        max_distance_m=st.sampled_from([None, 4.0]))
 def test_the_range_models_assign_is_the_checkers_on_lattices(
         cameras, point, max_uncertainty, min_angle_rad, max_distance_m):
-    # Cameras on a 1 m lattice (many exact ties, collinear rows, repeated positions) and
-    # points on it or between: the most perpendicular pairs hold the checker's best pair.
+    # Cameras on a 1 m lattice (many exact ties, collinear rows) and points on it or
+    # between: the widest sensors' pairs and the bound give the checker's best pair.
     cameras = np.array(sorted(set(cameras)), dtype=float)
-    assume(len(cameras) >= 2)
+    assume(len(cameras) > 16)
     room = [[0.0, 0.0], [12.0, 0.0], [12.0, 12.0], [0.0, 12.0]]
     instance = make_instance(room, [], targets=[[1.0, 1.0]], candidates=[[2.0, 2.0], [3.0, 2.5]],
                              model='range', max_uncertainty=max_uncertainty,
@@ -238,12 +239,7 @@ def test_the_range_models_assign_is_the_checkers_on_lattices(
     for where in (np.array(point), np.round(np.array(point))):
         expected = evaluate_placement(deployment.instance, cameras, where[None, :])
         pair, value = expected.best_pair[0], expected.uncertainty[0]
-        seen = np.arange(len(cameras))
-        if math.isfinite(instance.max_distance_m):
-            seen = seen[np.hypot(*(cameras - where).T) <= instance.max_distance_m * (1 + 1e-12)]
-        got = deployment._best_pair_of(where, seen,
-                                       _most_perpendicular_pairs(cameras, where, seen))
-        assert got == (pair[0], pair[1], value)
+        assert deployment._assign_at(where) == (pair[0], pair[1], value)
 
 
 @pytest.mark.parametrize('position', [

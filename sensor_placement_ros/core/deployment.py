@@ -76,7 +76,7 @@ import shapely
 from shapely.geometry import Point
 from shapely.ops import nearest_points
 
-from .coverage import evaluate_placement
+from .coverage import _widest_columns, evaluate_placement
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      UnknownSensorError)
@@ -594,8 +594,9 @@ class Deployment:
         the model's valid pairs, ties to the first pair in ``triu_indices`` order), with the
         visibility of a single point decided by prepared shapely predicates, which is two
         orders of magnitude faster than the batch test for a handful of segments.  For the
-        camera GDOP only the pairs of the nearest sensors that see the point are tried, as
-        there, while a pair with a sensor left out could still do as well.
+        camera GDOP only the pairs of the nearest sensors that see the point are tried, for
+        the range model those of the sensors whose best partner is most nearly
+        perpendicular, as there, while a pair with a sensor left out could still do as well.
 
         """
         instance = self.instance
@@ -609,52 +610,51 @@ class Deployment:
                                         self.fields_of_view)[0]
         candidates = np.flatnonzero(visible)
         seen = candidates[_segments_visible(instance.workspace, point, sensors[candidates])]
-        if len(seen) > _NEAREST_SENSORS and instance.model.angle_only:
-            return self._best_pair_of(point, seen, _most_perpendicular_pairs(sensors, point, seen))
-        if len(seen) <= _NEAREST_SENSORS or instance.model.function is not gdop_uncertainty:
+        function = instance.model.function
+        if len(seen) <= _NEAREST_SENSORS or \
+                (function is not gdop_uncertainty and function is not range_uncertainty):
             return self._best_pair_of(point, seen)
         # A sensor on the point is in no valid pair (its bearing is undefined).
         seen = seen[distance[seen] > 0.0]
         order = np.argsort(distance[seen], kind='stable')
         nearest = distance[seen[order[0]]] if len(seen) else 0.0
+        offsets = sensors[seen] - point
         limit = instance.max_uncertainty * (1.0 + 1e-12)
         width = _NEAREST_SENSORS
         while True:
-            i, j, value = self._best_pair_of(point, np.sort(seen[order[:width]]))
             if width >= len(seen):
-                return i, j, value
-            # Every pair with a left-out sensor has U = d_a d_b / |sin| >= d_1 d_(width+1)
-            # (less 1e-12 relative for rounding): the nearest pairs' best is the best, and
-            # no left-out pair ties it, once it lies below; none is valid beyond U*.
-            bound = nearest * float(distance[seen[order[width]]]) * (1.0 - 1e-12)
+                return self._best_pair_of(point, seen)
+            if function is gdop_uncertainty:
+                tried = np.sort(seen[order[:width]])
+                # Every pair with a left-out sensor has U = d_a d_b / |sin| >= d_1 d_(width+1)
+                # (less 1e-12 relative for rounding).
+                bound = nearest * float(distance[seen[order[width]]]) * (1.0 - 1e-12)
+            else:
+                # The range model's U = 1/|sin| does not grow with distance: the sensors
+                # whose best partner is most nearly perpendicular, bounded by the best
+                # partner of one left out (the checker's rule, coverage._widest_columns).
+                columns, bounds = _widest_columns(offsets[None, :, 0], offsets[None, :, 1],
+                                                  np.ones((1, len(seen)), dtype=bool), width)
+                tried, bound = seen[columns[0]], float(bounds[0])
+            i, j, value = self._best_pair_of(point, tried)
+            # The tried pairs' best is the best, and no left-out pair ties it, once it lies
+            # below the bound; none is valid beyond U*.
             if value < bound or bound > limit:
                 return i, j, value
             width = min(2 * width, len(seen))
 
-    def _best_pair_of(self, point: np.ndarray, seen: np.ndarray,
-                      pairs: Optional[Tuple[np.ndarray, np.ndarray]] = None
-                      ) -> Tuple[int, int, float]:
-        """
-        Return (i, j, U) of the best valid pair of ``seen`` (ascending) at ``point``.
-
-        ``pairs``: sensor indices (i < j, in ascending (i, j) order) of the only pairs that
-        can be the best, else all pairs of ``seen`` are tried.
-        """
+    def _best_pair_of(self, point: np.ndarray, seen: np.ndarray) -> Tuple[int, int, float]:
+        """Return (i, j, U) of the best valid pair of ``seen`` (ascending) at ``point``."""
         if len(seen) < 2:
             return -1, -1, math.inf
         instance = self.instance
         sensors = self.positions
-        if pairs is not None:
-            pair_i, pair_j = pairs
-            if len(pair_i) == 0:
-                return -1, -1, math.inf
-        else:
-            # Pairs among the sensors that see the point, in the same (i, j) order as the
-            # full triu_indices, so that ties resolve like evaluate_placement.
-            local = self._pairs.get(len(seen))
-            if local is None:
-                local = self._pairs[len(seen)] = np.triu_indices(len(seen), k=1)
-            pair_i, pair_j = seen[local[0]], seen[local[1]]
+        # Pairs among the sensors that see the point, in the same (i, j) order as the
+        # full triu_indices, so that ties resolve like evaluate_placement.
+        pairs = self._pairs.get(len(seen))
+        if pairs is None:
+            pairs = self._pairs[len(seen)] = np.triu_indices(len(seen), k=1)
+        pair_i, pair_j = seen[pairs[0]], seen[pairs[1]]
         valid, value = pair_is_valid(sensors[pair_i], sensors[pair_j], point[None, :],
                                      instance.model, instance.max_uncertainty,
                                      self._min_angle, instance.max_distance_m)
@@ -1186,61 +1186,8 @@ class _FreeSpaceEdges:
 
 #: Up to this many segments, visibility is decided by shapely's prepared ``covers``.
 _SHAPELY_SEGMENTS = 64
-#: assign tries the pairs of this many nearest sensors first (camera GDOP only).
+#: assign tries the pairs of this many sensors first (nearest for the GDOP; range: widest).
 _NEAREST_SENSORS = 16
-
-
-def _most_perpendicular_pairs(sensors: np.ndarray, point: np.ndarray,
-                              seen: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """
-    Return the pairs of ``seen`` that may hold the best pair of an angle-only model at ``point``.
-
-    Such a U decreases with |sin∠| (the range model's 1/|sin∠|), and so does every validity
-    rule past visibility (collinearity, the window [α*, π − α*], U ≤ U*, D* per sensor): the
-    best pair is the most perpendicular one.  With the sensors' bearing lines (angles mod π)
-    sorted, the largest |sin| s is found by a binary search for each sensor's perpendicular;
-    returned are (i < j, ascending) all pairs whose lines differ by an angle in
-    [asin(t), π − asin(t)] for t = s (1 − 1e-9) − 1e-12, far more than the rounding of the
-    bearings and of U can move: all pairs that tie the best or could.  That is a handful of
-    pairs for random sensors, where all pairs were 5e7 at 10,000 of them (3.2 s and 880 MB
-    per assign at 3,000).  A sensor on the point is in no pair (its bearing is undefined).
-    """
-    seen = seen[(sensors[seen, 0] != point[0]) | (sensors[seen, 1] != point[1])]
-    count = len(seen)
-    empty = np.zeros(0, dtype=np.intp)
-    if count < 2:
-        return empty, empty
-    lines = np.mod(np.arctan2(sensors[seen, 1] - point[1], sensors[seen, 0] - point[0]), np.pi)
-    order = np.argsort(lines, kind='stable')
-    ordered = lines[order]
-    # The sensor nearest each one's perpendicular, on either side (cyclically, mod π).
-    above = np.searchsorted(ordered, np.mod(ordered + 0.5 * np.pi, np.pi))
-    best_sin = 0.0
-    for partner in (above % count, (above - 1) % count):
-        best_sin = max(best_sin, float(np.max(np.abs(np.sin(ordered - ordered[partner])))))
-    threshold = best_sin * (1.0 - 1e-9) - 1e-12
-    if threshold <= 0.0:
-        # Every bearing line the same (all pairs collinear, none valid), or nearly so.
-        first, second = np.triu_indices(count, k=1)
-        return seen[first], seen[second]
-    offset = math.asin(min(1.0, threshold))
-    # The partners of each sensor lie on the arc [its line + offset, + π − offset], found
-    # in the sorted lines repeated over two periods.
-    twice = np.concatenate([ordered, ordered + np.pi])
-    start = np.searchsorted(twice, ordered + offset - 1e-9, side='left')
-    stop = np.searchsorted(twice, ordered + np.pi - offset + 1e-9, side='right')
-    stop = np.minimum(stop, start + count)
-    lengths = np.maximum(stop - start, 0)
-    total = int(lengths.sum())
-    rows = np.repeat(np.arange(count), lengths)
-    columns = (np.arange(total) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-               + np.repeat(start, lengths)) % count
-    first, second = seen[order[rows]], seen[order[columns]]
-    # Each pair is found from both ends (and a sensor from itself on a near-empty arc).
-    keep = first < second
-    first, second = first[keep], second[keep]
-    ranked = np.lexsort((second, first))
-    return first[ranked], second[ranked]
 
 
 def _segments_visible(workspace: Workspace, point: np.ndarray,

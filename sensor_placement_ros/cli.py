@@ -532,13 +532,17 @@ def _check_lines(data: Mapping[str, Any], instance: Instance) -> List[str]:
     worst = 'n/a (no point has a valid pair)' if worst is None else _format_u(worst, instance)
     spacing = data.get('verification_spacing')
     grid = '' if spacing is None else f'{spacing:.4g} m, '
+    # A constant_factor placement is judged against its guarantee alpha * U*, not U*.
+    guarantee = data.get('guaranteed_uncertainty')
+    threshold = 'U*' if guarantee is None else \
+        f'the guaranteed {_format_u(guarantee, instance)} (alpha * U*)'
     lines = [f'Worst-case U  on the {instance.num_targets} targets: '
              f'{_format_u(data["max_uncertainty"], instance)}',
              f'              on the verification grid ({grid}{data["verification_points"]} '
              f'points) where a pair exists: {worst}',
              f'              {data["verification_uncovered"]} grid points uncovered: '
              f'{data["verification_no_pair"]} without a valid pair, '
-             f'{data["verification_above_threshold"]} above U*']
+             f'{data["verification_above_threshold"]} above {threshold}']
     if data.get('verification_coarsened'):
         factor = data['verification_planning_spacing'] / spacing
         lines.append(f'              (the grid is only {factor:.3g}x finer than the planning '
@@ -864,6 +868,8 @@ def _check_placement_file(args: argparse.Namespace, progress: Optional[Callable[
             'sensors': _sensor_rows(sensors, ids, headings_rad=headings),
             'num_sensors': int(len(sensors)),
             'sensors_outside_free_space': [ids[k] for k in outside]}
+    if open_plane:
+        data['guaranteed_uncertainty'] = float(model_instance.max_uncertainty)
     data.update(check_to_dict(check, instance))
     data['frame_id'] = _file_frame_id(extra, args.placement)
     data['sensor_bearing_stddevs'] = extra.get('sensor_bearing_stddevs')

@@ -419,6 +419,15 @@ def test_constant_factor_is_checked_in_the_open_plane(tmp_path, capsys):
     assert code == cli.EXIT_OK and verdict['valid']
     assert verdict['uncovered_targets'] == solved['uncovered_targets']
     assert verdict['max_uncertainty'] == solved['max_uncertainty']
+    assert verdict['guaranteed_uncertainty'] == solved['guaranteed_uncertainty']
+    # The summaries name the threshold they judged by: '0 above U*' under a U of 2.5 U*
+    # had read as a contradiction.
+    bound = f'above the guaranteed {solved["guaranteed_uncertainty"]:.4g} m^2 (alpha * U*)'
+    for command in (['solve', square, '--algorithm', 'constant_factor'],
+                    ['evaluate', square, placement]):
+        code, out, err = _run(capsys, *command)
+        assert code == cli.EXIT_OK, err
+        assert bound in out and 'above U*' not in out, out
 
 
 def test_constant_factor_refuses_what_it_does_not_model(tmp_path, capsys):

@@ -59,7 +59,7 @@ import math
 import os
 import signal
 import sys
-from typing import Any, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Iterator, List, Optional, Sequence, Set, Tuple
 
 import yaml
 
@@ -304,8 +304,9 @@ class _Operator:
         client = self.node.create_client(service_type, name)
         full_name = self.node.resolve_service_name(name)
         if not client.wait_for_service(timeout_sec=timeout_s):
-            raise _Timeout(f'service {full_name} is not available after {timeout_s:g} s '
-                           f'(is placement_node running, in this ROS_DOMAIN_ID and namespace?)')
+            raise _Timeout(f'service {full_name} is not available after {timeout_s:g} s' +
+                           _unmatched(_server_types(self.node, full_name), service_type,
+                                      _NOT_RUNNING))
         future = client.call_async(request)
         watch = _ServerWatch(self.node, client.service_is_ready, full_name,
                              f'service {full_name} went away before it answered (the node '
@@ -315,6 +316,45 @@ class _Operator:
             raise _Timeout(f'service {full_name} gave no answer within '
                            f'{answer_timeout_s:g} s')
         return future.result()
+
+
+#: The likely cause of a missing service or action, for its error line.
+_NOT_RUNNING = ' (is placement_node running, in this ROS_DOMAIN_ID and namespace?)'
+
+
+def _unmatched(types: Set[str], interface: Any, otherwise: str) -> str:
+    """
+    Return the end of the line of a service, action or topic that did not answer: why.
+
+    ``types``: those of its servers (publishers) in the ROS graph.  Servers of other types
+    only (a program of another package under placement_node's names) never match this
+    client, so they are named; else ``otherwise``, the likely cause.
+    """
+    package, kind = interface.__module__.split('.')[:2]
+    expected = f'{package}/{kind}/{interface.__name__}'
+    if not types or expected in types:
+        return otherwise
+    return f': it is a {", ".join(sorted(types))} there, not a {expected} (another program ' \
+           f'under that name?)'
+
+
+def _server_types(node: Any, name: str, action: bool = False) -> Set[str]:
+    """Return the types of the servers of service (or action) ``name`` in the ROS graph."""
+    from rclpy.action import get_action_server_names_and_types_by_node
+    types: Set[str] = set()
+    for node_name, namespace in node.get_node_names_and_namespaces():
+        try:
+            found = get_action_server_names_and_types_by_node(node, node_name, namespace) \
+                if action else node.get_service_names_and_types_by_node(node_name, namespace)
+        except Exception:  # noqa: B902 - a node gone since the listing: none of its types
+            continue
+        types.update(kind for server, kinds in found if server == name for kind in kinds)
+    return types
+
+
+def _publisher_types(node: Any, topic: str) -> Set[str]:
+    """Return the types of the publishers of ``topic`` in the ROS graph."""
+    return {info.topic_type for info in node.get_publishers_info_by_topic(topic)}
 
 
 #: The solver time limit [s] compute assumes when the node's time_limit cannot be read.
@@ -415,8 +455,9 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
     client = ActionClient(operator.node, PlanPlacement, 'plan_placement')
     name = operator.node.resolve_service_name('plan_placement')   # (actions resolve alike)
     if not client.wait_for_server(timeout_sec=timeout_s):
-        raise _Timeout(f'action {name} is not available after {timeout_s:g} s (is '
-                       f'placement_node running, in this ROS_DOMAIN_ID and namespace?)')
+        raise _Timeout(f'action {name} is not available after {timeout_s:g} s' +
+                       _unmatched(_server_types(operator.node, name, action=True),
+                                  PlanPlacement, _NOT_RUNNING))
 
     def on_feedback(message: Any) -> None:
         feedback = message.feedback
@@ -636,8 +677,10 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
         if remaining <= 0.0:
             if received:
                 return EXIT_OK
-            raise _Timeout(f'no message on {subscription.topic_name} within {timeout_s:g} s '
-                           f'(is a network deployed?)')
+            raise _Timeout(f'no message on {subscription.topic_name} within {timeout_s:g} s' +
+                           _unmatched(_publisher_types(operator.node,
+                                                       subscription.topic_name),
+                                      message_type, ' (is a network deployed?)'))
         operator.executor.spin_once(timeout_sec=min(remaining, 0.2))
         if received and not args.once and timeout_s is not None and timeout_s > 0.0:
             deadline = math.inf    # the timeout only guards the first message
@@ -665,8 +708,11 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
     while not found:
         remaining = deadline - time.monotonic()
         if remaining <= 0.0:
-            raise _Timeout(f'no status of {prefix} on /diagnostics within {timeout_s:g} s '
-                           f'(is placement_node running, with diagnostics_period > 0?)')
+            raise _Timeout(f'no status of {prefix} on /diagnostics within {timeout_s:g} s' +
+                           _unmatched(_publisher_types(operator.node, '/diagnostics'),
+                                      DiagnosticArray,
+                                      ' (is placement_node running, with diagnostics_period '
+                                      '> 0?)'))
         operator.executor.spin_once(timeout_sec=min(remaining, 0.2))
     code = EXIT_OK
     for status in found:

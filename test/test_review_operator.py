@@ -20,9 +20,10 @@ placement_node runs, or against a stand-in of the wrong type.
 """
 
 import subprocess
+import textwrap
 
 import pytest
-from ros_helpers import isolated_env, REPO_ROOT, ROS_PYTHON
+from ros_helpers import isolated_env, REPO_ROOT, ros_process, ROS_PYTHON
 
 pytestmark = pytest.mark.ros_graph
 
@@ -49,3 +50,44 @@ def test_the_common_options_work_after_the_command_too(args, line):
     run = operator(*args)
     assert (run.returncode, run.stdout) == (3, '')
     assert run.stderr == f'placement_operator: {line}\n'
+
+
+#: A program of another package under placement_node's names in /foreign: its get_assignment
+#: is a std_srvs/Trigger, its deployed_sensors a std_msgs/String.
+FOREIGN_SERVER = textwrap.dedent("""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_placement_ros.shutdown import spin_until_shutdown
+    from std_msgs.msg import String
+    from std_srvs.srv import Trigger
+
+    rclpy.init()
+    node = rclpy.create_node('placement_node', namespace='/foreign')
+    service = node.create_service(Trigger, 'get_assignment', lambda request, response: response)
+    publisher = node.create_publisher(String, 'deployed_sensors', 1)
+    publisher.publish(String(data='not a network'))
+    print('foreign server: ready', flush=True)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spin_until_shutdown(executor)
+""")
+
+
+def test_a_server_of_another_type_under_the_name_is_named(tmp_path):
+    # Its client and subscription never match one of another type, so the operator waited and
+    # asked whether placement_node was running in this ROS_DOMAIN_ID and namespace, where a
+    # program under the same name was the cause.
+    script = tmp_path / 'foreign_server.py'
+    script.write_text(FOREIGN_SERVER)
+    with ros_process([str(script)]) as server:
+        server.wait_for_line('foreign server: ready', timeout_s=30.0)
+        assign = operator('--namespace', 'foreign', '--timeout', '3', 'assign', '1', '1')
+        echo = operator('--namespace', 'foreign', '--timeout', '3', 'echo', '--once')
+    assert (assign.returncode, assign.stdout) == (3, '')
+    assert assign.stderr == 'placement_operator: service /foreign/get_assignment is not ' \
+        'available after 3 s: it is a std_srvs/srv/Trigger there, not a ' \
+        'sensor_placement_interfaces/srv/GetAssignment (another program under that name?)\n'
+    assert (echo.returncode, echo.stdout) == (3, '')
+    assert echo.stderr == 'placement_operator: no message on /foreign/deployed_sensors within ' \
+        '3 s: it is a std_msgs/msg/String there, not a ' \
+        'sensor_placement_interfaces/msg/SensorArray (another program under that name?)\n'

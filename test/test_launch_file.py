@@ -99,6 +99,14 @@ def test_the_launch_file_starts_the_package_console_script_with_its_parameter_fi
     assert _string(value.args[0], constants) == 'use_sim_time'
     assert _string(declared['use_sim_time']['default_value'], constants) == 'false'
 
+    # namespace names the node's namespace, log_level follows rcl's --log-level.
+    (namespace,) = options['namespace'].args
+    assert _string(namespace, constants) == 'namespace'
+    (flag, level) = options['ros_arguments'].elts
+    assert _string(flag, constants) == '--log-level'
+    assert _string(level.args[0], constants) == 'log_level'
+    assert _string(declared['log_level']['default_value'], constants) == 'info'
+
 
 def test_the_launch_file_is_installed_and_its_dependencies_declared():
     data_files = (REPO / 'setup.py').read_text(encoding='utf-8')

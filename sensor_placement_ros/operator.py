@@ -59,7 +59,7 @@ import math
 import os
 import signal
 import sys
-from typing import Any, Iterator, List, Optional, Sequence, Set, Tuple
+from typing import Any, Callable, Iterator, List, Optional, Sequence, Set, Tuple, Union
 
 import yaml
 
@@ -300,13 +300,20 @@ class _Operator:
         return future.done()
 
     def call(self, service_type: Any, name: str, request: Any, timeout_s: float,
-             answer_timeout_s: float) -> Any:
+             answer_timeout_s: Union[float, Callable[[], float]]) -> Any:
+        """
+        Call service ``name``: wait ``timeout_s`` for it, then ``answer_timeout_s`` for the answer.
+
+        ``answer_timeout_s`` may be a function, called once the service is there.
+        """
         client = self.node.create_client(service_type, name)
         full_name = self.node.resolve_service_name(name)
         if not client.wait_for_service(timeout_sec=timeout_s):
             raise _Timeout(f'service {full_name} is not available after {timeout_s:g} s' +
                            _unmatched(_server_types(self.node, full_name), service_type,
                                       _NOT_RUNNING))
+        if callable(answer_timeout_s):
+            answer_timeout_s = answer_timeout_s()
         future = client.call_async(request)
         watch = _ServerWatch(self.node, client.service_is_ready, full_name,
                              f'service {full_name} went away before it answered (the node '
@@ -433,9 +440,9 @@ def _compute(operator: _Operator, args: argparse.Namespace, timeout_s: float) ->
     request = _placement_request(args)
     if request is None:
         return EXIT_FAILED
-    answer_timeout = _answer_timeout(operator, args, timeout_s)
+    # (the node's time limit is read once the service is there: --timeout is the whole wait)
     response = operator.call(ComputePlacement, 'compute_placement', request, timeout_s,
-                             answer_timeout)
+                             lambda: _answer_timeout(operator, args, timeout_s))
     return _report(ComputePlacement, 'compute_placement', response)
 
 
@@ -451,13 +458,13 @@ def _plan(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> in
     request = _placement_request(args)
     if request is None:
         return EXIT_FAILED
-    answer_timeout = _answer_timeout(operator, args, timeout_s)
     client = ActionClient(operator.node, PlanPlacement, 'plan_placement')
     name = operator.node.resolve_service_name('plan_placement')   # (actions resolve alike)
     if not client.wait_for_server(timeout_sec=timeout_s):
         raise _Timeout(f'action {name} is not available after {timeout_s:g} s' +
                        _unmatched(_server_types(operator.node, name, action=True),
                                   PlanPlacement, _NOT_RUNNING))
+    answer_timeout = _answer_timeout(operator, args, timeout_s)
 
     def on_feedback(message: Any) -> None:
         feedback = message.feedback

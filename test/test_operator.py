@@ -162,7 +162,8 @@ def test_compute_waits_for_the_node_time_limit(node, instance_file, monkeypatch)
                 if name != 'compute_placement':
                     return real_call(self, service_type, name, request, timeout_s,
                                      answer_timeout_s)
-                waits.append((request.time_limit, answer_timeout_s))
+                # (a function: the time limit is read once the service is there)
+                waits.append((request.time_limit, answer_timeout_s()))
                 return service_type.Response(success=False, message='not sent')
 
             monkeypatch.setattr(_Operator, 'call', call)

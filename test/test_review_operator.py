@@ -19,6 +19,7 @@ Each test runs the operator as a user does (a separate process) in a namespace w
 placement_node runs, or against a stand-in of the wrong type.
 """
 
+import os
 import subprocess
 import textwrap
 
@@ -91,3 +92,23 @@ def test_a_server_of_another_type_under_the_name_is_named(tmp_path):
     assert echo.stderr == 'placement_operator: no message on /foreign/deployed_sensors within ' \
         '3 s: it is a std_msgs/msg/String there, not a ' \
         'sensor_placement_interfaces/msg/SensorArray (another program under that name?)\n'
+
+
+@pytest.mark.parametrize('command', ['compute', 'plan'])
+def test_compute_and_plan_wait_for_the_node_no_longer_than_the_timeout(command, monkeypatch,
+                                                                       capsys):
+    # They read the node's time_limit first (up to 5 s for its get_parameters) and only then
+    # waited --timeout for the service, so that 'not available after 0.5 s' came after 1 s
+    # (10 s + 5 s by default).  Now the time limit is read once the node is there.
+    from sensor_placement_ros import operator as operator_module
+    asked = []
+    monkeypatch.setattr(operator_module._Operator, 'node_time_limit',
+                        lambda self, node_name, timeout_s: asked.append(node_name) or 30.0)
+    instance = os.path.join(REPO_ROOT, 'config', 'default_workspace.yaml')
+    code = operator_module.main(['--namespace', 'nowhere', '--timeout', '0.5', command,
+                                 instance])
+    kind = 'service /nowhere/compute_placement' if command == 'compute' \
+        else 'action /nowhere/plan_placement'
+    assert (code, asked) == (3, [])
+    assert capsys.readouterr().err == f'placement_operator: {kind} is not available after ' \
+        '0.5 s (is placement_node running, in this ROS_DOMAIN_ID and namespace?)\n'

@@ -1,0 +1,55 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The README's "From Python" example runs and prints what the README says it prints.
+
+The example's block is taken from README.md as it stands and run in a fresh interpreter; the
+printed status line must be the one the README quotes, and the checker's counts and worst U
+must be the ones its prose gives (a change in the planners' choice among equal placements
+had changed them without a word: 16.62 and '14 of 1,220' became 14.14 and none).
+"""
+
+from pathlib import Path
+import re
+import subprocess
+import sys
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _example_and_prose() -> tuple:
+    """Return (the python block after '### From Python', the text after it to the next ###)."""
+    text = (REPO / 'README.md').read_text(encoding='utf-8')
+    section = text.split('\n### From Python\n', 1)[1].split('\n### ', 1)[0]
+    _, block = section.split('```python\n', 1)
+    code, prose = block.split('```\n', 1)
+    return code, prose
+
+
+def test_the_from_python_example_prints_what_the_readme_says():
+    code, prose = _example_and_prose()
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=300, cwd=REPO)
+    assert result.returncode == 0, result.stderr
+    status_line, check_line = result.stdout.strip().splitlines()[-2:]
+    prose = ' '.join(prose.split())     # line breaks of the Markdown source as spaces
+    assert f'this prints `{status_line}`' in prose, (status_line, prose[:300])
+    counts = re.search(r'(\d+) of (\d+) points uncovered .* worst U where a pair exists = '
+                       r'([0-9.]+)', check_line)
+    assert counts, check_line
+    uncovered, total, worst = int(counts.group(1)), int(counts.group(2)), counts.group(3)
+    said = 'none of' if uncovered == 0 else f'{uncovered} of'
+    assert f'{said} the {total:,} points' in prose, (check_line, prose[:400])
+    assert f'where a pair exists is {worst};' in prose, (check_line, prose[:400])

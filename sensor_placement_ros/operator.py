@@ -132,9 +132,17 @@ class _ServerWatch:
             raise _Timeout(self.gone_message)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr (exit EXIT_USAGE)."""
+
+    def error(self, message: str) -> None:
+        """Print one line and exit with EXIT_USAGE (argparse prints the usage too)."""
+        self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog='placement_operator',
         description='Call placement_node (compute_placement, localize, get_assignment) and '
                     'print its deployed network, without ros2cli.')
@@ -143,7 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     # The same options after the command (echo --once --timeout 5): given there, they win.
     common = argparse.ArgumentParser(add_help=False)
     _add_common_arguments(common, {})
-    commands = parser.add_subparsers(dest='command', required=True)
+    commands = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
     compute = commands.add_parser('compute', parents=[common],
                                   help='compute (and deploy) a placement for an instance file')
     _add_placement_arguments(compute)

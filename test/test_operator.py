@@ -694,8 +694,8 @@ def test_an_invalid_timeout_is_a_usage_error(value):
             for command in (['echo', '--once'], ['assign', '1', '1'])]
     for run in runs:
         assert (run.returncode, run.stdout) == (2, ''), run.stderr
-        assert run.stderr.splitlines()[-1] == 'placement_operator: error: argument --timeout: ' \
-            f'must be a number of seconds >= 0, got {value!r}'
+        assert run.stderr == 'placement_operator: error: argument --timeout: must be a ' \
+            f'number of seconds >= 0, got {value!r} (see --help)\n'
 
 
 @pytest.mark.parametrize('value', ['abc', '300', '233', '-1', '1.5', ' '])

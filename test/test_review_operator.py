@@ -112,3 +112,19 @@ def test_compute_and_plan_wait_for_the_node_no_longer_than_the_timeout(command, 
     assert (code, asked) == (3, [])
     assert capsys.readouterr().err == f'placement_operator: {kind} is not available after ' \
         '0.5 s (is placement_node running, in this ROS_DOMAIN_ID and namespace?)\n'
+
+
+@pytest.mark.parametrize('args, line', [
+    (['assign', 'abc', '1'], 'placement_operator assign: error: argument x: invalid float '
+     "value: 'abc'"),
+    (['compute'], 'placement_operator compute: error: the following arguments are required: '
+     'instance_file'),
+    (['teleport'], "placement_operator: error: argument command: invalid choice: 'teleport' "
+     "(choose from 'compute', 'plan', 'localize', 'assign', 'echo', 'status')"),
+    (['echo', '--bogus'], 'placement_operator: error: unrecognized arguments: --bogus')])
+def test_a_usage_error_is_one_line(args, line):
+    # argparse printed its usage (three to five lines) before the error, where every other
+    # error of the operator and all of sensor-placement's are one line.
+    run = operator(*args)
+    assert (run.returncode, run.stdout) == (2, '')
+    assert run.stderr == f'{line} (see --help)\n'

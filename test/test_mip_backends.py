@@ -99,3 +99,21 @@ def test_cbc_saying_infeasible_early_is_still_a_solver_failure(monkeypatch):
     _cbc_says_infeasible(monkeypatch, after_s=0.0)
     with pytest.raises(exact.SolverError, match='cbc reports the model infeasible'):
         exact._run_pulp(problem, y, 'cbc', 30.0, None, None, 0.0)
+
+
+@pytest.mark.parametrize('mip_gap', [0.2, 0.3])
+def test_cbc_stopped_within_its_gap_claims_its_log_bound_not_its_objective(monkeypatch, mip_gap):
+    # PuLP reads CBC's 'Optimal solution found (within gap tolerance)' as optimal, and its
+    # objective was taken as the round's bound: with only the greedy start (14 sensors), grid
+    # seed 3, whose optimum is 10, came back 'optimal' with 11 sensors (gap 0.2), or with a
+    # lower bound of 11 (gap 0.3).
+    from benchmarks.instances import make_benchmark_instance
+    room = make_benchmark_instance(65, 80, seed=3, sampling='grid')
+    optimum = exact.solve_exact(room, solver='bc', time_limit_s=30.0)
+    assert optimum.status == 'optimal' and optimum.num_sensors == 10
+    monkeypatch.setattr(exact, 'SWAP_SEARCH_WARM_STALL', 0)
+    result = exact.solve_exact(room, solver='cbc', mip_gap=mip_gap, time_limit_s=30.0)
+    assert result.check.valid
+    assert result.lower_bound <= optimum.num_sensors <= result.num_sensors
+    assert result.status == 'feasible' or result.num_sensors == optimum.num_sensors
+    assert result.gap <= mip_gap

@@ -756,7 +756,10 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
     Solve a PuLP problem with HiGHS or CBC within ``time_limit_s`` (model transfer included).
 
     PuLP hands the model to CBC through an MPS file; that transfer is not under CBC's clock,
-    so CBC gets the limit minus an estimate of it (``CBC_TRANSFER_S_PER_NONZERO``).
+    so CBC gets the limit minus an estimate of it (``CBC_TRANSFER_S_PER_NONZERO``).  The
+    bound returned is a proven lower bound: the HiGHS MIP's dual bound; for CBC the optimum,
+    or, when it stopped within ``mip_gap`` (which PuLP also reads as optimal), the lower
+    bound its log states.
 
     """
     import pulp
@@ -779,13 +782,14 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
                                     warmStart=start_values is not None, logPath=log_path,
                                     gapRel=mip_gap if mip_gap > 0.0 else None)
     started = time.monotonic()
+    on_gap, gap_bound = False, None
     try:
         problem.solve(backend)
     except pulp.PulpSolverError as error:
         raise SolverError(f'{solver} failed: {error}') from None
     finally:
         if log_path is not None:
-            _forward_log(log_path, progress)
+            on_gap, gap_bound = _forward_log(log_path, progress)
     values = np.array([v.varValue if v.varValue is not None else 0.0 for v in variables])
     has_solution = problem.sol_status in (pulp.LpSolutionOptimal,
                                           pulp.LpSolutionIntegerFeasible)
@@ -795,8 +799,15 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
     if solver == 'highs' and getattr(problem, 'solverModel', None) is not None:
         info = problem.solverModel.getInfo()
         bound = float(info.mip_dual_bound) if math.isfinite(info.mip_dual_bound) else None
-    if optimal:
-        bound = float(pulp.value(problem.objective) or 0.0) if bound is None else bound
+    if optimal and bound is None:
+        bound = float(pulp.value(problem.objective) or 0.0)
+        if on_gap:
+            # CBC stopped by its gapRel: the solution is within the gap, not optimal, and
+            # the objective is no bound.  CBC stops once (objective - bound) <= gapRel times
+            # the larger of the two.
+            fallback = bound * (1.0 - mip_gap)
+            bound = min(bound, fallback if gap_bound is None or not math.isfinite(gap_bound)
+                        else gap_bound)
     if problem.status == pulp.LpStatusInfeasible:
         if solver == 'cbc' and time.monotonic() - started >= CBC_CUT_SHORT_SHARE * time_limit_s:
             # The model is feasible (every candidate placed satisfies it): CBC's
@@ -811,18 +822,37 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
     return (values if has_solution else None), bound, optimal
 
 
-def _forward_log(path: str, progress: Progress) -> None:
+def _forward_log(path: str, progress: Progress) -> Tuple[bool, Optional[float]]:
+    """
+    Pass CBC's log to ``progress`` and delete it; return (stopped on gap, its lower bound).
+
+    CBC ends a search cut short by its gapRel with 'Result - Optimal solution found (within
+    gap tolerance)', then 'Objective value:' and 'Lower bound:' lines; the bound is None if
+    the log has none.
+
+    """
+    on_gap, lower = False, None
     try:
-        if progress is not None:
-            with open(path, encoding='utf-8', errors='replace') as handle:
-                for line in handle:
-                    if line.strip():
-                        progress(line.rstrip())
+        with open(path, encoding='utf-8', errors='replace') as handle:
+            for line in handle:
+                text = line.strip()
+                if progress is not None and text:
+                    progress(line.rstrip())
+                if text.startswith('Result - '):
+                    on_gap = 'gap tolerance' in text
+                elif on_gap and text.startswith('Lower bound:'):
+                    try:
+                        lower = float(text.split(':', 1)[1])
+                    except ValueError:
+                        lower = None
+    except OSError:
+        pass
     finally:
         try:
             os.unlink(path)
         except OSError:
             pass
+    return on_gap, lower
 
 
 def _solve_y_cpsat(count: int, rows: _Rows, time_limit_s: float, start: Optional[np.ndarray],

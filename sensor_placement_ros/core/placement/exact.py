@@ -190,7 +190,7 @@ def lp_lower_bound(instance: Instance, coverage: Optional[Coverage] = None) -> f
     separated (for window models this is the LP of the full windows formulation).
 
     """
-    coverage = coverage or build_coverage(instance)
+    coverage = _coverage_of(instance, coverage, 'lp_lower_bound')
     if not _has_module('highspy'):
         raise SolverError('the LP bound needs highspy')
     oracle = CutOracle(coverage)
@@ -198,6 +198,18 @@ def lp_lower_bound(instance: Instance, coverage: Optional[Coverage] = None) -> f
     if bound is None or not math.isfinite(bound):
         raise SolverError('the LP relaxation did not solve')
     return float(bound)
+
+
+def _coverage_of(instance: Instance, coverage: Optional[Coverage], caller: str) -> Coverage:
+    """Return ``coverage`` (built if None) after checking that it is ``instance``'s own."""
+    if not isinstance(instance, Instance):
+        raise InvalidRequestError(f'{caller} needs an Instance, got {type(instance).__name__}')
+    if coverage is None:
+        return build_coverage(instance)
+    if not isinstance(coverage, Coverage) or coverage.instance is not instance:
+        raise InvalidRequestError(f'{caller}: coverage must be build_coverage(instance) of the '
+                                  f'instance it is given with')
+    return coverage
 
 
 def _check_solver(solver: str, allow_auto: bool = True) -> List[str]:
@@ -299,6 +311,8 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
     if not (is_real(time_limit_s) and math.isfinite(time_limit_s)
             and time_limit_s > 0.0):
         raise InvalidRequestError(f'time_limit_s must be a positive number, got {time_limit_s!r}')
+    if progress is not None and not callable(progress):
+        raise InvalidRequestError(f'progress must be a callable or None, got {progress!r}')
     if not (isinstance(mip_gap, (int, float)) and 0.0 <= mip_gap < 1.0):
         raise InvalidRequestError(f'mip_gap must be in [0, 1), got {mip_gap!r}')
     if threads is not None and not (isinstance(threads, int) and not isinstance(threads, bool)
@@ -306,7 +320,7 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
         raise InvalidRequestError(f'threads must be an integer in [1, {MAX_THREADS}] or None, '
                                   f'got {threads!r}')
     deadline = started + float(time_limit_s)
-    coverage = coverage or build_coverage(instance)
+    coverage = _coverage_of(instance, coverage, 'solve_exact')
     solver, formulation = _resolve(coverage, solver, formulation)
     _check_coverable(instance, coverage)
     warm = _valid_warm_start(instance, warm_start)

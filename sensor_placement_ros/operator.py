@@ -63,7 +63,7 @@ from typing import Any, Callable, Iterator, List, Optional, Sequence, Set, Tuple
 
 import yaml
 
-from .core.files import write_to_stream
+from .core.files import reader_gone, write_to_stream
 
 __all__ = ['main', 'build_parser']
 
@@ -672,12 +672,12 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
     qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
     received: List[Any] = []
-    reader_gone: List[bool] = []
+    dropped: List[bool] = []     # a message's write found no reader
 
     def on_message(message: Any) -> None:
         received.append(message)
         if not _emit('stdout', message_to_yaml(message) + '---\n'):
-            reader_gone.append(True)
+            dropped.append(True)
 
     subscription = operator.node.create_subscription(message_type, args.topic, on_message, qos)
     if args.once and timeout_s is None:
@@ -686,8 +686,10 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
     deadline = math.inf if timeout_s is None or timeout_s <= 0.0 \
         else time.monotonic() + timeout_s
     while not (args.once and received):
-        if reader_gone:
-            return EXIT_OK      # (| head has read enough: a stop, as Ctrl-C is)
+        # (| head has read enough: a stop, as Ctrl-C is; also seen between messages, which
+        # may be minutes apart)
+        if dropped or reader_gone(sys.stdout):
+            return EXIT_OK
         remaining = deadline - time.monotonic()
         if remaining <= 0.0:
             if received:

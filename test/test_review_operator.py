@@ -128,3 +128,25 @@ def test_a_usage_error_is_one_line(args, line):
     run = operator(*args)
     assert (run.returncode, run.stdout) == (2, '')
     assert run.stderr == f'{line} (see --help)\n'
+
+
+def test_echo_stops_when_its_reader_is_gone_before_a_message_comes():
+    # 'echo | head -3' printed its lines and kept running until the next network, maybe
+    # hours later: the closed pipe only showed at the next write (found by the README
+    # audit).  A pipe closed while echo waits now ends it with 0 within a spin of 0.2 s.
+    import time
+    process = subprocess.Popen(
+        [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', 'echo', '--namespace', 'nowhere'],
+        env=isolated_env(), cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        time.sleep(3.0)                 # echo is up and waiting (no node publishes here)
+        assert process.poll() is None, process.stderr.read()
+        process.stdout.close()          # the reader is gone, as after | head
+        started = time.monotonic()
+        code = process.wait(timeout=20)
+        assert code == 0
+        assert time.monotonic() - started < 10.0
+        assert process.stderr.read() == b''
+    finally:
+        process.kill()
+        process.wait()

@@ -18,17 +18,19 @@ Bounded reads of input files, atomic writes of output files, and writes to stand
 :func:`read_regular_file` reads regular files only, at most a given number of bytes;
 :func:`write_atomically` replaces a file by a complete new one or leaves it as it was;
 :func:`write_to_stream` writes to ``sys.stdout`` or ``sys.stderr`` and drops a stream nobody
-reads any more (``| head`` has read enough) instead of failing.
+reads any more (``| head`` has read enough) instead of failing; :func:`reader_gone` tells
+that without writing.
 """
 
 import os
 from pathlib import Path
+import select
 import stat
 import tempfile
 from typing import Callable, Optional, TextIO
 
 __all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file', 'write_atomically',
-           'write_to_stream']
+           'write_to_stream', 'reader_gone']
 
 
 class NotRegularFileError(OSError):
@@ -153,3 +155,27 @@ def write_to_stream(stream: Optional[TextIO], text: str) -> bool:
         except (OSError, ValueError, AttributeError):   # no descriptor (a test's capture)
             pass
         return False
+
+
+def reader_gone(stream: Optional[TextIO]) -> bool:
+    """
+    Return True when nobody can read ``stream`` any more, found without writing to it.
+
+    That is a pipe or socket whose reading end is closed (``| head`` has exited: poll reports
+    POLLERR) or hung up, or no stream at all.  A terminal, a file, /dev/null or a stream
+    without a descriptor (a test's capture) is never gone.  A program that waits long
+    between writes (``echo`` of a topic) learns so at once instead of at its next write.
+    """
+    if stream is None:
+        return True
+    try:
+        descriptor = stream.fileno()
+    except (AttributeError, ValueError, OSError):
+        return False
+    poller = select.poll()
+    poller.register(descriptor, 0)      # POLLERR and POLLHUP are always reported
+    try:
+        events = poller.poll(0)
+    except OSError:
+        return False
+    return any(event & (select.POLLERR | select.POLLHUP) for _, event in events)

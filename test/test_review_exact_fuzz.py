@@ -362,8 +362,9 @@ def test_bad_threads_are_an_invalid_request(threads):
     instance = _small()
     with pytest.raises(InvalidRequestError):
         solve_exact(instance, threads=threads)
-    for algorithm in ('exact', 'auto'):
-        with pytest.raises(InvalidRequestError):
+    for algorithm in ('exact', 'auto', 'greedy', 'constant_factor'):
+        # greedy and constant_factor, which run no tree, took any threads before.
+        with pytest.raises(InvalidRequestError, match='threads must be'):
             solve(instance, algorithm=algorithm, threads=threads)
 
 

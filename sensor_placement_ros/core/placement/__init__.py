@@ -85,13 +85,14 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
             and time_limit_s > 0.0):
         raise InvalidRequestError(f'time_limit must be a positive number of seconds, '
                                   f'got {time_limit_s!r}')
+    from . import exact, greedy
+    exact.check_threads(threads)
     if algorithm == 'constant_factor':
         if instance.directional:
             raise InvalidRequestError(
                 'constant_factor placement places omnidirectional cameras (paper Section '
                 'III); use exact, greedy or auto for cameras with a field_of_view')
         return _solve_constant_factor(instance, cover_disks)
-    from . import exact, greedy
     if solver != 'auto' and solver not in exact.available_solvers():
         raise InvalidRequestError(
             f'solver {solver!r} is not available; installed: '

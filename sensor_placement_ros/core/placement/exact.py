@@ -68,7 +68,8 @@ from ..instance import Instance
 from ..values import is_real, NOT_A_NUMBER, shown
 
 __all__ = ['available_solvers', 'default_solver', 'solve_exact', 'lp_lower_bound',
-           'warm_up_solver', 'FORMULATIONS', 'SOLVERS', 'CPSAT_WORKERS', 'PAPER_MAX_VARIABLES']
+           'warm_up_solver', 'check_threads', 'FORMULATIONS', 'SOLVERS', 'CPSAT_WORKERS',
+           'PAPER_MAX_VARIABLES']
 
 FORMULATIONS = ('auto', 'windows', 'lazy', 'paper')
 #: Solver back-ends, best first (measured in benchmarks/bench_exact.py).
@@ -250,6 +251,14 @@ def _resolve(coverage: Coverage, solver: str, formulation: str) -> Tuple[str, st
     return solver, formulation
 
 
+def check_threads(threads: Optional[int]) -> None:
+    """Raise InvalidRequestError unless ``threads`` is None or an integer in [1, MAX_THREADS]."""
+    if threads is not None and not (isinstance(threads, int) and not isinstance(threads, bool)
+                                    and 1 <= threads <= MAX_THREADS):
+        raise InvalidRequestError(f'threads must be an integer in [1, {MAX_THREADS}] or None, '
+                                  f'got {threads!r}')
+
+
 def warm_up_solver(solver: str) -> float:
     """
     Solve a three-variable model once with ``solver``'s back end; return the seconds taken.
@@ -315,10 +324,7 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
         raise InvalidRequestError(f'progress must be a callable or None, got {progress!r}')
     if not (isinstance(mip_gap, (int, float)) and 0.0 <= mip_gap < 1.0):
         raise InvalidRequestError(f'mip_gap must be in [0, 1), got {mip_gap!r}')
-    if threads is not None and not (isinstance(threads, int) and not isinstance(threads, bool)
-                                    and 1 <= threads <= MAX_THREADS):
-        raise InvalidRequestError(f'threads must be an integer in [1, {MAX_THREADS}] or None, '
-                                  f'got {threads!r}')
+    check_threads(threads)
     deadline = started + float(time_limit_s)
     coverage = _coverage_of(instance, coverage, 'solve_exact')
     solver, formulation = _resolve(coverage, solver, formulation)

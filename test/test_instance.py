@@ -462,14 +462,21 @@ def test_non_mapping_files_rejected(tmp_path, text, suffix):
         load_instance(path)
 
 
-@pytest.mark.parametrize('text, suffix', [('{"boundary": [', '.json'),
-                                          ('boundary: [[0, 0]', '.yaml'),
-                                          ('a: b: c', '.yaml')])
-def test_malformed_files_rejected(tmp_path, text, suffix):
+@pytest.mark.parametrize('text, suffix, where', [
+    ('{"boundary": [', '.json', 'line 1 column 15'),
+    ('boundary: [[0, 0]', '.yaml', 'at line 1, column 18 (while parsing a flow sequence)'),
+    ('a: b: c', '.yaml', 'mapping values are not allowed here at line 1, column 5'),
+    # The problem and its place, not PyYAML's first line alone ('while parsing a flow
+    # sequence'), which named neither (found by the operator review).
+    ('boundary: [[0, 0], [10, 0]\nmodel: gdop\n', '.yaml',
+     "expected ',' or ']', but got '<scalar>' at line 2, column 1"),
+])
+def test_malformed_files_rejected(tmp_path, text, suffix, where):
     path = tmp_path / f'broken{suffix}'
     path.write_text(text)
-    with pytest.raises(InvalidRequestError, match='not valid JSON/YAML'):
+    with pytest.raises(InvalidRequestError, match='not valid JSON/YAML') as error:
         load_instance(path)
+    assert where in str(error.value) and '\n' not in str(error.value)
 
 
 def test_unreadable_paths(tmp_path):

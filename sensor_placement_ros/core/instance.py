@@ -608,6 +608,21 @@ def _given(data: Mapping[str, Any], key: str, default: Any) -> Any:
     return default if value is None else value
 
 
+def _syntax_error(error: Exception) -> str:
+    """
+    Return a parser's error in one line, with its line and column where the parser gave them.
+
+    PyYAML's first line is its context alone ('while parsing a flow sequence'); the problem
+    and where it is come after it ("expected ',' or ']', but got '<scalar>'", line 2).
+    """
+    if isinstance(error, yaml.MarkedYAMLError) and error.problem:
+        where = '' if error.problem_mark is None else \
+            f' at line {error.problem_mark.line + 1}, column {error.problem_mark.column + 1}'
+        context = f' ({error.context})' if error.context else ''
+        return f'{error.problem}{where}{context}'
+    return str(error).splitlines()[0] if str(error) else type(error).__name__
+
+
 def _yaml_documents(text: str) -> list:
     """
     Return the documents of a YAML (or JSON) text, empty ones dropped.
@@ -731,8 +746,8 @@ def read_document(path: str | Path, what: str, several: str) -> Any:
     except RecursionError:
         raise InvalidRequestError(f'{path} is nested too deeply to read') from None
     except (ValueError, yaml.YAMLError) as error:
-        detail = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise InvalidRequestError(f'{path} is not valid JSON/YAML: {detail}') from None
+        raise InvalidRequestError(f'{path} is not valid JSON/YAML: {_syntax_error(error)}') \
+            from None
     if len(documents) > 1:
         raise InvalidRequestError(f'{path} holds {len(documents)} YAML documents{several}')
     if documents and _more_values_than(documents[0], MAX_FILE_VALUES):

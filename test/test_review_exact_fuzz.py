@@ -59,7 +59,10 @@ def _distance_weighted(sensor_a, sensor_b, targets):
 
 USER_MODEL = make_model('weighted', _distance_weighted)
 
-coordinate = st.floats(0.0, 2.0, allow_nan=False).map(lambda v: round(v, 3))
+# Millimetres, or a quarter-metre lattice whose pairs meet at exactly 45 and 90 degrees and
+# at U exactly on U* (the thresholds below include those values).
+coordinate = st.one_of(st.floats(0.0, 2.0, allow_nan=False).map(lambda v: round(v, 3)),
+                       st.integers(0, 8).map(lambda v: 0.25 * v))
 free_point = st.tuples(coordinate, coordinate)
 edge_point = st.one_of(
     st.sampled_from([(0.0, 0.0), (2.0, 2.0), (0.0, 2.0), (0.9, 0.6), (1.1, 1.4)]),
@@ -87,12 +90,14 @@ def tiny_instances(draw, feasible=False):
     if draw(st.booleans()):
         targets.append(targets[0])          # coincident targets
     kind = draw(st.sampled_from(['gdop', 'range', 'constrained', 'user']))
-    alpha = draw(st.sampled_from([0.0, 0.3, math.pi / 3.0, 1.2, 1.5]))
-    d_star = draw(st.sampled_from([None, None, 1.5, 2.5, 4.0]))
+    alpha = draw(st.sampled_from([0.0, 0.3, math.pi / 4.0, 0.7853981637, math.atan(0.5),
+                                  math.pi / 3.0, 1.2, math.pi / 2.0 - 1e-9]))
+    d_star = draw(st.sampled_from([None, None, 1.0, 0.25 * math.hypot(3.0, 4.0), 2.5, 4.0]))
     if kind == 'gdop':
-        u_star = draw(st.sampled_from([0.5, 1.5, 3.0, 6.0, 20.0]))
+        u_star = draw(st.sampled_from([0.5, 0.25 * math.sqrt(2.0), 1.5, 3.0, 6.0, 20.0]))
     elif kind == 'range':
-        u_star = draw(st.sampled_from([1.0, 1.2, 2.0, 10.0]))
+        u_star = draw(st.sampled_from([1.0, math.sqrt(2.0), 1.414213562, 2.0 / math.sqrt(3.0),
+                                       2.0, 10.0]))
     elif kind == 'user':
         u_star = draw(st.sampled_from([3.0, 6.0, 20.0]))
     else:
@@ -241,11 +246,10 @@ def test_solve_exact_and_auto_match_brute_force_and_repeat(instance):
     assume(instance is not None)
     optimum, _ = brute_force(instance)
     if optimum is None:
-        with pytest.raises(InfeasibleError) as raised:
-            solve(instance, algorithm='exact', time_limit_s=10.0)
-        assert sorted(raised.value.uncovered_targets.tolist()) == _uncoverable(instance)
-        with pytest.raises(InfeasibleError):
-            solve(instance, algorithm='auto', time_limit_s=10.0)
+        for algorithm in ('exact', 'auto'):
+            with pytest.raises(InfeasibleError) as raised:
+                solve(instance, algorithm=algorithm, time_limit_s=10.0)
+            assert sorted(raised.value.uncovered_targets.tolist()) == _uncoverable(instance)
         return
     sizes = set()
     for algorithm in ('exact', 'auto', 'exact', 'auto'):
@@ -417,3 +421,19 @@ def test_solve_exact_and_the_lp_bound_refuse_what_is_not_an_instance_or_its_cove
     with pytest.raises(InvalidRequestError, match='progress must be a callable'):
         solve_exact(instance, progress=3)
     assert solve_exact(instance, build_coverage(instance)).status == STATUS_OPTIMAL
+
+
+def test_no_second_swap_search_start_once_the_time_limit_is_over(monkeypatch):
+    # From 150 candidates, a first burst that ended above the root bound was followed by a
+    # second greedy cover and swap search start even when the deadline had passed (the root
+    # LP cut short, bound 2): at 2,000 x 800 a limit of 0.01 s took 0.9-1.25 s, 0.3-0.5 s
+    # of it that second start, whose search then made no move.
+    from benchmarks.instances import make_benchmark_instance
+    room = make_benchmark_instance(250, 150, seed=0)
+    starts = []
+    real = exact._second_start
+    monkeypatch.setattr(exact, '_second_start',
+                        lambda *args: starts.append(args) or real(*args))
+    result = solve_exact(room, solver='bc', time_limit_s=1e-3)
+    assert result.check.valid and result.status == STATUS_FEASIBLE
+    assert result.details['timed_out'] and not starts

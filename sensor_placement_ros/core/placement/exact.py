@@ -308,7 +308,10 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
     tree search (None: :func:`.branch_and_cut.default_threads`, by instance size; the MIP
     back-ends ignore it).  Raises InfeasibleError (naming the targets) before any solver
     runs when some target has no valid pair among all candidates, and SolverError when a
-    solver fails or nothing valid was found in time.  The time limit holds for every
+    solver fails or nothing valid was found in time.  The time limit bounds the search, not
+    the steps that always run to their end: the row oracle, the first greedy cover (the
+    placement to fall back on) and the checker after the search (at 2,000 x 800, 0.1-0.2 s
+    each: a limit of 0.01 s took 0.4-0.7 s in all).  Beyond those it holds for every
     formulation and solver except with ``solver='cbc'``: CBC solves the root LP before it
     looks at its limit, which on paper models of some 25,000 variables took 20–56 s against
     a 2 s limit (the paper formulation is a reference for the benchmarks; nothing else runs
@@ -461,7 +464,8 @@ def _solve_branch_and_cut(coverage: Coverage, deadline: float, progress: Progres
                                max_stall=FIRST_SWAP_BURST_STALL, priority=root_values)
     _finish_burst(search, tree, target, burst_started, deadline)
     details['incumbent_time_s'] = round(time.monotonic() - burst_started, 4)
-    if oracle.num_candidates >= SECOND_START_MIN_CANDIDATES and len(search.best) > target:
+    if oracle.num_candidates >= SECOND_START_MIN_CANDIDATES and len(search.best) > target \
+            and time.monotonic() < deadline:
         search = _second_start(oracle, tree.offer, search, target, deadline, details)
     solve_started = time.monotonic()
     length = FIRST_SLICE_S

@@ -62,9 +62,10 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     """
     Place sensors for ``instance`` with ``algorithm`` (see the module table).
 
-    ``solver`` names the ILP back-end for ``exact``/``auto`` (``auto``, ``highs``, ``cbc``,
-    ``cpsat``, as installed); ``time_limit_s`` bounds the exact search (``auto``: what is
-    left of it after the fast mode) and the fast mode's local search (at most
+    ``solver`` names the ILP back-end for ``exact``/``auto``: ``bc`` (the branch-and-cut),
+    ``highs``, ``cpsat`` or ``cbc`` as installed, or ``auto``, the first installed of these
+    (:func:`.exact.available_solvers`).  ``time_limit_s`` bounds the exact search (``auto``:
+    what is left of it after the fast mode) and the fast mode's local search (at most
     :data:`.greedy.DEFAULT_SEARCH_TIME_S`, in ``auto`` at most a quarter of the limit).
     The steps before a search (visibility, the fast mode's pair table and greedy cover) and
     the checker after it run to their end; ``progress`` gets their lines during the long

@@ -347,17 +347,19 @@ def _small():
                          model='constrained', min_angle_rad=0.4)
 
 
-BAD_TIME_LIMITS = [math.nan, -1.0, 0.0, math.inf, -math.inf, '1', None, True, 1j]
+BAD_TIME_LIMITS = [math.nan, -1.0, 0.0, -0.0, math.inf, -math.inf, '1', None, True, 1j,
+                   10 ** 400, -10 ** 400]
 BAD_THREADS = [0, -1, True, False, 10 ** 6, 1.5, '2', math.nan]
 
 
-@pytest.mark.parametrize('limit', BAD_TIME_LIMITS, ids=repr)
+@pytest.mark.parametrize('limit', BAD_TIME_LIMITS, ids=lambda value: repr(value)[:12])
 def test_a_bad_time_limit_is_an_invalid_request(limit):
+    # 10 ** 400 (an int beyond float's range) raised OverflowError from math.isfinite.
     instance = _small()
-    with pytest.raises(InvalidRequestError):
+    with pytest.raises(InvalidRequestError, match='must be a positive number of seconds'):
         solve_exact(instance, time_limit_s=limit)
     for algorithm in ('exact', 'auto', 'greedy', 'constant_factor'):
-        with pytest.raises(InvalidRequestError):
+        with pytest.raises(InvalidRequestError, match='must be a positive number of seconds'):
             solve(instance, algorithm=algorithm, time_limit_s=limit)
 
 

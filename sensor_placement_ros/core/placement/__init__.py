@@ -45,7 +45,6 @@ from .result import PlacementResult, relative_gap, STATUS_FEASIBLE, STATUS_OPTIM
 from ..coverage import build_coverage, check_placement, verification_grid
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance, make_instance, SizeLimits
-from ..values import is_real
 from ..workspace import open_plane_workspace
 
 __all__ = ['ALGORITHMS', 'solve', 'PlacementResult', 'STATUS_OPTIMAL', 'STATUS_FEASIBLE',
@@ -82,11 +81,8 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     if algorithm not in ALGORITHMS:
         raise InvalidRequestError(
             f'unknown algorithm {algorithm!r}; expected one of {", ".join(ALGORITHMS)}')
-    if not (is_real(time_limit_s) and math.isfinite(time_limit_s)
-            and time_limit_s > 0.0):
-        raise InvalidRequestError(f'time_limit must be a positive number of seconds, '
-                                  f'got {time_limit_s!r}')
     from . import exact, greedy
+    time_limit_s = exact.check_time_limit(time_limit_s, 'time_limit')
     exact.check_threads(threads)
     if algorithm == 'constant_factor':
         if instance.directional:

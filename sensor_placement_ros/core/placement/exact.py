@@ -68,8 +68,8 @@ from ..instance import Instance
 from ..values import is_real, NOT_A_NUMBER, shown
 
 __all__ = ['available_solvers', 'default_solver', 'solve_exact', 'lp_lower_bound',
-           'warm_up_solver', 'check_threads', 'FORMULATIONS', 'SOLVERS', 'CPSAT_WORKERS',
-           'PAPER_MAX_VARIABLES']
+           'warm_up_solver', 'check_threads', 'check_time_limit', 'FORMULATIONS', 'SOLVERS',
+           'CPSAT_WORKERS', 'PAPER_MAX_VARIABLES']
 
 FORMULATIONS = ('auto', 'windows', 'lazy', 'paper')
 #: Solver back-ends, best first (measured in benchmarks/bench_exact.py).
@@ -251,6 +251,20 @@ def _resolve(coverage: Coverage, solver: str, formulation: str) -> Tuple[str, st
     return solver, formulation
 
 
+def check_time_limit(time_limit_s: float, name: str = 'time_limit_s') -> float:
+    """Return ``time_limit_s`` [s] as a float; InvalidRequestError unless positive and finite."""
+    seconds = math.nan
+    if is_real(time_limit_s):
+        try:
+            seconds = float(time_limit_s)
+        except OverflowError:       # an int beyond float's range
+            seconds = math.inf
+    if not (math.isfinite(seconds) and seconds > 0.0):
+        raise InvalidRequestError(f'{name} must be a positive number of seconds, got '
+                                  f'{shown(time_limit_s)}')
+    return seconds
+
+
 def check_threads(threads: Optional[int]) -> None:
     """Raise InvalidRequestError unless ``threads`` is None or an integer in [1, MAX_THREADS]."""
     if threads is not None and not (isinstance(threads, int) and not isinstance(threads, bool)
@@ -320,21 +334,19 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
 
     """
     started = time.monotonic()
-    if not (is_real(time_limit_s) and math.isfinite(time_limit_s)
-            and time_limit_s > 0.0):
-        raise InvalidRequestError(f'time_limit_s must be a positive number, got {time_limit_s!r}')
+    seconds = check_time_limit(time_limit_s)
     if progress is not None and not callable(progress):
         raise InvalidRequestError(f'progress must be a callable or None, got {progress!r}')
     if not (isinstance(mip_gap, (int, float)) and 0.0 <= mip_gap < 1.0):
         raise InvalidRequestError(f'mip_gap must be in [0, 1), got {mip_gap!r}')
     check_threads(threads)
-    deadline = started + float(time_limit_s)
+    deadline = started + seconds
     coverage = _coverage_of(instance, coverage, 'solve_exact')
     solver, formulation = _resolve(coverage, solver, formulation)
     _check_coverable(instance, coverage)
     warm = _valid_warm_start(instance, warm_start)
     details: Dict[str, object] = {'formulation': formulation, 'solver': solver,
-                                  'time_limit_s': float(time_limit_s)}
+                                  'time_limit_s': seconds}
     if formulation == 'paper':
         placement, lower_bound, proven = _solve_paper(coverage, solver, deadline, progress,
                                                       warm, details)
@@ -345,7 +357,7 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
         placement, lower_bound, proven = _solve_rounds(coverage, solver, deadline, progress,
                                                        warm, mip_gap, details, formulation)
     if placement is None:
-        raise SolverError(f'{solver} found no valid placement within {time_limit_s:g} s '
+        raise SolverError(f'{solver} found no valid placement within {seconds:g} s '
                           f'({details.get("stopped", "time limit")})')
     placement = np.unique(np.asarray(placement, dtype=np.int64))
     solve_time = time.monotonic() - started

@@ -67,8 +67,10 @@ def solve(instance: Instance, algorithm: str = 'auto', solver: str = 'auto',
     what is left of it after the fast mode) and the fast mode's local search (at most
     :data:`.greedy.DEFAULT_SEARCH_TIME_S`, in ``auto`` at most a quarter of the limit).
     The steps before a search (visibility, the fast mode's pair table and greedy cover) and
-    the checker after it run to their end; ``progress`` gets their lines during the long
-    ones.  ``cover_disks`` (1..7)
+    the checker after it run to their end, and so does, in ``auto``, the LP relaxation that
+    bounds the fast mode's placement when the fast mode leaves the exact search no time
+    (at 2,000 x 800: 6.8 s greedy, then 2 s LP, against a limit of 0.01 s); ``progress``
+    gets their lines during the long ones.  ``cover_disks`` (1..7)
     selects the (α, β) trade-off of the constant-factor algorithm.  ``threads`` is how many
     threads the exact search may use (None: :func:`.branch_and_cut.default_threads`).  For a
     directional instance the result's ``headings_rad`` holds each camera's heading.

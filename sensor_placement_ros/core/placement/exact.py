@@ -318,7 +318,8 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
     Return a proven-optimal placement, or at the time limit the best one with its bound.
 
     ``warm_start`` holds candidate indices of a known placement (used if valid).  The search
-    stops once (|S| − bound)/|S| ≤ ``mip_gap``.  ``threads``: threads of the branch-and-cut
+    stops once (|S| − bound)/|S| ≤ ``mip_gap`` (the paper formulation, a reference, always
+    solves to optimality or its limit).  ``threads``: threads of the branch-and-cut
     tree search (None: :func:`.branch_and_cut.default_threads`, by instance size; the MIP
     back-ends ignore it).  Raises InfeasibleError (naming the targets) before any solver
     runs when some target has no valid pair among all candidates, and SolverError when a

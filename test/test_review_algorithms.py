@@ -304,10 +304,13 @@ def test_nearest_center_agrees_with_brute_force(num_points, num_centers, radius,
 
 @pytest.mark.parametrize('keyword, value', [('seed', -1), ('seed', 'a'), ('seed', 1.5),
                                             ('seed', True), ('patience', 'x'),
-                                            ('patience', None), ('patience', -1)])
+                                            ('patience', None), ('patience', -1),
+                                            ('time_limit_s', 10 ** 400),
+                                            ('time_limit_s', -0.5), ('time_limit_s', True)])
 def test_solve_greedy_refuses_a_bad_seed_or_patience(keyword, value):
     # They had raised numpy's ValueError / TypeError from default_rng, or a TypeError from
-    # the search loop's comparison; True was taken as seed 1.
+    # the search loop's comparison; True was taken as seed 1.  A time limit of 10**400 s
+    # raised OverflowError from math.isfinite (found by the exactness review).
     instance = make_instance(SQUARE, (), targets=[[5.0, 5.0]],
                              candidates=[[1.0, 1.0], [9.0, 1.0], [1.0, 9.0], [9.0, 9.0]],
                              model='constrained', min_angle_rad=0.5)

@@ -70,7 +70,7 @@ from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
 from ..models import ANGLE_TOLERANCE_RAD, angle_window_mask, pair_geometry, pair_is_valid
-from ..values import is_real, shown
+from ..values import is_real, real_number, shown
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
            'remove_redundant', 'packing_lower_bound', 'VARIANTS', 'STATUS_HALF_WINDOW']
@@ -766,10 +766,14 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
     if variant not in VARIANTS:
         raise InvalidRequestError(
             f'unknown greedy variant {variant!r}; expected one of {", ".join(VARIANTS)}')
-    if time_limit_s is not None and not (is_real(time_limit_s)
-                                         and math.isfinite(time_limit_s) and time_limit_s >= 0):
-        raise InvalidRequestError(f'time_limit_s must be a non-negative number of seconds, '
-                                  f'got {time_limit_s!r}')
+    if time_limit_s is not None:
+        message = (f'time_limit_s must be a non-negative number of seconds, got '
+                   f'{shown(time_limit_s)}')
+        # (real_number: an int beyond a double's range, 10**400, is not a number here)
+        seconds = real_number(time_limit_s, InvalidRequestError, message) \
+            if is_real(time_limit_s) else math.nan
+        if not (math.isfinite(seconds) and seconds >= 0.0):
+            raise InvalidRequestError(message)
     for name, value in (('seed', seed), ('patience', patience)):
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
                 or value < 0:

@@ -120,7 +120,10 @@ def served_network(namespace, timeout_s=15.0):
     try:
         latched = helper.first_message(SensorArray, 'deployed_sensors', timeout_s=timeout_s)
         request = GetAssignment.Request()
-        request.position.x, request.position.y = 1.0, 1.0   # free in TINY and TINY_L
+        # A planning target of TINY and TINY_L, so covered by any placement the node makes
+        # (a free point such as (1, 1) may hold a camera, where no pair is valid), and no
+        # candidate.
+        request.position.x, request.position.y = 0.5, 0.5
         answer = helper.call(GetAssignment, 'get_assignment', request)
     finally:
         helper.close()

@@ -38,7 +38,7 @@ from .errors import InvalidRequestError
 from .instance import Instance
 from .models import (angle_window_mask, effective_min_angle, gdop_uncertainty, pair_is_valid,
                      range_uncertainty)
-from .values import float_array, NOT_A_NUMBER, shown, xy_rows
+from .values import float_array, integer_at_least, NOT_A_NUMBER, shown, xy_rows
 from .visibility import visibility_matrix
 from .workspace import unique_rows
 
@@ -114,8 +114,8 @@ class Coverage:
         took 3.3 s for the 11,412 uncoverable targets of a 20,000-target corridor).
 
         """
-        _integer_at_least(probes, 1, 'probes')
-        _integer_at_least(chunk_elements, 1, 'chunk_elements')
+        integer_at_least(probes, 1, InvalidRequestError, 'probes')
+        integer_at_least(chunk_elements, 1, InvalidRequestError, 'chunk_elements')
         visible = self.visible
         coverable = np.zeros(self.instance.num_targets, dtype=bool)
         counts = visible.sum(axis=1)
@@ -252,12 +252,6 @@ def _headings(value: Any) -> np.ndarray:
     return headings
 
 
-def _integer_at_least(value: Any, low: int, what: str) -> None:
-    """Raise InvalidRequestError unless ``value`` is an integer >= ``low`` (not a bool)."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise InvalidRequestError(f'{what} must be an integer >= {low}, got {shown(value)}')
-
-
 def _xy_rows(value: Any, what: str) -> np.ndarray:
     """Return ``value`` as finite (K, 2) positions [m] (empty: (0, 2)), or raise."""
     return xy_rows(value, InvalidRequestError, what)
@@ -306,8 +300,8 @@ def _evaluate(instance: Instance, sensors: np.ndarray, points: Optional[np.ndarr
     if instance.directional and headings_rad is None:
         raise InvalidRequestError('a placement of directional cameras needs their headings')
     points = instance.targets if points is None else _xy_rows(points, 'points')
-    _integer_at_least(max_sensors_per_point, 2, 'max_sensors_per_point')
-    _integer_at_least(chunk_elements, 1, 'chunk_elements')
+    integer_at_least(max_sensors_per_point, 2, InvalidRequestError, 'max_sensors_per_point')
+    integer_at_least(chunk_elements, 1, InvalidRequestError, 'chunk_elements')
     view = _field_of_view(instance, headings_rad, len(sensors))
     count = len(points)
     results = [_Best(count) for _ in range(2 if uncapped else 1)]
@@ -648,8 +642,8 @@ def verification_grid(instance: Instance, factor: int = 4,
     longer be exact.
 
     """
-    _integer_at_least(factor, 1, 'the verification factor')
-    _integer_at_least(max_points, 1, 'max_points')
+    integer_at_least(factor, 1, InvalidRequestError, 'the verification factor')
+    integer_at_least(max_points, 1, InvalidRequestError, 'max_points')
     workspace = instance.workspace
     planning = instance.target_spacing_m
     if planning is not None:

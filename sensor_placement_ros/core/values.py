@@ -26,7 +26,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ['NOT_A_NUMBER', 'float_array', 'is_real', 'real_number', 'shown', 'xy_rows']
+__all__ = ['NOT_A_NUMBER', 'float_array', 'integer_at_least', 'is_real', 'real_number', 'shown',
+           'xy_rows']
 
 #: What float() and np.asarray(dtype=float) raise for a value that is not a real number.
 NOT_A_NUMBER = (TypeError, ValueError, OverflowError)
@@ -45,6 +46,13 @@ def real_number(value, error: type, message: str) -> float:
         return float(value)
     except NOT_A_NUMBER:
         raise error(message) from None
+
+
+def integer_at_least(value, low: int, error: type, what: str) -> None:
+    """Raise ``error`` unless ``value`` is an integer (numpy's too, no boolean) >= ``low``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+            or value < low:
+        raise error(f'{what} must be an integer >= {low}, got {shown(value)}')
 
 
 def float_array(value, error: type, message: str) -> np.ndarray:

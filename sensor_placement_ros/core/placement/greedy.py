@@ -70,7 +70,7 @@ from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
 from ..models import ANGLE_TOLERANCE_RAD, angle_window_mask, pair_geometry, pair_is_valid
-from ..values import is_real, real_number, shown
+from ..values import integer_at_least, is_real, real_number, shown
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
            'remove_redundant', 'packing_lower_bound', 'VARIANTS', 'STATUS_HALF_WINDOW']
@@ -774,10 +774,8 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
             if is_real(time_limit_s) else math.nan
         if not (math.isfinite(seconds) and seconds >= 0.0):
             raise InvalidRequestError(message)
-    for name, value in (('seed', seed), ('patience', patience)):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
-                or value < 0:
-            raise InvalidRequestError(f'{name} must be an integer >= 0, got {shown(value)}')
+    integer_at_least(seed, 0, InvalidRequestError, 'seed')
+    integer_at_least(patience, 0, InvalidRequestError, 'patience')
     started = time.monotonic()
     budget = DEFAULT_SEARCH_TIME_S if time_limit_s is None else float(time_limit_s)
     coverage = build_coverage(instance) if coverage is None else coverage

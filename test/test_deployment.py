@@ -384,6 +384,22 @@ def test_localize_refuses_bearings_that_disagree_beyond_their_noise():
     assert 0.0 < result.fix.chi2 < 13.82         # the 0.001 quantile of chi2(2)
 
 
+def test_a_bearing_far_enough_off_to_spoil_the_best_pair_is_still_refused_as_inconsistent():
+    # cam_03's bearing to (2, 7) is 0.3 rad off: the best pair meets behind cam_02, which had
+    # been answered as a degenerate geometry (TriangulationError) instead of naming cam_03.
+    cameras = np.array([[6.0, 4.0], [6.0, 1.0], [4.0, 6.0], [8.0, 4.0]])
+    instance = make_instance(ROOM, [], target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             model='gdop', max_uncertainty=200.0)
+    deployment = Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
+                                           bearing_stddev_rad=0.01)
+    bearings = bearing_rad(cameras, np.array([2.0, 7.0]))
+    bearings[3] += 0.3
+    for mode in ('all', 'best_pair'):
+        with pytest.raises(InconsistentBearingsError,
+                           match=r'2 degree\(s\) of freedom.*most suspect is cam_03'):
+            deployment.localize(deployment.ids, bearings, mode=mode)
+
+
 def test_best_pair_mode_never_returns_the_all_bearing_fix():
     # Noiseless bearings to a point just inside the pillar: no pair sees the estimate itself,
     # but within 3 sigma of the fix (sigma of about 0.1 m) a pair does; that pair's fix is

@@ -28,6 +28,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from sensor_placement_ros.core import triangulation
 from sensor_placement_ros.core.errors import InvalidRequestError, TriangulationError
 from sensor_placement_ros.core.triangulation import (
     batch_triangulate_pairs, bearing_rad, bearing_stddev_problem, chi2_p_value,
@@ -475,6 +476,48 @@ def test_stddevs_outside_the_accepted_range_are_refused(stddev):
     assert bearing_stddev_problem(stddev) is not None
     assert bearing_stddev_problem(MIN_BEARING_STDDEV_RAD) is None
     assert bearing_stddev_problem(MAX_BEARING_STDDEV_RAD) is None
+
+
+# Four cameras see the robot at (2, 7); camera 3's bearing is 0.3 rad (30 sigma) off.  The
+# best-conditioned pair, (0, 3), meets at (5.44, 4.42), behind camera 2 (whose bearing
+# residual there is -2.77 rad), which had been the answer: 'the seed intersection lies
+# behind camera(s) [2]'.  The next, (1, 3), fails too; the third, (1, 2), meets at (2, 7).
+FAR_OFF_CAMERAS = np.array([[6.0, 4.0], [6.0, 1.0], [4.0, 6.0], [8.0, 4.0]])
+FAR_OFF_ROBOT = np.array([2.0, 7.0])
+
+
+def far_off_bearings():
+    """Return the bearings of FAR_OFF_CAMERAS to FAR_OFF_ROBOT, camera 3's 0.3 rad off."""
+    bearings = bearing_rad(FAR_OFF_CAMERAS, FAR_OFF_ROBOT)
+    bearings[3] += 0.3
+    return bearings
+
+
+def test_a_far_off_bearing_that_spoils_the_best_start_is_fixed_from_the_next_start():
+    bearings = far_off_bearings()
+    position, _, valid = batch_triangulate_pairs(
+        FAR_OFF_CAMERAS[[0]], bearings[[0]], FAR_OFF_CAMERAS[[3]], bearings[[3]], 0.01, 0.01)
+    assert valid[0]                 # (0, 3) meets validly for those two rays ...
+    np.testing.assert_allclose(position[0], [5.44, 4.42], atol=0.01)
+    fix = triangulate(FAR_OFF_CAMERAS, bearings, 0.01)
+    # ... but behind camera 2; the fix is started from the third pair, (1, 2).
+    assert fix.seed_pair == (1, 2)
+    assert np.hypot(*(fix.position - FAR_OFF_ROBOT)) < 0.25
+    # Camera 3 keeps most of its 0.3 rad; the chi2 is the residuals' (826 for 2 dof: the
+    # consistency test of localize refuses it, where it had not been reached).
+    assert fix.residuals_rad[3] == pytest.approx(0.276, abs=1e-3)
+    assert fix.chi2 == pytest.approx(float(np.sum((fix.residuals_rad / 0.01) ** 2)), rel=1e-12)
+    assert fix.chi2 > 800.0
+    # The same bearings without the far-off one: the best pair starts it, as always.
+    clean = triangulate(FAR_OFF_CAMERAS, bearing_rad(FAR_OFF_CAMERAS, FAR_OFF_ROBOT), 0.01)
+    np.testing.assert_allclose(clean.position, FAR_OFF_ROBOT, atol=1e-9)
+
+
+def test_only_max_seeds_starts_are_tried_and_the_best_starts_error_is_given(monkeypatch):
+    monkeypatch.setattr(triangulation, 'MAX_SEEDS', 1)
+    with pytest.raises(TriangulationError,
+                       match=r'^the seed intersection lies behind camera\(s\) \[2\] '):
+        triangulate(FAR_OFF_CAMERAS, far_off_bearings(), 0.01)
 
 
 def test_messages_name_the_cameras_they_are_given():

@@ -595,8 +595,14 @@ def _check_clear(r2: np.ndarray, min_range: float, what: str,
             f'{_labels(names, close)}')
 
 
-#: Pairs evaluated at once when :func:`triangulate` looks for its seed pair.
+#: Pairs evaluated at once when :func:`triangulate` looks for its seed pairs.
 SEED_PAIRS_PER_SLICE = 100_000
+#: Seed pairs :func:`triangulate` starts Gauss-Newton from, one after the other, until one
+#: leads to an admissible estimate.  A far-off bearing can put the best-conditioned pair's
+#: intersection behind a camera, or pull the iteration onto one; another pair's start then
+#: finds the least-squares estimate clear of the cameras (whose chi2 tells the bearings'
+#: disagreement).
+MAX_SEEDS = 8
 
 
 def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: ArrayLike,
@@ -612,14 +618,18 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     [rad].  Minimises ``sum_k (wrap(theta_k - atan2(y - y_k, x - x_k)) / sigma_k)^2``,
     starting from the valid pair intersection with the smallest ``sqrt(det Sigma_pair)``,
     with step halving when a step would increase the cost.  Stops when a step is shorter
-    than ``tolerance_m`` (or a few ulps of the coordinates).
+    than ``tolerance_m`` (or a few ulps of the coordinates).  When that start fails (one of
+    the errors below), the next best-conditioned pairs' intersections are tried in turn, up
+    to :data:`MAX_SEEDS` starts: one far-off bearing can spoil the best pair's start, and
+    the estimate of another start then shows it in its ``chi2``.
 
     Raises InvalidRequestError for fewer than two bearings, mismatched lengths, non-finite
     input, a bearing beyond +-1e6 rad (:data:`MAX_BEARING_ABS_RAD`) or a stddev outside
     [1e-9, pi] rad; TriangulationError when no pair of rays
-    intersects validly (:func:`triangulate_pair`'s test), the iteration does not converge
-    within ``max_iterations``, or the seed or the final estimate lies behind a camera (its
-    bearing residual exceeds pi/2) or within ``min_range_m`` of one.  ``names`` (one per
+    intersects validly (:func:`triangulate_pair`'s test), or from every start the iteration
+    does not converge within ``max_iterations``, or the start or the final estimate lies
+    behind a camera (its bearing residual exceeds pi/2) or within ``min_range_m`` of one
+    (the message is the best-conditioned start's).  ``names`` (one per
     bearing) label the cameras in the messages; without them they are named by index.
 
     """
@@ -669,10 +679,38 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
             f'bearings of camera(s) {_labels(names, far)} are beyond +-{MAX_BEARING_ABS_RAD:g} '
             f'rad (no angle of useful precision; send bearings modulo 2*pi)')
 
-    # Seed: the best-conditioned valid pair, over the pairs in slices of SEED_PAIRS_PER_SLICE
-    # (N bearings have N (N - 1) / 2 pairs: memory stays bounded for any N).
-    ii, jj = np.triu_indices(n, k=1)
-    best_det, seed, p = np.inf, None, None
+    seeds, parallel, behind = _seed_pairs(sensors, theta, sig, min_angle, min_range)
+    if not seeds:
+        raise TriangulationError(
+            f'no pair of the {n} rays intersects validly ({parallel} pair(s) '
+            f'(anti-)parallel, {behind} behind or at a camera)')
+    weights = 1.0 / (sig * sig)
+    first_error: Optional[TriangulationError] = None
+    for seed, start in seeds:
+        try:
+            return _least_squares(start, seed, sensors, theta, weights, min_range, tol,
+                                  max_iterations, names)
+        except TriangulationError as error:
+            if first_error is None:
+                first_error = error
+    # Every seed failed: the best-conditioned pair's failure is the one to report.
+    raise first_error
+
+
+def _seed_pairs(sensors: np.ndarray, theta: np.ndarray, sig: np.ndarray, min_angle: float,
+                min_range: float) -> Tuple[List[Tuple[Tuple[int, int], np.ndarray]], int, int]:
+    """
+    Return up to :data:`MAX_SEEDS` valid pair intersections, best-conditioned first.
+
+    A pair is better conditioned the smaller its ``det Sigma_pair``.  The pairs are solved
+    in slices of :data:`SEED_PAIRS_PER_SLICE` (N bearings have N (N - 1) / 2 pairs: memory
+    stays bounded for any N).  Also returns the counts of (anti-)parallel pairs and of
+    pairs meeting behind or at a camera.
+    """
+    ii, jj = np.triu_indices(len(sensors), k=1)
+    kept_det: List[np.ndarray] = []
+    kept_pairs: List[np.ndarray] = []
+    kept_positions: List[np.ndarray] = []
     parallel = behind = 0
     for low in range(0, len(ii), SEED_PAIRS_PER_SLICE):
         a, b = ii[low:low + SEED_PAIRS_PER_SLICE], jj[low:low + SEED_PAIRS_PER_SLICE]
@@ -682,16 +720,25 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
         behind += int(np.count_nonzero(status == PAIR_BEHIND))
         with np.errstate(invalid='ignore', over='ignore'):     # invalid pairs: masked
             det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
-        det = np.where(status == PAIR_OK, det, np.inf)
-        best = int(np.argmin(det))
-        if det[best] < best_det:
-            best_det, seed, p = det[best], (int(a[best]), int(b[best])), pos[best].copy()
-    if seed is None:
-        raise TriangulationError(
-            f'no pair of the {n} rays intersects validly ({parallel} pair(s) '
-            f'(anti-)parallel, {behind} behind or at a camera)')
+        valid = np.flatnonzero(status == PAIR_OK)
+        if len(valid) > MAX_SEEDS:
+            valid = valid[np.argpartition(det[valid], MAX_SEEDS - 1)[:MAX_SEEDS]]
+        kept_det.append(det[valid])
+        kept_pairs.append(np.stack([a[valid], b[valid]], axis=1))
+        kept_positions.append(pos[valid])
+    det = np.concatenate(kept_det)
+    pairs = np.concatenate(kept_pairs)
+    positions = np.concatenate(kept_positions)
+    order = np.argsort(det, kind='stable')[:MAX_SEEDS]
+    seeds = [((int(pairs[k, 0]), int(pairs[k, 1])), positions[k].copy()) for k in order]
+    return seeds, parallel, behind
 
-    weights = 1.0 / (sig * sig)
+
+def _least_squares(p: np.ndarray, seed: Tuple[int, int], sensors: np.ndarray,
+                   theta: np.ndarray, weights: np.ndarray, min_range: float, tol: float,
+                   max_iterations: int, names: Optional[Sequence[str]]) -> Fix:
+    """Return the Gauss-Newton fix started at ``p`` (see :func:`triangulate`)."""
+    n = len(sensors)
     scale = float(np.max(np.abs(sensors)))
     res, d, r2 = _residuals(p, sensors, theta)
     _check_clear(r2, min_range, 'seed intersection', names)     # (no bearing at a camera)

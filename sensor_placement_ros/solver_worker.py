@@ -25,9 +25,10 @@ then solves the instances it is sent over a pipe.  While it works the child send
 lines and, from a thread of its own, a heartbeat every :data:`HEARTBEAT_PERIOD_S`; the
 parent gives up on a child silent for ``time_limit * 2 + grace`` seconds or unanswered after
 ``time_limit * 2 +``
-:data:`JOB_HARD_LIMIT_EXTRA_S`.  A child that is silent, overruns, crashes or runs out of
-memory is killed and replaced, and the call raises :class:`SolverError` (an internal error), so the
-node survives everything a solver can do.  On Linux the child dies with its parent
+:data:`JOB_HARD_LIMIT_EXTRA_S`.  A child that is silent, overruns, crashes, runs out of
+memory or sends what is not a message of the protocol (an unreadable pickle, a reply of another
+shape or type) is killed and replaced, and the call raises :class:`SolverError` (an internal
+error), so the node survives everything a solver can do.  On Linux the child dies with its parent
 (``PR_SET_PDEATHSIG``), so a SIGKILLed node leaves no orphaned solve behind.  Linux counts
 the *thread* that started a child as its parent, so every child is started from one
 long-lived launcher thread: one started from a short-lived thread (a computation's, after
@@ -65,6 +66,7 @@ from sensor_placement_ros.core.errors import CanceledError, DeploymentFileError,
     SensorPlacementError, SolverError
 from sensor_placement_ros.core.instance import Instance
 from sensor_placement_ros.core.placement import PlacementResult
+from sensor_placement_ros.core.values import shown
 
 __all__ = ['SolverWorker', 'RemoteError', 'ComputeJob', 'ComputeOutcome', 'run_compute_job']
 
@@ -356,6 +358,22 @@ def _exit_text(code: Optional[int]) -> str:
     return f'exit code {code}'
 
 
+#: What a child sends: ('ready', its warm-up report) once, then for each job ('progress',
+#: info) and ('heartbeat', None) any number of times and one ('ok', answer) or ('error',
+#: (code, kind, message)).
+_KINDS = ('ready', 'progress', 'heartbeat', 'ok', 'error')
+
+
+class _ProtocolError(Exception):
+    """A message of the child that is not one of the protocol's (its text says what came)."""
+
+
+def _is_message(message: Any) -> bool:
+    """Return whether ``message`` is a (kind, payload) pair of one of the protocol's kinds."""
+    return (isinstance(message, tuple) and len(message) == 2 and isinstance(message[0], str)
+            and message[0] in _KINDS)
+
+
 class _Heartbeat:
     """A daemon thread of the child that sends ``('heartbeat', None)`` every period."""
 
@@ -450,7 +468,13 @@ class SolverWorker:
                 raise TimeoutError
             poll_s = CANCEL_POLL_S if should_stop is not None else 0.5
             if connection.poll(min(remaining, poll_s)):
-                return connection.recv()
+                try:
+                    return connection.recv()
+                except (EOFError, OSError):
+                    raise
+                except Exception as error:  # noqa: B902 - truncated, or names what is not here
+                    raise _ProtocolError(f'an unreadable message ({type(error).__name__}: '
+                                         f'{error})') from None
             if not process.is_alive():
                 raise EOFError
 
@@ -460,11 +484,12 @@ class SolverWorker:
         Solve ``instance`` in the child; re-raise its core errors with their codes.
 
         Raises SolverError when the child dies, is silent for ``2 * time_limit_s + grace``,
-        has not answered after ``2 * time_limit_s +`` :data:`JOB_HARD_LIMIT_EXTRA_S` or
-        cannot be started; such a child is killed and a replacement started at once.
+        has not answered after ``2 * time_limit_s +`` :data:`JOB_HARD_LIMIT_EXTRA_S`, sends
+        what is not a message of the protocol or cannot be started; such a child is killed
+        and a replacement started at once.
 
         """
-        return self._run((instance, algorithm, solver, float(time_limit_s)),
+        return self._run((instance, algorithm, solver, float(time_limit_s)), PlacementResult,
                          float(time_limit_s), startup_timeout_s)
 
     def compute(self, job: ComputeJob,
@@ -481,10 +506,10 @@ class SolverWorker:
         is stopped (and replaced at once) and CanceledError is raised.
 
         """
-        return self._run(job, float(job.time_limit_s), startup_timeout_s, progress,
-                         should_stop)
+        return self._run(job, ComputeOutcome, float(job.time_limit_s), startup_timeout_s,
+                         progress, should_stop)
 
-    def _run(self, job: Any, time_limit_s: float, startup_timeout_s: float,
+    def _run(self, job: Any, answer_type: type, time_limit_s: float, startup_timeout_s: float,
              progress: Optional[Callable[[Dict[str, Any]], None]] = None,
              should_stop: Optional[Callable[[], bool]] = None) -> Any:
         started = time.monotonic()
@@ -493,8 +518,9 @@ class SolverWorker:
         try:
             if not self._ready:
                 message = self._receive(time.monotonic() + startup_timeout_s, should_stop)
-                if message[0] != 'ready':
-                    raise EOFError
+                if not (_is_message(message) and message[0] == 'ready'
+                        and isinstance(message[1], dict)):
+                    raise _ProtocolError(f'{shown(message)} where its ready message was due')
                 self._ready = True
                 self.warm_up_report = message[1]
             self._connection.send(job)
@@ -505,7 +531,10 @@ class SolverWorker:
             hard_limit = time.monotonic() + 2.0 * time_limit_s + JOB_HARD_LIMIT_EXTRA_S
             deadline = min(time.monotonic() + silence_s, hard_limit)
             while True:
-                kind, payload = self._receive(deadline, should_stop)
+                message = self._receive(deadline, should_stop)
+                if not _is_message(message) or message[0] == 'ready':
+                    raise _ProtocolError(f'{shown(message)} during a job')
+                kind, payload = message
                 if kind not in ('progress', 'heartbeat'):
                     break
                 deadline = min(time.monotonic() + silence_s, hard_limit)
@@ -516,6 +545,18 @@ class SolverWorker:
                         progress(payload)
                     except Exception:  # noqa: B902 - a report must not break the protocol
                         pass
+            if kind == 'ok' and not isinstance(payload, answer_type):
+                raise _ProtocolError(f'a {type(payload).__name__} where a '
+                                     f'{answer_type.__name__} was due')
+            if kind == 'error' and not (isinstance(payload, tuple) and len(payload) == 3
+                                        and all(isinstance(text, str) for text in payload)):
+                raise _ProtocolError(f'the error {shown(payload)}')
+        except _ProtocolError as error:
+            # Whatever it is doing, it no longer follows the protocol: the next job must not
+            # read the rest of this one.
+            self._replace()
+            raise SolverError(f'the solver process sent {error}; it was stopped and a new one '
+                              f'started') from None
         except CanceledError:
             self._replace()     # the child may be deep in a solve
             raise

@@ -1,0 +1,96 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Review of the solver process and the diagnostics: what a child can send, bad arguments.
+
+The fake children below stand in for ``solver_worker._worker_main``; a ``spawn`` child
+imports this module to find them (pytest puts ``test/`` on the path it passes on).
+"""
+
+import os
+import time
+
+import pytest
+from sensor_placement_ros import solver_worker
+from sensor_placement_ros.core.errors import SolverError
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.solver_worker import SolverWorker
+
+SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+
+#: A pickle of the class ``nomodule.Foo``, which no process can import.
+UNIMPORTABLE = b'\x80\x04\x95\x14\x00\x00\x00\x00\x00\x00\x00\x8c\x08nomodule\x94\x8c\x03Foo' \
+    b'\x94\x93\x94.'
+
+#: What a fake child sends: in place of its ready message, or after a good one, as its
+#: answer to the first job.
+BAD_MESSAGES = {
+    'an int': ('answer', 42),
+    'a triple': ('answer', ('ok', 1, 2)),
+    'an unknown kind': ('answer', ('bogus', None)),
+    'a malformed error': ('answer', ('error', 'x')),
+    'an answer of the wrong type': ('answer', ('ok', 'a placement')),
+    'a second ready message': ('answer', ('ready', {})),
+    'bytes that are no pickle': ('answer', b'\x80\x04garbage'),
+    'a pickle of a class nobody has': ('answer', UNIMPORTABLE),
+    'an int for its ready message': ('ready', 7),
+    'a string for its ready message': ('ready', 'hello'),
+}
+
+
+def _send(connection, message) -> None:
+    if isinstance(message, bytes):
+        connection.send_bytes(message)      # raw, as if written past the pickler
+    else:
+        connection.send(message)
+
+
+def _garbage_child(connection, warm_up=True, heartbeat_s=5.0) -> None:
+    """Child main: send the BAD_MESSAGES entry named by the environment, then wait."""
+    when, message = BAD_MESSAGES[os.environ['REVIEW_BAD_MESSAGE']]
+    if when == 'ready':
+        _send(connection, message)
+    else:
+        connection.send(('ready', {}))
+        connection.recv()
+        _send(connection, message)
+    time.sleep(60.0)
+
+
+def small_instance():
+    """Return an obstacle-free gdop instance the constant-factor algorithm solves at once."""
+    return make_instance(SQUARE, (), target_spacing_m=2.0, candidate_spacing_m=2.0,
+                         model='gdop', max_uncertainty=50.0)
+
+
+@pytest.mark.parametrize('what', sorted(BAD_MESSAGES))
+def test_a_child_that_sends_garbage_is_a_solver_error_and_is_replaced(monkeypatch, what):
+    # They had escaped as TypeError, ValueError or UnpicklingError, most of them with the
+    # child left running with the rest of its job; a bad ready message was 'the solver
+    # process died (exit code unknown)' of a child still alive.
+    monkeypatch.setenv('REVIEW_BAD_MESSAGE', what)
+    monkeypatch.setattr(solver_worker, '_worker_main', _garbage_child)
+    worker = SolverWorker(grace_s=5.0)
+    try:
+        worker.start()
+        pid = worker.pid
+        with pytest.raises(SolverError, match='the solver process sent .*; it was stopped '
+                                              'and a new one started'):
+            worker.solve(small_instance(), 'constant_factor', 'auto', 1.0)
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)                 # stopped and reaped, not left running
+        assert worker.pid is not None and worker.pid != pid
+    finally:
+        worker.stop()

@@ -66,6 +66,7 @@ from sensor_placement_ros.core.errors import CanceledError, DeploymentFileError,
     SensorPlacementError, SolverError
 from sensor_placement_ros.core.instance import Instance
 from sensor_placement_ros.core.placement import PlacementResult
+from sensor_placement_ros.core.placement.exact import check_time_limit
 from sensor_placement_ros.core.values import shown
 
 __all__ = ['SolverWorker', 'RemoteError', 'ComputeJob', 'ComputeOutcome', 'run_compute_job']
@@ -483,14 +484,18 @@ class SolverWorker:
         """
         Solve ``instance`` in the child; re-raise its core errors with their codes.
 
+        A time limit that is not a positive number of seconds is refused here, as the core
+        refuses it (InvalidRequestError): the watchdog's times are made of it.
+
         Raises SolverError when the child dies, is silent for ``2 * time_limit_s + grace``,
         has not answered after ``2 * time_limit_s +`` :data:`JOB_HARD_LIMIT_EXTRA_S`, sends
         what is not a message of the protocol or cannot be started; such a child is killed
         and a replacement started at once.
 
         """
-        return self._run((instance, algorithm, solver, float(time_limit_s)), PlacementResult,
-                         float(time_limit_s), startup_timeout_s)
+        seconds = check_time_limit(time_limit_s, 'time_limit')
+        return self._run((instance, algorithm, solver, seconds), PlacementResult, seconds,
+                         startup_timeout_s)
 
     def compute(self, job: ComputeJob,
                 progress: Callable[[Dict[str, Any]], None] = lambda info: None,
@@ -506,8 +511,8 @@ class SolverWorker:
         is stopped (and replaced at once) and CanceledError is raised.
 
         """
-        return self._run(job, ComputeOutcome, float(job.time_limit_s), startup_timeout_s,
-                         progress, should_stop)
+        return self._run(job, ComputeOutcome, check_time_limit(job.time_limit_s, 'time_limit'),
+                         startup_timeout_s, progress, should_stop)
 
     def _run(self, job: Any, answer_type: type, time_limit_s: float, startup_timeout_s: float,
              progress: Optional[Callable[[Dict[str, Any]], None]] = None,

@@ -19,14 +19,18 @@ The fake children below stand in for ``solver_worker._worker_main``; a ``spawn``
 imports this module to find them (pytest puts ``test/`` on the path it passes on).
 """
 
+import math
 import os
 import time
 
 import pytest
 from sensor_placement_ros import solver_worker
-from sensor_placement_ros.core.errors import SolverError
+from sensor_placement_ros.conversions import PlacementDefaults
+from sensor_placement_ros.core.errors import InvalidRequestError, SensorPlacementError, \
+    SolverError
 from sensor_placement_ros.core.instance import make_instance
-from sensor_placement_ros.solver_worker import SolverWorker
+from sensor_placement_ros.core.placement import solve
+from sensor_placement_ros.solver_worker import ComputeJob, SolverWorker
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 
@@ -94,3 +98,35 @@ def test_a_child_that_sends_garbage_is_a_solver_error_and_is_replaced(monkeypatc
         assert worker.pid is not None and worker.pid != pid
     finally:
         worker.stop()
+
+
+@pytest.fixture(scope='module')
+def worker():
+    """Yield one real worker for the module."""
+    solver = SolverWorker()
+    solver.start()
+    yield solver
+    solver.stop()
+
+
+@pytest.mark.parametrize('limit', [math.nan, -1.0, 0.0, math.inf, 10 ** 400, None, 'abc', True],
+                         ids=['nan', '-1', '0', 'inf', '10**400', 'None', 'abc', 'True'])
+def test_a_bad_time_limit_is_the_cores_invalid_request_and_keeps_the_child(worker, limit):
+    # NaN had been 'ValueError: cannot convert float NaN to integer' (from the pipe's poll)
+    # with the child killed, 10 ** 400 an OverflowError, None a TypeError, 'abc' a
+    # ValueError, and True a solve of 1 s; the core refuses each of them (-1, 0 and inf
+    # were refused by the child already).
+    instance = small_instance()
+    with pytest.raises(InvalidRequestError) as direct:
+        solve(instance, 'constant_factor', time_limit_s=limit)
+    worker.solve(instance, 'constant_factor', 'auto', 30.0)
+    pid = worker.pid
+    job = ComputeJob(defaults=PlacementDefaults(), algorithm='constant_factor', solver='auto',
+                     time_limit_s=limit, frame_id='map', bearing_stddev_rad=0.02,
+                     instance=instance)
+    for run in (lambda: worker.solve(instance, 'constant_factor', 'auto', limit),
+                lambda: worker.compute(job)):
+        with pytest.raises(SensorPlacementError) as raised:
+            run()
+        assert (raised.value.code, str(raised.value)) == ('invalid_request', str(direct.value))
+    assert worker.pid == pid

@@ -290,6 +290,21 @@ def make_instance(boundary: Sequence[Sequence[float]],
     """
     workspace = Workspace.from_coordinates(boundary, obstacles,
                                            max_vertices=limits.max_vertices)
+    return _instance_in(workspace, targets, candidates, target_spacing_m, candidate_spacing_m,
+                        model, max_uncertainty, min_angle_rad, max_distance_m,
+                        include_boundary_vertices, name, limits, field_of_view_rad,
+                        num_headings, candidate_headings_rad)
+
+
+def _instance_in(workspace: Workspace, targets: Optional[Sequence[Sequence[float]]],
+                 candidates: Optional[Sequence[Sequence[float]]],
+                 target_spacing_m: Optional[float], candidate_spacing_m: Optional[float],
+                 model: str | UncertaintyModel, max_uncertainty: Optional[float],
+                 min_angle_rad: float, max_distance_m: Optional[float],
+                 include_boundary_vertices: bool, name: str, limits: SizeLimits,
+                 field_of_view_rad: Optional[float], num_headings: Optional[int],
+                 candidate_headings_rad: Optional[Sequence[float]]) -> Instance:
+    """Return :func:`make_instance`'s instance in a workspace already built and validated."""
     uncertainty_model = model if isinstance(model, UncertaintyModel) else get_model(model)
     if uncertainty_model.name in MODELS and uncertainty_model != MODELS[uncertainty_model.name]:
         # UncertaintyModel('gdop', f) built by hand, past make_model's refusal: planners
@@ -544,6 +559,11 @@ def check_instance_format(data: Any, limits: Optional[SizeLimits] = None) -> Non
     them.  What depends on the model set-up (a threshold the model needs) is left to
     :func:`make_instance`, so a client can check a file whose model the node fills in.
     """
+    _checked_format(data, limits)
+
+
+def _checked_format(data: Any, limits: Optional[SizeLimits]) -> Workspace:
+    """Check as :func:`check_instance_format` does; return the workspace built on the way."""
     if not isinstance(data, Mapping):
         raise InvalidRequestError('an instance must be a mapping of the documented keys')
     not_names = [key for key in data if not isinstance(key, str)]
@@ -556,8 +576,9 @@ def check_instance_format(data: Any, limits: Optional[SizeLimits] = None) -> Non
         raise InvalidRequestError(f'name must be a string, got {shown(data["name"])}')
     if 'boundary' not in data:
         raise InvalidRequestError('an instance needs a boundary: [[x, y], ...]')
-    Workspace.from_coordinates(data['boundary'], _given(data, 'obstacles', ()),
-                               max_vertices=None if limits is None else limits.max_vertices)
+    workspace = Workspace.from_coordinates(
+        data['boundary'], _given(data, 'obstacles', ()),
+        max_vertices=None if limits is None else limits.max_vertices)
     for key in ('targets', 'candidates'):
         if data.get(key) is not None:
             _points(data[key], key)
@@ -580,15 +601,20 @@ def check_instance_format(data: Any, limits: Optional[SizeLimits] = None) -> Non
                                else None)
     if candidates is not None and len(candidates) > 1:
         _refuse_repeated(candidates, 'candidates', headings)
+    return workspace
 
 
 def instance_from_dict(data: Mapping[str, Any],
                        limits: SizeLimits = DEFAULT_LIMITS) -> Instance:
-    """Build an instance from the documented file format (see the module docstring)."""
-    check_instance_format(data, limits)
-    instance = make_instance(
-        boundary=data['boundary'], obstacles=_given(data, 'obstacles', ()),
-        targets=data.get('targets'), candidates=data.get('candidates'),
+    """
+    Build an instance from the documented file format (see the module docstring).
+
+    The workspace the format check builds is the instance's (built once: at 2,000 vertices
+    that takes milliseconds).
+    """
+    workspace = _checked_format(data, limits)
+    return _instance_in(
+        workspace, targets=data.get('targets'), candidates=data.get('candidates'),
         target_spacing_m=data.get('target_spacing'),
         candidate_spacing_m=data.get('candidate_spacing'),
         model=data.get('model', 'gdop'), max_uncertainty=data.get('max_uncertainty'),
@@ -599,7 +625,6 @@ def instance_from_dict(data: Mapping[str, Any],
         name=data.get('name') or '', limits=limits,
         field_of_view_rad=data.get('field_of_view'), num_headings=data.get('num_headings'),
         candidate_headings_rad=data.get('candidate_headings'))
-    return instance
 
 
 def _given(data: Mapping[str, Any], key: str, default: Any) -> Any:

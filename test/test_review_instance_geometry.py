@@ -1,0 +1,47 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The instance and geometry review: instance files, huge and degenerate workspaces, grazing.
+
+What test_instance, test_workspace, test_visibility and test_review_geometry leave out:
+the workspace of an instance file is built once; values no file holds but a Python caller
+can pass; coordinates so far from the origin that floats cannot hold the grid asked for;
+visibility at exact contacts on a lattice (segments along edges, through vertices).
+"""
+
+from sensor_placement_ros.core.instance import check_instance_format, instance_from_dict
+from sensor_placement_ros.core.workspace import Workspace
+
+ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0], [0.0, 8.0]]
+FILE = {'boundary': ROOM, 'obstacles': [[[4, 3], [6, 3], [6, 5], [4, 5]]],
+        'target_spacing': 1.0, 'candidate_spacing': 2.0, 'max_uncertainty': 50.0}
+
+
+def test_an_instance_file_builds_its_workspace_once(monkeypatch):
+    # The format check and make_instance each built it (about 5.6 ms at 2,000 vertices,
+    # 0.4 s for 650 small obstacles); the check's workspace is now the instance's.
+    built = []
+    real = Workspace.from_coordinates.__func__
+
+    def counted(cls, *args, **kwargs):
+        workspace = real(cls, *args, **kwargs)
+        built.append(workspace)
+        return workspace
+
+    monkeypatch.setattr(Workspace, 'from_coordinates', classmethod(counted))
+    instance = instance_from_dict(FILE)
+    assert len(built) == 1 and instance.workspace is built[0]
+    assert instance.num_targets == 80 + 4 - 4     # 80 cells and 4 corners, 4 cells blocked
+    assert check_instance_format(FILE) is None

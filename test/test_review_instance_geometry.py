@@ -21,7 +21,11 @@ can pass; coordinates so far from the origin that floats cannot hold the grid as
 visibility at exact contacts on a lattice (segments along edges, through vertices).
 """
 
-from sensor_placement_ros.core.instance import check_instance_format, instance_from_dict
+import numpy as np
+import pytest
+from sensor_placement_ros.core.errors import InvalidWorkspaceError
+from sensor_placement_ros.core.instance import (
+    check_instance_format, instance_from_dict, make_instance)
 from sensor_placement_ros.core.workspace import Workspace
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0], [0.0, 8.0]]
@@ -45,3 +49,17 @@ def test_an_instance_file_builds_its_workspace_once(monkeypatch):
     assert len(built) == 1 and instance.workspace is built[0]
     assert instance.num_targets == 80 + 4 - 4     # 80 cells and 4 corners, 4 cells blocked
     assert check_instance_format(FILE) is None
+
+
+@pytest.mark.parametrize('obstacles', [np.array(1.0), np.float64(2.0), np.int64(3), 5, None,
+                                       {f'key{k}': k for k in range(100_000)}])
+def test_obstacles_that_are_no_list_are_a_workspace_error_with_a_short_message(obstacles):
+    # A 0-d array is Iterable by its type, and list() of it raised TypeError; a mapping was
+    # shown whole in the message.
+    for build in (lambda: Workspace.from_coordinates(ROOM, obstacles),
+                  lambda: make_instance(ROOM, obstacles, target_spacing_m=1.0,
+                                        candidate_spacing_m=2.0, max_uncertainty=50.0)):
+        with pytest.raises(InvalidWorkspaceError, match='obstacles: expected a list of '
+                                                        'polygons') as caught:
+            build()
+        assert len(str(caught.value)) < 120

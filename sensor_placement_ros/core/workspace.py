@@ -34,7 +34,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from .errors import InvalidRequestError, InvalidWorkspaceError, TooLargeError
-from .values import float_array
+from .values import float_array, shown
 
 __all__ = ['Workspace', 'polygon_from_coordinates', 'grid_points', 'estimate_grid_size',
            'open_plane_workspace']
@@ -234,10 +234,14 @@ class Workspace:
         testing lines of sight cost time in proportion to the edges.
 
         """
-        if isinstance(obstacles, (str, bytes, Mapping)) or not isinstance(obstacles, Iterable):
+        try:
+            if isinstance(obstacles, (str, bytes, Mapping)):
+                raise TypeError
+            obstacles = list(obstacles)
+        except TypeError:       # (also what is iterable by its type only: a 0-d array)
             raise InvalidWorkspaceError(
-                f'obstacles: expected a list of polygons [[[x, y], ...], ...], got {obstacles!r}')
-        obstacles = list(obstacles)
+                f'obstacles: expected a list of polygons [[[x, y], ...], ...], got '
+                f'{shown(obstacles)}') from None
         if max_vertices is not None:
             count = _length(boundary) + sum(_length(obstacle) for obstacle in obstacles)
             if count > max_vertices:

@@ -54,7 +54,9 @@ from dataclasses import dataclass
 import math
 import multiprocessing
 from multiprocessing.connection import Connection
+from multiprocessing.reduction import ForkingPickler
 import os
+import pickle
 import signal
 import sys
 import threading
@@ -63,7 +65,7 @@ from typing import Any, Callable, Dict, Optional
 
 from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.errors import CanceledError, DeploymentFileError, \
-    SensorPlacementError, SolverError
+    InvalidRequestError, SensorPlacementError, SolverError
 from sensor_placement_ros.core.instance import Instance
 from sensor_placement_ros.core.placement import PlacementResult
 from sensor_placement_ros.core.placement.exact import check_time_limit
@@ -310,9 +312,16 @@ def _worker_main(connection: Connection, warm_up: bool = True,
         return
     while True:
         try:
-            job = connection.recv()
+            data = connection.recv_bytes()
         except (EOFError, OSError):
             return
+        try:
+            job = pickle.loads(data)
+        except Exception as error:  # noqa: B902 - a class this process cannot import, say
+            send(('error', ('invalid_request', type(error).__name__,
+                            f'the solver process cannot read the job: '
+                            f'{type(error).__name__}: {error}')))
+            continue
         if job is None:
             return
         heartbeat = _Heartbeat(send, heartbeat_s)
@@ -485,7 +494,9 @@ class SolverWorker:
         Solve ``instance`` in the child; re-raise its core errors with their codes.
 
         A time limit that is not a positive number of seconds is refused here, as the core
-        refuses it (InvalidRequestError): the watchdog's times are made of it.
+        refuses it (InvalidRequestError): the watchdog's times are made of it.  So is a job
+        that cannot be pickled; one the child cannot unpickle (a class it cannot import) is
+        a RemoteError ``invalid_request``.  Either way the child stays.
 
         Raises SolverError when the child dies, is silent for ``2 * time_limit_s + grace``,
         has not answered after ``2 * time_limit_s +`` :data:`JOB_HARD_LIMIT_EXTRA_S`, sends
@@ -519,6 +530,11 @@ class SolverWorker:
              should_stop: Optional[Callable[[], bool]] = None) -> Any:
         started = time.monotonic()
         hard_limit = math.inf
+        try:
+            data = ForkingPickler.dumps(job)
+        except Exception as error:  # noqa: B902 - a lambda or a local class in it, say
+            raise InvalidRequestError(f'the job cannot be sent to the solver process: '
+                                      f'{type(error).__name__}: {error}') from None
         self.start()
         try:
             if not self._ready:
@@ -528,7 +544,7 @@ class SolverWorker:
                     raise _ProtocolError(f'{shown(message)} where its ready message was due')
                 self._ready = True
                 self.warm_up_report = message[1]
-            self._connection.send(job)
+            self._connection.send_bytes(data)
             # A child that reports progress or beats is working (the steps before and after
             # a search are not bounded by the time limit); one silent this long is stopped,
             # and so is any job past the hard limit.

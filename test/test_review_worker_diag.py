@@ -20,6 +20,7 @@ imports this module to find them (pytest puts ``test/`` on the path it passes on
 """
 
 import math
+import multiprocessing
 import os
 import time
 
@@ -30,7 +31,7 @@ from sensor_placement_ros.core.errors import InvalidRequestError, SensorPlacemen
     SolverError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import solve
-from sensor_placement_ros.solver_worker import ComputeJob, SolverWorker
+from sensor_placement_ros.solver_worker import ComputeJob, RemoteError, SolverWorker
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 
@@ -130,3 +131,44 @@ def test_a_bad_time_limit_is_the_cores_invalid_request_and_keeps_the_child(worke
             run()
         assert (raised.value.code, str(raised.value)) == ('invalid_request', str(direct.value))
     assert worker.pid == pid
+
+
+def _rebuild_in_the_parent_only():
+    if multiprocessing.parent_process() is not None:
+        raise RuntimeError('this object cannot be rebuilt in a child')
+    return _ParentOnly()
+
+
+class _ParentOnly:
+    """An object that pickles, but that only the parent can unpickle."""
+
+    def __reduce__(self):
+        return _rebuild_in_the_parent_only, ()
+
+
+def compute_job(**fields):
+    """Return a constant-factor ComputeJob of the small instance."""
+    values = {'defaults': PlacementDefaults(), 'algorithm': 'constant_factor',
+              'solver': 'auto', 'time_limit_s': 30.0, 'frame_id': 'map',
+              'bearing_stddev_rad': 0.02, 'instance': small_instance()}
+    values.update(fields)
+    return ComputeJob(**values)
+
+
+def test_a_job_that_cannot_be_sent_or_read_is_refused_and_keeps_the_child(worker):
+    # One that could not be pickled was a raw AttributeError, and it stopped the (idle,
+    # healthy) child; one the child could not unpickle (a class it cannot import) killed the
+    # child with a traceback: 'the solver process died (exit code 1)'.
+    assert worker.compute(compute_job()).deployment.num_sensors >= 2
+    pid = worker.pid
+    with pytest.raises(InvalidRequestError, match='the job cannot be sent to the solver '
+                                                  'process: AttributeError: Can.t pickle'):
+        worker.compute(compute_job(defaults=lambda: None))
+    assert worker.pid == pid
+    with pytest.raises(RemoteError) as raised:
+        worker.compute(compute_job(defaults=_ParentOnly()))
+    assert raised.value.code == 'invalid_request'
+    assert str(raised.value) == 'the solver process cannot read the job: RuntimeError: this ' \
+                                'object cannot be rebuilt in a child'
+    assert worker.pid == pid
+    assert worker.compute(compute_job()).deployment.num_sensors >= 2

@@ -325,22 +325,60 @@ class CutOracle:
         return starts, source[index]
 
     def uncovered(self, placed: np.ndarray, chunk_elements: int = 2_000_000) -> np.ndarray:
-        """Return the targets (indices) with no valid pair among the ``placed`` candidates."""
+        """
+        Return the targets (indices) with no valid pair among the ``placed`` candidates.
+
+        Exact (``Coverage.pair_valid``), over the placed sensors that see each target only:
+        first each such sensor with the one half-way round the target's placed sensors in
+        orientation (the likeliest valid partner), then every pair at the targets that leaves
+        open, at most ``chunk_elements`` (target, pair) triples at a time, so time and memory
+        follow the triples, not (targets x pairs of placed sensors).
+
+        """
         placed = np.unique(np.asarray(placed, dtype=np.int64))
         if len(placed) < 2:
             return np.arange(self.num_targets)
-        first, second = np.triu_indices(len(placed), k=1)
-        first, second = placed[first], placed[second]
+        is_placed = np.zeros(self.num_candidates, dtype=bool)
+        is_placed[placed] = True
+        # The entries of placed sensors, sorted by target, then orientation.
+        entries = np.flatnonzero(is_placed[self.entry_candidate])
+        target = self.entry_target[entries]
+        candidate = self.entry_candidate[entries]
+        counts = np.bincount(target, minlength=self.num_targets)
+        first = np.concatenate([[0], np.cumsum(counts)[:-1]])[target]
+        rank = np.arange(len(entries)) - first
+        size = counts[target]
         covered = np.zeros(self.num_targets, dtype=bool)
-        visible = self.coverage.visible
-        # Only the (target, pair) triples whose two sensors both see the target.
-        target, pair = np.nonzero(visible[:, first] & visible[:, second])
+        probe = np.flatnonzero(size >= 2)
+        partner = first[probe] + (rank[probe] + size[probe] // 2) % size[probe]
+        self._mark_covered(covered, target[probe], candidate[probe], candidate[partner],
+                           chunk_elements)
+        # Every pair (entry, a later entry of its target) at the targets still open.
+        rest = np.flatnonzero(~covered[target])
+        later = size[rest] - 1 - rank[rest]
+        rest, later = rest[later > 0], later[later > 0]
+        ends = np.cumsum(later)
+        start = 0
+        while start < len(rest):
+            done = ends[start - 1] if start else 0
+            stop = max(start + 1, int(np.searchsorted(ends, done + chunk_elements, 'right')))
+            own = rest[start:stop]
+            own = own[~covered[target[own]]]
+            repeat = size[own] - 1 - rank[own]
+            one = np.repeat(own, repeat)
+            offsets = np.arange(len(one)) - np.repeat(np.cumsum(repeat) - repeat, repeat)
+            self._mark_covered(covered, target[one], candidate[one],
+                               candidate[one + 1 + offsets], chunk_elements)
+            start = stop
+        return np.flatnonzero(~covered)
+
+    def _mark_covered(self, covered: np.ndarray, target: np.ndarray, first: np.ndarray,
+                      second: np.ndarray, chunk_elements: int) -> None:
+        """Set ``covered`` at the targets where some (first, second) pair is valid."""
         for start in range(0, len(target), chunk_elements):
             part = slice(start, start + chunk_elements)
-            valid = self.coverage.pair_valid(target[part], first[pair[part]],
-                                             second[pair[part]])
+            valid = self.coverage.pair_valid(target[part], first[part], second[part])
             covered[target[part][valid]] = True
-        return np.flatnonzero(~covered)
 
     def _target_pairs(self, target: int) -> Tuple[np.ndarray, np.ndarray]:
         cached = self._pair_cache.get(target)

@@ -31,25 +31,32 @@ __all__ = ['MAX_DOMAIN_ID', 'arguments_problem', 'domain_problem', 'rcl_message'
 
 #: Largest ROS_DOMAIN_ID the DDS ports allow (Fast DDS refuses the next ones' ports).
 MAX_DOMAIN_ID = 232
+#: The white space C's ``isspace`` knows, which ``strtoul`` skips before a number.
+_C_SPACE = ' \t\n\v\f\r'
 
 
 def domain_problem(environment: Mapping[str, str]) -> Optional[str]:
     """
     Return the usage error of an invalid ROS_DOMAIN_ID in ``environment``, else None.
 
-    Unset or empty is the default domain; white space round the number is let through, as
-    rcl reads it.  rcl refuses a non-number with a traceback, takes -1 for the default
-    domain 0, and Fast DDS stops on an id above MAX_DOMAIN_ID (exit 1, its port errors
-    only): each is one line here.
+    Unset or empty is the default domain.  Only a decimal number from 0 to MAX_DOMAIN_ID
+    without leading zeros is let through, with white space round it where rcl takes it
+    (not after a 0).  rcl reads the value with C's ``strtoul`` in base 0: ``010`` is octal,
+    domain 8, without a word; ``08`` and ``'0 '`` are RCLErrors; -1 is the default domain 0.
+    A non-number is refused with a traceback, and Fast DDS stops on an id above
+    MAX_DOMAIN_ID (exit 1, its port errors only): each is one line here.
     """
     text = environment.get('ROS_DOMAIN_ID', '')
     if not text:
         return None
-    number = text.strip()
-    if number.isascii() and number.isdigit() and int(number) <= MAX_DOMAIN_ID:
+    number = text.strip(_C_SPACE)
+    octal = len(number) > 1 and number.startswith('0')
+    if number.isascii() and number.isdigit() and not octal and int(number) <= MAX_DOMAIN_ID \
+            and not (number == '0' and text != text.rstrip(_C_SPACE)):
         return None
     return (f'environment variable ROS_DOMAIN_ID {text!r}: must be an integer from 0 to '
-            f'{MAX_DOMAIN_ID}')
+            f'{MAX_DOMAIN_ID}' + (' without leading zeros (rcl reads 010 as octal: domain 8)'
+                                  if octal and number.isascii() and number.isdigit() else ''))
 
 
 def rcl_message(error: BaseException) -> str:

@@ -37,6 +37,9 @@ CASES = [
      {'ROS_DOMAIN_ID': '300'}),
     ([], "environment variable ROS_DOMAIN_ID 'abc': must be an integer from 0 to 232",
      {'ROS_DOMAIN_ID': 'abc'}),
+    # rcl reads 010 as octal: the node had come up in domain 8.
+    ([], "environment variable ROS_DOMAIN_ID '010': must be an integer from 0 to 232 without "
+     'leading zeros (rcl reads 010 as octal: domain 8)', {'ROS_DOMAIN_ID': '010'}),
 ]
 
 

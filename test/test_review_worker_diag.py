@@ -31,6 +31,7 @@ from sensor_placement_ros.core.errors import InvalidRequestError, SensorPlacemen
     SolverError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import solve
+from sensor_placement_ros.ros_arguments import domain_problem
 from sensor_placement_ros.solver_worker import ComputeJob, RemoteError, SolverWorker
 
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
@@ -172,3 +173,23 @@ def test_a_job_that_cannot_be_sent_or_read_is_refused_and_keeps_the_child(worker
                                 'object cannot be rebuilt in a child'
     assert worker.pid == pid
     assert worker.compute(compute_job()).deployment.num_sensors >= 2
+
+
+@pytest.mark.parametrize('text, problem', [
+    ('010', ' without leading zeros (rcl reads 010 as octal: domain 8)'),
+    ('08', ' without leading zeros (rcl reads 010 as octal: domain 8)'),
+    ('0 ', ''),
+    ('0\t', ''),
+    ('\u20037', ''),
+])
+def test_a_domain_id_rcl_reads_otherwise_or_refuses_is_a_usage_error(text, problem):
+    # rcl reads ROS_DOMAIN_ID with strtoul in base 0: '010' put the node in domain 8 without
+    # a word, '08' and '0 ' passed this check and then failed rclpy.init (after a 0 nothing
+    # may follow; white space other than C's is no white space to strtoul).
+    assert domain_problem({'ROS_DOMAIN_ID': text}) == \
+        f'environment variable ROS_DOMAIN_ID {text!r}: must be an integer from 0 to 232{problem}'
+
+
+@pytest.mark.parametrize('text', ['', '0', ' 0', '7', ' 7 ', '7\n', '232'])
+def test_a_domain_id_rcl_reads_as_written_passes(text):
+    assert domain_problem({'ROS_DOMAIN_ID': text}) is None

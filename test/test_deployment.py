@@ -400,6 +400,35 @@ def test_a_bearing_far_enough_off_to_spoil_the_best_pair_is_still_refused_as_inc
             deployment.localize(deployment.ids, bearings, mode=mode)
 
 
+def test_a_bearing_that_draws_the_fix_onto_a_camera_is_named_by_the_fix_of_the_others():
+    # cam_03's bearing to (8, 2) is 0.3 rad off: the least-squares estimate of all four runs
+    # onto cam_00 at (9, 0), from every start, which had been answered as a degenerate
+    # geometry.  The other three fix (8, 2) exactly, from where cam_03 is 17.7 sigma off.
+    cameras = np.array([[9.0, 0.0], [7.0, 5.0], [1.0, 7.0], [9.0, 8.0]])
+    instance = make_instance(ROOM, [], target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             model='gdop', max_uncertainty=200.0)
+    deployment = Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
+                                           bearing_stddev_rad=0.01)
+    bearings = bearing_rad(cameras, np.array([8.0, 2.0]))
+    bearings[3] += 0.3
+    with pytest.raises(TriangulationError, match=r'within min_range_m=1e-06 of camera\(s\) '
+                                                 r'cam_00'):
+        triangulate(cameras, bearings, 0.01, names=deployment.ids)
+    for mode in ('all', 'best_pair'):
+        with pytest.raises(InconsistentBearingsError,
+                           match=r'least-squares fix failed \(the least-squares estimate is '
+                                 r'within .* of camera\(s\) cam_00\), and without cam_03 the '
+                                 r'others fix \(8.000, 2.000\), from where its bearing is 0.3 '
+                                 r'rad off \(17.7 sigma, p = .* < 0.001\): check its bearing'):
+            deployment.localize(deployment.ids, bearings, mode=mode)
+    # Three of them (cam_00, cam_01, cam_03): the test still refuses, and blames none.
+    with pytest.raises(InconsistentBearingsError, match='three bearings cannot tell'):
+        deployment.localize(['cam_00', 'cam_01', 'cam_03'], bearings[[0, 1, 3]])
+    # With the test off the failed fix is answered as before.
+    with pytest.raises(TriangulationError, match='cam_00'):
+        deployment.localize(deployment.ids, bearings, consistency_p=0.0)
+
+
 def test_best_pair_mode_never_returns_the_all_bearing_fix():
     # Noiseless bearings to a point just inside the pillar: no pair sees the estimate itself,
     # but within 3 sigma of the fix (sigma of about 0.1 m) a pair does; that pair's fix is
@@ -425,6 +454,12 @@ def test_localize_messages_name_the_cameras_not_their_positions_in_the_request()
     three = bearings_to([2.0, 2.0], [0, 1, 3])
     three[2] += math.pi
     with pytest.raises(TriangulationError, match=r'behind camera\(s\) cam_03'):
+        deployment.localize(['cam_00', 'cam_01', 'cam_03'], three, consistency_p=0.0)
+    # With the consistency test on, the fix of the other two contradicts cam_03's bearing.
+    with pytest.raises(InconsistentBearingsError,
+                       match=r'failed \(the seed intersection lies behind camera\(s\) cam_03 .*'
+                             r'without cam_03 the others fix \(2.000, 2.000\), from where its '
+                             r'bearing is 3.142 rad off'):
         deployment.localize(['cam_00', 'cam_01', 'cam_03'], three)
     with pytest.raises(InvalidRequestError, match=r'got \(nan, 3.0\)'):
         deployment.assign([math.nan, 3.0])

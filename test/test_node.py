@@ -402,10 +402,10 @@ def test_localize_with_more_bearings_is_the_weighted_least_squares_fix(client, d
                                covariance_to_pose_covariance(reference.covariance),
                                rtol=1e-6, atol=1e-15)
     assert list(response.used_sensor_ids) == used
-    # One bearing 10 sigma off: the chi-square test at consistency_p_value refuses the fix.
-    # (30 sigma, 0.3 rad, pulls the least-squares estimate onto a camera in some of the
-    # placements the greedy may return, which is refused as a degenerate geometry.)
-    bearings[-1] += 10.0 * SIGMA
+    # One bearing 30 sigma (0.3 rad) off: refused at consistency_p_value, by the chi-square
+    # test of the all-bearing fix or, when the bearing draws that fix onto a camera (as in
+    # the small room's placement of the fast mode), by the fix of the others.
+    bearings[-1] += 30.0 * SIGMA
     response = client.call(Localize, 'localize', localize_request(used, bearings))
     assert response.result == Localize.Response.RESULT_INCONSISTENT_BEARINGS, response.message
     assert not response.success and 'disagree beyond their stddevs' in response.message

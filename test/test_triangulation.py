@@ -32,7 +32,8 @@ from sensor_placement_ros.core import triangulation
 from sensor_placement_ros.core.errors import InvalidRequestError, TriangulationError
 from sensor_placement_ros.core.triangulation import (
     batch_triangulate_pairs, bearing_rad, bearing_stddev_problem, chi2_p_value,
-    covariance_to_pose_covariance, DEFAULT_MIN_ANGLE_RAD, Fix, MAX_BEARING_ABS_RAD,
+    covariance_to_pose_covariance, DEFAULT_MIN_ANGLE_RAD, far_off_bearings, Fix,
+    MAX_BEARING_ABS_RAD,
     MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD, PAIR_BEHIND, pair_covariance,
     PAIR_INVALID_INPUT, PAIR_OK, PAIR_PARALLEL, parallel_limit_rad, triangulate,
     triangulate_pair, wrap_angle_rad)
@@ -486,7 +487,7 @@ FAR_OFF_CAMERAS = np.array([[6.0, 4.0], [6.0, 1.0], [4.0, 6.0], [8.0, 4.0]])
 FAR_OFF_ROBOT = np.array([2.0, 7.0])
 
 
-def far_off_bearings():
+def spoiled_bearings():
     """Return the bearings of FAR_OFF_CAMERAS to FAR_OFF_ROBOT, camera 3's 0.3 rad off."""
     bearings = bearing_rad(FAR_OFF_CAMERAS, FAR_OFF_ROBOT)
     bearings[3] += 0.3
@@ -494,7 +495,7 @@ def far_off_bearings():
 
 
 def test_a_far_off_bearing_that_spoils_the_best_start_is_fixed_from_the_next_start():
-    bearings = far_off_bearings()
+    bearings = spoiled_bearings()
     position, _, valid = batch_triangulate_pairs(
         FAR_OFF_CAMERAS[[0]], bearings[[0]], FAR_OFF_CAMERAS[[3]], bearings[[3]], 0.01, 0.01)
     assert valid[0]                 # (0, 3) meets validly for those two rays ...
@@ -517,7 +518,37 @@ def test_only_max_seeds_starts_are_tried_and_the_best_starts_error_is_given(monk
     monkeypatch.setattr(triangulation, 'MAX_SEEDS', 1)
     with pytest.raises(TriangulationError,
                        match=r'^the seed intersection lies behind camera\(s\) \[2\] '):
-        triangulate(FAR_OFF_CAMERAS, far_off_bearings(), 0.01)
+        triangulate(FAR_OFF_CAMERAS, spoiled_bearings(), 0.01)
+
+
+def test_far_off_bearings_tests_each_bearing_against_the_fix_of_the_others():
+    # Cameras at the corners of a 10 m square see the robot at (5, 5); the fourth's bearing is
+    # 0.1 rad off.  Without it the other three are exact: their fix is (5, 5), with
+    # J = 1e4 * [[0.03, -0.01], [-0.01, 0.03]] (each Jacobian row (+-0.1, +-0.1) at range^2
+    # 50), so Sigma = [[3.75e-3, 1.25e-3], [1.25e-3, 3.75e-3]].  The fourth's row at (5, 5)
+    # is (0.1, 0.1): h Sigma h = 1e-4, and with sigma^2 = 1e-4 the prediction variance is
+    # 2e-4, so 0.1 rad is 0.1 / sqrt(2e-4) = 5 sqrt(2) sigma, p = erfc(5).
+    cameras = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]])
+    bearings = bearing_rad(cameras, np.array([5.0, 5.0]))
+    bearings[3] += 0.1
+    found = far_off_bearings(cameras, bearings, 0.01, 1e-3)
+    # Cameras 0 and 2 see the robot along one line (the diagonal), so without camera 1 the
+    # fix of 0, 2 and 3 lies where the far-off ray crosses that line, with no residual to
+    # fail its own test, and camera 1 is off from there too; the fourth comes first.
+    assert [bearing.index for bearing in found] == [3, 1]
+    position = found[1].fix_without.position
+    assert position[0] == pytest.approx(position[1], abs=1e-9)
+    assert found[1].sigmas < found[0].sigmas
+    np.testing.assert_allclose(found[0].fix_without.position, [5.0, 5.0], atol=1e-12)
+    assert found[0].residual_rad == pytest.approx(0.1, abs=1e-12)
+    assert found[0].sigmas == pytest.approx(5.0 * math.sqrt(2.0), rel=1e-9)
+    assert found[0].p_value == pytest.approx(math.erfc(5.0), rel=1e-6)
+    # 0.1 rad is not far off at a level below p = erfc(5); exact bearings never are.
+    assert far_off_bearings(cameras, bearings, 0.01, 1e-12) == []
+    assert far_off_bearings(cameras, bearing_rad(cameras, np.array([5.0, 5.0])), 0.01,
+                            1e-3) == []
+    with pytest.raises(InvalidRequestError, match='need at least 3 bearings'):
+        far_off_bearings(cameras[:2], bearings[:2], 0.01, 1e-3)
 
 
 def test_messages_name_the_cameras_they_are_given():

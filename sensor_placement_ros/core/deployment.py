@@ -79,15 +79,16 @@ from shapely.ops import nearest_points
 from .coverage import _widest_columns, evaluate_placement
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
-                     UnknownSensorError)
+                     TriangulationError, UnknownSensorError)
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
 from .instance import Instance, instance_to_dict, model_settings_problem, read_threshold
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty, UncertaintyModel)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
-from .triangulation import (bearing_stddev_problem, chi2_p_value, Fix, MAX_BEARING_ABS_RAD,
-                            MAX_BEARING_STDDEV_RAD, MIN_BEARING_STDDEV_RAD,
-                            standardised_residuals, triangulate, triangulate_pair)
+from .triangulation import (bearing_stddev_problem, chi2_p_value, far_off_bearings, Fix,
+                            MAX_BEARING_ABS_RAD, MAX_BEARING_STDDEV_RAD,
+                            MIN_BEARING_STDDEV_RAD, standardised_residuals, triangulate,
+                            triangulate_pair)
 from .values import float_array, is_real, real_number, shown, xy_rows
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
@@ -711,9 +712,10 @@ class Deployment:
         in ``best_pair`` mode also no pair that sees it) and, with more than two bearings,
         InconsistentBearingsError when the χ² of the all-bearing fix's residuals (N − 2
         degrees of freedom) has a p-value below ``consistency_p`` (0 = no test), in either
-        mode.  ``camera_frames``: each bearing is measured from its
-        camera's heading (the x axis of its tf2 frame; an omnidirectional camera's is the
-        network's), not from the network frame's x axis.
+        mode, or when that fix fails and the fix of the others contradicts one bearing at
+        that level (:func:`~.triangulation.far_off_bearings`).  ``camera_frames``: each
+        bearing is measured from its camera's heading (the x axis of its tf2 frame; an
+        omnidirectional camera's is the network's), not from the network frame's x axis.
 
         """
         try:
@@ -779,7 +781,11 @@ class Deployment:
             return Localization(fix=fix, used_ids=ids,
                                 uncertainty=self._pair_fix_uncertainty(fix, indices),
                                 mode=mode, pair_fix=fix, pair_ids=ids)
-        all_fix = triangulate(sensors, bearings, stddevs, names=ids)
+        try:
+            all_fix = triangulate(sensors, bearings, stddevs, names=ids)
+        except TriangulationError as error:
+            _blame_far_off_bearing(error, sensors, bearings, stddevs, ids, consistency_p)
+            raise
         self._check_consistency(all_fix, indices, ids, stddevs, consistency_p)
         pair = self._best_pair(indices, all_fix.position)
         if pair is None and mode == 'best_pair':
@@ -1210,6 +1216,36 @@ def _segments_visible(workspace: Workspace, point: np.ndarray,
         result[~same] = shapely.covers(workspace.free_space,
                                        shapely.linestrings(coordinates[~same]))
     return result
+
+
+def _blame_far_off_bearing(error: TriangulationError, sensors: np.ndarray,
+                           bearings: np.ndarray, stddevs: np.ndarray, ids: List[str],
+                           consistency_p: float) -> None:
+    """
+    Raise InconsistentBearingsError when the all-bearing fix failed for a far-off bearing.
+
+    ``error`` is the all-bearing fix's failure.  With three or more bearings and the test on,
+    a bearing that the fix of the others contradicts at ``consistency_p``
+    (:func:`~.triangulation.far_off_bearings`) is what the χ² test would have named, had
+    the fix not been drawn onto a camera or failed otherwise; return when there is none.
+    """
+    if len(ids) < 3 or not float(consistency_p) > 0.0:
+        return
+    found = far_off_bearings(sensors, bearings, stddevs, float(consistency_p))
+    if not found:
+        return
+    worst = found[0]
+    x, y = (float(v) for v in worst.fix_without.position)
+    text = (f'the {len(ids)} bearings disagree beyond their stddevs: their least-squares fix '
+            f'failed ({error}), and without {ids[worst.index]} the others fix ({x:.3f}, '
+            f'{y:.3f}), from where its bearing is {worst.residual_rad:.4g} rad off '
+            f'({worst.sigmas:.3g} sigma, p = {worst.p_value:.3g} < {float(consistency_p):g})')
+    if len(ids) == 3:
+        raise InconsistentBearingsError(
+            f'{text}; three bearings cannot tell which one is wrong: check the bearings, '
+            f'ids and calibration of {", ".join(ids)}, or add a fourth camera')
+    raise InconsistentBearingsError(
+        f'{text}: check its bearing, id and calibration, or send the bearings without it')
 
 
 def _short(value: Any, limit: int = 40) -> str:

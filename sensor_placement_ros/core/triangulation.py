@@ -114,6 +114,8 @@ __all__ = [
     'parallel_limit_rad',
     'chi2_p_value',
     'standardised_residuals',
+    'FarOffBearing',
+    'far_off_bearings',
     'bearing_rad',
     'triangulate_pair',
     'triangulate',
@@ -812,6 +814,60 @@ def standardised_residuals(sensor_positions: ArrayLike, fix: Fix,
     leverage = weights * (hx * hx * covariance[0, 0] + 2.0 * hx * hy * covariance[0, 1]
                           + hy * hy * covariance[1, 1])
     return np.abs(fix.residuals_rad) / (sig * np.sqrt(np.maximum(1.0 - leverage, 1e-12)))
+
+
+@dataclass
+class FarOffBearing:
+    """One bearing that the fix of all the others does not explain (:func:`far_off_bearings`)."""
+
+    index: int
+    residual_rad: float
+    sigmas: float
+    p_value: float
+    fix_without: Fix
+
+
+def far_off_bearings(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: ArrayLike,
+                     level: float) -> List[FarOffBearing]:
+    """
+    Return the bearings (N >= 3) that the fix of the other N - 1 contradicts, worst first.
+
+    For each bearing k: the fix of the others (:func:`triangulate`; skipped when it fails, or
+    when N - 1 >= 3 and its own chi2 test fails at ``level``) predicts k's bearing with the
+    variance h_k^T Sigma h_k (h_k its Jacobian row at that fix); k is far off when
+    r_k^2 / (sigma_k^2 + h_k^T Sigma h_k) has a chi2(1) p-value below ``level``.  In the
+    linearised model this is the leave-one-out form of the all-bearing chi2 test, for when
+    the all-bearing fix itself fails (a far-off bearing can draw it onto a camera).
+    ``sigmas`` is the square root of that ratio.
+    """
+    sensors = np.asarray(sensor_positions, dtype=float)
+    theta = np.asarray(bearings, dtype=float)
+    sig = np.broadcast_to(np.asarray(stddevs, dtype=float), theta.shape)
+    n = len(sensors)
+    if n < 3:
+        raise InvalidRequestError(f'need at least 3 bearings to test one against the others, '
+                                  f'got {n}')
+    found = []
+    for k in range(n):
+        others = np.flatnonzero(np.arange(n) != k)
+        try:
+            fix = triangulate(sensors[others], theta[others], sig[others])
+        except TriangulationError:
+            continue
+        if n - 1 >= 3 and chi2_p_value(fix.chi2, n - 3) < level:
+            continue
+        offset = fix.position - sensors[k]
+        squared = float(np.dot(offset, offset))
+        row = np.array([-offset[1], offset[0]]) / squared
+        variance = float(sig[k]) ** 2 + float(row @ fix.covariance @ row)
+        residual = float(wrap_angle_rad(theta[k] - math.atan2(offset[1], offset[0])))
+        ratio = residual * residual / variance
+        p_value = chi2_p_value(ratio, 1)
+        if p_value < level:
+            found.append(FarOffBearing(index=k, residual_rad=residual,
+                                       sigmas=math.sqrt(ratio), p_value=p_value,
+                                       fix_without=fix))
+    return sorted(found, key=lambda bearing: -bearing.sigmas)
 
 
 # --------------------------------------------------------------------------- ROS pose helper

@@ -21,12 +21,15 @@ can pass; coordinates so far from the origin that floats cannot hold the grid as
 visibility at exact contacts on a lattice (segments along edges, through vertices).
 """
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
-from sensor_placement_ros.core.errors import InvalidWorkspaceError
+from sensor_placement_ros.core.errors import InvalidRequestError, InvalidWorkspaceError
 from sensor_placement_ros.core.instance import (
     check_instance_format, instance_from_dict, make_instance)
-from sensor_placement_ros.core.workspace import Workspace
+from sensor_placement_ros.core.workspace import finest_grid_spacing, grid_points, Workspace
+import shapely
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0], [0.0, 8.0]]
 FILE = {'boundary': ROOM, 'obstacles': [[[4, 3], [6, 3], [6, 5], [4, 5]]],
@@ -63,3 +66,36 @@ def test_obstacles_that_are_no_list_are_a_workspace_error_with_a_short_message(o
                                                         'polygons') as caught:
             build()
         assert len(str(caught.value)) < 120
+
+
+def test_a_grid_floats_cannot_hold_at_far_coordinates_is_refused_naming_the_spacing():
+    # At 1e16 m from the origin floats are 2 m apart: a 1 m target grid of a 10 m x 8 m
+    # room held 44 points 2 m apart (of 84), and the checker's 0.25 m grid 196 of 1,284
+    # points, while both reported their requested spacing.
+    far = [[1e16 + x, y] for x, y in ROOM]
+    with pytest.raises(InvalidRequestError, match=r'target_spacing: a grid of 1 m cannot be '
+                                                  r'laid at coordinates up to 1e\+16 m'):
+        instance_from_dict(dict(FILE, boundary=far, obstacles=[]))
+    with pytest.raises(InvalidRequestError, match='candidate_spacing: a grid of 2 m'):
+        instance_from_dict(dict(FILE, boundary=far, obstacles=[], targets=[[1e16 + 4, 4]]))
+    with pytest.raises(InvalidRequestError, match='must be at least 2048 m'):
+        grid_points(shapely.Polygon(far), 1.0)
+    assert finest_grid_spacing((0.0, 0.0, 10.0, 8.0)) < 1e-11
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 17), st.sampled_from([0.25, 0.5, 1.0, 2.0]), st.booleans())
+def test_property_a_grid_away_from_the_origin_is_the_grid_at_the_origin_or_refused(
+        exponent, spacing, negative):
+    """Shifted by up to 1e17 m, a grid has the origin's points, shifted, or is refused."""
+    offset = (-1.0 if negative else 1.0) * 10.0 ** exponent
+    here = grid_points(shapely.Polygon(ROOM), spacing)
+    region = shapely.Polygon([[offset + x, offset + y] for x, y in ROOM])
+    try:
+        there = grid_points(region, spacing)
+    except InvalidRequestError as error:
+        assert 'cannot be laid at coordinates' in str(error)
+        assert spacing < finest_grid_spacing(region.bounds)
+        return
+    assert len(there) == len(here)
+    np.testing.assert_allclose(there - offset, here, rtol=0.0, atol=spacing / 1000.0)

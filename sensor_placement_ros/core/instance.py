@@ -338,9 +338,11 @@ def _instance_in(workspace: Workspace, targets: Optional[Sequence[Sequence[float
             raise TooLargeError(
                 f'a {what} grid of {number:g} m over {workspace.area_m2:g} m^2 has about '
                 f'{estimate:.3g} points, more than the limit of {allowed}')
-        points = workspace.sample_grid(number, include_boundary_vertices,
-                                       max_points=16 * limit + 1000)
-        return points
+        try:
+            return workspace.sample_grid(number, include_boundary_vertices,
+                                         max_points=16 * limit + 1000)
+        except InvalidRequestError as error:    # too fine for floats at these coordinates
+            raise InvalidRequestError(f'{what}_spacing: {error}') from None
 
     field_of_view, headings_per_location = _directions(field_of_view_rad, num_headings)
 

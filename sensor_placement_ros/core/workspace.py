@@ -37,7 +37,7 @@ from .errors import InvalidRequestError, InvalidWorkspaceError, TooLargeError
 from .values import float_array, shown
 
 __all__ = ['Workspace', 'polygon_from_coordinates', 'grid_points', 'estimate_grid_size',
-           'open_plane_workspace']
+           'finest_grid_spacing', 'open_plane_workspace']
 
 #: Relative area below which a polygon counts as degenerate (fraction of its bounding box).
 _MIN_RELATIVE_AREA = 1e-9
@@ -114,6 +114,22 @@ def unique_rows(points: np.ndarray) -> np.ndarray:
     return ordered[keep]
 
 
+#: A grid's spacing is at least this many times the distance between neighbouring floats
+#: at its coordinates, so that its points lie on their lattice within 1/1024 of a spacing.
+_MIN_SPACING_ULPS = 1024
+
+
+def finest_grid_spacing(bounds: Sequence[float]) -> float:
+    """
+    Return the finest grid spacing [m] floats can lay within ``bounds`` (min x, min y, ...).
+
+    Past it the points would round off their lattice: at 1e16 m from the origin floats are
+    2 m apart, so a 1 m grid there held half the points asked for, 2 m apart.
+    """
+    magnitude = float(np.max(np.abs(np.asarray(bounds, dtype=float))))
+    return _MIN_SPACING_ULPS * float(np.spacing(magnitude))
+
+
 #: Rows of a grid over a sparse region tested one line each at most (a guard on time).
 _MAX_GRID_ROWS = 20_000_000
 #: Rows whose lines are built at once over a sparse region.
@@ -127,7 +143,9 @@ def grid_points(region: Polygon, spacing_m: float, max_points: int = 10_000_000)
     The points sit in the centres of the cells of a grid that covers the region's bounding
     box, centred on it; when the box is a whole number of spacings wide, the first point is
     half a spacing from its lower-left corner (a unit square at 0.1 m gives 10 x 10 points).
-    Points are ordered by row (y), then by x.  Raises TooLargeError when more than
+    Points are ordered by row (y), then by x.  A spacing finer than
+    :func:`finest_grid_spacing` (coordinates far from the origin) is an InvalidRequestError:
+    the points would not lie on their grid.  Raises TooLargeError when more than
     ``max_points`` points lie in the region, before allocating them: where the bounding box
     holds more cells than that (a corridor round a block, a site mostly covered by
     buildings), only the cells near each row's intersection with the region are tested.
@@ -150,7 +168,15 @@ def grid_points(region: Polygon, spacing_m: float, max_points: int = 10_000_000)
             f'a grid of {spacing_m:g} m over a {max_x - min_x:g} m x {max_y - min_y:g} m '
             f'region has {what}{count:.3g} points, more than the limit of {max_points}')
 
+    def refuse_if_too_fine() -> None:
+        # (after the size checks: a grid too large anyway is a TooLargeError)
+        finest = finest_grid_spacing(region.bounds)
+        if spacing_m < finest:
+            raise InvalidRequestError(
+                f'a grid of {spacing_m:g} m cannot be laid {_far_out(region.bounds, finest)}')
+
     if count_x * count_y <= max_points:
+        refuse_if_too_fine()
         xs = first_x + spacing_m * np.arange(count_x)
         ys = first_y + spacing_m * np.arange(count_y)
         grid_x, grid_y = np.meshgrid(xs, ys)
@@ -162,6 +188,7 @@ def grid_points(region: Polygon, spacing_m: float, max_points: int = 10_000_000)
             f'a grid of {spacing_m:g} m over a {max_x - min_x:g} m x {max_y - min_y:g} m '
             f'region has {count_y:.3g} rows of {count_x:.3g} cells, too many to sample for a '
             f'limit of {max_points} points')
+    refuse_if_too_fine()
     # Sparse region: the cells within one of each row's pieces of the region (its
     # intersection with the row's line, exact up to rounding, so one cell of margin), the
     # rows in blocks to bound the memory of their lines.
@@ -197,6 +224,14 @@ def grid_points(region: Polygon, spacing_m: float, max_points: int = 10_000_000)
     if len(points) > max_points:
         raise too_large(len(points), '')
     return points
+
+
+def _far_out(bounds: Sequence[float], finest: float) -> str:
+    """Return why a grid finer than ``finest`` cannot be laid within ``bounds``, and the cure."""
+    magnitude = float(np.max(np.abs(np.asarray(bounds, dtype=float))))
+    return (f'at coordinates up to {magnitude:g} m from the origin: floats there are '
+            f'{finest / _MIN_SPACING_ULPS:g} m apart, so the spacing must be at least '
+            f'{finest:g} m (or give the coordinates from an origin near the workspace)')
 
 
 def _covers_points(region: Polygon | MultiPolygon, points: np.ndarray) -> np.ndarray:

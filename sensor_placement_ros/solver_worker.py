@@ -216,15 +216,23 @@ def run_compute_job(job: ComputeJob,
     return outcome
 
 
-def _die_with_parent() -> None:
-    """Ask Linux to SIGKILL this process when its parent exits (no-op elsewhere)."""
+def _die_with_parent(parent_pid: Optional[int]) -> None:
+    """
+    Ask Linux to SIGKILL this process when its parent exits (no-op elsewhere).
+
+    A parent that died before this call (the child's imports take a second) sends no
+    signal any more: a child whose parent is no longer ``parent_pid`` exits at once, instead
+    of running its warm-up as an orphan.
+    """
     try:
         import ctypes
         libc = ctypes.CDLL('libc.so.6', use_errno=True)
         pr_set_pdeathsig = 1
         libc.prctl(pr_set_pdeathsig, signal.SIGKILL)
     except (OSError, AttributeError):
-        pass
+        return
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(0)
 
 
 def _warm_up() -> Dict[str, Any]:
@@ -293,7 +301,8 @@ def _worker_main(connection: Connection, warm_up: bool = True,
     ``('progress', sizes)`` once the instance is built.
 
     """
-    _die_with_parent()
+    parent = multiprocessing.parent_process()
+    _die_with_parent(parent.pid if parent is not None else None)
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's business
     _silence_native_stdout()
     import shapely

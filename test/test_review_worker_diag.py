@@ -22,6 +22,8 @@ imports this module to find them (pytest puts ``test/`` on the path it passes on
 import math
 import multiprocessing
 import os
+import subprocess
+import sys
 import time
 
 import pytest
@@ -193,3 +195,31 @@ def test_a_domain_id_rcl_reads_otherwise_or_refuses_is_a_usage_error(text, probl
 @pytest.mark.parametrize('text', ['', '0', ' 0', '7', ' 7 ', '7\n', '232'])
 def test_a_domain_id_rcl_reads_as_written_passes(text):
     assert domain_problem({'ROS_DOMAIN_ID': text}) is None
+
+
+ORPHAN = """
+import os, sys, time
+from sensor_placement_ros import solver_worker
+parent = os.getpid()
+if os.fork():
+    os._exit(0)                     # the parent dies before its child's prctl
+while os.getppid() == parent:
+    time.sleep(0.01)
+try:
+    solver_worker._die_with_parent(parent)
+except TypeError:                   # (before the fix it took no parent pid)
+    solver_worker._die_with_parent()
+open(sys.argv[1], 'w').write('ran on as an orphan')
+"""
+
+
+def test_an_orphan_exits_once_it_asks_for_the_death_signal(tmp_path):
+    # A parent killed during the child's imports (about a second) sent no signal: the orphan
+    # ran its warm-up (another second or more) and ended only when its ready message found
+    # the pipe closed.
+    mark = tmp_path / 'orphan'
+    subprocess.run([sys.executable, '-c', ORPHAN, str(mark)], check=True, timeout=60.0)
+    deadline = time.monotonic() + 2.0   # (a survivor writes its mark within milliseconds)
+    while not mark.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not mark.exists()

@@ -21,14 +21,15 @@ can pass; coordinates so far from the origin that floats cannot hold the grid as
 visibility at exact contacts on a lattice (segments along edges, through vertices).
 """
 
-from hypothesis import given, settings
+from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
 from sensor_placement_ros.core.errors import InvalidRequestError, InvalidWorkspaceError
 from sensor_placement_ros.core.instance import (
     check_instance_format, instance_from_dict, make_instance)
-from sensor_placement_ros.core.workspace import finest_grid_spacing, grid_points, Workspace
+from sensor_placement_ros.core.workspace import (
+    finest_grid_spacing, grid_points, polygon_from_coordinates, Workspace)
 import shapely
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0], [0.0, 8.0]]
@@ -99,3 +100,51 @@ def test_property_a_grid_away_from_the_origin_is_the_grid_at_the_origin_or_refus
         return
     assert len(there) == len(here)
     np.testing.assert_allclose(there - offset, here, rtol=0.0, atol=spacing / 1000.0)
+
+
+def _one_by_one(boundary, obstacles):
+    """Return the obstacles as the rule says, obstacle by obstacle (or the first error)."""
+    outer = polygon_from_coordinates(boundary, 'boundary')
+    polygons = []
+    for index, obstacle in enumerate(obstacles):
+        polygon = polygon_from_coordinates(obstacle, f'obstacle {index}')
+        if polygon.intersection(outer).area == 0.0:
+            raise InvalidWorkspaceError(
+                f'obstacle {index} lies entirely outside the boundary; check its frame')
+        polygons.append(polygon)
+    return polygons
+
+
+_SHAPES = st.sampled_from([
+    [[0, 0], [1, 0], [0, 1]], [[0, 0], [0, 1], [1, 0]],             # both orientations
+    [[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]],                        # closed
+    [[0, 0], [1, 0], [1, 0], [1, 1], [0, 1]],                        # a repeated vertex
+    [[0, 0], [1, 1], [1, 0], [0, 1]], [[0, 0], [2, 2], [2, 0], [0, 1]],  # bowties
+    [[0, 0], [1, 0], [2, 0]],                                        # collinear
+    [[0, 0], [1, 0], [1, 1e-12]],                                    # (almost) no area
+    [[0, 0], [1, 0]], [[0, 0], [1e200, 0], [0, 1e200]], 'junk'])
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(_SHAPES, st.floats(-12.0, 12.0), st.floats(-10.0, 10.0),
+                          st.floats(0.01, 3.0)), max_size=12))
+def test_property_obstacles_are_the_polygons_and_first_error_of_one_by_one(shapes):
+    """The obstacles are tested all at once: the same polygons and first error as one by one."""
+    obstacles = [shape if shape == 'junk' else (np.array(shape, dtype=float) * scale +
+                                                [dx, dy]).tolist()
+                 for shape, dx, dy, scale in shapes]
+    try:
+        expected = _one_by_one(ROOM, obstacles)
+    except InvalidWorkspaceError as error:
+        with pytest.raises(InvalidWorkspaceError) as caught:
+            Workspace.from_coordinates(ROOM, obstacles)
+        assert str(caught.value) == str(error) or 'no free space' in str(caught.value)
+        return
+    try:
+        workspace = Workspace.from_coordinates(ROOM, obstacles)
+    except InvalidWorkspaceError as error:
+        assert 'no free space' in str(error)
+        return
+    assert [list(o.exterior.coords) for o in workspace.obstacles] == \
+        [list(shapely.geometry.polygon.orient(p, 1.0).exterior.coords) for p in expected]
+    assert all(o.exterior.is_ccw for o in workspace.obstacles)

@@ -59,9 +59,9 @@ def _as_vertex_array(coordinates: Sequence[Sequence[float]], what: str) -> np.nd
     if len(vertices) > 1:
         keep[1:] = np.any(vertices[1:] != vertices[:-1], axis=1)
     vertices = vertices[keep]
-    if len(np.unique(vertices, axis=0)) < 3:
-        raise InvalidWorkspaceError(
-            f'{what}: needs at least 3 distinct vertices, got {len(np.unique(vertices, axis=0))}')
+    distinct = len(unique_rows(vertices))
+    if distinct < 3:
+        raise InvalidWorkspaceError(f'{what}: needs at least 3 distinct vertices, got {distinct}')
     return vertices
 
 
@@ -284,13 +284,7 @@ class Workspace:
                     f'the boundary and {len(obstacles)} obstacles have {count} vertices, more '
                     f'than the limit of {max_vertices}')
         outer = polygon_from_coordinates(boundary, 'boundary')
-        occluders = []
-        for index, obstacle in enumerate(obstacles):
-            polygon = polygon_from_coordinates(obstacle, f'obstacle {index}')
-            if not polygon.intersects(outer) or polygon.intersection(outer).area == 0.0:
-                raise InvalidWorkspaceError(
-                    f'obstacle {index} lies entirely outside the boundary; check its frame')
-            occluders.append(polygon)
+        occluders = _obstacle_polygons(obstacles, outer)
         free_space = outer
         if occluders:
             free_space = outer.difference(shapely.union_all(occluders))
@@ -365,6 +359,66 @@ class Workspace:
         if include_boundary_vertices:
             points = unique_rows(np.vstack([points, self.boundary_vertices()]))
         return points
+
+
+def _obstacle_polygons(obstacles: Sequence[Any], outer: Polygon) -> list:
+    """
+    Return the obstacles as valid counter-clockwise polygons that overlap ``outer``.
+
+    The polygons, and the first error, of :func:`polygon_from_coordinates` and the overlap
+    test obstacle by obstacle; but the shapely and area tests run over all obstacles at once
+    (one by one they cost 0.65 ms an obstacle: 0.4 s for 650 triangles, minutes for 10^5).
+    On any problem the obstacles are gone through one by one for its message.
+    """
+    try:
+        vertices = [_as_vertex_array(obstacle, f'obstacle {index}')
+                    for index, obstacle in enumerate(obstacles)]
+    except InvalidWorkspaceError:
+        vertices = None
+    polygons = _all_valid_polygons(vertices, outer) if vertices else None
+    if polygons is not None:
+        return polygons
+    occluders = []
+    for index, obstacle in enumerate(obstacles):
+        polygon = polygon_from_coordinates(obstacle, f'obstacle {index}')
+        if not polygon.intersects(outer) or polygon.intersection(outer).area == 0.0:
+            raise InvalidWorkspaceError(
+                f'obstacle {index} lies entirely outside the boundary; check its frame')
+        occluders.append(polygon)
+    return occluders
+
+
+def _all_valid_polygons(vertices: Sequence[np.ndarray], outer: Polygon) -> Optional[list]:
+    """
+    Return the counter-clockwise polygons of these vertex arrays, None unless all are fine.
+
+    Fine is what :func:`polygon_from_coordinates` accepts, and overlapping ``outer`` by some
+    area.  Its collinearity test needs no test of its own: vertices within 1e-12 x span of a
+    line enclose far less than the 1e-9 x span^2 the area test asks for.
+    """
+    counts = np.array([len(v) for v in vertices])
+    coords = np.concatenate(vertices)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    with np.errstate(over='ignore', invalid='ignore'):
+        extent = np.max(np.maximum.reduceat(coords, starts) -
+                        np.minimum.reduceat(coords, starts), axis=1)
+        if not np.all(np.isfinite(extent * extent)):
+            return None
+    owner = np.repeat(np.arange(len(vertices)), counts)
+    centred = coords - (np.add.reduceat(coords, starts) / counts[:, None])[owner]
+    span = np.maximum.reduceat(np.max(np.abs(centred), axis=1), starts)
+    polygons = shapely.polygons(shapely.linearrings(coords, indices=owner))
+    area = shapely.area(polygons)
+    # (a margin: the span's mean is summed in another order than numpy's mean)
+    if not (shapely.is_valid(polygons).all() and
+            np.all(area > _MIN_RELATIVE_AREA * span * span * (1.0 + 1e-6))):
+        return None
+    shapely.prepare(outer)
+    inside = shapely.covers(outer, polygons)
+    rest = np.flatnonzero(~inside)
+    if len(rest) and not np.all(shapely.area(shapely.intersection(polygons[rest], outer)) > 0):
+        return None
+    return list(shapely.orient_polygons(polygons))
 
 
 def _length(vertices: Any) -> int:

@@ -198,13 +198,13 @@ def test_the_vertices_of_boundary_and_obstacles_are_limited(tmp_path, monkeypatc
     # against all 10^5 edges.  Now the count is refused before any polygon is built.
     from sensor_placement_ros.core import workspace as workspace_module
     built = []
-    real_polygon = workspace_module.polygon_from_coordinates
+    real_vertices = workspace_module._as_vertex_array    # (read first by every polygon)
 
-    def recording_polygon(coordinates, what):
+    def recording_vertices(coordinates, what):
         built.append(what)
-        return real_polygon(coordinates, what)
+        return real_vertices(coordinates, what)
 
-    monkeypatch.setattr(workspace_module, 'polygon_from_coordinates', recording_polygon)
+    monkeypatch.setattr(workspace_module, '_as_vertex_array', recording_vertices)
     boundary = _circle(100_000, radius=10.0)
     obstacles = [_circle(3, 0.5, (2.0, 2.0)), _circle(4, 0.5, (-2.0, -2.0))]
     data = {'boundary': boundary, 'obstacles': obstacles, 'target_spacing': 2.0,

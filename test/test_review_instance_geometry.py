@@ -148,3 +148,12 @@ def test_property_obstacles_are_the_polygons_and_first_error_of_one_by_one(shape
     assert [list(o.exterior.coords) for o in workspace.obstacles] == \
         [list(shapely.geometry.polygon.orient(p, 1.0).exterior.coords) for p in expected]
     assert all(o.exterior.is_ccw for o in workspace.obstacles)
+
+
+def test_a_null_model_is_the_default_as_every_other_null_key_is():
+    # 'model: null' was 'unknown model None' for sensor-placement, while placement_operator
+    # sends the same file with the node's model (as for a missing key), and every other key
+    # reads null as missing.
+    assert instance_from_dict(dict(FILE, model=None)).model.name == 'gdop'
+    with pytest.raises(InvalidRequestError, match="unknown model 'gdp'"):
+        instance_from_dict(dict(FILE, model='gdp'))

@@ -29,8 +29,9 @@ thresholds.  Instance files are JSON or YAML with these keys (SI units, angles i
     candidate_spacing: 1.0        # [m] grid of candidates in free space
     include_boundary_vertices: true   # add the boundary's corners to the generated targets
                                   # and candidates (default true)
-    model: gdop                   # gdop | range | constrained (default gdop; a request to
-                                  # the node without one takes the node's model set-up)
+    model: gdop                   # gdop | range | constrained (default gdop, also for null;
+                                  # a request to the node without one takes the node's
+                                  # model set-up)
     max_uncertainty: 4.0          # U*: [m^2] for gdop, [-] >= 1 for range; 0 = none (constrained)
     min_angle: 0.785398           # alpha* [rad], 0 = no angle constraint
     max_distance: 0.4             # D* [m], 0 = unlimited
@@ -619,7 +620,7 @@ def instance_from_dict(data: Mapping[str, Any],
         workspace, targets=data.get('targets'), candidates=data.get('candidates'),
         target_spacing_m=data.get('target_spacing'),
         candidate_spacing_m=data.get('candidate_spacing'),
-        model=data.get('model', 'gdop'), max_uncertainty=data.get('max_uncertainty'),
+        model=_given(data, 'model', 'gdop'), max_uncertainty=data.get('max_uncertainty'),
         min_angle_rad=_given(data, 'min_angle', 0.0),
         max_distance_m=data.get('max_distance'),
         include_boundary_vertices=_flag(data.get('include_boundary_vertices', True),

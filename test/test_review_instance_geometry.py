@@ -21,6 +21,8 @@ can pass; coordinates so far from the origin that floats cannot hold the grid as
 visibility at exact contacts on a lattice (segments along edges, through vertices).
 """
 
+import math
+
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -28,6 +30,7 @@ import pytest
 from sensor_placement_ros.core.errors import InvalidRequestError, InvalidWorkspaceError
 from sensor_placement_ros.core.instance import (
     check_instance_format, instance_from_dict, make_instance)
+from sensor_placement_ros.core.visibility import visibility_matrix
 from sensor_placement_ros.core.workspace import (
     finest_grid_spacing, grid_points, polygon_from_coordinates, Workspace)
 import shapely
@@ -157,3 +160,42 @@ def test_a_null_model_is_the_default_as_every_other_null_key_is():
     assert instance_from_dict(dict(FILE, model=None)).model.name == 'gdop'
     with pytest.raises(InvalidRequestError, match="unknown model 'gdp'"):
         instance_from_dict(dict(FILE, model='gdp'))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 7), st.integers(0, 7), st.integers(1, 3),
+                          st.integers(1, 3), st.booleans()), max_size=5),
+       st.sampled_from([0.0, 0.5236]), st.sampled_from([0.0, 1e5]))
+def test_property_lines_of_sight_at_exact_contacts_are_shapelys_covers(boxes, turn, shift):
+    """
+    On a lattice, segments run along walls and obstacle edges and through their corners.
+
+    Obstacles are lattice boxes and diamonds (touching each other, the walls and the L's
+    reflex corner); the probes are every half-lattice point, so most contacts are exact.
+    Rotated by 30 degrees and shifted 100 km too.  The vectorised test must be the closed
+    free space's covers, the README's rule, pair for pair.
+    """
+    rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+
+    def placed(points):
+        return (np.asarray(points, dtype=float) @ rotation.T + shift).tolist()
+
+    room = [[0, 0], [8, 0], [8, 4], [4, 4], [4, 8], [0, 8]]
+    obstacles = []
+    for x, y, w, h, diamond in boxes:
+        ring = [[x + w / 2, y], [x + w, y + h / 2], [x + w / 2, y + h], [x, y + h / 2]] \
+            if diamond else [[x, y], [x + w, y], [x + w, y + h], [x, y + h]]
+        obstacles.append(placed(ring))
+    try:
+        workspace = Workspace.from_coordinates(placed(room), obstacles)
+    except InvalidWorkspaceError:       # outside the L, or covering it
+        return
+    probes = np.array(placed([[x / 2, y / 2] for x in range(17) for y in range(17)]))
+    probes = probes[workspace.contains(probes)]
+    visible = visibility_matrix(workspace, probes, probes)
+    pairs = np.stack(np.broadcast_arrays(probes[:, None], probes[None, :]), axis=2)
+    pairs = pairs.reshape(-1, 2, 2)
+    same = np.all(pairs[:, 0] == pairs[:, 1], axis=1)
+    expected = np.ones(len(pairs), dtype=bool)
+    expected[~same] = shapely.covers(workspace.free_space, shapely.linestrings(pairs[~same]))
+    assert np.array_equal(visible, expected.reshape(visible.shape))

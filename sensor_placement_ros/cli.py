@@ -86,8 +86,8 @@ from .core.placement import ALGORITHMS, PlacementResult, solve
 from .core.values import real_number, shown
 
 __all__ = ['main', 'build_parser', 'result_to_dict', 'check_to_dict', 'read_placement',
-           'exit_code', 'EXIT_OK', 'EXIT_INTERNAL', 'EXIT_INVALID', 'EXIT_INFEASIBLE',
-           'EXIT_TOO_LARGE', 'EXIT_NOT_COVERED', 'EXIT_INTERRUPTED']
+           'uncertainty_unit_text', 'exit_code', 'EXIT_OK', 'EXIT_INTERNAL', 'EXIT_INVALID',
+           'EXIT_INFEASIBLE', 'EXIT_TOO_LARGE', 'EXIT_NOT_COVERED', 'EXIT_INTERRUPTED']
 
 PROGRAM = 'sensor-placement'
 
@@ -490,20 +490,33 @@ def _open_plane(instance: Instance, sensors: np.ndarray, max_uncertainty: float)
     return open_plane_instance(instance, sensors, max_uncertainty)
 
 
-def _unit(instance: Instance) -> str:
-    return '' if instance.model.name == 'range' else ' m^2'
+#: The unit of U of the built-in models as the summaries write it; range's U is dimensionless.
+_MODEL_UNITS = {'gdop': 'm^2', 'constrained': 'm^2', 'range': ''}
 
 
-def _format_u(value: Optional[float], instance: Instance) -> str:
+def uncertainty_unit_text(instance: Instance) -> str:
+    """
+    Return the unit of U as text output writes it: 'm^2' for gdop and constrained, else ''.
+
+    '' means dimensionless for range and unknown for a user's model (its U is whatever the
+    user's function returns: metres in the README's example); the pictures follow the same
+    rule (:func:`sensor_placement_ros.plotting.uncertainty_unit`).
+    """
+    return _MODEL_UNITS.get(instance.model.name, '')    # user models cannot take these names
+
+
+def _format_u(value: Optional[float], instance: Instance, digits: str = '.4g') -> str:
+    """Return ``value`` with the unit of U (see :func:`uncertainty_unit_text`)."""
     if value is None or not math.isfinite(value):
         return 'n/a (uncovered points)'
-    return f'{value:.4g}{_unit(instance)}'
+    unit = uncertainty_unit_text(instance)
+    return f'{value:{digits}} {unit}' if unit else f'{value:{digits}}'
 
 
 def _thresholds(instance: Instance) -> str:
     parts = [f'model {instance.model.name}']
     if math.isfinite(instance.max_uncertainty):
-        parts.append(f'U* = {instance.max_uncertainty:g}{_unit(instance)}')
+        parts.append(f'U* = {_format_u(instance.max_uncertainty, instance, "g")}')
     if instance.min_angle_rad > 0.0:
         parts.append(f'min angle {math.degrees(instance.min_angle_rad):.4g} deg')
     if math.isfinite(instance.max_distance_m):

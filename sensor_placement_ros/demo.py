@@ -560,7 +560,7 @@ def _load_workspace(path: Path, quick: bool) -> Dict[str, Any]:
 
 
 def _print_table(rows: List[Dict[str, Any]], out, unit: str = '') -> None:
-    """Print one line per step; ``unit`` is U's, ' m^2' or '' (dimensionless), as cli's."""
+    """Print one line per step; ``unit`` is U's, 'm^2' or '' (none), as the CLI writes it."""
     u = f'U [{unit.strip()}]' if unit.strip() else 'U'
     header = (f'{"step":>4}  {"true x":>7} {"true y":>7}  {"pair":<15}  {"fix x":>7} '
               f'{"fix y":>7}  {"error [m]":>9}  {"RMS radius [m]":>14}  {"NEES":>6}  '
@@ -666,7 +666,7 @@ def _write_outputs(output: Path, echo: str, rows: List[Dict[str, Any]]) -> None:
 def run(args: argparse.Namespace, out=None) -> int:
     """Run the demo with parsed arguments, printing to ``out`` (stdout); return the exit code."""
     out = sys.stdout if out is None else out
-    from .cli import _unit
+    from .cli import uncertainty_unit_text
     from .conversions import instance_dict_to_request, message_to_yaml
     from .core.instance import instance_from_dict
     from .conversions import result_name
@@ -683,7 +683,7 @@ def run(args: argparse.Namespace, out=None) -> int:
     output.mkdir(parents=True, exist_ok=True)
     data = _load_workspace(workspace_file, args.quick)
     instance = instance_from_dict(data)
-    unit = _unit(instance)       # of U: ' m^2', or '' for the dimensionless range model
+    unit = uncertainty_unit_text(instance)      # of U: 'm^2', or '' (dimensionless range)
     with tempfile.TemporaryDirectory(prefix='sensor_placement_demo_') as work:
         work_dir = Path(work)
         domain = _isolate(args.domain_id, work_dir)
@@ -711,7 +711,7 @@ def run(args: argparse.Namespace, out=None) -> int:
                 return 1
             print(f'   {len(response.placement.sensors)} cameras, lower bound '
                   f'{response.lower_bound}, worst-case U on the targets '
-                  f'{response.max_uncertainty:.4g}{unit}, solve time '
+                  f'{response.max_uncertainty:.4g}{" " + unit if unit else ""}, solve time '
                   f'{response.solve_time:.2f} s', file=out)
             network = graph.wait_for_network(len(response.placement.sensors), 10.0)
             echo = message_to_yaml(network) + '---\n'

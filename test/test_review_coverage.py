@@ -306,6 +306,22 @@ def test_products_that_overflow_make_an_unusable_pair_quietly():
     assert far.uncertainty.tolist() == [6.25 * 6.25 / 6.0]
 
 
+def test_a_sensor_at_an_underflowing_distance_ties_as_every_pair_is_tried():
+    # Found by hypothesis (the last-bit test above): sensor 0 stands 2.2e-308 m above the
+    # point (0, 0), so d_0^2 underflows and the gdop U of both (0, 1) and (0, 2) rounds to 0.
+    # The two nearest sensors, 0 and 2, had settled the point, since the bound
+    # d_min d_left_out = 3.1e-308 on the pairs left out exceeds 0, and (0, 2) was returned
+    # where the tie rule (and Deployment.assign) gives the smaller pair, (0, 1).
+    instance = make_instance(ROOM, target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             max_uncertainty=1.0)
+    sensors = np.array([[0.0, 2.2250738585072014e-308], [1.0, 1.0], [1.0, 0.0]])
+    found = evaluate_placement(instance, sensors, [[0.0, 0.0]], max_sensors_per_point=2)
+    assert found.uncertainty.tolist() == [0.0]
+    assert found.best_pair.tolist() == [[0, 1]]
+    values, pairs = _reference(instance, sensors, np.array([[0.0, 0.0]]))
+    assert values.tolist() == [0.0] and pairs.tolist() == [[0, 1]]
+
+
 @pytest.mark.parametrize('probes, chunk', [(-1, 100), (0, 100), ('8', 100), (2.5, 100),
                                            (None, 100), (True, 100), (8, 0), (8, None)])
 def test_coverable_targets_refuses_what_is_not_a_positive_integer(probes, chunk):

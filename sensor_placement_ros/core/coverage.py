@@ -440,6 +440,10 @@ class _PairRule:
                 bound = np.full(count, np.inf)  # U = d_a d_b / sin ≥ d_a d_b
                 with np.errstate(over='ignore'):
                     bound[left] = distance[left].min(axis=1) * left_out[left] * (1.0 - 1e-12)
+                # Where d_a d_b is below 1e-150 m^2, U's squared distances can underflow (a
+                # sensor 1e-308 m from the point: the U of two pairs rounds to 0, a tie the
+                # bound cannot rule out): no bound there, every pair is tried.
+                bound[bound < 1e-150] = -np.inf
             else:       # a user's U: no bound
                 bound = np.where(left, -np.inf, np.inf)
         else:

@@ -663,6 +663,23 @@ def _write_outputs(output: Path, echo: str, rows: List[Dict[str, Any]]) -> None:
                              row['note']])
 
 
+def _evaluation_instance(deployment_file: Path, network: Any):
+    """
+    Return the model the node's network answers with, for the picture; None: the instance's.
+
+    A constant_factor network is planned and served in the open plane (walls do not occlude,
+    U* scaled by its guarantee): the picture of it in the walled instance showed the targets
+    the node covers as uncovered.  Read from the node's deployment file, which must hold the
+    network received on /deployed_sensors.
+    """
+    from .core.deployment import load_deployment
+    deployment = load_deployment(deployment_file, fallback=False)
+    if deployment is None or deployment.network_id != network.network_id:
+        raise RuntimeError(f'{deployment_file} does not hold the deployed network '
+                           f'{network.network_id}')
+    return deployment.instance if deployment.open_plane else None
+
+
 def run(args: argparse.Namespace, out=None) -> int:
     """Run the demo with parsed arguments, printing to ``out`` (stdout); return the exit code."""
     out = sys.stdout if out is None else out
@@ -724,6 +741,7 @@ def run(args: argparse.Namespace, out=None) -> int:
                   f'noisy bearings (sigma = the bearing_stddev of each camera), /localize',
                   file=out, flush=True)
             rows = _drive(graph, network, path, np.random.default_rng(args.seed), 30.0)
+            evaluation = _evaluation_instance(work_dir / 'deployment.json', network)
         except Exception as error:
             if graph is not None and is_shutdown_error(error, graph.context):
                 raise KeyboardInterrupt from error   # Ctrl-C whose interrupt rclpy lost
@@ -748,7 +766,7 @@ def run(args: argparse.Namespace, out=None) -> int:
     headings = np.array([s.heading for s in network.sensors]) if instance.directional else None
     plot_placement(instance, sensors, picture, robot_path=tour, fixes=fixes,
                    sensor_ids=[s.id for s in network.sensors], headings_rad=headings,
-                   resolution=90 if args.quick else 220)
+                   resolution=90 if args.quick else 220, evaluation_instance=evaluation)
     print(f'\n== Wrote {picture}, {output / "deployed_sensors.yaml"} and '
           f'{output / "localization.csv"}', file=out)
     return 0 if located else 1

@@ -15,14 +15,24 @@
 """
 Tests from the review of the command-line tool, the demo and the pictures.
 
-The unit of U each of them writes, and what the summaries and JSON say.
+The unit of U each of them writes, what the summaries and JSON say, and what the demo's
+picture shows.
 """
 
+from pathlib import Path
+import subprocess
+import sys
+
+import matplotlib.colors
+import matplotlib.image
+import numpy as np
 import pytest
+import ros_helpers
 from sensor_placement_ros import cli, plotting
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import make_model, MODELS
 
+REPO = Path(__file__).resolve().parents[1]
 SQUARE = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 
 
@@ -59,3 +69,31 @@ def test_the_text_and_the_pictures_follow_one_unit_rule(model):
     text = {'m²': 'm^2', '–': '', '': ''}[plotting.uncertainty_unit(instance)]
     assert cli.uncertainty_unit_text(instance) == text
     assert text == ('m^2' if model in ('gdop', 'constrained') else '')
+
+
+# ----------------------------------------------------------------------------- the demo
+
+@pytest.mark.ros_graph
+def test_the_demo_draws_a_constant_factor_network_as_the_node_serves_it(tmp_path):
+    # The node plans and serves a constant_factor network in the open plane (walls do not
+    # occlude, U* scaled by its guarantee), but the demo drew it in the walled room with U*:
+    # cameras outside the walls saw nothing, and the picture said '46 of 84 targets
+    # uncovered' and painted half the room red, where the node covered every target and
+    # localized the robot at every step.
+    workspace = tmp_path / 'square.yaml'
+    workspace.write_text('name: square\nboundary: [[0, 0], [10, 0], [10, 8], [0, 8]]\n'
+                         'target_spacing: 1.0\ncandidate_spacing: 2.5\nmodel: gdop\n'
+                         'max_uncertainty: 30\n', encoding='utf-8')
+    output = tmp_path / 'out'
+    process = subprocess.run(
+        [sys.executable, '-m', 'sensor_placement_ros.demo', '--workspace', str(workspace),
+         '--algorithm', 'constant_factor', '--steps', '4', '--time-limit', '20', '--output',
+         str(output), '--domain-id', str(ros_helpers.DOMAIN_ID)],
+        capture_output=True, text=True, timeout=600, cwd=REPO, env=ros_helpers.isolated_env())
+    assert process.returncode == 0, process.stdout + process.stderr
+    assert '0 of 1284 points uncovered' in process.stdout        # the node's own verdict
+    assert 'Localized 4 of 4 steps.' in process.stdout
+    pixels = matplotlib.image.imread(output / 'demo_placement.png')[..., :3]
+    red = np.all(np.abs(pixels - matplotlib.colors.to_rgb(plotting._UNCOVERED_COLOUR)) < 0.03,
+                 axis=-1)
+    assert red.sum() < 50       # no 'no valid pair' area, nor its legend entry's swatch

@@ -492,11 +492,14 @@ class PlacementNode(Node):
         self._values.update({parameter.name: parameter.value for parameter in defaults})
 
     def _store_parameters(self, parameters: List[Parameter]) -> None:
-        for parameter in parameters:
-            self._values[parameter.name] = parameter.value
-            if parameter.name == 'diagnostics_period' and self._diagnostics_timer is not None:
-                self._set_diagnostics_timer()
+        # A new mapping, swapped in with one assignment: a computation thread that takes
+        # ``self._values`` once reads the whole set or none of it, never half of it.
+        values = dict(self._values)
+        values.update((parameter.name, parameter.value) for parameter in parameters)
+        self._values = values
         fixed = {parameter.name for parameter in parameters}
+        if 'diagnostics_period' in fixed and self._diagnostics_timer is not None:
+            self._set_diagnostics_timer()
         if self._model_settings_fell_back and fixed & set(_MODEL_SETTINGS):
             # One of the settings that fell back together, set at run time: the defaults
             # are no longer all in use, and the error under 'model' saying so is over.
@@ -544,8 +547,9 @@ class PlacementNode(Node):
             self.get_logger().error(f'/diagnostics not published: {error!r}',
                                     throttle_duration_sec=60.0)
 
-    def _defaults(self) -> PlacementDefaults:
-        values = self._values
+    def _defaults(self, values: Optional[Dict[str, Any]] = None) -> PlacementDefaults:
+        """Return the placement defaults of ``values`` (a snapshot of the parameters)."""
+        values = self._values if values is None else values
         return PlacementDefaults(
             model=values['model'], max_uncertainty=values['max_uncertainty'],
             min_angle_rad=values['min_angle'], max_distance_m=values['max_distance'],
@@ -718,10 +722,11 @@ class PlacementNode(Node):
                         f'computing the placement of {workspace_file}: '
                         f'{info["num_targets"]} targets, {info["num_candidates"]} candidates')
 
-            outcome = self._run_job(report, instance_file=workspace_file,
-                                    algorithm=self._values['algorithm'],
-                                    time_limit_s=self._values['time_limit'],
-                                    frame_id=self._values['frame_id'], messages=True)
+            values = self._values
+            outcome = self._run_job(values, report, instance_file=workspace_file,
+                                    algorithm=values['algorithm'],
+                                    time_limit_s=values['time_limit'],
+                                    frame_id=values['frame_id'], messages=True)
             result, deployment = outcome.result, outcome.deployment
             self._deploy(deployment, prepared=outcome)
             self.get_logger().info(
@@ -753,11 +758,14 @@ class PlacementNode(Node):
             self._compute_lock.release()
             self._publish_diagnostics()
 
-    def _run_job(self, progress: Callable[[Dict[str, Any]], None],
+    def _run_job(self, values: Dict[str, Any], progress: Callable[[Dict[str, Any]], None],
                  should_stop: Optional[Callable[[], bool]] = None,
                  **fields: Any) -> ComputeOutcome:
         """
-        Run a :class:`ComputeJob` (``fields`` and the node's settings) in the solver process.
+        Run a :class:`ComputeJob` (``fields`` and the settings) in the solver process.
+
+        ``values``: the caller's snapshot of the parameters, the one its request was read
+        with (a parameter set that arrives meanwhile applies to the next computation).
 
         The child builds the instance, solves, and builds the deployment, its messages and
         its file content; this thread only waits for and unpickles the outcome.
@@ -768,10 +776,10 @@ class PlacementNode(Node):
         # uses simulated time, which the child cannot read: then the deployment (its file,
         # the response, deployed_sensors) takes the node's clock at the start of the job.
         # (The markers are stamped 0, the latest transform, either way.)
-        sim_time = self._values['use_sim_time']
-        job = ComputeJob(defaults=self._defaults(), solver=self._values['solver'],
-                         threads=self._values['solver_threads'] or None,
-                         bearing_stddev_rad=self._values['bearing_stddev'],
+        sim_time = values['use_sim_time']
+        job = ComputeJob(defaults=self._defaults(values), solver=values['solver'],
+                         threads=values['solver_threads'] or None,
+                         bearing_stddev_rad=values['bearing_stddev'],
                          stamp_s=self.get_clock().now().nanoseconds * 1e-9 if sim_time
                          else None, **fields)
         return self._worker.compute(job, progress, should_stop=should_stop)
@@ -959,10 +967,13 @@ class PlacementNode(Node):
         progress = progress or (lambda info: None)
         try:
             progress({'stage': 'building'})
-            defaults = self._defaults()
+            # One snapshot of the parameters for the whole computation (a set that arrives
+            # meanwhile applies to the next one).
+            values = self._values
+            defaults = self._defaults(values)
             data = request_data(request, defaults)
             algorithm, time_limit = request_options(request, defaults)
-            frame_id = request.header.frame_id or self._values['frame_id']
+            frame_id = request.header.frame_id or values['frame_id']
             if frame_id_problem(frame_id):
                 raise InvalidRequestError(f'header.frame_id {frame_id_problem(frame_id)}')
             deploy = bool(request.deploy)
@@ -975,9 +986,9 @@ class PlacementNode(Node):
                         f'{time_limit:g} s, deploy={deploy}')
                 progress(info)
 
-            outcome = self._run_job(report, should_stop, request=data, algorithm=algorithm,
-                                    time_limit_s=time_limit, frame_id=frame_id,
-                                    messages=deploy)
+            outcome = self._run_job(values, report, should_stop, request=data,
+                                    algorithm=algorithm, time_limit_s=time_limit,
+                                    frame_id=frame_id, messages=deploy)
             if should_stop is not None and should_stop():
                 # Canceled after the solve ended: still nothing is returned or deployed.
                 raise CanceledError()

@@ -307,8 +307,14 @@ def _sensor_rows(sensors: np.ndarray, ids: Optional[Sequence[str]] = None,
 
 
 def check_to_dict(check: PlacementCheck, instance: Instance) -> Dict[str, Any]:
-    """Return the checker's verdict as JSON-ready values (inf becomes None)."""
+    """
+    Return the checker's verdict as JSON-ready values (inf becomes None).
+
+    ``min_angle_achieved`` is None when no target has a valid pair: the checker's 0 there is
+    the minimum over no pair at all, not a pair whose rays meet at 0 rad.
+    """
     uncovered = check.uncovered_targets
+    any_covered = len(uncovered) < instance.num_targets
     return {
         'valid': bool(check.valid),
         'max_uncertainty': _finite_or_none(check.max_uncertainty),
@@ -322,7 +328,7 @@ def check_to_dict(check: PlacementCheck, instance: Instance) -> Dict[str, Any]:
         'verification_planning_spacing': _finite_or_none(
             check.verification_planning_spacing_m),
         'verification_coarsened': bool(check.verification_coarsened),
-        'min_angle_achieved': float(check.min_angle_achieved_rad),
+        'min_angle_achieved': float(check.min_angle_achieved_rad) if any_covered else None,
         'num_uncovered_targets': int(len(uncovered)),
         'uncovered_targets': [{'index': int(k), 'x': float(instance.targets[k, 0]),
                                'y': float(instance.targets[k, 1])} for k in uncovered],
@@ -341,7 +347,8 @@ def result_to_dict(instance: Instance, result: PlacementResult) -> Dict[str, Any
     covered under U*), ``verification_points``, ``verification_uncovered`` (=
     ``verification_no_pair`` + ``verification_above_threshold``), ``verification_spacing``
     and ``verification_planning_spacing`` [m], ``verification_coarsened``,
-    ``min_angle_achieved`` [rad], ``solve_time`` [s] and the instance's size and model.
+    ``min_angle_achieved`` [rad] (None when no target has a valid pair), ``solve_time`` [s]
+    and the instance's size and model.
     Non-finite numbers are written as null.
 
     """

@@ -19,6 +19,8 @@ The unit of U each of them writes, what the summaries and JSON say, and what the
 picture shows.
 """
 
+import json
+import math
 from pathlib import Path
 import subprocess
 import sys
@@ -69,6 +71,28 @@ def test_the_text_and_the_pictures_follow_one_unit_rule(model):
     text = {'m²': 'm^2', '–': '', '': ''}[plotting.uncertainty_unit(instance)]
     assert cli.uncertainty_unit_text(instance) == text
     assert text == ('m^2' if model in ('gdop', 'constrained') else '')
+
+
+# ----------------------------------------------------------------------------- JSON
+
+def test_no_min_angle_is_reported_when_no_target_has_a_pair(tmp_path, capsys):
+    # Two cameras 0.1 m apart in a corner of the office floor give no target a valid pair:
+    # --json said "min_angle_achieved": 0.0, the angle of a collinear pair, which no pair has.
+    placement = tmp_path / 'two.json'
+    placement.write_text('[[0.0, 0.0], [0.1, 0.0]]', encoding='utf-8')
+    workspace = str(REPO / 'config' / 'default_workspace.yaml')
+    assert cli.main(['evaluate', workspace, str(placement), '--json', '--quiet']) == \
+        cli.EXIT_NOT_COVERED
+    data = json.loads(capsys.readouterr().out)
+    assert data['num_uncovered_targets'] == data['num_targets'] == 244
+    assert data['min_angle_achieved'] is None
+    # Where some targets have a pair it is their best pairs' smallest angle, as before.
+    placement.write_text('[[0.0, 0.0], [7.9, 0.0], [0.0, 5.9]]', encoding='utf-8')
+    assert cli.main(['evaluate', workspace, str(placement), '--json', '--quiet']) == \
+        cli.EXIT_NOT_COVERED
+    data = json.loads(capsys.readouterr().out)
+    assert 0 < data['num_uncovered_targets'] < 244
+    assert math.radians(30.0) - 1e-9 <= data['min_angle_achieved'] <= math.pi / 2
 
 
 # ----------------------------------------------------------------------------- the demo

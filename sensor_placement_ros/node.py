@@ -787,14 +787,14 @@ class PlacementNode(Node):
     # ------------------------------------------------------------------ callbacks
 
     def _fail(self, service_type: Any, response: Any, error: BaseException,
-              what: str) -> Any:
+              what: str, deployment: Optional[Deployment] = None) -> Any:
         response.success = False
         response.result = result_code(service_type, error)
         response.message = error_message(error)
         if service_type in (Localize, GetAssignment):
-            # The network deployed now ('' when none): after RESULT_NETWORK_CHANGED the one
-            # to read the ids of.
-            deployment = self._deployment
+            # The network that refused (``deployment``: the one the query read, None when
+            # none was deployed), not one a deploy swapped in since: the refusal (an unknown
+            # id, RESULT_NETWORK_CHANGED naming it) is about that one's ids.
             response.network_id = deployment.network_id if deployment is not None else ''
         counts = self._health.localize if what == 'localize' else \
             self._health.get_assignment if what == 'get_assignment' else None
@@ -1048,8 +1048,8 @@ class PlacementNode(Node):
     def _on_localize(self, request: Localize.Request,
                      response: Localize.Response) -> Localize.Response:
         self._health.localize.calls += 1
+        deployment = self._deployment
         try:
-            deployment = self._deployment
             if deployment is None:
                 deployment = self._current()               # raises NoDeploymentError
             header = request.header
@@ -1074,13 +1074,15 @@ class PlacementNode(Node):
                 stamp.sec, stamp.nanosec = divmod(now_ns, 1_000_000_000)
             return fill_localize_response(response, localization, deployment, stamp)
         except Exception as error:  # noqa: B902 - a callback must never raise
-            return self._fail(Localize, response, error, 'localize')
+            return self._fail(Localize, response, error, 'localize', deployment)
 
     def _on_get_assignment(self, request: GetAssignment.Request,
                            response: GetAssignment.Response) -> GetAssignment.Response:
         self._health.get_assignment.calls += 1
+        deployment = self._deployment
         try:
-            deployment = self._current()
+            if deployment is None:
+                deployment = self._current()               # raises NoDeploymentError
             frame_id = request.header.frame_id
             if frame_id:
                 self._check_frame(frame_id, deployment)
@@ -1096,7 +1098,7 @@ class PlacementNode(Node):
             response.message = f'best pair {ids[0]}, {ids[1]}: U = {value:.4g}'
             return response
         except Exception as error:  # noqa: B902 - a callback must never raise
-            return self._fail(GetAssignment, response, error, 'get_assignment')
+            return self._fail(GetAssignment, response, error, 'get_assignment', deployment)
 
     def destroy_node(self) -> None:
         """Stop the solver process, then destroy the node."""

@@ -26,12 +26,18 @@ import sys
 import threading
 import time
 
+from node_client import localize_request
+import numpy as np
 import pytest
 import rclpy
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from ros_helpers import DOMAIN_ID
+from sensor_placement_interfaces.srv import GetAssignment, Localize
+from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.node import PlacementNode
+from test_node import (assignment_request, bearings_from, evaluation_instance, SIGMA,
+                       SURVEYED)
 
 pytestmark = pytest.mark.ros_graph
 
@@ -90,3 +96,62 @@ def test_a_computation_never_sees_half_of_an_atomic_parameter_set(node):
         sys.setswitchinterval(interval)
     mixed = [setting for setting in seen if setting not in (GDOP, CONSTRAINED)]
     assert not mixed, f'{len(mixed)} of {len(seen)} reads mixed two sets, e.g. {mixed[0]}'
+
+
+class _SwappedDuringTheQuery:
+    """A deployed network whose query a deploy overtakes: ``after`` is swapped in meanwhile."""
+
+    def __init__(self, node, network, after) -> None:
+        self._node, self._network, self._after = node, network, after
+
+    def __getattr__(self, name):
+        return getattr(self._network, name)
+
+    def localize(self, *args, **kwargs):
+        self._node._deployment = self._after
+        return self._network.localize(*args, **kwargs)
+
+    def assign(self, *args, **kwargs):
+        self._node._deployment = self._after
+        return self._network.assign(*args, **kwargs)
+
+
+def _survey(names):
+    positions = {name: SURVEYED[name] for name in names}
+    return Deployment.from_placement(evaluation_instance(positions),
+                                     np.array(list(positions.values())), max_uncertainty=60.0,
+                                     bearing_stddev_rad=SIGMA, ids=list(positions))
+
+
+def test_a_refusal_carries_the_id_of_the_network_that_refused_it(node):
+    # A refusal took the network_id of whichever network was deployed when it was written,
+    # read again after the query: a deploy swapping in another network meanwhile made
+    # "unknown sensor 'west_wall'" arrive with the id of a network that has a west_wall.
+    old = _survey([name for name in SURVEYED if name != 'west_wall'])
+    new = _survey(list(SURVEYED))
+    ids = ['door_left', 'west_wall']
+    node._deployment = _SwappedDuringTheQuery(node, old, new)
+    fix = node._on_localize(localize_request(ids, bearings_from(SURVEYED, ids, (2.5, 2.5))),
+                            Localize.Response())
+    assert fix.result == Localize.Response.RESULT_UNKNOWN_SENSOR, fix.message
+    assert 'west_wall' in fix.message
+    assert fix.network_id == old.network_id != new.network_id
+    # RESULT_NETWORK_CHANGED names the network it compared with; the id field is that one.
+    node._deployment = _SwappedDuringTheQuery(node, old, new)
+    request = assignment_request(2.5, 2.5)
+    request.network_id = new.network_id
+    original = node._check_network
+
+    def check_then_swap(network_id, deployment):
+        node._deployment = new
+        original(network_id, deployment)
+
+    node._check_network = check_then_swap
+    pair = node._on_get_assignment(request, GetAssignment.Response())
+    assert pair.result == GetAssignment.Response.RESULT_NETWORK_CHANGED, pair.message
+    assert repr(old.network_id) in pair.message
+    assert pair.network_id == old.network_id
+    # No network deployed when the query came: the refusal names none.
+    node._deployment = None
+    none = node._on_get_assignment(assignment_request(2.5, 2.5), GetAssignment.Response())
+    assert none.result == GetAssignment.Response.RESULT_NO_DEPLOYMENT and none.network_id == ''

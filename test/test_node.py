@@ -709,11 +709,20 @@ def test_parameter_sets_that_leave_the_model_unusable_are_refused_atomically(cli
 
 
 def test_valid_parameter_change_applies(client, deployed):
+    # (This test read the value back only, which rclpy itself does: it could not see a
+    # change the node stores but never uses.)  The next network's cameras get it; the
+    # deployed network keeps its own.
     assert _set_parameter(client, 'bearing_stddev', 0.05).successful
     try:
         response = client.call(GetParameters, '/placement_node/get_parameters',
                                GetParameters.Request(names=['bearing_stddev']))
         assert response.values[0].double_value == 0.05
+        preview = client.call(ComputePlacement, 'compute_placement',
+                              compute_request(deploy=False), timeout_s=60.0)
+        assert preview.success, preview.message
+        assert {sensor.bearing_stddev for sensor in preview.placement.sensors} == {0.05}
+        latched = client.first_message(SensorArray, 'deployed_sensors')
+        assert {sensor.bearing_stddev for sensor in latched.sensors} == {SIGMA}
     finally:
         assert _set_parameter(client, 'bearing_stddev', SIGMA).successful
 

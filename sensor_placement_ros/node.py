@@ -1112,7 +1112,9 @@ def main(args: Optional[List[str]] = None) -> int:
     Run placement_node on :func:`create_executor` until Ctrl-C or shutdown; return 0.
 
     ROS arguments that rcl refuses (``-p name:=`` with its value lost to shell quoting, an
-    unknown one) and a ROS_DOMAIN_ID that is not 0-232 are one line on stderr and exit 2.
+    unknown one) and a ROS_DOMAIN_ID that is not a decimal number 0-232 without leading zeros
+    (rcl reads ``010`` as octal) are one line on stderr, and main returns 2 without starting
+    the node.
     """
     problem = domain_problem(os.environ)
     if problem is None:

@@ -1350,6 +1350,10 @@ def _read_one(path: Path) -> Deployment:
     except (UnicodeDecodeError, ValueError) as error:
         raise DeploymentFileError(
             f'{path} is not valid JSON (truncated or corrupt?): {error}') from None
+    except RecursionError:
+        # Arrays or objects nested thousands deep: json's decoder runs out of stack.
+        raise DeploymentFileError(f'{path} nests JSON arrays or objects too deeply to be a '
+                                  f'deployment file') from None
     if not isinstance(document, dict) or document.get('format') != FORMAT_NAME:
         raise DeploymentFileError(f'{path} is not a sensor_placement_ros deployment file')
     if document.get('version') != FORMAT_VERSION:
@@ -1361,7 +1365,7 @@ def _read_one(path: Path) -> Deployment:
         raise DeploymentFileError(f'{path} has no deployment section')
     try:
         digest = hashlib.sha256(_canonical(payload)).hexdigest()
-    except ValueError as error:
+    except (ValueError, RecursionError) as error:
         raise DeploymentFileError(f'{path}: deployment section is malformed: {error}') from None
     if digest != document.get('sha256'):
         raise DeploymentFileError(

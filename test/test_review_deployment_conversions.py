@@ -1,0 +1,64 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Tests from the review of deployment files, localize's blame and the message conversions.
+
+Each reproduces a defect found in that review: a hostile deployment file that escaped as a
+raw exception or loaded with another meaning, a far-off bearing test that named a good
+camera, a conversion that let a raw error through.
+"""
+
+import hashlib
+import json
+
+import pytest
+from sensor_placement_ros.core.deployment import _canonical, Deployment, load_deployment
+from sensor_placement_ros.core.errors import DeploymentFileError
+from sensor_placement_ros.core.instance import make_instance
+
+ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+CORNERS = [[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]]
+
+
+def corner_network(**kwargs):
+    """Return four gdop cameras near the corners of the empty 10 m x 10 m room."""
+    instance = make_instance(ROOM, [], target_spacing_m=2.0, candidate_spacing_m=2.0,
+                             model='gdop', max_uncertainty=200.0)
+    return Deployment.from_placement(instance, CORNERS, max_uncertainty=12.5,
+                                     bearing_stddev_rad=0.01, stamp_s=1.0, **kwargs)
+
+
+def write_document(path, deployment_payload, **fields):
+    """Write a deployment file of ``deployment_payload`` with its checksum (and ``fields``)."""
+    document = {'format': 'sensor_placement_ros.deployment', 'version': 1,
+                'sha256': hashlib.sha256(_canonical(deployment_payload)).hexdigest(),
+                'deployment': deployment_payload, **fields}
+    path.write_text(json.dumps(document))
+
+
+@pytest.mark.parametrize('text', ['[' * 100_000 + ']' * 100_000,
+                                  '{"a": ' * 50_000 + '1' + '}' * 50_000])
+def test_a_file_nested_too_deeply_is_a_deployment_file_error_and_the_backup_serves(
+        tmp_path, text):
+    # json's decoder raised RecursionError, which load_deployment let through: the node's
+    # start-up catches SensorPlacementError only, so one such file stopped it.
+    path = tmp_path / 'deployment.json'
+    path.write_text(text)
+    with pytest.raises(DeploymentFileError, match='nests JSON arrays or objects too deeply'):
+        load_deployment(path, fallback=False)
+    good = corner_network()
+    (tmp_path / 'deployment.json.bak').write_bytes(good.file_bytes())
+    loaded = load_deployment(path)
+    assert loaded.network_id == good.network_id and 'too deeply' in loaded.load_warning

@@ -1095,11 +1095,10 @@ def _run_deploy(args: argparse.Namespace) -> int:
         raise NotCoveredError(
             f'{uncovered} of {instance.num_targets} targets are uncovered (no valid pair of '
             f'sensors); {args.output} not written; --allow-uncovered deploys anyway')
-    achieved = data['max_uncertainty']
+    achieved = data['max_uncertainty']     # None: a target without a valid pair, U(S, W) = inf
     stddev = _deploy_bearing_stddev(args, data.pop('sensor_bearing_stddevs', None))
     deployment = Deployment.from_placement(
-        instance, sensors,
-        max_uncertainty=achieved if achieved is not None else instance.max_uncertainty,
+        instance, sensors, max_uncertainty=math.inf if achieved is None else achieved,
         bearing_stddev_rad=stddev, frame_id=frame_id, stamp_s=time.time(),
         algorithm='surveyed', status='surveyed', ids=ids, headings_rad=headings)
     try:

@@ -652,8 +652,8 @@ def test_deploy_refuses_an_uncovered_placement_unless_allowed(tmp_path, capsys):
     deployment = load_deployment(output)
     assert deployment.ids == ['door_left', 'door_right']
     assert json.loads(out)['num_uncovered_targets'] == uncovered
-    # U on the targets is infinite: the instance's U* is stored instead.
-    assert deployment.max_uncertainty == instance.max_uncertainty
+    # U on the targets is infinite, and so is the network's (U* was stored as if achieved).
+    assert deployment.max_uncertainty == math.inf and instance.max_uncertainty == 200.0
     code, _, err = _run(capsys, 'deploy', square, pair, '--output', output,
                         '--allow-uncovered', '--quiet')
     assert code == cli.EXIT_OK and err == ''

@@ -95,6 +95,27 @@ def test_no_min_angle_is_reported_when_no_target_has_a_pair(tmp_path, capsys):
     assert math.radians(30.0) - 1e-9 <= data['min_angle_achieved'] <= math.pi / 2
 
 
+def test_a_deployment_with_uncovered_targets_does_not_claim_u_star(tmp_path, capsys):
+    # deploy --allow-uncovered stored U* (200 m^2) as the network's achieved worst-case U,
+    # which the node then logged, published on deployed_sensors and reported in its
+    # diagnostics, for cameras that leave targets without any valid pair: U(S, W) = inf.
+    from sensor_placement_ros.core.deployment import load_deployment
+    workspace = tmp_path / 'room.yaml'
+    workspace.write_text('boundary: [[0, 0], [10, 0], [10, 8], [0, 8]]\ntarget_spacing: 1.0\n'
+                         'candidate_spacing: 2.5\nmodel: gdop\nmax_uncertainty: 200\n',
+                         encoding='utf-8')
+    placement = tmp_path / 'two.json'
+    placement.write_text('[[0.0, 0.0], [10.0, 0.0]]', encoding='utf-8')    # blind along y = 0
+    output = tmp_path / 'network.json'
+    assert cli.main(['deploy', str(workspace), str(placement), '--output', str(output),
+                     '--allow-uncovered', '--json', '--quiet']) == cli.EXIT_OK
+    data = json.loads(capsys.readouterr().out)
+    assert data['num_uncovered_targets'] > 0 and data['max_uncertainty'] is None
+    assert load_deployment(output).max_uncertainty == math.inf
+    stored = json.loads(output.read_text(encoding='utf-8'))['deployment']
+    assert stored['max_uncertainty'] is None
+
+
 # ----------------------------------------------------------------------------- the demo
 
 @pytest.mark.ros_graph

@@ -77,9 +77,17 @@ class QueryCounts:
     #: requests the caller must fix (bad input, unknown ids, wrong frame, no network, internal)
     refused: int = 0
     last_refusal: str = ''
+    #: monotonic time [s] of ``last_refusal`` (-inf before any)
+    last_refusal_at: float = -math.inf
     #: well-formed requests the network cannot serve there (not covered, outside the free
     #: space, degenerate geometry): robots driving where the cameras do not reach
     unserved: int = 0
+
+    def refuse(self, message: str) -> None:
+        """Count a refusal with its message, now."""
+        self.refused += 1
+        self.last_refusal = message
+        self.last_refusal_at = time.monotonic()
 
 
 @dataclass
@@ -293,8 +301,10 @@ class DiagnosticsBuilder:
                    f'there, in the last {period:.1f} s')
         level = OK
         if calls and 2 * refused > calls:
-            last = health.localize.last_refusal if delta[1] >= delta[3] \
-                else health.get_assignment.last_refusal
+            # The more recent of the two services' last refusals (more than half refused:
+            # there is one in this period).
+            last = max((health.localize, health.get_assignment),
+                       key=lambda counted: counted.last_refusal_at).last_refusal
             level, message = WARN, f'{message}; last refusal: {last}'
         values = []
         for service, counted in (('localize', health.localize),

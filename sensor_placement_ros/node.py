@@ -801,8 +801,7 @@ class PlacementNode(Node):
         if counts is not None and response.result in _NOT_SERVABLE[service_type]:
             counts.unserved += 1
         elif counts is not None:
-            counts.refused += 1
-            counts.last_refusal = response.message
+            counts.refuse(response.message)
         if isinstance(error, CanceledError):
             self.get_logger().info(f'{what}: canceled by the caller; nothing was deployed')
         elif isinstance(error, SensorPlacementError) and \

@@ -181,6 +181,30 @@ def test_queries_count_the_calls_since_the_last_status(builder):
     assert builder.queries(health).level == DiagnosticStatus.OK
 
 
+def test_the_warning_quotes_the_most_recent_refusal_of_either_service(builder):
+    # Equal refusal counts, get_assignment refused last: the status had quoted localize's
+    # last refusal whenever localize had as many refusals as get_assignment in the period.
+    health = NodeHealth()
+    builder.queries(health)
+    health.localize.calls, health.get_assignment.calls = 1, 1
+    health.localize.refuse("sensor_ids: unknown sensor 'cam_99'")
+    health.get_assignment.refuse('position: got (nan, 3.0)')
+    status = builder.queries(health)
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.endswith('last refusal: position: got (nan, 3.0)')
+    assert health.localize.refused == 1 and health.get_assignment.refused == 1
+    # More localize refusals, but get_assignment's is the latest: still the latest.
+    health.localize.calls += 2
+    health.localize.refuse('a')
+    health.localize.refuse('b')
+    health.get_assignment.calls += 1
+    health.get_assignment.refuse('c')
+    assert builder.queries(health).message.endswith('last refusal: c')
+    health.localize.calls += 1
+    health.localize.refuse('d')
+    assert builder.queries(health).message.endswith('last refusal: d')
+
+
 def test_a_status_sent_on_an_event_does_not_cut_the_queries_period_short(builder):
     # A robot at 10 Hz: 9 good calls, a status on an event (a computation ends), 1 refused
     # call.  The event's status had started a new period: the timer's status then judged

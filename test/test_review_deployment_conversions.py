@@ -62,3 +62,53 @@ def test_a_file_nested_too_deeply_is_a_deployment_file_error_and_the_backup_serv
     (tmp_path / 'deployment.json.bak').write_bytes(good.file_bytes())
     loaded = load_deployment(path)
     assert loaded.network_id == good.network_id and 'too deeply' in loaded.load_warning
+
+
+@pytest.mark.parametrize('where, key, value, message', [
+    # 'no' and 'false' are true in Python: an edited file had loaded as an open-plane network.
+    ('top', 'open_plane', 'false', "open_plane must be true or false, got 'false'"),
+    ('top', 'open_plane', 0, 'open_plane must be true or false, got 0'),
+    # Strings and booleans had been read as the numbers float() made of them.
+    ('sensor', 'x', '3', "the x of cam_01 must be a number, got '3'"),
+    ('sensor', 'y', True, 'the y of cam_01 must be a number, got True'),
+    ('sensor', 'heading', '1.0', "the heading of cam_01 must be a number, got '1.0'"),
+    ('sensor', 'bearing_stddev', '0.01', 'the bearing_stddev of cam_01 must be a number'),
+    ('top', 'stamp', '5', "stamp must be a number, got '5'"),
+    ('top', 'stamp', True, 'stamp must be a number, got True'),
+    ('top', 'max_uncertainty', True, 'max_uncertainty must be a number, got True'),
+    ('top', 'max_uncertainty', -1.0, 'max_uncertainty must be a number >= 0 or null'),
+    ('top', 'uncertainty_factor', '6', "uncertainty_factor must be a number, got '6'"),
+    # int() had cut 2.7 to 2 and taken '7' and -5 for counts.
+    ('top', 'lower_bound', 2.7, 'lower_bound must be an integer >= 0, got 2.7'),
+    ('top', 'lower_bound', -5, 'lower_bound must be an integer >= 0, got -5'),
+    ('top', 'num_targets', '7', "num_targets must be an integer >= 0, got '7'"),
+    ('top', 'num_candidates', True, 'num_candidates must be an integer >= 0, got True'),
+    # str() had made names of any value.
+    ('top', 'algorithm', ['greedy'], "algorithm must be a string, got ['greedy']"),
+    ('top', 'status', {}, 'status must be a string, got {}'),
+    ('top', 'model', 5, 'model must be a string, got 5'),
+    # dict() of a list had said 'cannot convert dictionary update sequence element #0'.
+    ('top', 'instance', [1, 2], 'instance must be a mapping, got [1, 2]'),
+    ('top', 'sensors', {'a': 1}, 'sensors must be a list of {id, x, y, ...} mappings'),
+])
+def test_a_field_of_the_wrong_type_is_a_deployment_file_error_naming_it(
+        tmp_path, where, key, value, message):
+    data = corner_network().to_dict()
+    if where == 'sensor':
+        data['sensors'][1][key] = value
+    else:
+        data[key] = value
+    path = tmp_path / 'deployment.json'
+    write_document(path, data)
+    with pytest.raises(DeploymentFileError) as raised:
+        load_deployment(path, fallback=False)
+    assert message in str(raised.value) and str(path) in str(raised.value)
+
+
+def test_a_boolean_format_version_is_no_version_1(tmp_path):
+    # true == 1 in Python: a file of version true had loaded as version 1.
+    path = tmp_path / 'deployment.json'
+    write_document(path, corner_network().to_dict(), version=True)
+    with pytest.raises(DeploymentFileError, match='has format version True; this node reads '
+                                                  'version 1'):
+        load_deployment(path, fallback=False)

@@ -89,7 +89,7 @@ from .triangulation import (bearing_stddev_problem, chi2_p_value, far_off_bearin
                             MAX_BEARING_ABS_RAD, MAX_BEARING_STDDEV_RAD,
                             MIN_BEARING_STDDEV_RAD, standardised_residuals, triangulate,
                             triangulate_pair)
-from .values import float_array, is_real, real_number, shown, xy_rows
+from .values import float_array, integer_at_least, is_real, real_number, shown, xy_rows
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -453,31 +453,48 @@ class Deployment:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], source: str = '') -> 'Deployment':
-        """Rebuild a deployment from :meth:`to_dict`; InvalidRequestError on bad content."""
+        """
+        Rebuild a deployment from :meth:`to_dict`; InvalidRequestError on bad content.
+
+        Every field must have the type :meth:`to_dict` writes (numbers, no booleans or
+        strings for them; ``open_plane`` a boolean; counts integers >= 0); the message names
+        the field that does not.
+
+        """
+        if not isinstance(data, Mapping):
+            raise InvalidRequestError(f'malformed deployment data: expected a mapping, got '
+                                      f'{shown(data)}')
         try:
-            sensors = tuple(
-                DeployedSensor(
-                    sensor_id=_text(s['id'], 'sensor id'), x_m=float(s['x']), y_m=float(s['y']),
-                    heading_rad=math.nan if s.get('heading') is None else float(s['heading']),
-                    field_of_view_rad=float(s.get('field_of_view', 2.0 * math.pi)),
-                    max_range_m=float(s.get('max_range', 0.0)),
-                    bearing_stddev_rad=float(s['bearing_stddev']))
-                for s in data['sensors'])
+            rows = data['sensors']
+            if not isinstance(rows, list) or not all(isinstance(s, Mapping) for s in rows):
+                raise InvalidRequestError(f'sensors must be a list of {{id, x, y, ...}} '
+                                          f'mappings, got {shown(rows)}')
+            sensors = tuple(_sensor_from_dict(row) for row in rows)
+            instance = data['instance']
+            if not isinstance(instance, Mapping):
+                raise InvalidRequestError(f'instance must be a mapping, got {shown(instance)}')
             max_u = data.get('max_uncertainty')
-            return cls(sensors=sensors, instance_data=dict(data['instance']),
-                       model=str(data['model']),
-                       max_uncertainty=math.inf if max_u is None else float(max_u),
+            max_u = math.inf if max_u is None else _number(max_u, 'max_uncertainty')
+            if math.isnan(max_u) or max_u < 0.0:
+                raise InvalidRequestError(f'max_uncertainty must be a number >= 0 or null, '
+                                          f'got {shown(data.get("max_uncertainty"))}')
+            return cls(sensors=sensors, instance_data=dict(instance),
+                       model=_text(data['model'], 'model'),
+                       max_uncertainty=max_u,
                        frame_id=_text(data.get('frame_id', 'map'), 'frame_id'),
-                       stamp_s=float(data.get('stamp', 0.0)),
-                       algorithm=str(data.get('algorithm', '')),
-                       status=str(data.get('status', '')),
-                       lower_bound=int(data.get('lower_bound', 0)),
-                       num_targets=int(data.get('num_targets', 0)),
-                       num_candidates=int(data.get('num_candidates', 0)),
-                       open_plane=bool(data.get('open_plane', False)),
-                       uncertainty_factor=float(data.get('uncertainty_factor', 1.0)),
+                       stamp_s=_number(data.get('stamp', 0.0), 'stamp'),
+                       algorithm=_text(data.get('algorithm', ''), 'algorithm'),
+                       status=_text(data.get('status', ''), 'status'),
+                       lower_bound=_count(data.get('lower_bound', 0), 'lower_bound'),
+                       num_targets=_count(data.get('num_targets', 0), 'num_targets'),
+                       num_candidates=_count(data.get('num_candidates', 0), 'num_candidates'),
+                       open_plane=_flag(data.get('open_plane', False), 'open_plane'),
+                       uncertainty_factor=_number(data.get('uncertainty_factor', 1.0),
+                                                  'uncertainty_factor'),
                        source=source)
-        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as error:
+        except KeyError as error:
+            raise InvalidRequestError(f'malformed deployment data: no {error}') from None
+        except (TypeError, ValueError, AttributeError, OverflowError) as error:
             if isinstance(error, SensorPlacementError):
                 raise
             raise InvalidRequestError(f'malformed deployment data: {error!r}') from None
@@ -1089,8 +1106,48 @@ class Deployment:
 def _text(value: Any, what: str) -> str:
     """Return ``value`` if it is a string; InvalidRequestError naming ``what`` otherwise."""
     if not isinstance(value, str):
-        raise InvalidRequestError(f'{what} must be a string, got {value!r}')
+        raise InvalidRequestError(f'{what} must be a string, got {shown(value)}')
     return value
+
+
+def _number(value: Any, what: str) -> float:
+    """Return a real number (no boolean, no string) as a float; InvalidRequestError otherwise."""
+    if not is_real(value):
+        raise InvalidRequestError(f'{what} must be a number, got {shown(value)}')
+    try:
+        return float(value)
+    except OverflowError:
+        raise InvalidRequestError(f'{what} {shown(value)} is too large for a double') from None
+
+
+def _count(value: Any, what: str) -> int:
+    """Return an integer >= 0 (no boolean); InvalidRequestError naming ``what`` otherwise."""
+    integer_at_least(value, 0, InvalidRequestError, what)
+    return int(value)
+
+
+def _flag(value: Any, what: str) -> bool:
+    """Return a boolean; InvalidRequestError naming ``what`` otherwise ('no' is no False)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidRequestError(f'{what} must be true or false, got {shown(value)}')
+    return bool(value)
+
+
+def _sensor_from_dict(row: Mapping[str, Any]) -> DeployedSensor:
+    """Return one sensor of a deployment payload; InvalidRequestError names the field."""
+    sensor_id = _text(row['id'], 'sensor id')
+    heading = row.get('heading')
+    return DeployedSensor(
+        sensor_id=sensor_id,
+        x_m=_number(row['x'], f'the x of {sensor_id}'),
+        y_m=_number(row['y'], f'the y of {sensor_id}'),
+        heading_rad=math.nan if heading is None else _number(heading,
+                                                             f'the heading of {sensor_id}'),
+        field_of_view_rad=_number(row.get('field_of_view', 2.0 * math.pi),
+                                  f'the field_of_view of {sensor_id}'),
+        max_range_m=_number(row.get('max_range', 0.0), f'the max_range of {sensor_id}'),
+        bearing_stddev_rad=_number(row['bearing_stddev'],
+                                   f'the bearing_stddev of {sensor_id}'))
 
 
 class _FreeSpaceEdges:
@@ -1356,7 +1413,8 @@ def _read_one(path: Path) -> Deployment:
                                   f'deployment file') from None
     if not isinstance(document, dict) or document.get('format') != FORMAT_NAME:
         raise DeploymentFileError(f'{path} is not a sensor_placement_ros deployment file')
-    if document.get('version') != FORMAT_VERSION:
+    version = document.get('version')
+    if isinstance(version, bool) or version != FORMAT_VERSION:     # (true == 1 in Python)
         raise DeploymentFileError(
             f'{path} has format version {document.get("version")!r}; this node reads '
             f'version {FORMAT_VERSION}')

@@ -86,8 +86,9 @@ from .core.placement import ALGORITHMS, PlacementResult, solve
 from .core.values import real_number, shown
 
 __all__ = ['main', 'build_parser', 'result_to_dict', 'check_to_dict', 'read_placement',
-           'uncertainty_unit_text', 'exit_code', 'EXIT_OK', 'EXIT_INTERNAL', 'EXIT_INVALID',
-           'EXIT_INFEASIBLE', 'EXIT_TOO_LARGE', 'EXIT_NOT_COVERED', 'EXIT_INTERRUPTED']
+           'uncertainty_unit_text', 'OneLineParser', 'exit_code', 'EXIT_OK', 'EXIT_INTERNAL',
+           'EXIT_INVALID', 'EXIT_INFEASIBLE', 'EXIT_TOO_LARGE', 'EXIT_NOT_COVERED',
+           'EXIT_INTERRUPTED']
 
 PROGRAM = 'sensor-placement'
 
@@ -156,7 +157,7 @@ class _HelpFormatter(argparse.HelpFormatter):
                          for line in text.splitlines())
 
 
-class _Parser(argparse.ArgumentParser):
+class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr and exit code 2."""
 
     def error(self, message: str) -> None:
@@ -214,10 +215,11 @@ def _output_path(text: str) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``sensor-placement``."""
-    parser = _Parser(prog=PROGRAM, description='Plan and check camera placements for '
-                     'triangulation-based localization (no ROS needed).',
-                     epilog=_exit_epilog(None), formatter_class=_HelpFormatter)
-    commands = parser.add_subparsers(dest='command', metavar='COMMAND', parser_class=_Parser)
+    parser = OneLineParser(prog=PROGRAM, description='Plan and check camera placements for '
+                           'triangulation-based localization (no ROS needed).',
+                           epilog=_exit_epilog(None), formatter_class=_HelpFormatter)
+    commands = parser.add_subparsers(dest='command', metavar='COMMAND',
+                                     parser_class=OneLineParser)
     commands.required = True
     solve_parser = commands.add_parser(
         'solve', help='compute a placement for an instance file',

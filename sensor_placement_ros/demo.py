@@ -129,9 +129,9 @@ def _time_limit(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the demo's argument parser (usage errors: one line on stderr, exit code 2)."""
-    from .cli import _Parser
+    from .cli import OneLineParser
     from .core.placement import ALGORITHMS
-    parser = _Parser(
+    parser = OneLineParser(
         prog='python -m sensor_placement_ros.demo',
         description='Plan a camera network with placement_node, deploy it and localize a '
         'simulated robot through its services.')
@@ -283,7 +283,7 @@ def robot_tour(instance, clearance_m: Optional[float] = None, waypoints: int = 9
 
     """
     from .core.errors import InvalidRequestError
-    from .plotting import _components
+    from .plotting import connected_components
     if clearance_m is None:
         clearance_m = _default_clearance(instance)
     if not (math.isfinite(clearance_m) and clearance_m >= 0.0):
@@ -304,7 +304,7 @@ def robot_tour(instance, clearance_m: Optional[float] = None, waypoints: int = 9
     if len(points) < 2 or len(heads) == 0:
         raise InvalidRequestError(f'the workspace is too small for a robot path '
                                   f'{clearance_m:g} m from every wall')
-    part = _components(len(points), heads, tails)
+    part = connected_components(len(points), heads, tails)
     nodes = np.flatnonzero(part == int(np.argmax(np.bincount(part))))
     neighbours = _neighbour_lists(len(points), heads, tails, lengths)
     first = int(nodes[np.argmin(points[nodes, 0] + points[nodes, 1])])

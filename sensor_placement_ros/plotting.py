@@ -58,7 +58,7 @@ from .core.naming import sensor_id
 from .core.values import xy_rows
 
 __all__ = ['plot_placement', 'plot_assignment_regions', 'plot_overview', 'uncertainty_unit',
-           'PlacementRaster', 'rasterize_placement']
+           'PlacementRaster', 'rasterize_placement', 'connected_components']
 
 #: Default number of raster cells along the longer side of the workspace.
 DEFAULT_RESOLUTION = 220
@@ -200,7 +200,7 @@ def rasterize_placement(instance: Instance, sensors: np.ndarray,
                            unit=uncertainty_unit(model_instance, unit))
 
 
-def _components(count: int, heads: np.ndarray, tails: np.ndarray) -> np.ndarray:
+def connected_components(count: int, heads: np.ndarray, tails: np.ndarray) -> np.ndarray:
     """
     Return a component label (its smallest node) per node of an undirected graph.
 
@@ -502,7 +502,7 @@ def _region_pieces(raster: PlacementRaster) -> np.ndarray:
     a, b = _neighbour_cells(label)
     flat = label.ravel()
     same = flat[a] == flat[b]
-    piece = _components(flat.size, a[same], b[same])
+    piece = connected_components(flat.size, a[same], b[same])
     return np.where(flat >= 0, piece, -1).reshape(label.shape)
 
 

@@ -155,10 +155,10 @@ def test_robot_path_memory_stays_small_on_a_large_floor():
 
 def test_graph_components_by_hooking():
     # Two paths 0-1-2-3 and 5-6, an isolated node 4, and a long chain that needs jumping.
-    label = plotting._components(7, np.array([2, 1, 0, 5]), np.array([3, 2, 1, 6]))
+    label = plotting.connected_components(7, np.array([2, 1, 0, 5]), np.array([3, 2, 1, 6]))
     assert label.tolist() == [0, 0, 0, 0, 4, 5, 5]
     chain = np.arange(999)
-    label = plotting._components(1000, chain[::-1] + 1, chain[::-1])
+    label = plotting.connected_components(1000, chain[::-1] + 1, chain[::-1])
     assert np.all(label == 0)
 
 

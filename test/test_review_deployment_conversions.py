@@ -112,3 +112,22 @@ def test_a_boolean_format_version_is_no_version_1(tmp_path):
     with pytest.raises(DeploymentFileError, match='has format version True; this node reads '
                                                   'version 1'):
         load_deployment(path, fallback=False)
+
+
+@pytest.mark.parametrize('heading, view, message', [
+    # Wider than a full turn: served as omnidirectional, published with 7 rad.
+    (None, 7.0, r'the field_of_view of cam_02 must be in \[0.03491, 2\*pi\] rad'),
+    (1.0, 7.0, r'the field_of_view of cam_02 must be in \[0.03491, 2\*pi\] rad'),
+    # Narrower than make_instance allows (2 deg).
+    (1.0, 1e-6, r'the field_of_view of cam_02 must be in \[0.03491, 2\*pi\] rad'),
+    # A view without a heading: served as omnidirectional, published as a 3 rad camera.
+    (None, 3.0, 'cam_02 has no heading .* but a field_of_view of 3 rad'),
+])
+def test_a_field_of_view_no_camera_of_make_instance_has_is_refused(tmp_path, heading, view,
+                                                                   message):
+    data = corner_network().to_dict()
+    data['sensors'][2].update(heading=heading, field_of_view=view)
+    path = tmp_path / 'deployment.json'
+    write_document(path, data)
+    with pytest.raises(DeploymentFileError, match=message):
+        load_deployment(path, fallback=False)

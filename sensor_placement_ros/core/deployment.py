@@ -81,7 +81,8 @@ from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequ
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      TriangulationError, UnknownSensorError)
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
-from .instance import Instance, instance_to_dict, model_settings_problem, read_threshold
+from .instance import (FULL_TURN_RAD, Instance, instance_to_dict, MIN_FIELD_OF_VIEW_RAD,
+                       model_settings_problem, read_threshold)
 from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
                      range_uncertainty, UncertaintyModel)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
@@ -277,6 +278,7 @@ class Deployment:
                 and np.all(np.isnan(self.headings) | np.isfinite(self.headings))):
             raise InvalidRequestError('sensor headings must be finite or null (omnidirectional) '
                                       'and fields of view finite and > 0 rad')
+        self._check_views()
         directional = np.array([s.directional for s in self.sensors], dtype=bool)
         #: The headings that limit a view [rad] (NaN: the camera sees all around).
         self.view_headings = np.where(directional, self.headings, np.nan)
@@ -337,6 +339,28 @@ class Deployment:
         #: their SHA-256, the same for the same network whenever it is deployed or loaded.
         self.network_id = hashlib.sha256(_canonical(
             {'sensors': self.to_dict()['sensors'], 'frame_id': self.frame_id})).hexdigest()[:16]
+
+    def _check_views(self) -> None:
+        """
+        Refuse a field of view that make_instance would not give a camera.
+
+        A view is [MIN_FIELD_OF_VIEW_RAD, 2π) around a heading, or 2π (omnidirectional); a
+        camera without a heading (NaN) is omnidirectional.  A file edited to hold a wider
+        view or a view without a heading had been served as an omnidirectional camera and
+        published with that field of view.
+
+        """
+        for sensor in self.sensors:
+            view = sensor.field_of_view_rad
+            if not MIN_FIELD_OF_VIEW_RAD <= view <= FULL_TURN_RAD:
+                raise InvalidRequestError(
+                    f'the field_of_view of {sensor.sensor_id} must be in '
+                    f'[{MIN_FIELD_OF_VIEW_RAD:.4g}, 2*pi] rad (2*pi: omnidirectional), got '
+                    f'{view!r}')
+            if math.isnan(sensor.heading_rad) and view != FULL_TURN_RAD:
+                raise InvalidRequestError(
+                    f'{sensor.sensor_id} has no heading (null: omnidirectional) but a '
+                    f'field_of_view of {view:.4g} rad; a directional camera needs its heading')
 
     def _check_ranges(self, max_distance_m: float) -> None:
         """

@@ -22,11 +22,14 @@ camera, a conversion that let a raw error through.
 
 import hashlib
 import json
+import re
 
+import numpy as np
 import pytest
 from sensor_placement_ros.core.deployment import _canonical, Deployment, load_deployment
-from sensor_placement_ros.core.errors import DeploymentFileError
+from sensor_placement_ros.core.errors import DeploymentFileError, InconsistentBearingsError
 from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.triangulation import bearing_rad
 
 ROOM = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
 CORNERS = [[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]]
@@ -131,3 +134,27 @@ def test_a_field_of_view_no_camera_of_make_instance_has_is_refused(tmp_path, hea
     write_document(path, data)
     with pytest.raises(DeploymentFileError, match=message):
         load_deployment(path, fallback=False)
+
+
+def test_a_good_bearing_contradicted_by_the_others_fix_is_not_blamed_alone():
+    # cam_01's bearing is 0.36 rad off the robot at (3, 9); the others are within 0.007 rad.
+    # The fix of all four is drawn onto cam_03.  Without cam_01 the others meet at (3.0, 8.95)
+    # (chi2 0.007), but without cam_03 the three left, cam_01 among them, bend to (3.7, 7.8)
+    # (chi2 1.5 for 1 degree of freedom, p = 0.22) and put cam_03's bearing 62 sigma off,
+    # more than cam_01's 18 sigma: the message had named cam_03 alone ('check its bearing,
+    # id and calibration, or send the bearings without it'), a good camera.
+    instance = make_instance(ROOM, [], target_spacing_m=2.0, candidate_spacing_m=2.0,
+                             model='gdop', max_uncertainty=200.0)
+    cameras = [[5.7, 4.8], [6.7, 8.5], [6.1, 3.5], [2.9, 8.2]]
+    network = Deployment.from_placement(instance, cameras, 12.5, 0.01, stamp_s=1.0)
+    truth = bearing_rad(np.array(cameras), np.array([3.0, 9.0]))
+    bearings = [2.149, 3.37, 2.088, 1.444]
+    assert np.abs(np.delete(np.subtract(bearings, truth), 1)).max() < 0.007
+    with pytest.raises(InconsistentBearingsError) as raised:
+        network.localize(network.ids, bearings)
+    message = str(raised.value)
+    assert re.search(r'without cam_01 the others fix \(2.995, 8.949\), from where its '
+                     r'bearing is 0.349 rad off \(17.9 sigma', message), message
+    assert 'contradicts cam_03 too, so which bearing is wrong is not certain' in message
+    assert 'agree best without cam_01: chi2 0.00728 for 1 degree(s) of freedom' in message
+    assert message.endswith('check the bearings, ids and calibration of cam_01, cam_03')

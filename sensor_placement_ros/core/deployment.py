@@ -1309,24 +1309,40 @@ def _blame_far_off_bearing(error: TriangulationError, sensors: np.ndarray,
     a bearing that the fix of the others contradicts at ``consistency_p``
     (:func:`~.triangulation.far_off_bearings`) is what the χ² test would have named, had
     the fix not been drawn onto a camera or failed otherwise; return when there is none.
+    From four bearings on, one such bearing is named.  When several are, the others' fix
+    without a good bearing still holds the far-off one (N − 1 rays can bend to it), so the
+    largest residual need not be the wrong bearing: all are named as suspects, the likeliest
+    first, the one without which the others agree best (the smallest χ², N − 3 degrees of
+    freedom for all).
     """
     if len(ids) < 3 or not float(consistency_p) > 0.0:
         return
     found = far_off_bearings(sensors, bearings, stddevs, float(consistency_p))
     if not found:
         return
-    worst = found[0]
-    x, y = (float(v) for v in worst.fix_without.position)
+    # (stable: with three bearings every fix of the others has chi2 0, the order stays)
+    ranked = sorted(found, key=lambda bearing: bearing.fix_without.chi2)
+    likeliest = ranked[0]
+    x, y = (float(v) for v in likeliest.fix_without.position)
     text = (f'the {len(ids)} bearings disagree beyond their stddevs: their least-squares fix '
-            f'failed ({error}), and without {ids[worst.index]} the others fix ({x:.3f}, '
-            f'{y:.3f}), from where its bearing is {worst.residual_rad:.4g} rad off '
-            f'({worst.sigmas:.3g} sigma, p = {worst.p_value:.3g} < {float(consistency_p):g})')
+            f'failed ({error}), and without {ids[likeliest.index]} the others fix ({x:.3f}, '
+            f'{y:.3f}), from where its bearing is {likeliest.residual_rad:.4g} rad off '
+            f'({likeliest.sigmas:.3g} sigma, p = {likeliest.p_value:.3g} < '
+            f'{float(consistency_p):g})')
     if len(ids) == 3:
         raise InconsistentBearingsError(
             f'{text}; three bearings cannot tell which one is wrong: check the bearings, '
             f'ids and calibration of {", ".join(ids)}, or add a fourth camera')
+    if len(ranked) == 1:
+        raise InconsistentBearingsError(
+            f'{text}: check its bearing, id and calibration, or send the bearings without it')
+    also = ', '.join(ids[bearing.index] for bearing in ranked[1:])
     raise InconsistentBearingsError(
-        f'{text}: check its bearing, id and calibration, or send the bearings without it')
+        f'{text}; but the fix of the others contradicts {also} too, so which bearing is '
+        f'wrong is not certain (the others agree best without {ids[likeliest.index]}: chi2 '
+        f'{likeliest.fix_without.chi2:.3g} for {len(ids) - 3} degree(s) of freedom): check '
+        f'the bearings, ids and calibration of '
+        f'{", ".join(ids[bearing.index] for bearing in ranked)}')
 
 
 def _short(value: Any, limit: int = 40) -> str:

@@ -44,7 +44,7 @@ def _instance(model, u_star=1e4):
 
 
 def _custom():
-    # U in metres (the README's range_weighted kind): no unit the package could know.
+    # A user's model: its U is whatever the function returns, a unit the package cannot know.
     return _instance(make_model('half_gdop', lambda a, b, w: 0.5 * MODELS['gdop'](a, b, w)))
 
 

@@ -43,6 +43,7 @@ from sensor_placement_ros.core.instance import Instance, make_instance, SizeLimi
 from sensor_placement_ros.core.naming import camera_frame_id
 from sensor_placement_ros.core.placement import ALGORITHMS, PlacementResult, STATUS_OPTIMAL
 from sensor_placement_ros.core.triangulation import covariance_to_pose_covariance
+from sensor_placement_ros.core.values import is_real, shown
 from std_msgs.msg import ColorRGBA
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
@@ -193,6 +194,10 @@ def _listed(data: Mapping[str, Any], key: str) -> Any:
     return () if value is None else value
 
 
+#: The largest value of ComputePlacement's ``num_headings`` (a uint16).
+_MAX_UINT16 = 65535
+
+
 def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
                              time_limit_s: float = 0.0, deploy: bool = True,
                              frame_id: str = '') -> ComputePlacement.Request:
@@ -223,12 +228,19 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
         request.min_angle = float(data.get('min_angle') or 0.0)
         request.max_distance = float(data.get('max_distance') or 0.0)
         request.field_of_view = float(data.get('field_of_view') or 0.0)
-        request.num_headings = int(data.get('num_headings') or 0)
+        count = data.get('num_headings') or 0
+        if not is_real(count) or not float(count).is_integer() or \
+                not 0 <= count <= _MAX_UINT16:
+            # int() had cut 2.7 to 2 headings and read true as 1; the uint16 field is not
+            # checked when set, and 65,896 went out as 360, -1 failed the call.
+            raise ValueError(f'num_headings must be a whole number in 0..{_MAX_UINT16}, got '
+                             f'{shown(count)}')
+        request.num_headings = int(count)
         headings = data.get('candidate_headings')
         if headings is not None and not isinstance(headings, (list, tuple, np.ndarray)):
             raise TypeError(f'candidate_headings must be a list, got {type(headings).__name__}')
         request.candidate_headings = [] if headings is None else [float(h) for h in headings]
-    except (TypeError, ValueError, IndexError, AssertionError) as error:
+    except (TypeError, ValueError, IndexError, KeyError, OverflowError, AssertionError) as error:
         raise InvalidRequestError(f'the instance holds a value that is not a number or a '
                                   f'[x, y] point: {error}') from None
     request.algorithm = algorithm

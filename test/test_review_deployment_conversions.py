@@ -26,8 +26,12 @@ import re
 
 import numpy as np
 import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_placement_interfaces.srv import ComputePlacement
+from sensor_placement_ros.conversions import instance_dict_to_request
 from sensor_placement_ros.core.deployment import _canonical, Deployment, load_deployment
-from sensor_placement_ros.core.errors import DeploymentFileError, InconsistentBearingsError
+from sensor_placement_ros.core.errors import (DeploymentFileError, InconsistentBearingsError,
+                                              InvalidRequestError)
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import bearing_rad
 
@@ -158,3 +162,31 @@ def test_a_good_bearing_contradicted_by_the_others_fix_is_not_blamed_alone():
     assert 'contradicts cam_03 too, so which bearing is wrong is not certain' in message
     assert 'agree best without cam_01: chi2 0.00728 for 1 degree(s) of freedom' in message
     assert message.endswith('check the bearings, ids and calibration of cam_01, cam_03')
+
+
+@pytest.mark.parametrize('extra, message', [
+    # Raw exceptions, where the docstring promises InvalidRequestError for non-numbers.
+    ({'target_spacing': 10 ** 400}, 'int too large to convert to float'),      # OverflowError
+    ({'candidate_headings': [10 ** 400]}, 'int too large to convert to float'),
+    ({'num_headings': float('inf')}, 'num_headings must be a whole number'),    # OverflowError
+    ({'boundary': [{'x': 0.0, 'y': 0.0}] * 3}, 'not a number or a'),           # KeyError 0
+    # int() had cut 2.7 to 2 headings and read true as 1 and '3' as 3.
+    ({'num_headings': 2.7}, 'num_headings must be a whole number in 0..65535, got 2.7'),
+    ({'num_headings': True}, 'num_headings must be a whole number in 0..65535, got True'),
+    ({'num_headings': '3'}, "num_headings must be a whole number in 0..65535, got '3'"),
+    # The uint16 field is not checked when set: -1 failed serialisation with a SystemError.
+    ({'num_headings': -1}, 'num_headings must be a whole number in 0..65535, got -1'),
+    ({'num_headings': 65896}, 'num_headings must be a whole number in 0..65535, got 65896'),
+])
+def test_an_instance_value_no_request_can_carry_is_an_invalid_request(extra, message):
+    data = {'boundary': ROOM, 'field_of_view': 1.5, **extra}
+    with pytest.raises(InvalidRequestError, match=re.escape(message)):
+        instance_dict_to_request(data)
+
+
+def test_num_headings_goes_over_the_wire_as_given():
+    # 65,896 had been serialised as 65,896 mod 65,536 = 360, a count the node accepts.
+    for count in (0, 8, 8.0, np.int64(360), 65535):
+        request = instance_dict_to_request({'boundary': ROOM, 'num_headings': count})
+        wire = deserialize_message(serialize_message(request), ComputePlacement.Request)
+        assert wire.num_headings == int(count)

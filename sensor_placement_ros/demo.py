@@ -663,6 +663,19 @@ def _write_outputs(output: Path, echo: str, rows: List[Dict[str, Any]]) -> None:
                              row['note']])
 
 
+def _output_directory(output: Path) -> Path:
+    """Create the output directory; raise ValueError naming it if it cannot be one."""
+    if output.exists() and not output.is_dir():
+        # mkdir said '[Errno 17] File exists' of a file (or /dev/null) given as --output.
+        raise ValueError(f'--output {output} is not a directory')
+    try:
+        output.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f'cannot create the --output directory {output}: '
+                         f'{error.strerror or error}') from None
+    return output
+
+
 def _evaluation_instance(deployment_file: Path, network: Any):
     """
     Return the model the node's network answers with, for the picture; None: the instance's.
@@ -696,8 +709,7 @@ def run(args: argparse.Namespace, out=None) -> int:
     if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= MAX_TIME_LIMIT_S):
         raise ValueError(f'--time-limit must be > 0 and at most {MAX_TIME_LIMIT_S:g} s')
     workspace_file = args.workspace or default_workspace_file()
-    output = args.output or _default_output()
-    output.mkdir(parents=True, exist_ok=True)
+    output = _output_directory(args.output or _default_output())
     data = _load_workspace(workspace_file, args.quick)
     instance = instance_from_dict(data)
     unit = uncertainty_unit_text(instance)      # of U: 'm^2', or '' (dimensionless range)

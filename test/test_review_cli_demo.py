@@ -30,7 +30,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 import ros_helpers
-from sensor_placement_ros import cli, plotting
+from sensor_placement_ros import cli, demo, plotting
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.models import make_model, MODELS
 
@@ -142,3 +142,17 @@ def test_the_demo_draws_a_constant_factor_network_as_the_node_serves_it(tmp_path
     red = np.all(np.abs(pixels - matplotlib.colors.to_rgb(plotting._UNCOVERED_COLOUR)) < 0.03,
                  axis=-1)
     assert red.sum() < 50       # no 'no valid pair' area, nor its legend entry's swatch
+
+
+def test_an_output_that_is_no_directory_is_named_in_one_clear_line(tmp_path, capsys):
+    # A file as --output gave 'demo: error: [Errno 17] File exists: ...', a path below a file
+    # '[Errno 20] Not a directory: ...': neither says that --output is the problem.
+    afile = tmp_path / 'results.txt'
+    afile.write_text('kept\n', encoding='utf-8')
+    assert demo.main(['--output', str(afile)]) == 1
+    assert capsys.readouterr().err == f'demo: error: --output {afile} is not a directory\n'
+    assert afile.read_text(encoding='utf-8') == 'kept\n'
+    below = afile / 'out'
+    assert demo.main(['--output', str(below)]) == 1
+    assert capsys.readouterr().err == (f'demo: error: cannot create the --output directory '
+                                       f'{below}: Not a directory\n')

@@ -206,13 +206,14 @@ def test_sigterm_and_sighup_stop_the_node_too(signum, when, tmp_path):
 
 # ----------------------------------------------------------------------------- the report
 
-def test_the_table_and_the_plan_line_give_the_unit_of_u():
-    # U had no unit where every other column has one ([m]).
+def test_the_table_gives_the_unit_of_u():
+    # U had no unit where every other column has one ([m]).  (The plan line's unit is checked
+    # by test_demo's end-to-end run.)
     row = {'step': 3, 'true_x': 1.0, 'true_y': 2.0, 'pair': 'cam_00 + cam_01', 'fix_x': 1.01,
            'fix_y': 1.98, 'error_m': 0.0224, 'rms_radius_m': 0.05, 'nees': 0.5,
            'mahalanobis': math.sqrt(0.5), 'uncertainty': 12.5, 'note': ''}
     failed = dict(row, step=4, pair='-', fix_x=None, note='get_assignment: no pair')
-    for unit, last in ((' m^2', 'U [m^2]'), ('', 'U')):
+    for unit, last in (('m^2', 'U [m^2]'), ('', 'U')):     # as cli.uncertainty_unit_text
         out = io.StringIO()
         demo._print_table([row, failed], out, unit)
         header, rule, line, note = out.getvalue().splitlines()

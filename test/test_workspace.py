@@ -15,6 +15,7 @@
 """Tests of workspace validation, orientation, free space and grid sampling."""
 
 import math
+import re
 
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -96,7 +97,8 @@ def test_obstacles_covering_everything(obstacles):
 
 @pytest.mark.parametrize('obstacles', [5, 'abc', None])
 def test_obstacles_not_a_list(obstacles):
-    with pytest.raises(InvalidWorkspaceError):
+    with pytest.raises(InvalidWorkspaceError, match=r'^obstacles: expected a list of polygons '
+                                                    r'\[\[\[x, y\], \.\.\.\], \.\.\.\], got '):
         Workspace.from_coordinates(UNIT_SQUARE, obstacles)
 
 
@@ -403,17 +405,32 @@ def test_property_random_rings_accepted_iff_simple(vertices):
 
 
 finite_or_not = st.floats(allow_nan=True, allow_infinity=True)
+on_lattice = st.integers(-3, 3).map(float)
+boxes = st.tuples(on_lattice, on_lattice, st.integers(1, 4), st.integers(1, 4)).map(
+    lambda box: _square(box[0], box[1], box[0] + box[2], box[1] + box[3]))
+#: A box or a ring of lattice points (often crossing itself), or a ring of any floats at all.
+rings = st.one_of(boxes, st.lists(st.tuples(on_lattice, on_lattice), min_size=3, max_size=6),
+                  st.lists(st.tuples(finite_or_not, finite_or_not), max_size=6))
+rooms = st.one_of(st.just(_square(-3.0, -3.0, 3.0, 3.0)), rings)
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.tuples(finite_or_not, finite_or_not), min_size=0, max_size=6),
-       st.lists(st.lists(st.tuples(finite_or_not, finite_or_not), max_size=4), max_size=2))
+@given(rooms, st.lists(st.one_of(boxes, rings), max_size=2))
 def test_property_arbitrary_numbers_give_typed_errors(boundary, obstacles):
+    # Any numbers: a workspace whose free area is shapely's, or an InvalidWorkspaceError that
+    # names the part at fault.  (The rings had been any floats alone: none of 200 examples
+    # built a workspace, so the area was never checked.)
     try:
         workspace = Workspace.from_coordinates(boundary, obstacles)
-    except InvalidWorkspaceError:
+    except InvalidWorkspaceError as error:
+        assert re.match(r'(boundary|obstacle \d+)[: ]|the obstacles cover the whole boundary',
+                        str(error)), str(error)
         return
-    assert workspace.area_m2 > 0.0 and math.isfinite(workspace.area_m2)
+    free = Polygon(boundary)
+    for obstacle in obstacles:
+        free = free.difference(Polygon(obstacle))
+    assert workspace.area_m2 == pytest.approx(free.area, rel=1e-12) and free.area > 0.0
+    assert len(workspace.obstacles) == len(obstacles)
 
 
 def test_max_vertices_counts_the_boundary_and_every_obstacle_before_building():

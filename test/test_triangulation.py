@@ -551,6 +551,20 @@ def test_far_off_bearings_tests_each_bearing_against_the_fix_of_the_others():
         far_off_bearings(cameras[:2], bearings[:2], 0.01, 1e-3)
 
 
+def test_far_off_bearings_puts_first_the_one_without_which_the_others_agree_best():
+    # Camera 1's bearing is 0.36 rad off the robot at (3, 9), the others within 0.007 rad.
+    # Without camera 3 the three left still hold camera 1's ray and bend to it (chi2 1.52),
+    # so camera 3 looks 62 sigma off; without camera 1 the others meet at (3.0, 8.95)
+    # (chi2 0.007), from where camera 1 is 17.9 sigma off.  Largest sigmas first had put
+    # camera 3 first.
+    cameras = np.array([[5.7, 4.8], [6.7, 8.5], [6.1, 3.5], [2.9, 8.2]])
+    found = far_off_bearings(cameras, [2.149, 3.37, 2.088, 1.444], 0.01, 1e-3)
+    assert [bearing.index for bearing in found] == [1, 3]
+    assert found[1].sigmas > found[0].sigmas > 17.0
+    assert found[0].fix_without.chi2 < 0.01 < 1.0 < found[1].fix_without.chi2
+    np.testing.assert_allclose(found[0].fix_without.position, [3.0, 8.95], atol=0.01)
+
+
 def test_messages_name_the_cameras_they_are_given():
     with pytest.raises(TriangulationError, match='behind camera cam_07'):
         triangulate_pair((0, 0), 5 * math.pi / 4, (10, 0), 3 * math.pi / 4, 1e-3, 1e-3,

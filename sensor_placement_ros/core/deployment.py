@@ -1309,19 +1309,15 @@ def _blame_far_off_bearing(error: TriangulationError, sensors: np.ndarray,
     a bearing that the fix of the others contradicts at ``consistency_p``
     (:func:`~.triangulation.far_off_bearings`) is what the χ² test would have named, had
     the fix not been drawn onto a camera or failed otherwise; return when there is none.
-    From four bearings on, one such bearing is named.  When several are, the others' fix
-    without a good bearing still holds the far-off one (N − 1 rays can bend to it), so the
-    largest residual need not be the wrong bearing: all are named as suspects, the likeliest
-    first, the one without which the others agree best (the smallest χ², N − 3 degrees of
-    freedom for all).
+    From four bearings on, one such bearing is named.  When several are, all are named as
+    suspects, the likeliest first (far_off_bearings' order: the one without which the others
+    agree best, the smallest χ², N − 3 degrees of freedom for all).
     """
     if len(ids) < 3 or not float(consistency_p) > 0.0:
         return
-    found = far_off_bearings(sensors, bearings, stddevs, float(consistency_p))
-    if not found:
+    ranked = far_off_bearings(sensors, bearings, stddevs, float(consistency_p))
+    if not ranked:
         return
-    # (stable: with three bearings every fix of the others has chi2 0, the order stays)
-    ranked = sorted(found, key=lambda bearing: bearing.fix_without.chi2)
     likeliest = ranked[0]
     x, y = (float(v) for v in likeliest.fix_without.position)
     text = (f'the {len(ids)} bearings disagree beyond their stddevs: their least-squares fix '

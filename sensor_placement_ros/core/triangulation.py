@@ -830,7 +830,7 @@ class FarOffBearing:
 def far_off_bearings(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: ArrayLike,
                      level: float) -> List[FarOffBearing]:
     """
-    Return the bearings (N >= 3) that the fix of the other N - 1 contradicts, worst first.
+    Return the bearings (N >= 3) that the fix of the other N - 1 contradicts, likeliest first.
 
     For each bearing k: the fix of the others (:func:`triangulate`; skipped when it fails, or
     when N - 1 >= 3 and its own chi2 test fails at ``level``) predicts k's bearing with the
@@ -838,7 +838,10 @@ def far_off_bearings(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: 
     r_k^2 / (sigma_k^2 + h_k^T Sigma h_k) has a chi2(1) p-value below ``level``.  In the
     linearised model this is the leave-one-out form of the all-bearing chi2 test, for when
     the all-bearing fix itself fails (a far-off bearing can draw it onto a camera).
-    ``sigmas`` is the square root of that ratio.
+    ``sigmas`` is the square root of that ratio.  The likeliest wrong bearing is the one
+    without which the others agree best (the smallest chi2 of ``fix_without``; to 1e-9, then
+    the largest ``sigmas``), not the largest residual: left without a good bearing, the
+    others still hold the far-off one and bend to it, so the good one can look the most off.
     """
     sensors = np.asarray(sensor_positions, dtype=float)
     theta = np.asarray(bearings, dtype=float)
@@ -867,7 +870,8 @@ def far_off_bearings(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: 
             found.append(FarOffBearing(index=k, residual_rad=residual,
                                        sigmas=math.sqrt(ratio), p_value=p_value,
                                        fix_without=fix))
-    return sorted(found, key=lambda bearing: -bearing.sigmas)
+    return sorted(found, key=lambda bearing: (round(bearing.fix_without.chi2, 9),
+                                              -bearing.sigmas))
 
 
 # --------------------------------------------------------------------------- ROS pose helper

@@ -429,6 +429,23 @@ def test_a_bearing_that_draws_the_fix_onto_a_camera_is_named_by_the_fix_of_the_o
         deployment.localize(deployment.ids, bearings, consistency_p=0.0)
 
 
+@pytest.mark.parametrize('keyword, value', [
+    ('tolerance_sigma', math.nan), ('tolerance_sigma', -1.0), ('tolerance_sigma', math.inf),
+    ('tolerance_sigma', True), ('tolerance_sigma', '3'), ('consistency_p', math.nan),
+    ('consistency_p', -0.1), ('consistency_p', 1.0), ('consistency_p', None)])
+def test_localize_refuses_a_tolerance_or_test_level_that_is_no_such_number(keyword, value):
+    # A NaN tolerance had switched the field-of-view and free-space tolerances off (every
+    # comparison with NaN is false) and a NaN level the consistency test (reported by the
+    # deployment review); a negative tolerance counted as 0.
+    deployment = make_deployment()
+    with pytest.raises(InvalidRequestError, match=rf'^{keyword} must be '):
+        deployment.localize(['cam_00', 'cam_01', 'cam_03'],
+                            bearings_to([2.0, 2.0], [0, 1, 3]), **{keyword: value})
+    assert deployment.localize(['cam_00', 'cam_01', 'cam_03'],
+                               bearings_to([2.0, 2.0], [0, 1, 3]),
+                               tolerance_sigma=0, consistency_p=0).mode == 'all'
+
+
 def test_best_pair_mode_never_returns_the_all_bearing_fix():
     # Noiseless bearings to a point just inside the pillar: no pair sees the estimate itself,
     # but within 3 sigma of the fix (sigma of about 0.1 m) a pair does; that pair's fix is

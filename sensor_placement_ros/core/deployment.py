@@ -747,8 +747,9 @@ class Deployment:
 
         ``stddevs_rad`` empty or None = each sensor's own ``bearing_stddev``.  Raises
         InvalidRequestError (lengths, fewer than 2, non-numbers, non-finite, a bearing beyond
-        +-1e6 rad, duplicates, bad mode, a stddev outside [1e-9, pi] rad),
-        UnknownSensorError, TriangulationError (parallel rays, behind a camera),
+        +-1e6 rad, duplicates, bad mode, a stddev outside [1e-9, pi] rad, a
+        ``tolerance_sigma`` that is no finite number >= 0, a ``consistency_p`` outside
+        [0, 1)), UnknownSensorError, TriangulationError (parallel rays, behind a camera),
         OutsideWorkspaceError (estimate outside the free space or hidden from a used camera;
         in ``best_pair`` mode also no pair that sees it) and, with more than two bearings,
         InconsistentBearingsError when the χ² of the all-bearing fix's residuals (N − 2
@@ -764,6 +765,12 @@ class Deployment:
         except TypeError:
             raise InvalidRequestError(f'sensor ids must be a list of strings, got '
                                       f'{_short(ids)}') from None
+        if not (is_real(tolerance_sigma) and 0.0 <= tolerance_sigma < math.inf):
+            raise InvalidRequestError(f'tolerance_sigma must be a finite number >= 0 [sigma], '
+                                      f'got {_short(tolerance_sigma)}')
+        if not (is_real(consistency_p) and 0.0 <= consistency_p < 1.0):
+            raise InvalidRequestError(f'consistency_p must be a number in [0, 1) (0 = no '
+                                      f'test), got {_short(consistency_p)}')
         if camera_frames:
             bearings_rad = self._in_network_frame(ids, bearings_rad)
         quick = self._localize_two(ids, bearings_rad, stddevs_rad, mode, tolerance_sigma)

@@ -499,19 +499,16 @@ def _open_plane(instance: Instance, sensors: np.ndarray, max_uncertainty: float)
     return open_plane_instance(instance, sensors, max_uncertainty)
 
 
-#: The unit of U of the built-in models as the summaries write it; range's U is dimensionless.
-_MODEL_UNITS = {'gdop': 'm^2', 'constrained': 'm^2', 'range': ''}
-
-
 def uncertainty_unit_text(instance: Instance) -> str:
     """
     Return the unit of U as text output writes it: 'm^2' for gdop and constrained, else ''.
 
     '' means dimensionless for range and unknown for a user's model (its U is whatever the
-    user's function returns: metres in the README's example); the pictures follow the same
-    rule (:func:`sensor_placement_ros.plotting.uncertainty_unit`).
+    user's function returns: metres in the README's example); the model says which
+    (``UncertaintyModel.unit``), as for the pictures
+    (:func:`sensor_placement_ros.plotting.uncertainty_unit`).
     """
-    return _MODEL_UNITS.get(instance.model.name, '')    # user models cannot take these names
+    return instance.model.unit or ''
 
 
 def _format_u(value: Optional[float], instance: Instance, digits: str = '.4g') -> str:

@@ -80,19 +80,21 @@ _REGION_COLOURS = [matplotlib.colormaps['tab20'](k) for k in
                    (0, 2, 4, 8, 10, 12, 14, 16, 18, 1, 3, 5, 9, 11, 13, 15, 17, 19)]
 
 
-_MODEL_UNITS = {'gdop': 'm²', 'constrained': 'm²', 'range': '–'}
+#: How the pictures write a model's unit of U (UncertaintyModel.unit; '' is dimensionless).
+_UNIT_LABELS = {'m^2': 'm²', '': '–'}
 
 
 def uncertainty_unit(instance: Instance, unit: Optional[str] = None) -> str:
     """
-    Return the unit of U: ``unit`` when given, else the built-in model's.
+    Return the unit of U: ``unit`` when given, else the model's (``UncertaintyModel.unit``).
 
     'm²' for gdop and constrained, '–' (dimensionless) for range, '' (none known) for a custom
     model.
     """
     if unit is not None:
         return str(unit)
-    return _MODEL_UNITS.get(instance.model.name, '')   # custom models cannot take these names
+    model_unit = instance.model.unit
+    return '' if model_unit is None else _UNIT_LABELS.get(model_unit, model_unit)
 
 
 def _format_u(value: float, unit: str) -> str:

@@ -71,6 +71,9 @@ def test_the_text_and_the_pictures_follow_one_unit_rule(model):
     text = {'m²': 'm^2', '–': '', '': ''}[plotting.uncertainty_unit(instance)]
     assert cli.uncertainty_unit_text(instance) == text
     assert text == ('m^2' if model in ('gdop', 'constrained') else '')
+    # Both read the model's own unit: m^2, '' (dimensionless) or None (a user's: not known).
+    assert instance.model.unit == {'gdop': 'm^2', 'constrained': 'm^2', 'range': '',
+                                   'custom': None}[model]
 
 
 # ----------------------------------------------------------------------------- JSON

@@ -37,7 +37,7 @@ signature through :func:`make_model`.
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Dict, Tuple
+from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -104,13 +104,16 @@ class UncertaintyModel:
 
     ``angle_only`` is true when U depends on the angle alone (U = f(|sin∠|), decreasing), so
     that U ≤ U* is the angle window [asin(1/U*), π − asin(1/U*)]; the exact solver uses it.
-    ``uses_threshold`` is false for the constrained model, whose U* is optional.
+    ``uses_threshold`` is false for the constrained model, whose U* is optional.  ``unit`` is
+    U's: 'm^2' for gdop and constrained, '' (dimensionless) for range, None (not known) for a
+    user's model.
     """
 
     name: str
     function: UncertaintyFunction
     angle_only: bool = False
     uses_threshold: bool = True
+    unit: Optional[str] = None
 
     def __call__(self, sensor_a: np.ndarray, sensor_b: np.ndarray,
                  targets: np.ndarray) -> np.ndarray:
@@ -162,9 +165,10 @@ def _checked_user_value(name: str, function: UncertaintyFunction, sensor_a: np.n
 
 
 MODELS: Dict[str, UncertaintyModel] = {
-    'gdop': UncertaintyModel('gdop', gdop_uncertainty),
-    'range': UncertaintyModel('range', range_uncertainty, angle_only=True),
-    'constrained': UncertaintyModel('constrained', gdop_uncertainty, uses_threshold=False),
+    'gdop': UncertaintyModel('gdop', gdop_uncertainty, unit='m^2'),
+    'range': UncertaintyModel('range', range_uncertainty, angle_only=True, unit=''),
+    'constrained': UncertaintyModel('constrained', gdop_uncertainty, uses_threshold=False,
+                                    unit='m^2'),
 }
 
 

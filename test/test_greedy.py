@@ -38,6 +38,7 @@ from sensor_placement_ros.core.placement.greedy import (
     two_stage_set_cover)
 from sensor_placement_ros.core.placement.result import STATUS_FEASIBLE, STATUS_OPTIMAL
 from sensor_placement_ros.core.visibility import visibility_matrix
+import shapely
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
@@ -68,11 +69,39 @@ def small_instances(draw, max_candidates=10, model='constrained'):
                          model='constrained', min_angle_rad=alpha, max_distance_m=distance)
 
 
-def uncoverable_by_hand(instance):
-    """Return the targets without any valid pair, with the coverage's per-target pairs."""
-    coverage = build_coverage(instance)
-    return [t for t in range(instance.num_targets)
-            if not coverage.target_pairs(t)[1].any()]
+def uncoverable_by_hand(instance, slack=0.0):
+    """
+    Return the targets without any valid pair, computed here from the model's definition.
+
+    A candidate serves a target it is not on, within D* (+ ``slack`` m), whose sight line
+    shapely finds in the closed free space; a pair of them serves it at an angle in
+    [low − ``slack``, π − low + ``slack``], low = max(α* − 1e-9, 1e-9) (:func:`ray_angle`), with
+    d_a·d_b/sin∠ ≤ U*·(1 + ``slack``) where U* is set (paper Eq. 1).  Nothing of
+    build_coverage is used, so a fault there cannot move the solver and this reference alike.
+
+    """
+    free_space = instance.workspace.free_space
+    low = max(instance.min_angle_rad - 1e-9, 1e-9) - slack
+    u_star = instance.max_uncertainty * (1.0 + slack)
+    uncoverable = []
+    for t, target in enumerate(instance.targets):
+        rays = [candidate - target for candidate in instance.candidates
+                if 0.0 < math.hypot(*(candidate - target)) <= instance.max_distance_m + slack
+                and free_space.covers(shapely.LineString([target, candidate]))]
+        angles = [(ray_angle(a, b), math.hypot(*a) * math.hypot(*b))
+                  for a, b in itertools.combinations(rays, 2)]
+        if not any(low <= angle <= math.pi - low and math.sin(angle) > 0.0
+                   and product / math.sin(angle) <= u_star for angle, product in angles):
+            uncoverable.append(t)
+    return uncoverable
+
+
+def clearly_uncoverable(instance):
+    """Return :func:`uncoverable_by_hand`'s targets; reject the example if rounding decides."""
+    uncoverable = uncoverable_by_hand(instance)
+    assume(uncoverable_by_hand(instance, slack=-1e-7) == uncoverable
+           == uncoverable_by_hand(instance, slack=1e-7))
+    return uncoverable
 
 
 def brute_force_optimum(instance):
@@ -154,7 +183,7 @@ def test_direction_window_test_agrees_with_the_checker_test(instance):
                                                                  HealthCheck.filter_too_much])
 @given(small_instances())
 def test_fast_mode_names_the_uncoverable_targets(instance):
-    expected_uncoverable = uncoverable_by_hand(instance)
+    expected_uncoverable = clearly_uncoverable(instance)
     assume(expected_uncoverable)
     with pytest.raises(InfeasibleError) as raised:
         solve_greedy(instance, time_limit_s=0.05)
@@ -167,7 +196,7 @@ def test_fast_mode_names_the_uncoverable_targets(instance):
 @given(small_instances())
 def test_fast_mode_gives_valid_placements(instance):
     # Split from the infeasible case: as one test, 29 of 40 examples had taken that branch.
-    assume(not uncoverable_by_hand(instance))
+    assume(not clearly_uncoverable(instance))
     result = solve_greedy(instance, time_limit_s=0.05)
     check = check_placement(instance, result.sensors)
     assert check.valid and result.check.valid
@@ -181,7 +210,7 @@ def test_fast_mode_gives_valid_placements(instance):
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_instances(model='gdop'))
 def test_fast_mode_respects_u_star_of_the_gdop_model(instance):
-    assume(not uncoverable_by_hand(instance))
+    assume(not clearly_uncoverable(instance))
     result = solve_greedy(instance, time_limit_s=0.05)
     assert result.check.valid
     assert result.check.max_uncertainty <= instance.max_uncertainty * (1 + 1e-9)
@@ -190,7 +219,7 @@ def test_fast_mode_respects_u_star_of_the_gdop_model(instance):
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_instances())
 def test_sparse_engine_gives_valid_placements_too(instance):
-    assume(not uncoverable_by_hand(instance))
+    assume(not clearly_uncoverable(instance))
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(greedy, 'DENSE_LIMIT_BYTES', 0)
         engine = greedy._Engine(build_pair_table(build_coverage(instance)),
@@ -347,7 +376,7 @@ def test_counts_between_brute_force_optimum_and_a_sane_factor(instance):
                        candidates=[[0.0, 1e-300], [0.75, 0.5], [0.875, 0.0]],
                        model='constrained', min_angle_rad=1.0, max_distance_m=0.9375))
 def test_two_stage_guarantees_the_half_window(instance):
-    assume(not uncoverable_by_hand(instance))
+    assume(not clearly_uncoverable(instance))
     result = two_stage_set_cover(instance)
     half = 0.5 * instance.min_angle_rad
     assert half_window_holds(instance, result.sensors, half)
@@ -412,7 +441,7 @@ def test_two_stage_count_factor_by_hand():
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_instances())
 def test_remove_redundant_leaves_no_removable_sensor(instance):
-    assume(not uncoverable_by_hand(instance))
+    assume(not clearly_uncoverable(instance))
     coverage = build_coverage(instance)
     everything = np.arange(instance.num_candidates)
     kept = remove_redundant(coverage, everything)

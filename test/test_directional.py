@@ -22,6 +22,7 @@ against brute force, the deployment's assign and localize, the instance and plac
 import itertools
 import json
 import math
+import re
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -102,14 +103,14 @@ def test_each_location_becomes_one_candidate_per_heading():
     ({'field_of_view_rad': 0.0, 'num_headings': 4}, 'num_headings 4 needs a field_of_view'),
 ])
 def test_bad_fields_of_view_and_heading_counts_are_typed_errors(fields, text):
-    with pytest.raises(InvalidRequestError, match=text.replace('(', r'\(').replace(')', r'\)')
-                       .replace('*', r'\*')):
+    with pytest.raises(InvalidRequestError, match=re.escape(text)):
         room(**fields)
+    # The file format check names the same fault (it had been allowed any refusal at all).
     data = instance_to_dict(room())
     data.update({'field_of_view' if 'field' in key else 'num_headings': value
                  for key, value in fields.items()})
     data.setdefault('num_headings', 0)
-    with pytest.raises(InvalidRequestError):
+    with pytest.raises(InvalidRequestError, match=re.escape(text)):
         check_instance_format(data)
 
 

@@ -453,12 +453,20 @@ def test_instance_files_that_say_two_things_are_refused(tmp_path, name, text, pa
         load_instance(path)
 
 
-@pytest.mark.parametrize('text', ['[1, 2, 3]', '42', '', 'just a string'])
-@pytest.mark.parametrize('suffix', ['.json', '.yaml'])
-def test_non_mapping_files_rejected(tmp_path, text, suffix):
+@pytest.mark.parametrize('text, suffix, message', [
+    ('[1, 2, 3]', '.json', r'holds \[1, 2, 3\], not a mapping of the documented keys'),
+    ('[1, 2, 3]', '.yaml', r'holds \[1, 2, 3\], not a mapping of the documented keys'),
+    ('42', '.json', 'holds 42, not a mapping of the documented keys'),
+    ('42', '.yaml', 'holds 42, not a mapping of the documented keys'),
+    ('just a string', '.yaml', "holds 'just a string', not a mapping of the documented keys"),
+    ('', '.yaml', 'is empty: it holds one mapping of the documented keys'),
+    ('', '.json', r'is not valid JSON/YAML: Expecting value: line 1 column 1 \(char 0\)'),
+    ('just a string', '.json', 'is not valid JSON/YAML: Expecting value: line 1 column 1'),
+])
+def test_non_mapping_files_rejected(tmp_path, text, suffix, message):
     path = tmp_path / f'bad{suffix}'
     path.write_text(text)
-    with pytest.raises(InvalidRequestError):
+    with pytest.raises(InvalidRequestError, match=message):
         load_instance(path)
 
 

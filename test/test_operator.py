@@ -357,10 +357,12 @@ def test_localize_takes_bearings_in_the_cameras_frames(tmp_path):
     position = documents(fixed.stdout)[0]['pose']['pose']['pose']['position']
     assert (position['x'], position['y']) == (pytest.approx(2.5, abs=1e-9),
                                               pytest.approx(7.5, abs=1e-9))
-    if any(abs(sensors[i]['heading']) > 1e-6 for i in ids):
-        # (refused: outside a camera's view, or behind it; or a fix somewhere else)
-        assert plain.returncode == 1 or documents(plain.stdout)[0]['pose']['pose']['pose'][
-            'position'] != position
+    # A camera of the pair looks away from the network's x axis (were none to, the check
+    # below would not tell the two frames apart, and it had then been skipped silently).
+    assert any(abs(sensors[i]['heading']) > 1e-6 for i in ids), [sensors[i] for i in ids]
+    # (refused: outside a camera's view, or behind it; or a fix somewhere else)
+    assert plain.returncode == 1 or documents(plain.stdout)[0]['pose']['pose']['pose'][
+        'position'] != position
 
 
 # plan against a stand-in action server (operator_plan_server.py): a node slow to take a goal,

@@ -561,10 +561,21 @@ def test_property_junk_in_a_valid_file_gives_an_instance_or_a_typed_error(change
 
 def test_the_valid_file_of_the_property_test_builds_with_harmless_changes():
     # So the property test above also checks built instances, not only errors.
-    for changes in ({}, {'name': 'lab'}, {'obstacles': [HOLE]}, {'max_distance': 2}):
+    # The 1 m square at 0.5 m: 4 cell centres (0.25, 0.75)^2 plus the 4 corners, of targets
+    # and of candidates; HOLE covers no centre.  Each change is read, not dropped.
+    corners_and_centres = sorted([[x, y] for x in (0.0, 1.0) for y in (0.0, 1.0)]
+                                 + [[x, y] for x in (0.25, 0.75) for y in (0.25, 0.75)])
+    for changes, read in (({}, {}), ({'name': 'lab'}, {'name': 'lab'}),
+                          ({'obstacles': [HOLE]}, {'obstacles': 1}),
+                          ({'max_distance': 2}, {'max_distance_m': 2.0})):
         data = {'boundary': SQUARE, 'target_spacing': 0.5, 'candidate_spacing': 0.5,
                 'max_uncertainty': 3.0, **changes}
-        assert instance_from_dict(data).num_targets >= 4
+        instance = instance_from_dict(data)
+        assert sorted(instance.targets.tolist()) == corners_and_centres
+        assert sorted(instance.candidates.tolist()) == corners_and_centres
+        assert instance.max_uncertainty == 3.0
+        assert (instance.name, len(instance.workspace.obstacles), instance.max_distance_m) == \
+            (read.get('name', ''), read.get('obstacles', 0), read.get('max_distance_m', math.inf))
 
 
 _NUMBERS = ('target_spacing', 'candidate_spacing', 'max_uncertainty', 'min_angle',

@@ -84,9 +84,10 @@ from .core.instance import Instance, load_instance, read_document
 from .core.naming import frame_id_problem, sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
 from .core.values import real_number, shown
+from .usage import EXIT_USAGE, OneLineParser
 
 __all__ = ['main', 'build_parser', 'result_to_dict', 'check_to_dict', 'read_placement',
-           'uncertainty_unit_text', 'OneLineParser', 'exit_code', 'EXIT_OK', 'EXIT_INTERNAL',
+           'uncertainty_unit_text', 'exit_code', 'EXIT_OK', 'EXIT_INTERNAL',
            'EXIT_INVALID', 'EXIT_INFEASIBLE', 'EXIT_TOO_LARGE', 'EXIT_NOT_COVERED',
            'EXIT_INTERRUPTED']
 
@@ -94,7 +95,7 @@ PROGRAM = 'sensor-placement'
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
-EXIT_INVALID = 2
+EXIT_INVALID = EXIT_USAGE   # (2)
 EXIT_INFEASIBLE = 3
 EXIT_TOO_LARGE = 4
 EXIT_NOT_COVERED = 5
@@ -155,14 +156,6 @@ class _HelpFormatter(argparse.HelpFormatter):
         return '\n'.join(indent + line if line.startswith(' ') else
                          super(_HelpFormatter, self)._fill_text(line, width, indent)
                          for line in text.splitlines())
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr and exit code 2."""
-
-    def error(self, message: str) -> None:
-        """Print one line and exit with EXIT_INVALID."""
-        self.exit(EXIT_INVALID, f'{self.prog}: error: {message} (see --help)\n')
 
 
 def _positive(text: str, units: str, what: str, unit: str) -> float:

@@ -129,7 +129,7 @@ def _time_limit(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the demo's argument parser (usage errors: one line on stderr, exit code 2)."""
-    from .cli import OneLineParser
+    from .usage import OneLineParser
     from .core.placement import ALGORITHMS
     parser = OneLineParser(
         prog='python -m sensor_placement_ros.demo',

@@ -64,12 +64,13 @@ from typing import Any, Callable, Iterator, List, Optional, Sequence, Set, Tuple
 import yaml
 
 from .core.files import reader_gone, write_to_stream
+from .usage import EXIT_USAGE, OneLineParser
 
 __all__ = ['main', 'build_parser']
 
 EXIT_OK = 0
 EXIT_FAILED = 1
-EXIT_USAGE = 2
+# EXIT_USAGE = 2 (from .usage)
 EXIT_TIMEOUT = 3
 #: A command other than echo interrupted by Ctrl-C (128 + SIGINT, as shells report it); by
 #: SIGTERM or SIGHUP it is 128 + that signal's number (143, 129).
@@ -132,17 +133,9 @@ class _ServerWatch:
             raise _Timeout(self.gone_message)
 
 
-class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr (exit EXIT_USAGE)."""
-
-    def error(self, message: str) -> None:
-        """Print one line and exit with EXIT_USAGE (argparse prints the usage too)."""
-        self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
-    parser = _Parser(
+    parser = OneLineParser(
         prog='placement_operator',
         description='Call placement_node (compute_placement, localize, get_assignment) and '
                     'print its deployed network, without ros2cli.')
@@ -151,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
     # The same options after the command (echo --once --timeout 5): given there, they win.
     common = argparse.ArgumentParser(add_help=False)
     _add_common_arguments(common, {})
-    commands = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
+    commands = parser.add_subparsers(dest='command', required=True, parser_class=OneLineParser)
     compute = commands.add_parser('compute', parents=[common],
                                   help='compute (and deploy) a placement for an instance file')
     _add_placement_arguments(compute)

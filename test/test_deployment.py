@@ -384,14 +384,19 @@ def test_localize_refuses_bearings_that_disagree_beyond_their_noise():
     assert 0.0 < result.fix.chi2 < 13.82         # the 0.001 quantile of chi2(2)
 
 
+def open_room_network(cameras):
+    """Return a gdop network of ``cameras`` in the room without its pillar (sigma 0.01 rad)."""
+    instance = make_instance(ROOM, [], target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             model='gdop', max_uncertainty=200.0)
+    return Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
+                                     bearing_stddev_rad=0.01)
+
+
 def test_a_bearing_far_enough_off_to_spoil_the_best_pair_is_still_refused_as_inconsistent():
     # cam_03's bearing to (2, 7) is 0.3 rad off: the best pair meets behind cam_02, which had
     # been answered as a degenerate geometry (TriangulationError) instead of naming cam_03.
     cameras = np.array([[6.0, 4.0], [6.0, 1.0], [4.0, 6.0], [8.0, 4.0]])
-    instance = make_instance(ROOM, [], target_spacing_m=1.0, candidate_spacing_m=1.0,
-                             model='gdop', max_uncertainty=200.0)
-    deployment = Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
-                                           bearing_stddev_rad=0.01)
+    deployment = open_room_network(cameras)
     bearings = bearing_rad(cameras, np.array([2.0, 7.0]))
     bearings[3] += 0.3
     for mode in ('all', 'best_pair'):
@@ -405,10 +410,7 @@ def test_a_bearing_that_draws_the_fix_onto_a_camera_is_named_by_the_fix_of_the_o
     # onto cam_00 at (9, 0), from every start, which had been answered as a degenerate
     # geometry.  The other three fix (8, 2) exactly, from where cam_03 is 17.7 sigma off.
     cameras = np.array([[9.0, 0.0], [7.0, 5.0], [1.0, 7.0], [9.0, 8.0]])
-    instance = make_instance(ROOM, [], target_spacing_m=1.0, candidate_spacing_m=1.0,
-                             model='gdop', max_uncertainty=200.0)
-    deployment = Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
-                                           bearing_stddev_rad=0.01)
+    deployment = open_room_network(cameras)
     bearings = bearing_rad(cameras, np.array([8.0, 2.0]))
     bearings[3] += 0.3
     with pytest.raises(TriangulationError, match=r'within min_range_m=1e-06 of camera\(s\) '

@@ -184,8 +184,23 @@ def request_options(request: ComputePlacement.Request,
     return algorithm, float(time_limit)
 
 
+#: How far [m] a boundary or obstacle vertex may move as a float32 of geometry_msgs/Point32.
+POLYGON_ROUNDING_M = 1e-3
+
+
 def _point32(xy: Sequence[float]) -> Point32:
-    return Point32(x=float(xy[0]), y=float(xy[1]), z=0.0)
+    """Return the Point32 of a vertex; InvalidRequestError when float32 moves it > 1 mm."""
+    x, y = float(xy[0]), float(xy[1])
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return Point32(x=x, y=y, z=0.0)         # (the node refuses it with its reason)
+    with np.errstate(over='ignore'):
+        moved = max(abs(float(np.float32(x)) - x), abs(float(np.float32(y)) - y))
+    if not moved <= POLYGON_ROUNDING_M:
+        raise InvalidRequestError(
+            f'the vertex ({x:.10g}, {y:.10g}) does not fit the float32 of a '
+            f'geometry_msgs/Polygon within {POLYGON_ROUNDING_M * 1e3:g} mm (about 7 '
+            f'significant digits); give the workspace in a frame whose origin is near it')
+    return Point32(x=x, y=y, z=0.0)
 
 
 def _listed(data: Mapping[str, Any], key: str) -> Any:
@@ -206,7 +221,9 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
 
     Points and headings may be lists or numpy arrays (:func:`request_data`'s output goes
     back to the same request).  Raises InvalidRequestError when the mapping has no boundary
-    or holds non-numbers; everything else is validated by the node.
+    or holds non-numbers, or when a boundary or obstacle vertex would move by more than
+    :data:`POLYGON_ROUNDING_M` as the float32 of a geometry_msgs/Point32 (UTM-sized
+    coordinates: 0.5 m apart at 5e6 m); everything else is validated by the node.
 
     """
     if not isinstance(data, Mapping) or 'boundary' not in data:
@@ -240,6 +257,8 @@ def instance_dict_to_request(data: Mapping[str, Any], algorithm: str = '',
         if headings is not None and not isinstance(headings, (list, tuple, np.ndarray)):
             raise TypeError(f'candidate_headings must be a list, got {type(headings).__name__}')
         request.candidate_headings = [] if headings is None else [float(h) for h in headings]
+    except InvalidRequestError:
+        raise
     except (TypeError, ValueError, IndexError, KeyError, OverflowError, AssertionError) as error:
         raise InvalidRequestError(f'the instance holds a value that is not a number or a '
                                   f'[x, y] point: {error}') from None

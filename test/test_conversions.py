@@ -154,6 +154,25 @@ def test_instance_dict_to_request_rejects_non_numbers():
     assert request.deploy is False and request.header.frame_id == 'floor1'
 
 
+def test_a_polygon_vertex_that_float32_would_move_is_refused_not_rounded():
+    # geometry_msgs/Polygon holds Point32 (float32): at 5e6 m (UTM northings) floats are 0.5 m
+    # apart, and 5000000.3 had gone out as 5000000.5 without a word (reported by the
+    # deployment and conversions review).  Integers below 2**24 and halves there fit.
+    room = [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0], [0.0, 8.0]]
+    far = [[x + 5e6, y] for x, y in room]
+    assert instance_dict_to_request({'boundary': far}).boundary.points[1].x == 5000010.0
+    assert instance_dict_to_request({'boundary': [[5000000.5, 0.0]] + far[1:]})
+    with pytest.raises(InvalidRequestError,
+                       match=r'^the vertex \(5000000.3, 0\) does not fit the float32 of a '
+                             r'geometry_msgs/Polygon within 1 mm .*a frame whose origin is near'):
+        instance_dict_to_request({'boundary': [[5000000.3, 0.0]] + far[1:]})
+    with pytest.raises(InvalidRequestError, match=r'the vertex \(2, 1e\+39\) does not fit'):
+        instance_dict_to_request({'boundary': room, 'obstacles': [[[1, 1], [2, 1e39], [2, 2]]]})
+    # 0.1 m is no float32 either, but within 1 mm of one: rooms near the origin are unchanged.
+    request = instance_dict_to_request({'boundary': [[0.1, 0.1], [10.1, 0.1], [10.1, 8.1]]})
+    assert request.boundary.points[0].x == pytest.approx(0.1, abs=1e-7)
+
+
 @pytest.mark.parametrize('service,error,name', [
     (ComputePlacement, InvalidRequestError('x'), 'RESULT_INVALID_REQUEST'),
     (ComputePlacement, InfeasibleError('x'), 'RESULT_INFEASIBLE'),

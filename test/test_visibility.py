@@ -25,7 +25,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from sensor_placement_ros.core.errors import InvalidRequestError, InvalidWorkspaceError
+from sensor_placement_ros.core.errors import InvalidRequestError
 from sensor_placement_ros.core.visibility import (
     in_field_of_view, segments_in_free_space, visibility_matrix)
 from sensor_placement_ros.core.workspace import Workspace
@@ -232,12 +232,22 @@ half = st.integers(min_value=0, max_value=16).map(lambda k: k / 2.0)
 
 @st.composite
 def lattice_workspaces(draw):
-    """Draw an 8 m room (square or L) with up to three boxes or triangles on a 0.5 m lattice."""
-    room = [[0, 0], [8, 0], [8, 8], [0, 8]] if draw(st.booleans()) else \
+    """
+    Draw an 8 m room (square or L) with up to three boxes or triangles on a 0.5 m lattice.
+
+    Each obstacle's corner lies in the room short of its far walls, so that every obstacle
+    overlaps the room (one in the L's notch or past a wall had ended the example unchecked:
+    25 of 60).
+    """
+    square = draw(st.booleans())
+    room = [[0, 0], [8, 0], [8, 8], [0, 8]] if square else \
         [[0, 0], [8, 0], [8, 4], [4, 4], [4, 8], [0, 8]]
+    inside = st.integers(min_value=0, max_value=15).map(lambda k: k / 2.0)
     obstacles = []
     for _ in range(draw(st.integers(min_value=0, max_value=3))):
-        x0, y0 = draw(half), draw(half)
+        x0, y0 = draw(inside), draw(inside)
+        if not square and x0 >= 4.0 and y0 >= 4.0:
+            x0 -= 4.0                       # from the notch into the L's upper arm
         width = draw(st.integers(min_value=1, max_value=6)) / 2.0
         height = draw(st.integers(min_value=1, max_value=6)) / 2.0
         if draw(st.booleans()):
@@ -254,10 +264,7 @@ def lattice_workspaces(draw):
 def test_property_exact_on_lattice(geometry, lattice_points, data):
     """Points on a lattice shared with every vertex: grazing and vertex contacts abound."""
     room, obstacles = geometry
-    try:
-        workspace = Workspace.from_coordinates(room, obstacles)
-    except InvalidWorkspaceError:   # an obstacle outside the L room: not this test's topic
-        return
+    workspace = Workspace.from_coordinates(room, obstacles)
     vertices = workspace.edges()[:, 0]
     chosen = data.draw(st.lists(st.integers(0, len(vertices) - 1), max_size=8))
     points = np.vstack([np.array(lattice_points, float), vertices[chosen]])

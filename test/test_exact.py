@@ -297,7 +297,24 @@ def test_warm_start_and_request_errors():
 
 @pytest.mark.parametrize('solver', available_solvers())
 def test_warm_up_solves_its_model_with_every_installed_back_end(solver):
-    assert exact.warm_up_solver(solver) >= 0.0
+    # It returns the seconds it took (it had been checked only for being >= 0).
+    started = time.monotonic()
+    seconds = exact.warm_up_solver(solver)
+    assert 0.0 <= seconds <= time.monotonic() - started
+
+
+@pytest.mark.parametrize('solver', MIP_SOLVERS)
+def test_a_warm_up_answered_wrongly_is_a_solver_error(monkeypatch, solver):
+    # min y0 + y1 + y2 with y0 + y1 >= 1 and y1 + y2 >= 1 has the one optimum y1 = 1: the
+    # warm-up checks the answer, so a broken back end fails before it serves a request.
+    monkeypatch.setattr(exact, '_solve_y_mip',
+                        lambda *args: (np.array([1.0, 0.0, 1.0]), None, None))
+    with pytest.raises(SolverError, match=rf'{solver} answered the warm-up model wrongly: '
+                                          r'\[1\. 0\. 1\.\]'):
+        exact.warm_up_solver(solver)
+    monkeypatch.setattr(exact, '_solve_y_mip', lambda *args: (None, None, None))
+    with pytest.raises(SolverError, match='answered the warm-up model wrongly: None'):
+        exact.warm_up_solver(solver)
 
 
 # Run in a fresh interpreter: HiGHS's thread scheduler is global to a process and made by

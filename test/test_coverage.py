@@ -351,7 +351,10 @@ def test_corner_placement_hand_values():
     check = check_placement(instance, CORNERS)
     assert check.valid and check.num_sensors == 4
     assert check.uncovered_targets.tolist() == []
-    assert check.min_angle_achieved_rad > 0.0
+    # The narrowest best pair is at (0.5, 0.5): (-0.5, -0.5) and (3.5, -0.5) to (0,0) and
+    # (4,0), cos = -1.5 / (√0.5·√12.5) = -0.6, 126.9°, which is 53.1° = acos(0.6) from
+    # collinear (it had been checked only for being > 0).
+    assert check.min_angle_achieved_rad == pytest.approx(math.acos(0.6), rel=1e-12)
     # Verification grid 4x finer: 0.25 m → 16 x 16 centres + 4 corners.
     assert check.verification_points == 260
     assert len(verification_points(instance)) == 260

@@ -181,6 +181,10 @@ def test_pair_is_valid_max_uncertainty_boundary():
     assert pair_is_valid(a, b, w, GDOP, max_uncertainty=7.0)[0]
     assert not pair_is_valid(a, b, w, GDOP, max_uncertainty=6.0 * (1 - 1e-9))[0]
     assert not pair_is_valid(a, b, w, GDOP, max_uncertainty=5.9)[0]
+    # Feasible is U <= U*·(1 + 1e-12), no more: the constant-factor bound |C| <= OPT rests
+    # on it (CENTER_SEPARATION_SLACK = 2e-12).  U = 6 exactly here.
+    assert pair_is_valid(a, b, w, GDOP, max_uncertainty=6.0 / (1.0 + 0.5e-12))[0]
+    assert not pair_is_valid(a, b, w, GDOP, max_uncertainty=6.0 / (1.0 + 2e-12))[0]
     valid, value = pair_is_valid(a, b, w, GDOP, max_uncertainty=5.9)
     assert value == pytest.approx(6.0)
     # No threshold: every finite U is valid.
@@ -210,6 +214,10 @@ def test_pair_is_valid_max_distance_boundary():
     assert not pair_is_valid(a, b, w, GDOP, max_distance_m=math.sqrt(2) * (1 - 1e-9))[0]
     assert not pair_is_valid(a, b, w, GDOP, max_distance_m=1.0)[0]
     assert pair_is_valid(b, b + [0.0, 1.0], b + [1.0, 0.0], GDOP, max_distance_m=math.sqrt(2))[0]
+    # Within D*·(1 + 1e-12), as U* (d_b = 2 exactly here).
+    a, b = np.array([1.0, 0.0]), np.array([0.0, 2.0])
+    assert pair_is_valid(a, b, w, GDOP, max_distance_m=2.0 / (1.0 + 0.5e-12))[0]
+    assert not pair_is_valid(a, b, w, GDOP, max_distance_m=2.0 / (1.0 + 2e-12))[0]
 
 
 def test_pair_is_valid_combined_thresholds_vectorised():

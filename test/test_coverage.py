@@ -79,7 +79,12 @@ def test_assign_hand_instance(obstacles, thresholds, pair, value):
     ([0, 1], {'max_uncertainty': 2.0}, True),
     ([0, 1], {'max_uncertainty': 2.0 * (1.0 - 1e-9)}, False),
     ([0, 1], {'max_uncertainty': 1.9999}, False),
+    # Feasible is U <= U*·(1 + 1e-12), as in pair_is_valid, and d <= D*·(1 + 1e-12).
+    ([0, 1], {'max_uncertainty': 2.0 / (1.0 + 0.5e-12)}, True),
+    ([0, 1], {'max_uncertainty': 2.0 / (1.0 + 2e-12)}, False),
     ([0, 1], {'max_distance_m': 2.0}, True),
+    ([0, 1], {'max_distance_m': 2.0 / (1.0 + 0.5e-12)}, True),
+    ([0, 1], {'max_distance_m': 2.0 / (1.0 + 2e-12)}, False),
     ([0, 1], {'max_distance_m': 2.0 * (1.0 - 1e-9)}, False),
     # A, C: 135 degrees, inside [alpha*, pi - alpha*] up to alpha* = pi/4.
     ([0, 2], {'model': 'constrained', 'max_uncertainty': None, 'min_angle_rad': math.pi / 4},

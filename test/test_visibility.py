@@ -120,6 +120,10 @@ def test_max_range_is_inclusive():
     targets = np.array([[1.0, 0.0], [0.6, 0.8], [1.0 + 1e-6, 0.0], [3.0, 2.0]])
     visible = visibility_matrix(workspace, targets, sensors, max_range_m=1.0)
     assert visible.tolist() == [[True, False], [True, False], [False, False], [False, True]]
+    # Inclusive up to D*·(1 + 1e-12), the slack of pair_is_valid and the checker, no more.
+    edge = np.array([[1.0 + 0.5e-12, 0.0], [1.0 + 2e-12, 0.0]])
+    assert visibility_matrix(workspace, edge, sensors[:1], max_range_m=1.0)[:, 0].tolist() \
+        == [True, False]
     # Per-sensor ranges.
     visible = visibility_matrix(workspace, targets, sensors, max_range_m=np.array([0.5, 5.0]))
     assert visible.tolist() == [[False, True], [False, True], [False, True], [False, True]]

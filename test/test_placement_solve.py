@@ -159,3 +159,22 @@ def test_the_range_models_threshold_is_tested_alike_everywhere():
             solve(instance, algorithm=algorithm, time_limit_s=10.0)
         messages.add(str(caught.value))
     assert len(messages) == 1 and messages.pop().startswith('4 of 32 targets have no valid')
+
+
+@pytest.mark.parametrize('scale, feasible', [(1.0 + 0.5e-12, True), (1.0 + 2e-12, False)])
+def test_every_algorithm_takes_u_star_within_the_same_1e_12(scale, feasible):
+    # The range model's U of (3, 4) and (4, 3) at the origin is |a||b| / |a x b| = 25 / 7.
+    # Feasible is U <= U*·(1 + 1e-12) for the checker; the fast mode's pair table had been
+    # free to use another slack (none, or 1e-10, passed every test): it then called the
+    # first room infeasible, or took a pair the checker refuses in the second.
+    instance = make_instance([[-6, -6], [6, -6], [6, 6], [-6, 6]], (), targets=[[0, 0]],
+                             candidates=[[3, 4], [4, 3]], model='range',
+                             max_uncertainty=25.0 / 7.0 / scale)
+    for algorithm in ('exact', 'greedy', 'auto'):
+        if feasible:
+            result = solve(instance, algorithm=algorithm, time_limit_s=10.0)
+            assert (result.num_sensors, result.status) == (2, STATUS_OPTIMAL), algorithm
+            assert result.check.valid and result.max_uncertainty == pytest.approx(25.0 / 7.0)
+        else:
+            with pytest.raises(InfeasibleError, match='^1 of 1 targets have no valid pair'):
+                solve(instance, algorithm=algorithm, time_limit_s=10.0)

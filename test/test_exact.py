@@ -136,6 +136,21 @@ def test_wide_window_needs_lazy_rows():
     assert result.num_sensors == brute_force_optimum(instance)
 
 
+@pytest.mark.parametrize('seed', [5, 11, 14])
+def test_the_windows_formulation_holds_at_alpha_pi_over_3_inclusive(seed):
+    # The window rows are the exact model for α* <= π/3 (window_exact), bound included: a
+    # window_exact that refused π/3 itself sent these rooms to the lazy rows and refused
+    # formulation='windows', and passed every other test.
+    instance = random_instance(seed, ('constrained', None, math.pi / 3, 0.8), 10, 10)
+    assert window_exact(build_coverage(instance))
+    optimum = brute_force_optimum(instance)
+    assert optimum >= 4
+    for formulation in ('windows', 'auto'):
+        result = solve_exact(instance, formulation=formulation)
+        assert (result.formulation, result.status, result.num_sensors) == \
+            ('windows', STATUS_OPTIMAL, optimum)
+
+
 def test_auto_picks_windows_for_angle_models_and_lazy_for_gdop():
     constrained, _ = brute_cases('constrained')[0]
     gdop, _ = brute_cases('gdop')[0]

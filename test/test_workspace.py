@@ -184,6 +184,13 @@ def test_grid_counts_rectangle_and_uneven_spacing():
     # 1 m at 0.3 m: 4 cells covering 1.2 m, centred, so points at 0.05, 0.35, 0.65, 0.95.
     points = Workspace.from_coordinates(UNIT_SQUARE).sample_grid(0.3)
     assert np.allclose(np.unique(np.round(points[:, 0], 12)), [0.05, 0.35, 0.65, 0.95])
+    # 2.1 m and 2.7 m at 0.3 m are 7 and 9 spacings, though 2.1 / 0.3 = 7.000000000000001
+    # and 2.7 / 0.3 = 9.000000000000002: 7 x 9 cell centres, not an extra row and column
+    # that would put points on the walls.
+    points = Workspace.from_coordinates(_square(0.0, 0.0, 2.1, 2.7)).sample_grid(0.3)
+    assert len(points) == 7 * 9
+    assert np.allclose(np.unique(np.round(points[:, 0], 12)), 0.15 + 0.3 * np.arange(7))
+    assert np.allclose(np.unique(np.round(points[:, 1], 12)), 0.15 + 0.3 * np.arange(9))
     # A spacing larger than the room still gives its centre.
     assert np.allclose(Workspace.from_coordinates(UNIT_SQUARE).sample_grid(5.0), [[0.5, 0.5]])
 

@@ -149,8 +149,10 @@ def test_field_of_view():
     # NaN heading and a 2π field of view are omnidirectional.
     assert in_field_of_view(sensor, targets, np.array([math.nan]), np.array([0.1])).all()
     assert in_field_of_view(sensor, targets, np.array([1.0]), np.array([2 * math.pi])).all()
-    # A target on the sensor counts as seen.
-    assert in_field_of_view(sensor, sensor, np.array([0.0]), np.array([0.1])).all()
+    # A target on the sensor counts as seen, whatever the heading (its bearing, atan2(0, 0),
+    # is 0: a camera facing 0 had seen it anyway, so this checked nothing of the rule).
+    for heading in (0.0, 2.0, math.pi, -math.pi / 2):
+        assert in_field_of_view(sensor, sensor, np.array([heading]), np.array([0.1])).all()
 
 
 def test_field_of_view_wraps_around_pi():

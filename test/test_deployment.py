@@ -408,7 +408,7 @@ def test_a_bearing_far_enough_off_to_spoil_the_best_pair_is_still_refused_as_inc
 def test_a_bearing_that_draws_the_fix_onto_a_camera_is_named_by_the_fix_of_the_others():
     # cam_03's bearing to (8, 2) is 0.3 rad off: the least-squares estimate of all four runs
     # onto cam_00 at (9, 0), from every start, which had been answered as a degenerate
-    # geometry.  The other three fix (8, 2) exactly, from where cam_03 is 17.7 sigma off.
+    # geometry (the estimate, or with numpy 1.26's rounding an iterate, within 1e-6 m).  The other three fix (8, 2) exactly, from where cam_03 is 17.7 sigma off.
     cameras = np.array([[9.0, 0.0], [7.0, 5.0], [1.0, 7.0], [9.0, 8.0]])
     deployment = open_room_network(cameras)
     bearings = bearing_rad(cameras, np.array([8.0, 2.0]))
@@ -418,8 +418,8 @@ def test_a_bearing_that_draws_the_fix_onto_a_camera_is_named_by_the_fix_of_the_o
         triangulate(cameras, bearings, 0.01, names=deployment.ids)
     for mode in ('all', 'best_pair'):
         with pytest.raises(InconsistentBearingsError,
-                           match=r'least-squares fix failed \(the least-squares estimate is '
-                                 r'within .* of camera\(s\) cam_00\), and without cam_03 the '
+                           match=r'least-squares fix failed \(the .* is within .* of '
+                                 r'camera\(s\) cam_00\), and without cam_03 the '
                                  r'others fix \(8.000, 2.000\), from where its bearing is 0.3 '
                                  r'rad off \(17.7 sigma, p = .* < 0.001\): check its bearing'):
             deployment.localize(deployment.ids, bearings, mode=mode)

@@ -199,3 +199,20 @@ def test_property_lines_of_sight_at_exact_contacts_are_shapelys_covers(boxes, tu
     expected = np.ones(len(pairs), dtype=bool)
     expected[~same] = shapely.covers(workspace.free_space, shapely.linestrings(pairs[~same]))
     assert np.array_equal(visible, expected.reshape(visible.shape))
+
+
+def test_obstacles_are_oriented_without_shapely_2_1(monkeypatch):
+    # Ubuntu 24.04 (ROS 2 Jazzy's) ships shapely 2.0.3, without shapely.orient_polygons
+    # (2.1): the obstacle check of 301cf46 called it, so every workspace with an obstacle
+    # failed there with AttributeError (found running the core tests under numpy 1.26.4 and
+    # shapely 2.0.3).
+    monkeypatch.delattr(shapely, 'orient_polygons', raising=False)
+    clockwise = [[1.0, 1.0], [1.0, 2.0], [2.0, 2.0], [2.0, 1.0]]
+    counter = [[5.0, 5.0], [6.0, 5.0], [6.0, 6.0]]
+    workspace = Workspace.from_coordinates([[0, 0], [10, 0], [10, 10], [0, 10]],
+                                           [clockwise, counter])
+    assert [obstacle.exterior.is_ccw for obstacle in workspace.obstacles] == [True, True]
+    assert list(workspace.obstacles[0].exterior.coords) == \
+        [(1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0), (1.0, 1.0)]
+    assert list(workspace.obstacles[1].exterior.coords)[:3] == [(5, 5), (6, 5), (6, 6)]
+    assert workspace.free_space.area == pytest.approx(100.0 - 1.0 - 0.5)

@@ -418,7 +418,11 @@ def _all_valid_polygons(vertices: Sequence[np.ndarray], outer: Polygon) -> Optio
     rest = np.flatnonzero(~inside)
     if len(rest) and not np.all(shapely.area(shapely.intersection(polygons[rest], outer)) > 0):
         return None
-    return list(shapely.orient_polygons(polygons))
+    # Exteriors counter-clockwise (as polygon_from_coordinates' orient): obstacles have no
+    # holes.  (shapely.orient_polygons is shapely >= 2.1; Ubuntu 24.04, Jazzy's, has 2.0.3.)
+    clockwise = ~shapely.is_ccw(shapely.get_exterior_ring(polygons))
+    polygons[clockwise] = shapely.reverse(polygons[clockwise])
+    return list(polygons)
 
 
 def _length(vertices: Any) -> int:

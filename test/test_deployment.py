@@ -408,7 +408,8 @@ def test_a_bearing_far_enough_off_to_spoil_the_best_pair_is_still_refused_as_inc
 def test_a_bearing_that_draws_the_fix_onto_a_camera_is_named_by_the_fix_of_the_others():
     # cam_03's bearing to (8, 2) is 0.3 rad off: the least-squares estimate of all four runs
     # onto cam_00 at (9, 0), from every start, which had been answered as a degenerate
-    # geometry (the estimate, or with numpy 1.26's rounding an iterate, within 1e-6 m).  The other three fix (8, 2) exactly, from where cam_03 is 17.7 sigma off.
+    # geometry (the estimate, or with numpy 1.26's rounding an iterate, within 1e-6 m).  The
+    # other three fix (8, 2) exactly, from where cam_03 is 17.7 sigma off.
     cameras = np.array([[9.0, 0.0], [7.0, 5.0], [1.0, 7.0], [9.0, 8.0]])
     deployment = open_room_network(cameras)
     bearings = bearing_rad(cameras, np.array([8.0, 2.0]))

@@ -36,8 +36,8 @@ import shapely
 
 from .errors import InvalidRequestError
 from .instance import Instance
-from .models import (angle_window_mask, effective_min_angle, gdop_uncertainty, pair_is_valid,
-                     range_uncertainty)
+from .models import (angle_window_mask, effective_min_angle, gdop_uncertainty, LIMIT_TOLERANCE,
+                     pair_is_valid, range_uncertainty)
 from .values import float_array, integer_at_least, NOT_A_NUMBER, shown, xy_rows
 from .visibility import visibility_matrix
 from .workspace import unique_rows
@@ -394,8 +394,8 @@ class _PairRule:
         # too.
         self.min_angle = effective_min_angle(instance.model, instance.max_uncertainty,
                                              instance.min_angle_rad)
-        self.limit = instance.max_uncertainty * (1.0 + 1e-12)
-        self.d_limit = instance.max_distance_m * (1.0 + 1e-12)
+        self.limit = instance.max_uncertainty * (1.0 + LIMIT_TOLERANCE)
+        self.d_limit = instance.max_distance_m * (1.0 + LIMIT_TOLERANCE)
         function = instance.model.function
         self.gdop = function is gdop_uncertainty
         self.builtin = self.gdop or function is range_uncertainty

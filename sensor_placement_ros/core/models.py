@@ -47,6 +47,7 @@ __all__ = [
     'UncertaintyModel', 'MODELS', 'get_model', 'make_model', 'pair_geometry',
     'gdop_uncertainty', 'range_uncertainty', 'pair_is_valid', 'effective_min_angle',
     'angle_window_mask', 'window_lower_edge', 'ANGLE_TOLERANCE_RAD', 'COLLINEAR_RAD',
+    'LIMIT_TOLERANCE',
 ]
 
 UncertaintyFunction = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -220,6 +221,10 @@ def effective_min_angle(model: UncertaintyModel, max_uncertainty: float,
 
 #: Angles within this of the window [α*, π − α*] count as inside it [rad].
 ANGLE_TOLERANCE_RAD = 1e-9
+#: Relative tolerance of the limits U ≤ U* and d ≤ D* (and of a camera's max_range): a value
+#: up to limit·(1 + this) passes, so that a limit set to a value computed exactly (a U* of
+#: 25/7) holds through rounding.  The models, the checker, the planners and visibility use it.
+LIMIT_TOLERANCE = 1e-12
 #: Angles below this (or above π minus it) are collinear, whatever α* [rad]: rounding alone
 #: gives a pair collinear in exact arithmetic an angle of about 1e-16 times the coordinates'
 #: size over the sensors' distance, and such a pair cannot triangulate.
@@ -264,9 +269,9 @@ def pair_is_valid(sensor_a: np.ndarray, sensor_b: np.ndarray, targets: np.ndarra
 
     A pair is valid when the angle lies at least :data:`COLLINEAR_RAD` inside (0, π) (the
     target is not collinear with both sensors, for every model, user models too), U is
-    finite, U ≤ U* (whenever U* is finite; callers pass inf for a constrained model without
-    one), both distances are ≤ D* and the angle lies in [α*, π − α*]
-    (:func:`angle_window_mask`).
+    finite, U ≤ U*·(1 + :data:`LIMIT_TOLERANCE`) (whenever U* is finite; callers pass inf
+    for a constrained model without one), both distances are ≤ D*·(1 + LIMIT_TOLERANCE) and
+    the angle lies in [α*, π − α*] (:func:`angle_window_mask`).
 
     """
     to_a = np.asarray(sensor_a, dtype=float) - np.asarray(targets, dtype=float)
@@ -281,8 +286,8 @@ def pair_is_valid(sensor_a: np.ndarray, sensor_b: np.ndarray, targets: np.ndarra
     valid = np.isfinite(value) & angle_window_mask(cross, dot, product, min_angle_rad,
                                                    angle_tolerance_rad)
     if np.isfinite(max_uncertainty) and max_uncertainty > 0.0:
-        valid &= value <= max_uncertainty * (1.0 + 1e-12)
+        valid &= value <= max_uncertainty * (1.0 + LIMIT_TOLERANCE)
     if np.isfinite(max_distance_m):
-        limit = max_distance_m * (1.0 + 1e-12)
+        limit = max_distance_m * (1.0 + LIMIT_TOLERANCE)
         valid &= (distance_a <= limit) & (distance_b <= limit)
     return valid, value

@@ -43,6 +43,7 @@ import numpy as np
 import shapely
 
 from .errors import InvalidRequestError
+from .models import LIMIT_TOLERANCE
 from .workspace import Workspace
 
 __all__ = ['visibility_matrix', 'segments_in_free_space', 'in_field_of_view',
@@ -201,7 +202,7 @@ def visibility_matrix(workspace: Workspace, targets: np.ndarray, sensors: np.nda
         raise InvalidRequestError('max_range_m must be positive (inf = unlimited)')
     distance = targets[:, None, 0] - sensors[None, :, 0]
     np.hypot(distance, targets[:, None, 1] - sensors[None, :, 1], out=distance)
-    candidate = distance <= ranges[None, :] * (1.0 + 1e-12)
+    candidate = distance <= ranges[None, :] * (1.0 + LIMIT_TOLERANCE)
     candidate &= workspace.contains(targets)[:, None] & workspace.contains(sensors)[None, :]
     if headings_rad is not None:
         fields = np.full(len(sensors), 2.0 * np.pi) if field_of_view_rad is None \

@@ -98,7 +98,7 @@ from typing import Tuple
 import numpy as np
 
 from ..errors import InvalidRequestError, TooLargeError
-from ..models import gdop_uncertainty
+from ..models import gdop_uncertainty, LIMIT_TOLERANCE
 from ..values import is_real, xy_rows
 
 __all__ = [
@@ -166,7 +166,7 @@ COVERING_CENTERS = {
 for _centers in COVERING_CENTERS.values():
     _centers.setflags(write=False)
 
-CENTER_SEPARATION_SLACK = 2e-12
+CENTER_SEPARATION_SLACK = 2.0 * LIMIT_TOLERANCE     # (2e-12)
 """selectCenters drops targets with d² < (2R)²·(1 + this): see the module docstring."""
 
 _MAX_CELLS_PER_AXIS = 2 ** 30

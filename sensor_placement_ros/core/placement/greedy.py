@@ -69,7 +69,8 @@ from .result import PlacementResult, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
-from ..models import ANGLE_TOLERANCE_RAD, angle_window_mask, pair_geometry, pair_is_valid
+from ..models import (ANGLE_TOLERANCE_RAD, angle_window_mask, LIMIT_TOLERANCE, pair_geometry,
+                      pair_is_valid)
 from ..values import integer_at_least, is_real, real_number, shown
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
@@ -223,7 +224,7 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
     ray_y = instance.candidates[cols, 1] - instance.targets[rows, 1]
     ray_length = np.hypot(ray_x, ray_y)
     threshold = coverage.threshold
-    u_limit = threshold * (1.0 + 1e-12) if instance.model.angle_only and \
+    u_limit = threshold * (1.0 + LIMIT_TOLERANCE) if instance.model.angle_only and \
         math.isfinite(threshold) and threshold > 0.0 else None
     max_pairs = MAX_TABLE_PAIRS if max_pairs is None else int(max_pairs)
     # The table's pieces are gathered from narrow copies of the (target, candidate) indices.

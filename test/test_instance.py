@@ -460,7 +460,9 @@ def test_instance_files_that_say_two_things_are_refused(tmp_path, name, text, pa
     ('42', '.yaml', 'holds 42, not a mapping of the documented keys'),
     ('just a string', '.yaml', "holds 'just a string', not a mapping of the documented keys"),
     ('', '.yaml', 'is empty: it holds one mapping of the documented keys'),
-    ('', '.json', r'is not valid JSON/YAML: Expecting value: line 1 column 1 \(char 0\)'),
+    # An empty JSON file had said 'is not valid JSON/YAML: Expecting value' (test audit).
+    ('', '.json', 'is empty: it holds one mapping of the documented keys'),
+    (' \n', '.json', 'is empty: it holds one mapping of the documented keys'),
     ('just a string', '.json', 'is not valid JSON/YAML: Expecting value: line 1 column 1'),
 ])
 def test_non_mapping_files_rejected(tmp_path, text, suffix, message):

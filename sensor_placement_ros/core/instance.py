@@ -765,8 +765,9 @@ def read_document(path: str | Path, what: str, several: str) -> Any:
         raise InvalidRequestError(f'cannot read {what} {path}: not UTF-8 text '
                                   f'({error.reason} at byte {error.start})') from None
     try:
-        if path.suffix == '.json':
-            documents = [json.loads(text, object_pairs_hook=_unique_pairs)]
+        if path.suffix == '.json':     # (an empty one is empty, as an empty YAML file is)
+            documents = [json.loads(text, object_pairs_hook=_unique_pairs)] if text.strip() \
+                else []
         else:
             documents = _yaml_documents(text)
     except InvalidRequestError as error:

@@ -30,7 +30,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
-from sensor_placement_ros.core.coverage import assign as core_assign
+from sensor_placement_ros.core.coverage import assign as core_assign, evaluate_placement
 from sensor_placement_ros.core.deployment import Deployment, load_deployment
 from sensor_placement_ros.core.errors import (
     DeploymentFileError, InconsistentBearingsError, InvalidRequestError, NotCoveredError,
@@ -447,6 +447,21 @@ def test_localize_refuses_a_tolerance_or_test_level_that_is_no_such_number(keywo
     assert deployment.localize(['cam_00', 'cam_01', 'cam_03'],
                                bearings_to([2.0, 2.0], [0, 1, 3]),
                                tolerance_sigma=0, consistency_p=0).mode == 'all'
+
+
+def test_assign_ties_as_the_checker_where_the_gdop_of_a_pair_underflows():
+    # cam_00 stands 2.2e-308 m above the corner (0, 0): every pair with it has a gdop U that
+    # rounds to 0, a tie the checker (fa2e72b) and assign give to the smaller pair, (0, 1).
+    # cam_01 is the farthest of 18 sensors; assign tried the 16 nearest, and their best, U 0,
+    # lay below the bound d_min d_17 = 6e-308 on the pairs left out: it answered (0, 2).
+    instance = make_instance([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]],
+                             target_spacing_m=1.0, candidate_spacing_m=1.0, max_uncertainty=1.0)
+    angles = np.linspace(0.05, 1.4, 16)
+    sensors = np.vstack([[[0.0, 2.2250738585072014e-308], [2.0, 2.0]],
+                         np.column_stack([np.cos(angles), np.sin(angles)])])
+    deployment = Deployment.from_placement(instance, sensors, 1.0, 0.01)
+    assert deployment.assign([0.0, 0.0]) == (['cam_00', 'cam_01'], 0.0)
+    assert evaluate_placement(instance, sensors, [[0.0, 0.0]]).best_pair.tolist() == [[0, 1]]
 
 
 def test_best_pair_mode_never_returns_the_all_bearing_fix():

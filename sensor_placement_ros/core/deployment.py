@@ -83,8 +83,8 @@ from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequ
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
 from .instance import (FULL_TURN_RAD, Instance, instance_to_dict, MIN_FIELD_OF_VIEW_RAD,
                        model_settings_problem, read_threshold)
-from .models import (effective_min_angle, gdop_uncertainty, get_model, pair_is_valid,
-                     range_uncertainty, UncertaintyModel)
+from .models import (effective_min_angle, gdop_uncertainty, get_model, LIMIT_TOLERANCE,
+                     pair_is_valid, range_uncertainty, UncertaintyModel)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
 from .triangulation import (bearing_stddev_problem, chi2_p_value, far_off_bearings, Fix,
                             MAX_BEARING_ABS_RAD, MAX_BEARING_STDDEV_RAD,
@@ -646,7 +646,7 @@ class Deployment:
         visible = self._sensor_inside.copy()
         distance = np.hypot(sensors[:, 0] - point[0], sensors[:, 1] - point[1])
         if math.isfinite(instance.max_distance_m):
-            visible &= distance <= instance.max_distance_m * (1.0 + 1e-12)
+            visible &= distance <= instance.max_distance_m * (1.0 + LIMIT_TOLERANCE)
         if self.directional:
             visible &= in_field_of_view(sensors, point[None, :], self.view_headings,
                                         self.fields_of_view)[0]
@@ -661,7 +661,7 @@ class Deployment:
         order = np.argsort(distance[seen], kind='stable')
         nearest = distance[seen[order[0]]] if len(seen) else 0.0
         offsets = sensors[seen] - point
-        limit = instance.max_uncertainty * (1.0 + 1e-12)
+        limit = instance.max_uncertainty * (1.0 + LIMIT_TOLERANCE)
         width = _NEAREST_SENSORS
         while True:
             if width >= len(seen):
@@ -671,6 +671,8 @@ class Deployment:
                 # Every pair with a left-out sensor has U = d_a d_b / |sin| >= d_1 d_(width+1)
                 # (less 1e-12 relative for rounding).
                 bound = nearest * float(distance[seen[order[width]]]) * (1.0 - 1e-12)
+                if bound < 1e-150:      # U's squares may underflow: as evaluate_placement
+                    bound = -math.inf
             else:
                 # The range model's U = 1/|sin| does not grow with distance: the sensors
                 # whose best partner is most nearly perpendicular, bounded by the best

@@ -162,13 +162,18 @@ def angle_off_heading(bearing_rad, heading_rad):
     return abs((bearing_rad - heading_rad + math.pi) % (2.0 * math.pi) - math.pi)
 
 
+#: Angles [rad] within this outside half a field of view still count as inside it.
+FOV_EDGE_RAD = 1e-12
+
+
 def in_field_of_view(sensors: np.ndarray, targets: np.ndarray,
                      headings_rad: np.ndarray, field_of_view_rad: np.ndarray) -> np.ndarray:
     """
     Return a (T, S) mask: which targets lie inside each sensor's field of view.
 
     A NaN heading or a field of view ≥ 2π means omnidirectional.  A target on the sensor
-    itself counts as seen.
+    itself counts as seen.  The view's edges are inclusive, within :data:`FOV_EDGE_RAD`
+    (1e-12 rad: a target placed on an edge by the same arithmetic stays seen).
 
     """
     sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
@@ -180,7 +185,7 @@ def in_field_of_view(sensors: np.ndarray, targets: np.ndarray,
     deviation = angle_off_heading(bearing, headings[None, :])
     omni = np.isnan(headings) | (fields >= 2.0 * np.pi)
     at_sensor = (offset[..., 0] == 0.0) & (offset[..., 1] == 0.0)
-    return omni[None, :] | at_sensor | (deviation <= 0.5 * fields[None, :] + 1e-12)
+    return omni[None, :] | at_sensor | (deviation <= 0.5 * fields[None, :] + FOV_EDGE_RAD)
 
 
 def visibility_matrix(workspace: Workspace, targets: np.ndarray, sensors: np.ndarray,

@@ -4,13 +4,17 @@
 VENV_PY := .venv/bin/python
 LINT_PATHS := $(wildcard setup.py sensor_placement_ros test benchmarks scripts launch)
 
-.PHONY: setup test demo bench lint clean distclean
+.PHONY: setup test test-ubuntu-libraries demo bench lint clean distclean
 
 setup:
 	bash scripts/setup.sh
 
 test: setup
 	$(VENV_PY) -m pytest test -q
+
+# The core's tests with Ubuntu 24.04's numpy and shapely (a normal Jazzy install's).
+test-ubuntu-libraries:
+	bash scripts/ubuntu_libraries_check.sh
 
 demo: setup
 	$(VENV_PY) -m sensor_placement_ros.demo

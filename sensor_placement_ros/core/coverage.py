@@ -44,7 +44,7 @@ from .workspace import unique_rows
 
 __all__ = ['Coverage', 'build_coverage', 'Evaluation', 'evaluate_placement', 'assign',
            'PlacementCheck', 'check_placement', 'VerificationGrid', 'verification_grid',
-           'verification_points']
+           'verification_points', 'gdop_left_out_bound']
 
 
 @dataclass
@@ -384,6 +384,22 @@ def _evaluations(points: np.ndarray, results: list, uncapped: bool
     return found[0], (found[1] if uncapped else None)
 
 
+def gdop_left_out_bound(nearest_m: np.ndarray, left_out_m: np.ndarray) -> np.ndarray:
+    """
+    Return a lower bound on the gdop U of every pair with a sensor left out, -inf for none.
+
+    U = d_a d_b / |sin| >= d_a d_b >= ``nearest_m`` x ``left_out_m`` (the nearest sensor's
+    distance and the nearest left out's), less 1e-12 relative: the rounded U of a right
+    angle may fall just below.  Where that is below 1e-150 m^2 U's squared distances can
+    underflow (a sensor 1e-308 m from the point: the U of two pairs rounds to 0, a tie the
+    bound cannot rule out), so there is no bound (-inf) and every pair must be tried.  The
+    rule of :func:`evaluate_placement` and of ``Deployment.assign``.
+    """
+    with np.errstate(over='ignore'):
+        bound = np.asarray(nearest_m, dtype=float) * left_out_m * (1.0 - 1e-12)
+    return np.where(bound < 1e-150, -np.inf, bound)
+
+
 class _PairRule:
     """The valid-pair test and U of :func:`evaluate_placement`, over a point × column block."""
 
@@ -435,15 +451,9 @@ class _PairRule:
             nearest = np.sort(order[:, :width], axis=1)
             left_out = np.take_along_axis(distance, order[:, width:width + 1], axis=1)[:, 0]
             left = np.isfinite(left_out)  # a seen sensor was left out
-            # (Less 1e-12 relative: the rounded U of a right angle may fall just below.)
             if self.gdop:
-                bound = np.full(count, np.inf)  # U = d_a d_b / sin ≥ d_a d_b
-                with np.errstate(over='ignore'):
-                    bound[left] = distance[left].min(axis=1) * left_out[left] * (1.0 - 1e-12)
-                # Where d_a d_b is below 1e-150 m^2, U's squared distances can underflow (a
-                # sensor 1e-308 m from the point: the U of two pairs rounds to 0, a tie the
-                # bound cannot rule out): no bound there, every pair is tried.
-                bound[bound < 1e-150] = -np.inf
+                bound = np.full(count, np.inf)
+                bound[left] = gdop_left_out_bound(distance[left].min(axis=1), left_out[left])
             else:       # a user's U: no bound
                 bound = np.where(left, -np.inf, np.inf)
         else:

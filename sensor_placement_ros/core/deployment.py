@@ -76,7 +76,7 @@ import shapely
 from shapely.geometry import Point
 from shapely.ops import nearest_points
 
-from .coverage import _widest_columns, evaluate_placement
+from .coverage import _widest_columns, evaluate_placement, gdop_left_out_bound
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      TriangulationError, UnknownSensorError)
@@ -668,11 +668,9 @@ class Deployment:
                 return self._best_pair_of(point, seen)
             if function is gdop_uncertainty:
                 tried = np.sort(seen[order[:width]])
-                # Every pair with a left-out sensor has U = d_a d_b / |sin| >= d_1 d_(width+1)
-                # (less 1e-12 relative for rounding).
-                bound = nearest * float(distance[seen[order[width]]]) * (1.0 - 1e-12)
-                if bound < 1e-150:      # U's squares may underflow: as evaluate_placement
-                    bound = -math.inf
+                # Every pair with a left-out sensor has U >= d_1 d_(width+1) (the checker's
+                # bound, none where U's squares may underflow).
+                bound = float(gdop_left_out_bound(nearest, float(distance[seen[order[width]]])))
             else:
                 # The range model's U = 1/|sin| does not grow with distance: the sensors
                 # whose best partner is most nearly perpendicular, bounded by the best

@@ -81,7 +81,9 @@ Degenerate input
   :class:`TriangulationError`.  For N rays: a seed intersection or final estimate whose
   bearing from some camera is more than pi/2 away from that camera's measurement (it lies
   behind that camera) or that is within ``min_range_m`` of a camera (named in the message),
-  or no convergence within ``max_iterations`` -> :class:`TriangulationError`.
+  or no convergence within ``max_iterations``, from each of up to :data:`MAX_SEEDS` seed
+  pairs (best-conditioned first) -> :class:`TriangulationError` (the first seed's).
+  :func:`far_off_bearings` then tells which bearing the others contradict.
 
 Visibility and workspace checks are not made here (they need the shapely workspace); the
 deployment / node layer applies them to the returned fix.  So is the lookup of sensor ids.

@@ -61,6 +61,13 @@ code  meaning
 ====  ===================================================================================
 """
 
+if __name__ == '__main__':
+    # python -m sensor_placement_ros.cli: as the installed command, through entry_points,
+    # which takes Ctrl-C over while this module imports numpy, shapely and the core.
+    import sys
+    from sensor_placement_ros import entry_points
+    sys.exit(entry_points.cli())
+
 import argparse
 import contextlib
 import json
@@ -1187,7 +1194,3 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 def _one_line(error: Exception) -> str:
     """Return the message of ``error`` on one line (its class name if it has none)."""
     return ' '.join(str(error).split()) or type(error).__name__
-
-
-if __name__ == '__main__':
-    sys.exit(main())

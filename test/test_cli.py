@@ -950,3 +950,24 @@ def test_a_bad_top_level_field_of_view_in_a_placement_is_refused(tmp_path, capsy
     code, _, err = _run(capsys, 'evaluate', room, placement, '--quiet')
     assert code == cli.EXIT_INVALID
     _assert_one_error_line(err, 'field_of_view must')
+
+
+def test_python_m_cli_takes_a_ctrl_c_in_its_imports_as_the_installed_command_does():
+    # Before: a KeyboardInterrupt traceback from numpy's import, exit -2 (the installed
+    # sensor-placement goes through entry_points.cli and gave the line and 130).
+    from test_entry_points import _interrupt_while_importing
+    result = _interrupt_while_importing(
+        [sys.executable, '-m', 'sensor_placement_ros.cli', 'solve', str(DEFAULT_WORKSPACE),
+         '--quiet'], '_multiarray_umath')
+    assert (result.returncode, result.stdout) == (130, ''), result.stderr
+    assert result.stderr == 'sensor-placement: interrupted\n'
+
+
+def test_python_m_cli_runs_main_once(tmp_path):
+    # The module run as __main__ hands over to entry_points.cli, which imports it again: one
+    # run of the command, its output once.
+    result = subprocess.run([sys.executable, '-m', 'sensor_placement_ros.cli', 'evaluate',
+                             str(DEFAULT_WORKSPACE), str(tmp_path / 'none.json')],
+                            capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert (result.returncode, result.stdout) == (2, '')
+    assert result.stderr.count('\n') == 1 and 'none.json' in result.stderr

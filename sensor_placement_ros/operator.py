@@ -53,6 +53,14 @@ and exits 0 when all are OK, 1 when one is WARN or ERROR (one stderr line each),
 arrive.
 """
 
+if __name__ == '__main__':
+    # python -m sensor_placement_ros.operator: a Ctrl-C while this module imports yaml (and
+    # the rest) is the one line and exit 130 of one in main's imports (entry_points' guard).
+    import sys
+    from sensor_placement_ros import entry_points
+    sys.exit(entry_points._run('sensor_placement_ros.operator',
+                               'placement_operator: interrupted (Ctrl-C)', 130))
+
 import argparse
 import contextlib
 import math
@@ -926,7 +934,3 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         for number, handler in previous.items():
             signal.signal(number, handler)
     return code
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -150,3 +150,15 @@ def test_echo_stops_when_its_reader_is_gone_before_a_message_comes():
     finally:
         process.kill()
         process.wait()
+
+
+def test_python_m_operator_takes_a_ctrl_c_while_it_imports_yaml():
+    # Before: a KeyboardInterrupt traceback from the module's 'import yaml' (exit -2); main's
+    # own guard covered only its rclpy imports.  The module run as __main__ now goes through
+    # entry_points' guard; a signal that lands in main's imports gives the same line.
+    from test_entry_points import _interrupt_while_importing
+    result = _interrupt_while_importing(
+        [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', 'nowhere',
+         'status'], '_yaml', isolated_env())
+    assert (result.returncode, result.stdout) == (130, ''), result.stderr
+    assert result.stderr == 'placement_operator: interrupted (Ctrl-C)\n'

@@ -10,10 +10,7 @@
 #   - two compare visibility with shapely's own covers() at points exactly on obstacle edges,
 #     where GEOS 3.11's answer is not even symmetric (the package's is, under both GEOS);
 #   - one compares a grid spacing of targets 3e-160 m apart with GEOS's distance, which
-#     GEOS 3.11 underflows (1.8e-160 for 3e-160);
-#   - test/test_readme_example.py is not run: the README quotes the U of one of several
-#     4-camera optima (14.14), which numpy 1.26's rounding orders differently (18.28, also
-#     proven optimal).
+#     GEOS 3.11 underflows (1.8e-160 for 3e-160).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PYTHON=${PYTHON:-python3.11}
@@ -35,7 +32,7 @@ CORE_TESTS=(
     test/test_half_cuts.py test/test_review_algorithms.py test/test_review_exact_fuzz.py
     test/test_approximation_bounds.py test/test_files.py test/test_review_search_internals.py
     test/test_exactness_review_rounds.py test/test_exactness_review_user_models.py
-    test/test_mip_backends.py
+    test/test_mip_backends.py test/test_readme_example.py
 )
 PYTHONPATH="$PWD" "$VENV/bin/python" -m pytest -q -p no:cacheprovider \
     -W ignore::DeprecationWarning "${CORE_TESTS[@]}" \

@@ -21,10 +21,16 @@ must be the ones its prose gives (a change in the planners' choice among equal p
 had changed them without a word: 16.62 and '14 of 1,220' became 14.14 and none).
 """
 
+import itertools
 from pathlib import Path
 import re
 import subprocess
 import sys
+
+import numpy as np
+
+from sensor_placement_ros.core.coverage import build_coverage
+from sensor_placement_ros.core.placement import solve
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -53,3 +59,31 @@ def test_the_from_python_example_prints_what_the_readme_says():
     said = 'none of' if uncovered == 0 else f'{uncovered} of'
     assert f'{said} the {total:,} points' in prose, (check_line, prose[:400])
     assert f'where a pair exists is {worst};' in prose, (check_line, prose[:400])
+
+
+def test_the_example_has_one_optimal_placement_so_its_printed_line_is_the_only_answer():
+    # The README's line holds under any numpy (1.26's rounding had led the solver to another of
+    # 70 four-camera optima at U* = 20) only if the optimum is unique: every 3-subset fails,
+    # exactly one 4-subset covers every target, and it is the one the example prints.
+    code, _ = _example_and_prose()
+    setup = code.split('\nresult = solve(', 1)[0]
+    namespace: dict = {}
+    exec(compile(setup, 'README.md', 'exec'), namespace)
+    instance = namespace['instance']
+    coverage = build_coverage(instance)
+    count = len(instance.candidates)
+    first, second = np.triu_indices(count, 1)
+    valid = np.zeros((len(instance.targets), count, count), dtype=bool)
+    valid[:, first, second] = coverage.pair_valid(
+        np.arange(len(instance.targets))[:, None], first[None, :], second[None, :])
+    valid |= valid.transpose(0, 2, 1)
+
+    def covering(size: int) -> list:
+        return [subset for subset in itertools.combinations(range(count), size)
+                if valid[:, subset][:, :, subset].any(axis=(1, 2)).all()]
+
+    assert covering(3) == []
+    only = covering(4)
+    assert len(only) == 1, only
+    result = solve(instance, algorithm='auto', time_limit_s=30.0)
+    assert sorted(result.candidate_indices.tolist()) == list(only[0])

@@ -35,7 +35,8 @@ and the message),
 3 when the service or the topic did not answer in time or its node went away before it
 answered (it stopped, crashed or restarted: a second after it exits, about 20 s after a
 SIGKILL, when DDS gives it up), 2 for a usage error (an invalid
-``--namespace``, ``--node-name``, ``--topic``, ``--ros-args`` or ``ROS_DOMAIN_ID`` too),
+``--namespace``, ``--node-name``, ``--topic``, ``--ros-args`` or ``ROS_DOMAIN_ID`` too, and
+an environment rcl cannot start in, such as a ``ROS_STATIC_PEERS`` host that does not resolve),
 130 when Ctrl-C stops a command before its answer (143 for SIGTERM, 129 for SIGHUP; ``echo``
 stops with 0).
 ``plan`` sends the same request as a ``plan_placement`` goal: its feedback (stage, elapsed
@@ -68,6 +69,7 @@ import os
 import signal
 import sys
 from typing import Any, Callable, Iterator, List, Optional, Sequence, Set, Tuple, Union
+import warnings
 
 import yaml
 
@@ -265,8 +267,13 @@ class _Operator:
                    signal_handler_options=None if ros_signal_handlers
                    else SignalHandlerOptions.NO)
         try:
-            self.node = rclpy.create_node('placement_operator', namespace=namespace or None,
-                                          context=self.context)
+            with warnings.catch_warnings():
+                # (a node rcl cannot create also warns that its rosout publisher cannot be
+                # finalized: noise next to the RCLError, which main reports)
+                warnings.simplefilter('ignore', RuntimeWarning)
+                self.node = rclpy.create_node('placement_operator',
+                                              namespace=namespace or None,
+                                              context=self.context)
         except BaseException:
             rclpy.try_shutdown(context=self.context)   # (a name rcl refuses, say)
             raise
@@ -869,7 +876,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         from rclpy.exceptions import NameValidationException
         from rclpy.impl.implementation_singleton import rclpy_implementation
         from rclpy.utilities import remove_ros_args
-        from .ros_arguments import arguments_problem, domain_problem
+        from .ros_arguments import arguments_problem, domain_problem, rcl_message
     except KeyboardInterrupt:
         _say('placement_operator: interrupted (Ctrl-C)')
         return EXIT_INTERRUPTED
@@ -923,11 +930,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         _say(f'placement_operator: {_validation_message(error)}')
         code = EXIT_USAGE
     except RuntimeError as error:
-        # A Ctrl-C whose KeyboardInterrupt was lost (see the shutdown module).
         from .shutdown import is_shutdown_error
-        if operator is None or not is_shutdown_error(error, operator.context):
+        if operator is None and isinstance(error, rclpy_implementation.RCLError):
+            # rcl could not start: a ROS_STATIC_PEERS host that does not resolve, say.
+            _say(f'placement_operator: ROS cannot start: {rcl_message(error).rstrip()}')
+            code = EXIT_USAGE
+        elif operator is not None and is_shutdown_error(error, operator.context):
+            # A Ctrl-C whose KeyboardInterrupt was lost (see the shutdown module).
+            code = _interrupted(args.command)
+        else:
             raise
-        code = _interrupted(args.command)
     finally:
         if operator is not None:
             operator.close()

@@ -162,3 +162,15 @@ def test_python_m_operator_takes_a_ctrl_c_while_it_imports_yaml():
          'status'], '_yaml', isolated_env())
     assert (result.returncode, result.stdout) == (130, ''), result.stderr
     assert result.stderr == 'placement_operator: interrupted (Ctrl-C)\n'
+
+
+def test_a_ros_that_cannot_start_is_one_line():
+    # rcl refuses to create the node when a ROS_STATIC_PEERS host does not resolve: that was
+    # rclpy's RuntimeWarning and an RCLError traceback, exit 1 (found reviewing the operator).
+    run = subprocess.run(
+        [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--timeout', '1', 'assign', '1',
+         '2'], env=isolated_env({'ROS_STATIC_PEERS': 'no-such-host.invalid'}), cwd=REPO_ROOT,
+        capture_output=True, text=True, timeout=60)
+    assert (run.returncode, run.stdout) == (2, '')
+    assert run.stderr == 'placement_operator: ROS cannot start: error creating node: Unable ' \
+        'to resolve peer no-such-host.invalid\n'

@@ -220,12 +220,8 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
     alpha = coverage.min_angle_rad
     by_vectors = coverage.window_only and not exact_test
     instance = coverage.instance
-    ray_x = instance.candidates[cols, 0] - instance.targets[rows, 0]
-    ray_y = instance.candidates[cols, 1] - instance.targets[rows, 1]
-    ray_length = np.hypot(ray_x, ray_y)
-    threshold = coverage.threshold
-    u_limit = threshold * (1.0 + LIMIT_TOLERANCE) if instance.model.angle_only and \
-        math.isfinite(threshold) and threshold > 0.0 else None
+    ray_x, ray_y, ray_length = _rays(instance, rows, cols)
+    u_limit = _angle_only_limit(coverage)
     max_pairs = MAX_TABLE_PAIRS if max_pairs is None else int(max_pairs)
     # The table's pieces are gathered from narrow copies of the (target, candidate) indices.
     narrow_rows = rows.astype(_index_type(num_targets))
@@ -245,16 +241,8 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
         block_offsets = np.cumsum(partners) - partners
         within = np.arange(len(left), dtype=np.int64) - np.repeat(block_offsets, partners)
         right = left + 1 + within
-        cross = np.abs(ray_x[left] * ray_y[right] - ray_y[left] * ray_x[right])
-        dot = ray_x[left] * ray_x[right] + ray_y[left] * ray_y[right]
-        product = ray_length[left] * ray_length[right]
-        keep = angle_window_mask(cross, dot, product, alpha)
-        if by_vectors and u_limit is not None:
-            # An angle-only model (range: U = |a||b| / |a x b|, the arithmetic of
-            # models.range_uncertainty) with U*: its window alone lets through pairs a hair
-            # above U*, which pair_is_valid and the checker refuse.
-            with np.errstate(divide='ignore', invalid='ignore'):
-                keep &= product / cross <= u_limit
+        keep = _ray_pairs_valid(ray_x, ray_y, ray_length, left, right, alpha,
+                                u_limit if by_vectors else None)
         if not by_vectors:
             keep[keep] = coverage.pair_valid(rows[left[keep]], cols[left[keep]],
                                              cols[right[keep]])
@@ -280,6 +268,104 @@ def build_pair_table(coverage: Coverage, exact_test: bool = False,
                      _starts(target, num_targets))
 
 
+def _rays(instance: Instance, rows: np.ndarray,
+          cols: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return (x, y, length) of the target→candidate rays of the entries (rows, cols) [m]."""
+    ray_x = instance.candidates[cols, 0] - instance.targets[rows, 0]
+    ray_y = instance.candidates[cols, 1] - instance.targets[rows, 1]
+    return ray_x, ray_y, np.hypot(ray_x, ray_y)
+
+
+def _angle_only_limit(coverage: Coverage) -> Optional[float]:
+    """Return U*·(1 + tolerance) of an angle-only model with a finite U* > 0, else None."""
+    threshold = coverage.threshold
+    return threshold * (1.0 + LIMIT_TOLERANCE) if coverage.instance.model.angle_only and \
+        math.isfinite(threshold) and threshold > 0.0 else None
+
+
+def _ray_pairs_valid(ray_x: np.ndarray, ray_y: np.ndarray, ray_length: np.ndarray,
+                     left: np.ndarray, right: np.ndarray, alpha: float,
+                     u_limit: Optional[float]) -> np.ndarray:
+    """
+    Return where the rays ``left`` and ``right`` (entry indices) make a valid pair by vectors.
+
+    The window of :func:`~sensor_placement_ros.core.models.angle_window_mask` and, with
+    ``u_limit``, U = |a||b| / |a × b| ≤ ``u_limit``.  The answer does not depend on the order
+    of the two rays (every operation is commutative or only changes a sign inside abs).
+
+    """
+    cross = np.abs(ray_x[left] * ray_y[right] - ray_y[left] * ray_x[right])
+    dot = ray_x[left] * ray_x[right] + ray_y[left] * ray_y[right]
+    product = ray_length[left] * ray_length[right]
+    keep = angle_window_mask(cross, dot, product, alpha)
+    if u_limit is not None:
+        # An angle-only model (range: U = |a||b| / |a x b|, the arithmetic of
+        # models.range_uncertainty) with U*: its window alone lets through pairs a hair
+        # above U*, which pair_is_valid and the checker refuse.
+        with np.errstate(divide='ignore', invalid='ignore'):
+            keep &= product / cross <= u_limit
+    return keep
+
+
+def _useful_candidates(coverage: Coverage, chunk_pairs: int = 2_000_000) -> np.ndarray:
+    """
+    Return the (T, C) mask of useful candidates: those in some valid pair of the target.
+
+    For window models (``coverage.window_only``) only, with the test of
+    :func:`build_pair_table` (the same arithmetic, so the same mask as its table gives),
+    without listing the pairs.  Each visible candidate is first tried with the two visible
+    candidates whose bearings from the target lie nearest to perpendicular to its own (the
+    pairs most likely valid, by sin∠ and by U = 1/sin∠); only those this does not settle are
+    tested against every other visible candidate of their target, in chunks of at most
+    ``chunk_pairs`` pairs (or one candidate).  The probes only choose which pairs to test, so
+    the mask is exact.
+
+    """
+    visible = coverage.visible
+    num_targets, num_candidates = visible.shape
+    rows, cols = np.nonzero(visible)
+    useful = np.zeros(visible.shape, dtype=bool)
+    if len(rows) == 0:
+        return useful
+    ray_x, ray_y, ray_length = _rays(coverage.instance, rows, cols)
+    alpha = coverage.min_angle_rad
+    u_limit = _angle_only_limit(coverage)
+    counts = np.bincount(rows, minlength=num_targets)
+    row_start = np.concatenate([[0], np.cumsum(counts)])
+    # The entries of each target sorted by bearing mod π, and the position of the bearing
+    # perpendicular to each entry's among them (a search on target·4 + bearing, monotone).
+    bearing = np.mod(np.arctan2(ray_y, ray_x), math.pi)
+    order = np.lexsort((bearing, rows))
+    key = rows[order] * 4.0 + bearing[order]
+    begin = row_start[rows[order]]
+    size = counts[rows[order]]
+    turned = np.mod(bearing[order] + 0.5 * math.pi, math.pi)
+    slot = np.searchsorted(key, rows[order] * 4.0 + turned) - begin
+    settled = np.zeros(len(rows), dtype=bool)
+    for step in (0, -1):
+        partner = order[begin + np.mod(slot + step, size)]
+        settled |= _ray_pairs_valid(ray_x, ray_y, ray_length, order, partner, alpha, u_limit)
+    found = np.zeros(len(rows), dtype=bool)
+    found[order] = settled
+    # The rest (a lone ray pairs with itself above: cross 0, never valid): every other ray.
+    rest = order[~settled & (size > 1)]
+    if rest.size:
+        per = counts[rows[rest]]
+        totals = np.cumsum(per)
+        start = 0
+        while start < rest.size:
+            done = totals[start - 1] if start else 0
+            stop = max(start + 1, int(np.searchsorted(totals, done + chunk_pairs, 'right')))
+            some = rest[start:stop]
+            left = np.repeat(some, per[start:stop])
+            right = _ranges(row_start, rows[some])
+            valid = _ray_pairs_valid(ray_x, ray_y, ray_length, left, right, alpha, u_limit)
+            found[left[valid]] = True
+            start = stop
+    useful[rows[found], cols[found]] = True
+    return useful
+
+
 def packing_lower_bound(table: PairTable) -> int:
     """
     Return 2·k for k targets whose useful-candidate sets are pairwise disjoint (at least 2).
@@ -289,15 +375,19 @@ def packing_lower_bound(table: PairTable) -> int:
     when no target is coverable.
 
     """
-    coverable = np.flatnonzero(table.coverable())
-    if len(coverable) == 0:
-        return 0
     useful = np.zeros(table.num_targets * table.num_candidates, dtype=bool)
     useful[_flat_index(table.target, table.first, table.num_candidates)] = True
     useful[_flat_index(table.target, table.second, table.num_candidates)] = True
-    useful = useful.reshape(table.num_targets, table.num_candidates)
+    return _packing_bound(useful.reshape(table.num_targets, table.num_candidates))
+
+
+def _packing_bound(useful: np.ndarray) -> int:
+    """Return :func:`packing_lower_bound` from the (T, C) mask of useful candidates."""
     sizes = useful.sum(axis=1)
-    used = np.zeros(table.num_candidates, dtype=bool)
+    coverable = np.flatnonzero(sizes > 0)    # (a target with one valid pair has two)
+    if len(coverable) == 0:
+        return 0
+    used = np.zeros(useful.shape[1], dtype=bool)
     packed = 0
     for target in coverable[np.argsort(sizes[coverable], kind='stable')]:
         if not (used & useful[target]).any():
@@ -874,8 +964,9 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
         raise InvalidRequestError(
             'two-stage set cover handles angle-window models (constrained without U*, range); '
             'use solve_greedy for models with a distance-dependent max_uncertainty')
-    table = build_pair_table(coverage)
-    _raise_if_infeasible(instance, table.coverable())
+    # Its checks need only the useful candidates of each target, not the list of pairs.
+    useful = _useful_candidates(coverage)
+    _raise_if_infeasible(instance, useful.any(axis=1))
     half_angle = 0.5 * coverage.min_angle_rad
     c1, s1 = _visibility_cover(coverage.visible)
     targets, candidates = instance.targets, instance.candidates
@@ -914,7 +1005,7 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     margin = np.where(guard[:, indices], np.minimum(angle, math.pi - angle), -1.0)
     s2 = indices[np.argmax(margin, axis=1)]
     achieved = _best_angle_margin(coverage, indices)
-    bound = packing_lower_bound(table)
+    bound = _packing_bound(useful)
     sensors = candidates[indices]
     check = check_placement(instance, sensors, headings_rad=instance.headings_of(indices))
     full = bool(check.valid)

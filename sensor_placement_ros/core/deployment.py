@@ -56,7 +56,9 @@ file in the same directory, fsyncs it, renames it over the target (``os.replace`
 the directory; then it writes the same content to ``<path>.bak`` the same way.  A reader
 therefore always sees either the old or the new complete file.  ``load_deployment`` falls back
 to ``<path>.bak`` when the main file is present but unreadable or corrupt; a missing main file
-means no deployment (the ``.bak`` copy is not used then, so deleting the file resets).
+means no deployment (the ``.bak`` copy is not used then, so deleting the file resets).  A
+file whose instance has more than MAX_VERTICES vertices is refused before its workspace is
+built, and ``file_bytes`` writes no such file.
 """
 
 from dataclasses import dataclass, field
@@ -79,7 +81,7 @@ from shapely.ops import nearest_points
 from .coverage import _widest_columns, evaluate_placement, gdop_left_out_bound
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
-                     TriangulationError, UnknownSensorError)
+                     TooLargeError, TriangulationError, UnknownSensorError)
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
 from .instance import (FULL_TURN_RAD, Instance, instance_to_dict, MIN_FIELD_OF_VIEW_RAD,
                        model_settings_problem, read_threshold)
@@ -96,8 +98,8 @@ from .workspace import open_plane_workspace, Workspace
 
 __all__ = ['DeployedSensor', 'Deployment', 'Localization', 'load_deployment', 'major_axis_m',
            'remove_stale_temporaries',
-           'FORMAT_NAME', 'FORMAT_VERSION', 'MAX_FILE_BYTES', 'MAX_SENSORS', 'MAX_STAMP_S',
-           'MAX_BEARINGS', 'LOCALIZE_MODES', 'DEFAULT_CONSISTENCY_P']
+           'FORMAT_NAME', 'FORMAT_VERSION', 'MAX_FILE_BYTES', 'MAX_SENSORS', 'MAX_VERTICES',
+           'MAX_STAMP_S', 'MAX_BEARINGS', 'LOCALIZE_MODES', 'DEFAULT_CONSISTENCY_P']
 
 FORMAT_NAME = 'sensor_placement_ros.deployment'
 FORMAT_VERSION = 1
@@ -105,6 +107,12 @@ FORMAT_VERSION = 1
 MAX_FILE_BYTES = 64 * 1024 * 1024
 #: A deployment with more sensors than this is refused (a placement never needs so many).
 MAX_SENSORS = 10_000
+#: A deployment file whose instance's boundary and obstacles have more vertices than this in
+#: all is refused before any polygon is built, and :meth:`Deployment.file_bytes` writes none:
+#: 50 times the node's default ``max_vertices`` (2,000).  The workspace of 33,000 triangle
+#: obstacles (100,000 vertices) takes about 11 s to build at start-up (650,000 triangles,
+#: which fit in MAX_FILE_BYTES, had taken 150 s).
+MAX_VERTICES = 100_000
 #: A deployment's stamp is at least 0 and below this [s since the epoch]: a builtin_interfaces
 #: Time's ``sec`` is an int32.
 MAX_STAMP_S = 2.0 ** 31
@@ -166,6 +174,21 @@ def _canonical(payload: Mapping[str, Any]) -> bytes:
 
 def _finite_or_zero(value: float) -> float:
     return float(value) if math.isfinite(value) else 0.0
+
+
+def _vertex_count(instance: Mapping[str, Any]) -> int:
+    """
+    Return how many vertices an instance's boundary and obstacles list in all (no shapely).
+
+    A value that is no list counts 0: :meth:`Workspace.from_coordinates` refuses it.
+    """
+    def length(value: Any) -> int:
+        return len(value) if isinstance(value, (list, tuple)) else 0
+
+    obstacles = instance.get('obstacles')
+    return length(instance.get('boundary')) + (
+        sum(length(obstacle) for obstacle in obstacles)
+        if isinstance(obstacles, (list, tuple)) else 0)
 
 
 def _model_settings(data: Mapping[str, Any],
@@ -482,21 +505,28 @@ class Deployment:
 
         Every field must have the type :meth:`to_dict` writes (numbers, no booleans or
         strings for them; ``open_plane`` a boolean; counts integers >= 0); the message names
-        the field that does not.
+        the field that does not.  An instance whose boundary and obstacles have more than
+        MAX_VERTICES vertices is a TooLargeError, raised before its workspace is built.
 
         """
         if not isinstance(data, Mapping):
             raise InvalidRequestError(f'malformed deployment data: expected a mapping, got '
                                       f'{shown(data)}')
         try:
+            instance = data['instance']
+            if not isinstance(instance, Mapping):
+                raise InvalidRequestError(f'instance must be a mapping, got {shown(instance)}')
+            vertices = _vertex_count(instance)
+            if vertices > MAX_VERTICES:
+                # Counted before any polygon is built: no file of the package has so many.
+                raise TooLargeError(
+                    f'the instance boundary and obstacles have {vertices} vertices, more than '
+                    f'the limit of {MAX_VERTICES} of a deployment (deployment.MAX_VERTICES)')
             rows = data['sensors']
             if not isinstance(rows, list) or not all(isinstance(s, Mapping) for s in rows):
                 raise InvalidRequestError(f'sensors must be a list of {{id, x, y, ...}} '
                                           f'mappings, got {shown(rows)}')
             sensors = tuple(_sensor_from_dict(row) for row in rows)
-            instance = data['instance']
-            if not isinstance(instance, Mapping):
-                raise InvalidRequestError(f'instance must be a mapping, got {shown(instance)}')
             max_u = data.get('max_uncertainty')
             max_u = math.inf if max_u is None else _number(max_u, 'max_uncertainty')
             if math.isnan(max_u) or max_u < 0.0:
@@ -529,9 +559,18 @@ class Deployment:
         """
         Return the content of the deployment file (the module docstring's format).
 
-        Raises DeploymentFileError when the deployment cannot be serialised.
+        Raises DeploymentFileError when the deployment cannot be serialised, or when
+        :func:`load_deployment` would refuse the file: an instance of more than MAX_VERTICES
+        vertices (a node whose ``max_vertices`` is above it can compute such a network but
+        not deploy it to a file).
 
         """
+        vertices = _vertex_count(self.instance_data)
+        if vertices > MAX_VERTICES:
+            raise DeploymentFileError(
+                f'the deployment is not written: its boundary and obstacles have {vertices} '
+                f'vertices, more than the limit of {MAX_VERTICES} of a deployment file '
+                f'(deployment.MAX_VERTICES), which would not load again')
         payload = self.to_dict()
         try:
             body = _canonical(payload)

@@ -91,7 +91,7 @@ from .core.instance import Instance, load_instance, read_document
 from .core.naming import frame_id_problem, sensor_id
 from .core.placement import ALGORITHMS, PlacementResult, solve
 from .core.values import real_number, shown
-from .usage import EXIT_USAGE, OneLineParser
+from .usage import EXIT_USAGE, OneLineParser, say as _say
 
 __all__ = ['main', 'build_parser', 'result_to_dict', 'check_to_dict', 'read_placement',
            'uncertainty_unit_text', 'exit_code', 'EXIT_OK', 'EXIT_INTERNAL',
@@ -631,14 +631,6 @@ def _flush_stdout() -> None:
     """Flush ``sys.stdout`` before descriptor 1 changes (a full disk shows in :func:`_print`)."""
     try:
         write_to_stream(sys.stdout, '')
-    except OSError:
-        pass
-
-
-def _say(line: str) -> None:
-    """Print one line on stderr; a stderr that cannot be written loses the line, not the run."""
-    try:
-        write_to_stream(sys.stderr, line + '\n')
     except OSError:
         pass
 

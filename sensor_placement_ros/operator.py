@@ -31,7 +31,7 @@
 after it, they win).  Responses and messages are printed as YAML the way ``ros2 topic echo``
 prints them (field names in order, nested, ``---`` after each message).  The exit code is 0
 on success, 1 when the service answered with a failure (one line on stderr: the RESULT_* name
-and the message),
+and the message) or stdout cannot be written (a full disk),
 3 when the service or the topic did not answer in time or its node went away before it
 answered (it stopped, crashed or restarted: a second after it exits, about 20 s after a
 SIGKILL, when DDS gives it up), 2 for a usage error (an invalid
@@ -74,7 +74,7 @@ import warnings
 import yaml
 
 from .core.files import reader_gone, write_to_stream
-from .usage import EXIT_USAGE, OneLineParser
+from .usage import EXIT_USAGE, OneLineParser, say as _say
 
 __all__ = ['main', 'build_parser']
 
@@ -384,25 +384,29 @@ def _publisher_types(node: Any, topic: str) -> Set[str]:
 ASSUMED_TIME_LIMIT_S = 30.0
 
 
-def _emit(stream_name: str, text: str) -> bool:
+class _Unwritable(Exception):
+    """Stdout cannot be written (a full disk): one line on stderr, exit 1."""
+
+
+def _emit(text: str) -> bool:
     """
-    Write ``text`` to ``sys.stdout`` or ``sys.stderr`` (``stream_name``) and flush it.
+    Write ``text`` to stdout and flush it.
 
     Return False when its reader is gone (a closed pipe: ``| head`` has read enough, or a
     ``| tee`` ended by the same Ctrl-C): the stream then goes to /dev/null, so that the
-    command carries on (plan still cancels its goal) and nothing fails at exit.
+    command carries on (plan still cancels its goal) and nothing fails at exit.  Any other
+    failure to write (a full disk) is an :class:`_Unwritable`.  Lines on stderr go through
+    :func:`usage.say <sensor_placement_ros.usage.say>`, which the same failure only silences.
     """
-    return write_to_stream(getattr(sys, stream_name), text)
-
-
-def _say(line: str) -> None:
-    """Print one line on stderr (see :func:`_emit`)."""
-    _emit('stderr', line + '\n')
+    try:
+        return write_to_stream(sys.stdout, text)
+    except OSError as error:
+        raise _Unwritable(f'cannot write to stdout: {error.strerror or error}') from None
 
 
 def _print_response(response: Any) -> None:
     from sensor_placement_ros.conversions import message_to_yaml
-    _emit('stdout', message_to_yaml(response) + '---\n')
+    _emit(message_to_yaml(response) + '---\n')
 
 
 def _report(service_type: Any, what: str, response: Any) -> int:
@@ -684,7 +688,7 @@ def _echo(operator: _Operator, args: argparse.Namespace, timeout_s: Optional[flo
 
     def on_message(message: Any) -> None:
         received.append(message)
-        if not _emit('stdout', message_to_yaml(message) + '---\n'):
+        if not _emit(message_to_yaml(message) + '---\n'):
             dropped.append(True)
 
     subscription = operator.node.create_subscription(message_type, args.topic, on_message, qos)
@@ -746,8 +750,8 @@ def _status(operator: _Operator, args: argparse.Namespace, timeout_s: float) -> 
         document = {'name': status.name, 'level': level, 'message': status.message,
                     'hardware_id': status.hardware_id,
                     'values': {pair.key: pair.value for pair in status.values}}
-        _emit('stdout', yaml.safe_dump(document, sort_keys=False, allow_unicode=True,
-                                       width=100) + '---\n')
+        _emit(yaml.safe_dump(document, sort_keys=False, allow_unicode=True, width=100) +
+              '---\n')
         if level != 'OK':
             _say(f'status: {status.name}: {level}: {status.message}')
             code = EXIT_FAILED
@@ -922,6 +926,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except _Timeout as error:
         _say(f'placement_operator: {error}')
         code = EXIT_TIMEOUT
+    except _Unwritable as error:
+        _say(f'placement_operator: {error}')
+        code = EXIT_FAILED
     except KeyboardInterrupt as interrupt:
         code = _interrupted(args.command, interrupt)
     except NameValidationException as error:

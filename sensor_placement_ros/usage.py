@@ -13,15 +13,18 @@
 # limitations under the License.
 
 """
-Usage errors of the package's commands: one line on stderr and exit code 2.
+The one-line errors of the package's commands: usage errors (exit code 2), and :func:`say`.
 
 ``sensor-placement``, ``placement_operator`` and the demo parse their options with
 :class:`OneLineParser`; argparse's own ``error`` prints the whole usage text before its line.
 """
 
 import argparse
+import sys
 
-__all__ = ['EXIT_USAGE', 'OneLineParser']
+from .core.files import write_to_stream
+
+__all__ = ['EXIT_USAGE', 'OneLineParser', 'say']
 
 #: The exit code of a usage error (argparse's, and every command's of this package).
 EXIT_USAGE = 2
@@ -33,3 +36,16 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str) -> None:
         """Print '<prog>: error: <message> (see --help)' and exit with EXIT_USAGE."""
         self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
+
+
+def say(line: str) -> None:
+    """
+    Print one line on stderr.
+
+    A stderr whose reader is gone, or that cannot be written (a full disk), loses the line,
+    not the command's exit code.
+    """
+    try:
+        write_to_stream(sys.stderr, line + '\n')
+    except OSError:
+        pass

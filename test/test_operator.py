@@ -606,6 +606,19 @@ def test_echo_stops_with_0_when_its_reader_is_gone(computed):
     assert (run.returncode, run.stderr) == (0, '')
 
 
+@pytest.mark.parametrize('args', [['echo', '--once'], ['assign', '1.0', '1.0'], ['status']])
+def test_a_full_disk_on_stdout_is_one_line_and_exit_1(computed, args):
+    # > /dev/full: write_to_stream raises ENOSPC, which ended the command in an OSError
+    # traceback (exit 1 for a failure it did not name; echo's from inside rclpy's spin).
+    with open('/dev/full', 'w') as full:
+        run = subprocess.run(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', NAMESPACE, *args],
+            env=isolated_env(), cwd=REPO_ROOT, stdout=full, stderr=subprocess.PIPE, text=True,
+            timeout=60.0)
+    assert run.returncode == 1
+    assert run.stderr == 'placement_operator: cannot write to stdout: No space left on device\n'
+
+
 def test_compute_gives_up_when_the_node_goes_away_mid_call(tmp_path):
     # The operator had waited out its whole answer timeout (3 x 20 s + 60 s here) for a node
     # that had exited, and then said only that no answer came.

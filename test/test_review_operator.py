@@ -174,3 +174,14 @@ def test_a_ros_that_cannot_start_is_one_line():
     assert (run.returncode, run.stdout) == (2, '')
     assert run.stderr == 'placement_operator: ROS cannot start: error creating node: Unable ' \
         'to resolve peer no-such-host.invalid\n'
+
+
+def test_a_stderr_that_cannot_be_written_keeps_the_exit_code():
+    # 2> /dev/full: the timeout's line raised ENOSPC, and the traceback (lost on the same
+    # stderr) made the exit code 1, a service failure, where the node was not there (3).
+    with open('/dev/full', 'w') as full:
+        run = subprocess.run(
+            [ROS_PYTHON, '-m', 'sensor_placement_ros.operator', '--namespace', 'nowhere',
+             '--timeout', '0.5', 'assign', '1', '2'], env=isolated_env(), cwd=REPO_ROOT,
+            stdout=subprocess.PIPE, stderr=full, text=True, timeout=60)
+    assert (run.returncode, run.stdout) == (3, '')

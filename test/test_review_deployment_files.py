@@ -89,3 +89,26 @@ def test_a_deployment_over_max_vertices_is_not_written(tmp_path):
                                                   r'of 100000'):
         large.save(tmp_path / 'deployment.json')
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize('key, given, twice', [
+    ('format', '"format": "sensor_placement_ros.deployment"',
+     '"format": "other", "format": "sensor_placement_ros.deployment"'),
+    ('sha256', '"sha256": "', '"sha256": "0", "sha256": "'),
+    ('model', '"model": "gdop"', '"model": "range", "model": "gdop"'),     # the deployment's
+    ('x', '"x": 1.0, "y": 1.0', '"x": 5.0, "x": 1.0, "y": 1.0'),           # cam_00's
+    ('max_uncertainty', '"max_uncertainty": 200.0',                          # the instance's
+     '"max_uncertainty": 0.0, "max_uncertainty": 200.0'),
+])
+def test_a_key_given_twice_at_any_depth_is_refused(tmp_path, key, given, twice):
+    # json keeps the last value and the checksum covers what was parsed: an edited copy, the
+    # first value of a key what a reader of the file sees, had loaded and been served.
+    path = tmp_path / 'deployment.json'
+    write_with_checksum(path, make_deployment().to_dict())
+    text = path.read_text()
+    assert given in text
+    path.write_text(text.replace(given, twice, 1))
+    with pytest.raises(DeploymentFileError,
+                       match=f"deployment.json is no deployment file the package wrote: the "
+                             f"key '{key}' appears twice in one object"):
+        load_deployment(path)

@@ -51,10 +51,11 @@ File format (:meth:`Deployment.save`, :func:`load_deployment`)
 --------------------------------------------------------------
 JSON: ``{"format": "sensor_placement_ros.deployment", "version": 1, "sha256": ...,
 "deployment": {...}}``, the checksum taken over the canonical JSON of ``deployment`` (sorted
-keys, no spaces), so a truncated or edited file is detected.  ``save`` writes a temporary
-file in the same directory, fsyncs it, renames it over the target (``os.replace``) and fsyncs
-the directory; then it writes the same content to ``<path>.bak`` the same way.  A reader
-therefore always sees either the old or the new complete file.  ``load_deployment`` falls back
+keys, no spaces), so a truncated or edited file is detected (and a key given twice in one
+object, which the checksum of the parsed values would not show, is refused).  ``save``
+writes a temporary file in the same directory, fsyncs it, renames it over the target
+(``os.replace``) and fsyncs the directory; then it writes the same content to ``<path>.bak``
+the same way.  A reader therefore always sees either the old or the new complete file.  ``load_deployment`` falls back
 to ``<path>.bak`` when the main file is present but unreadable or corrupt; a missing main file
 means no deployment (the ``.bak`` copy is not used then, so deleting the file resets).  A
 file whose instance has more than MAX_VERTICES vertices is refused before its workspace is
@@ -83,8 +84,8 @@ from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequ
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      TooLargeError, TriangulationError, UnknownSensorError)
 from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
-from .instance import (FULL_TURN_RAD, Instance, instance_to_dict, MIN_FIELD_OF_VIEW_RAD,
-                       model_settings_problem, read_threshold)
+from .instance import (_unique_pairs, FULL_TURN_RAD, Instance, instance_to_dict,
+                       MIN_FIELD_OF_VIEW_RAD, model_settings_problem, read_threshold)
 from .models import (effective_min_angle, gdop_uncertainty, get_model, LIMIT_TOLERANCE,
                      pair_is_valid, range_uncertainty, UncertaintyModel)
 from .naming import frame_id_problem, sensor_id_problem, sensor_ids
@@ -1485,7 +1486,12 @@ def _read_one(path: Path) -> Deployment:
     """Read and verify one deployment file; DeploymentFileError names the problem."""
     data = _read_regular_file(path)
     try:
-        document = json.loads(data.decode('utf-8'))
+        # A key given twice is refused, as in an instance file: json keeps the last value, and
+        # the checksum covers what was parsed, so an edited copy would pass it.
+        document = json.loads(data.decode('utf-8'), object_pairs_hook=_unique_pairs)
+    except InvalidRequestError as error:
+        raise DeploymentFileError(f'{path} is no deployment file the package wrote: {error}') \
+            from None
     except (UnicodeDecodeError, ValueError) as error:
         raise DeploymentFileError(
             f'{path} is not valid JSON (truncated or corrupt?): {error}') from None

@@ -214,8 +214,9 @@ def _add_common_arguments(parser: argparse.ArgumentParser, defaults: dict) -> No
                              'statuses')
     parser.add_argument('--timeout', type=_seconds, default=default('timeout'),
                         help='seconds to wait for the service or the first message '
-                             '(default: 10; compute also waits for its time limit; echo: '
-                             '0 waits for ever, and only the first message is awaited)')
+                             '(default: 10, echo without --once: for ever; compute also '
+                             'waits for its time limit; echo: 0 waits for ever, and only '
+                             'the first message is awaited)')
 
 
 def _seconds(text: str) -> float:

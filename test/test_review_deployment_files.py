@@ -109,6 +109,6 @@ def test_a_key_given_twice_at_any_depth_is_refused(tmp_path, key, given, twice):
     assert given in text
     path.write_text(text.replace(given, twice, 1))
     with pytest.raises(DeploymentFileError,
-                       match=f"deployment.json is no deployment file the package wrote: the "
+                       match=f'deployment.json is no deployment file the package wrote: the '
                              f"key '{key}' appears twice in one object"):
         load_deployment(path)

@@ -55,11 +55,11 @@ keys, no spaces), so a truncated or edited file is detected (and a key given twi
 object, which the checksum of the parsed values would not show, is refused).  ``save``
 writes a temporary file in the same directory, fsyncs it, renames it over the target
 (``os.replace``) and fsyncs the directory; then it writes the same content to ``<path>.bak``
-the same way.  A reader therefore always sees either the old or the new complete file.  ``load_deployment`` falls back
-to ``<path>.bak`` when the main file is present but unreadable or corrupt; a missing main file
-means no deployment (the ``.bak`` copy is not used then, so deleting the file resets).  A
-file whose instance has more than MAX_VERTICES vertices is refused before its workspace is
-built, and ``file_bytes`` writes no such file.
+the same way.  A reader therefore always sees either the old or the new complete file.
+``load_deployment`` falls back to ``<path>.bak`` when the main file is present but unreadable
+or corrupt; a missing main file means no deployment (the ``.bak`` copy is not used then, so
+deleting the file resets).  A file whose instance has more than MAX_VERTICES vertices is
+refused before its workspace is built, and ``file_bytes`` writes no such file.
 """
 
 from dataclasses import dataclass, field

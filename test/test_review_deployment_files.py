@@ -20,6 +20,7 @@ files are written with a valid checksum, so each one is refused (or loaded) for 
 """
 
 import pytest
+from sensor_placement_ros.core import deployment as module
 from sensor_placement_ros.core.deployment import Deployment, load_deployment, MAX_VERTICES
 from sensor_placement_ros.core.errors import DeploymentFileError
 from sensor_placement_ros.core.workspace import Workspace
@@ -112,3 +113,19 @@ def test_a_key_given_twice_at_any_depth_is_refused(tmp_path, key, given, twice):
                        match=f'deployment.json is no deployment file the package wrote: the '
                              f"key '{key}' appears twice in one object"):
         load_deployment(path)
+
+
+def test_a_deployment_whose_file_would_exceed_max_file_bytes_is_not_written(tmp_path,
+                                                                            monkeypatch):
+    # The instance's explicit targets are written too: with a raised max_targets a node
+    # could compute a network whose file (2 million targets, 120 MB) it then could not load.
+    deployment = make_deployment()
+    size = len(deployment.file_bytes())
+    monkeypatch.setattr(module, 'MAX_FILE_BYTES', size)
+    deployment.save(tmp_path / 'deployment.json')
+    assert load_deployment(tmp_path / 'deployment.json', fallback=False) == deployment
+    monkeypatch.setattr(module, 'MAX_FILE_BYTES', size - 1)
+    with pytest.raises(DeploymentFileError, match=f'not written: its file would be {size} '
+                                                  f'bytes, more than the limit of {size - 1}'):
+        deployment.save(tmp_path / 'other.json')
+    assert not (tmp_path / 'other.json').exists()

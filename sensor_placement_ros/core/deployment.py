@@ -58,8 +58,9 @@ writes a temporary file in the same directory, fsyncs it, renames it over the ta
 the same way.  A reader therefore always sees either the old or the new complete file.
 ``load_deployment`` falls back to ``<path>.bak`` when the main file is present but unreadable
 or corrupt; a missing main file means no deployment (the ``.bak`` copy is not used then, so
-deleting the file resets).  A file whose instance has more than MAX_VERTICES vertices is
-refused before its workspace is built, and ``file_bytes`` writes no such file.
+deleting the file resets).  A file of more than MAX_FILE_BYTES is refused before it is read,
+one whose instance has more than MAX_VERTICES vertices before its workspace is built, and
+``file_bytes`` writes neither.
 """
 
 from dataclasses import dataclass, field
@@ -562,8 +563,8 @@ class Deployment:
 
         Raises DeploymentFileError when the deployment cannot be serialised, or when
         :func:`load_deployment` would refuse the file: an instance of more than MAX_VERTICES
-        vertices (a node whose ``max_vertices`` is above it can compute such a network but
-        not deploy it to a file).
+        vertices, or a file of more than MAX_FILE_BYTES (a node whose ``max_vertices`` or
+        ``max_targets`` is raised can compute such a network, but not deploy it to a file).
 
         """
         vertices = _vertex_count(self.instance_data)
@@ -579,8 +580,15 @@ class Deployment:
             raise DeploymentFileError(f'deployment cannot be serialised: {error}') from None
         document = {'format': FORMAT_NAME, 'version': FORMAT_VERSION,
                     'sha256': hashlib.sha256(body).hexdigest(), 'deployment': payload}
-        text = json.dumps(document, indent=1, sort_keys=True, allow_nan=False) + '\n'
-        return text.encode('utf-8')
+        data = (json.dumps(document, indent=1, sort_keys=True, allow_nan=False) + '\n').encode(
+            'utf-8')
+        if len(data) > MAX_FILE_BYTES:
+            # Explicit targets or candidates are written too: 2 million of them are more.
+            raise DeploymentFileError(
+                f'the deployment is not written: its file would be {len(data)} bytes, more '
+                f'than the limit of {MAX_FILE_BYTES} of a deployment file '
+                f'(deployment.MAX_FILE_BYTES), which would not load again')
+        return data
 
     def save(self, path: str | os.PathLike, data: Optional[bytes] = None,
              before_commit: Optional[Callable[[], None]] = None) -> Optional[str]:

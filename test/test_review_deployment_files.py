@@ -129,3 +129,25 @@ def test_a_deployment_whose_file_would_exceed_max_file_bytes_is_not_written(tmp_
                                                   f'bytes, more than the limit of {size - 1}'):
         deployment.save(tmp_path / 'other.json')
     assert not (tmp_path / 'other.json').exists()
+
+
+def test_a_file_of_more_than_max_sensors_is_refused_before_its_rows_are_read(tmp_path,
+                                                                             monkeypatch):
+    # Each row had been read and checked first: a file of a million rows (51 MB) took 18 s
+    # to be refused for its count.
+    payload = make_deployment().to_dict()
+    payload['sensors'] = [dict(payload['sensors'][0], id=f'c{k}')
+                          for k in range(module.MAX_SENSORS + 1)]
+    path = tmp_path / 'deployment.json'
+    write_with_checksum(path, payload)
+    rows_read = []
+    original = module._sensor_from_dict
+    monkeypatch.setattr(module, '_sensor_from_dict',
+                        lambda row: rows_read.append(row) or original(row))
+    with pytest.raises(DeploymentFileError, match='10001 sensors exceed the limit of 10000'):
+        load_deployment(path)
+    assert rows_read == []
+    payload['sensors'] = payload['sensors'][:module.MAX_SENSORS]
+    write_with_checksum(path, payload)
+    assert load_deployment(path).num_sensors == module.MAX_SENSORS
+    assert len(rows_read) == module.MAX_SENSORS

@@ -178,6 +178,12 @@ def _finite_or_zero(value: float) -> float:
     return float(value) if math.isfinite(value) else 0.0
 
 
+def _check_num_sensors(count: int) -> None:
+    """Raise InvalidRequestError when ``count`` sensors exceed MAX_SENSORS."""
+    if count > MAX_SENSORS:
+        raise InvalidRequestError(f'{count} sensors exceed the limit of {MAX_SENSORS}')
+
+
 def _vertex_count(instance: Mapping[str, Any]) -> int:
     """
     Return how many vertices an instance's boundary and obstacles list in all (no shapely).
@@ -272,9 +278,7 @@ class Deployment:
         if len(self.sensors) < 2:
             raise InvalidRequestError(
                 f'a deployment needs at least 2 sensors, got {len(self.sensors)}')
-        if len(self.sensors) > MAX_SENSORS:
-            raise InvalidRequestError(
-                f'{len(self.sensors)} sensors exceed the limit of {MAX_SENSORS}')
+        _check_num_sensors(len(self.sensors))
         self.ids = [sensor.sensor_id for sensor in self.sensors]
         for name in self.ids:
             # Also for a file written before these rules (or edited): get_assignment would
@@ -525,6 +529,8 @@ class Deployment:
                     f'the instance boundary and obstacles have {vertices} vertices, more than '
                     f'the limit of {MAX_VERTICES} of a deployment (deployment.MAX_VERTICES)')
             rows = data['sensors']
+            if isinstance(rows, list):
+                _check_num_sensors(len(rows))     # before a million rows are read (18 s)
             if not isinstance(rows, list) or not all(isinstance(s, Mapping) for s in rows):
                 raise InvalidRequestError(f'sensors must be a list of {{id, x, y, ...}} '
                                           f'mappings, got {shown(rows)}')

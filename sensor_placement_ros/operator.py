@@ -219,15 +219,22 @@ def _add_common_arguments(parser: argparse.ArgumentParser, defaults: dict) -> No
                              'the first message is awaited)')
 
 
-def _seconds(text: str) -> float:
-    """Return ``--timeout``'s value: a number of seconds >= 0 (inf: no limit), not NaN."""
+def _seconds(text: str, finite: bool = False) -> float:
+    """Return ``--timeout``'s value: seconds >= 0, not NaN (inf: no limit, unless ``finite``)."""
     try:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not value >= 0.0:
-        raise argparse.ArgumentTypeError(f'must be a number of seconds >= 0, got {text!r}')
+    if not value >= 0.0 or (finite and math.isinf(value)):
+        raise argparse.ArgumentTypeError(
+            f'must be a {"finite " if finite else ""}number of seconds >= 0'
+            f'{" (0: the node parameter)" if finite else ""}, got {text!r}')
     return value
+
+
+def _time_limit(text: str) -> float:
+    """Return ``--time-limit``'s value: a finite number of seconds >= 0 (0: the node's)."""
+    return _seconds(text, finite=True)
 
 
 def _add_placement_arguments(parser: argparse.ArgumentParser) -> None:
@@ -235,7 +242,7 @@ def _add_placement_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('instance_file', help='instance file, YAML or JSON (see the README)')
     parser.add_argument('--algorithm', default='',
                         help='auto, exact, greedy or constant_factor (default: node parameter)')
-    parser.add_argument('--time-limit', type=float, default=0.0,
+    parser.add_argument('--time-limit', type=_time_limit, default=0.0,
                         help='solver time limit [s] (default: the node parameter)')
     parser.add_argument('--no-deploy', action='store_true',
                         help='only report the placement; keep the deployed network')

@@ -185,3 +185,20 @@ def test_a_stderr_that_cannot_be_written_keeps_the_exit_code():
              '--timeout', '0.5', 'assign', '1', '2'], env=isolated_env(), cwd=REPO_ROOT,
             stdout=subprocess.PIPE, stderr=full, text=True, timeout=60)
     assert (run.returncode, run.stdout) == (3, '')
+
+
+@pytest.mark.parametrize('command', ['compute', 'plan'])
+@pytest.mark.parametrize('value', ['nan', '-1', 'inf', 'abc'])
+def test_an_invalid_time_limit_is_a_usage_error(command, value, capsys):
+    # nan, -1 and inf went to the node, which refused them (exit 1) after the wait for the
+    # service (--timeout, exit 3 without a node; found reviewing the operator); abc was
+    # argparse's 'invalid float value'.  Now they are usage errors before ROS starts.
+    from sensor_placement_ros import operator as operator_module
+    instance = os.path.join(REPO_ROOT, 'config', 'default_workspace.yaml')
+    with pytest.raises(SystemExit) as stop:
+        operator_module.main(['--namespace', 'nowhere', '--timeout', '30', command, instance,
+                              '--time-limit', value])
+    assert stop.value.code == 2
+    assert capsys.readouterr().err == f'placement_operator {command}: error: argument ' \
+        '--time-limit: must be a finite number of seconds >= 0 (0: the node parameter), got ' \
+        f'{value!r} (see --help)\n'

@@ -21,6 +21,7 @@ and a brute-force search do.
 """
 
 import math
+import time
 
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
@@ -30,6 +31,8 @@ import pytest
 from sensor_placement_ros.core.coverage import build_coverage
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.placement import greedy
+from sensor_placement_ros.core.placement.constant_factor import (
+    _bounds, _CELL_MARGIN, _grid_keys, _nearest_center, _removal_limit, place_sensors)
 from sensor_placement_ros.core.placement.greedy import (
     build_pair_table, packing_lower_bound, two_stage_set_cover)
 
@@ -112,3 +115,47 @@ def test_two_stage_does_not_build_the_pair_table(monkeypatch):
     np.testing.assert_array_equal(result.candidate_indices, expected.candidate_indices)
     assert result.lower_bound == expected.lower_bound
     assert result.message == expected.message
+
+
+def nearest_by_brute_force(points, centers, limit):
+    """Return the nearest center of each point: least d², then first in cell order, index."""
+    low, high = _bounds(np.vstack([points, centers]))
+    keys, _ = _grid_keys(centers, low, high, math.sqrt(limit) * (1.0 + _CELL_MARGIN))
+    dx = points[:, None, 0] - centers[None, :, 0]
+    dy = points[:, None, 1] - centers[None, :, 1]
+    squared = dx * dx + dy * dy
+    lowest = squared.min(axis=1, keepdims=True)
+    cost = np.where(squared == lowest, keys[None, :] * len(centers) + np.arange(len(centers)),
+                    np.iinfo(np.int64).max)
+    return np.argmin(cost, axis=1), np.sqrt(lowest[:, 0])
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(1, 150), st.integers(1, 60), st.sampled_from([0.05, 0.5, 3.0, 20.0]),
+       st.integers(0, 2 ** 32 - 1), st.sampled_from([1, 7, 1_000_000]), st.booleans())
+def test_nearest_center_on_finer_grids_agrees_with_brute_force(num_points, num_centers, radius,
+                                                               seed, chunk, lattice):
+    """Centers packed far closer than 2R (finer grids), duplicates and exact ties too."""
+    rng = np.random.default_rng(seed)
+    centers = rng.uniform(0.0, 4.0, (num_centers, 2))
+    points = np.vstack([centers, rng.uniform(0.0, 4.0, (num_points, 2))])
+    if lattice:
+        centers, points = np.round(centers * 2.0) / 2.0, np.round(points * 2.0) / 2.0
+    centers = np.vstack([centers, centers[: num_centers // 3]])
+    limit = _removal_limit(radius)
+    points = points[nearest_by_brute_force(points, centers, limit)[1] ** 2 < limit]
+    # (The grid, hence the order of ties, depends on the bounding box of the points passed.)
+    index, distance = nearest_by_brute_force(points, centers, limit)
+    found, found_distance = _nearest_center(points, centers, limit, chunk)
+    np.testing.assert_array_equal(found, index)
+    np.testing.assert_array_equal(found_distance, distance)
+
+
+def test_place_sensors_with_packed_centers_is_fast():
+    # 16,000 targets, each its own center, all in one 2R cell: every target had been compared
+    # with every center (3-4.5 s); the finer grids take some 25 ms.
+    points = np.random.default_rng(0).uniform(0.0, 10.0, (16000, 2))
+    started = time.perf_counter()
+    sensors, radii = place_sensors(points, points, 10.0)
+    assert time.perf_counter() - started < 1.5
+    np.testing.assert_array_equal(radii, np.full(len(points), 10.0))

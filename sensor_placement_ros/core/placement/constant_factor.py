@@ -569,22 +569,94 @@ def _nearest_center(points: np.ndarray, centers: np.ndarray, limit: float,
     """
     Return (index, distance [m]) of the nearest center with d² < ``limit`` to each point.
 
-    Uses a grid of cells a little wider than √limit (as :func:`_select_centers`, the margin
-    absorbs the rounding of the binning), the centers sorted by cell: the three cells of each
-    row of a point's 3 × 3 neighbourhood are one contiguous run of them, and the point is
-    compared with those runs only, in chunks of points of at most ``chunk_pairs``
-    comparisons (or one point), so that centers packed closer than 2R (any centers are
-    allowed) cost time, not memory.  Ties go to the center first in cell order.  Raises
-    InvalidRequestError when some point has no center that close.
+    Uses grids of square cells a little wider than s (as :func:`_select_centers`, the margin
+    absorbs the rounding of the binning), so that every center within s of a point lies in
+    the 3 × 3 cells around it, for s = √limit·2⁻ʲ, j = J, ..., 0.  J = 0 (one grid) unless
+    the centers share the cells of the last grid with more than 3 others on average (any
+    centers are allowed; select_centers' never do), J then putting about one center in a
+    cell of the finest grid.  Each point is compared with the centers around it on the
+    finest grid first; a point whose nearest one there is closer than s (less a 10⁻⁹
+    relative slack for the rounding of d²) is settled, since every farther center lies
+    outside those cells, and the others go on to the next grid, the last one (s = √limit)
+    deciding the rest.  On each grid the centers are sorted by cell, so the three cells of
+    each row of a neighbourhood are one contiguous run, and the comparisons go in chunks of
+    at most ``chunk_pairs`` (or one point).  Ties go to the center first in the cell order
+    of the last grid (then in input order).  Raises InvalidRequestError when some point has
+    no center that close.
 
     """
     reach = math.sqrt(limit)
-    cell = reach * (1.0 + _CELL_MARGIN)
     low, high = _bounds(np.vstack([points, centers]))
-    keys, row = _grid_keys(points, low, high, cell)
-    center_keys, _ = _grid_keys(centers, low, high, cell)
+    # The last grid first: its refusal of a too large workspace, and its order for ties.
+    last = reach * (1.0 + _CELL_MARGIN)
+    center_keys, _ = _grid_keys(centers, low, high, last)
     order = np.argsort(center_keys, kind='stable')
-    sorted_keys = center_keys[order]
+    rank = np.empty(len(centers), dtype=np.int64)
+    rank[order] = np.arange(len(centers))
+    last_grid = center_keys[order], order
+    # Centers per cell, as seen from a center; each finer grid divides it by about 4.
+    sorted_keys = last_grid[0]
+    ends = np.flatnonzero(np.concatenate([sorted_keys[1:] != sorted_keys[:-1], [True]]))
+    counts = np.diff(ends, prepend=-1).astype(np.float64)
+    crowding = float(counts @ counts) / len(centers)
+    span = float(np.max(high - low)) / reach
+    depth = 0 if crowding <= _CROWDING else max(0, min(
+        int(math.ceil(0.5 * math.log2(crowding))),
+        int(math.floor(math.log2(_MAX_FINE_CELLS / max(span, 1.0))))))
+    # Contiguous columns: gathers from them are several times faster than from (N, 2) rows.
+    xs, ys = points[:, 0].copy(), points[:, 1].copy()
+    center_xs, center_ys = centers[:, 0].copy(), centers[:, 1].copy()
+    best = np.full(len(points), -1, dtype=np.int64)
+    best_squared = np.full(len(points), np.inf)
+    pending = slice(None)
+    for level in range(depth, -1, -1):
+        side = reach * 2.0 ** -level
+        if level:
+            cell = side * (1.0 + _CELL_MARGIN)
+            center_keys, _ = _grid_keys(centers, low, high, cell)
+            order = np.lexsort((rank, center_keys))
+            sorted_keys = center_keys[order]
+        else:
+            cell = last
+            sorted_keys, order = last_grid
+        keys, row = _grid_keys(points[pending], low, high, cell)
+        found, squared = _nearest_in_cells(xs[pending], ys[pending], keys, row, center_xs,
+                                           center_ys, sorted_keys, order, rank, chunk_pairs)
+        best[pending] = found
+        best_squared[pending] = squared
+        if level:
+            pending = np.flatnonzero(~(best_squared < side * side * (1.0 - _SETTLE_SLACK)))
+            if pending.size == 0:
+                break
+    far = np.flatnonzero(~(best_squared < limit))
+    if far.size:
+        raise InvalidRequestError(
+            f'{far.size} targets are not closer than 2R = {reach:g} m to any center '
+            f'(first index {int(far[0])})')
+    return best, np.sqrt(best_squared)
+
+
+#: _nearest_center uses finer grids where a center shares its cell with more centers than
+#: this on average (centers 2R apart, as select_centers', share it with at most 3).
+_CROWDING = 4.0
+#: Cells per axis of the finest grid of _nearest_center at most (the last one: 2^30).
+_MAX_FINE_CELLS = 2.0 ** 26
+#: _nearest_center settles a point on a grid of cells s when its nearest d² < s²·(1 − this).
+_SETTLE_SLACK = 1e-9
+
+
+def _nearest_in_cells(xs: np.ndarray, ys: np.ndarray, keys: np.ndarray, row: int,
+                      center_xs: np.ndarray, center_ys: np.ndarray, sorted_keys: np.ndarray,
+                      order: np.ndarray, rank: np.ndarray,
+                      chunk_pairs: int) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return (center, d² [m²]) of the nearest center in the 3 × 3 cells around each point.
+
+    ``keys`` and ``row`` are the points' cells (:func:`_grid_keys`), ``sorted_keys`` the
+    centers' on the same grid in the ``order`` of the centers, ascending.  Ties go to the
+    lowest ``rank``; a point with no center around gets (−1, inf).
+
+    """
     # Per occupied cell, then per point: the first sorted center and the length of each run.
     cells, cell_of = np.unique(keys, return_inverse=True)
     row_keys = cells[:, None] + np.array([-row, 0, row])[None, :]
@@ -592,14 +664,11 @@ def _nearest_center(points: np.ndarray, centers: np.ndarray, limit: float,
     length = (np.searchsorted(sorted_keys, row_keys + 1, side='right') - first)[cell_of]
     first = first[cell_of]
     per_point = length.sum(axis=1)
-    best = np.full(len(points), -1, dtype=np.int64)
-    best_squared = np.full(len(points), np.inf)
+    best = np.full(len(xs), -1, dtype=np.int64)
+    best_squared = np.full(len(xs), np.inf)
     totals = np.cumsum(per_point)
-    # Contiguous columns: gathers from them are several times faster than from (N, 2) rows.
-    xs, ys = points[:, 0].copy(), points[:, 1].copy()
-    center_xs, center_ys = centers[:, 0].copy(), centers[:, 1].copy()
     start = 0
-    while start < len(points):
+    while start < len(xs):
         done = totals[start - 1] if start else 0
         stop = max(start + 1, int(np.searchsorted(totals, done + chunk_pairs, side='right')))
         runs = length[start:stop].ravel()
@@ -619,17 +688,16 @@ def _nearest_center(points: np.ndarray, centers: np.ndarray, limit: float,
             squared += dy * dy
             lowest = np.minimum.reduceat(squared, (np.cumsum(some) - some)[some > 0])
             hit = np.flatnonzero(squared == np.repeat(lowest, some[some > 0]))
-            # The first hit of each point (hits are grouped by point).
-            hit = hit[np.concatenate([[True], owner[hit[1:]] != owner[hit[:-1]]])]
+            # The hit of lowest rank of each point (hits are grouped by point; ties are rare).
+            tied = owner[hit[1:]] == owner[hit[:-1]]
+            if tied.any():
+                hit = hit[np.lexsort((rank[center[hit]], owner[hit]))]
+                tied = owner[hit[1:]] == owner[hit[:-1]]
+            hit = hit[np.concatenate([[True], ~tied])]
             best[owner[hit]] = center[hit]
             best_squared[owner[hit]] = squared[hit]
         start = stop
-    far = np.flatnonzero(~(best_squared < limit))
-    if far.size:
-        raise InvalidRequestError(
-            f'{far.size} targets are not closer than 2R = {reach:g} m to any center '
-            f'(first index {int(far[0])})')
-    return best, np.sqrt(best_squared)
+    return best, best_squared
 
 
 def _as_points(array, what: str) -> np.ndarray:

@@ -84,8 +84,9 @@ from .coverage import _widest_columns, evaluate_placement, gdop_left_out_bound
 from .errors import (DeploymentFileError, InconsistentBearingsError, InvalidRequestError,
                      NotCoveredError, OutsideWorkspaceError, SensorPlacementError,
                      TooLargeError, TriangulationError, UnknownSensorError)
-from .files import FileTooLargeError, NotRegularFileError, read_regular_file, write_atomically
-from .instance import (_unique_pairs, FULL_TURN_RAD, Instance, instance_to_dict,
+from .files import (FileTooLargeError, NotRegularFileError, read_regular_file,
+                    unique_json_object, write_atomically)
+from .instance import (FULL_TURN_RAD, Instance, instance_to_dict,
                        MIN_FIELD_OF_VIEW_RAD, model_settings_problem, read_threshold)
 from .models import (effective_min_angle, gdop_uncertainty, get_model, LIMIT_TOLERANCE,
                      pair_is_valid, range_uncertainty, UncertaintyModel)
@@ -1502,7 +1503,7 @@ def _read_one(path: Path) -> Deployment:
     try:
         # A key given twice is refused, as in an instance file: json keeps the last value, and
         # the checksum covers what was parsed, so an edited copy would pass it.
-        document = json.loads(data.decode('utf-8'), object_pairs_hook=_unique_pairs)
+        document = json.loads(data.decode('utf-8'), object_pairs_hook=unique_json_object)
     except InvalidRequestError as error:
         raise DeploymentFileError(f'{path} is no deployment file the package wrote: {error}') \
             from None

@@ -19,7 +19,8 @@ Bounded reads of input files, atomic writes of output files, and writes to stand
 :func:`write_atomically` replaces a file by a complete new one or leaves it as it was;
 :func:`write_to_stream` writes to ``sys.stdout`` or ``sys.stderr`` and drops a stream nobody
 reads any more (``| head`` has read enough) instead of failing; :func:`reader_gone` tells
-that without writing.
+that without writing.  :func:`unique_json_object` is the ``object_pairs_hook`` with which
+instance and deployment files are parsed: a key given twice in one object is refused.
 """
 
 import os
@@ -27,10 +28,12 @@ from pathlib import Path
 import select
 import stat
 import tempfile
-from typing import Callable, Optional, TextIO
+from typing import Any, Callable, Dict, List, Optional, TextIO, Tuple
+
+from .errors import InvalidRequestError
 
 __all__ = ['NotRegularFileError', 'FileTooLargeError', 'read_regular_file', 'write_atomically',
-           'write_to_stream', 'reader_gone']
+           'write_to_stream', 'reader_gone', 'unique_json_object']
 
 
 class NotRegularFileError(OSError):
@@ -179,3 +182,13 @@ def reader_gone(stream: Optional[TextIO]) -> bool:
     except OSError:
         return False
     return any(event & (select.POLLERR | select.POLLHUP) for _, event in events)
+
+
+def unique_json_object(pairs: List[Tuple[str, Any]]) -> Dict[str, Any]:
+    """Return the dict of a JSON object (``object_pairs_hook``); a repeated key is refused."""
+    result: Dict[str, Any] = {}
+    for key, value in pairs:
+        if key in result:
+            raise InvalidRequestError(f'the key {key!r} appears twice in one object')
+        result[key] = value
+    return result

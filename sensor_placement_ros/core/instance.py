@@ -70,7 +70,7 @@ import numpy as np
 import yaml
 
 from .errors import InvalidRequestError, TooLargeError
-from .files import FileTooLargeError, NotRegularFileError, read_regular_file
+from .files import FileTooLargeError, NotRegularFileError, read_regular_file, unique_json_object
 from .models import get_model, MODELS, UncertaintyModel
 from .values import real_number, shown, xy_rows
 from .workspace import estimate_grid_size, Workspace
@@ -766,7 +766,7 @@ def read_document(path: str | Path, what: str, several: str) -> Any:
                                   f'({error.reason} at byte {error.start})') from None
     try:
         if path.suffix == '.json':     # (an empty one is empty, as an empty YAML file is)
-            documents = [json.loads(text, object_pairs_hook=_unique_pairs)] if text.strip() \
+            documents = [json.loads(text, object_pairs_hook=unique_json_object)] if text.strip() \
                 else []
         else:
             documents = _yaml_documents(text)
@@ -820,16 +820,6 @@ def _more_values_than(document: Any, limit: int) -> bool:
         elif isinstance(value, list):
             pending.extend(value)
     return False
-
-
-def _unique_pairs(pairs: list) -> Dict[str, Any]:
-    """Return the dict of an object for json (object_pairs_hook); a repeated key is refused."""
-    result: Dict[str, Any] = {}
-    for key, value in pairs:
-        if key in result:
-            raise InvalidRequestError(f'the key {key!r} appears twice in one object')
-        result[key] = value
-    return result
 
 
 def save_instance(instance: Instance, path: str | Path, with_points: bool = False) -> None:

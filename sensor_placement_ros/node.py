@@ -93,7 +93,7 @@ from sensor_placement_ros.conversions import (deployment_to_markers,
                                               result_type)
 from sensor_placement_ros.core.deployment import (DEFAULT_CONSISTENCY_P, Deployment,
                                                   load_deployment, LOCALIZE_MODES,
-                                                  remove_stale_temporaries)
+                                                  MAX_VERTICES, remove_stale_temporaries)
 from sensor_placement_ros.core.errors import (CanceledError, DeploymentFileError,
                                               InvalidRequestError, NetworkChangedError,
                                               NoDeploymentError, SensorPlacementError)
@@ -219,7 +219,9 @@ _PARAMETERS = (
     ('max_pairs', 40_000_000, 'Requests with more targets x candidates are refused with '
      'RESULT_TOO_LARGE.', _int_range(2, 10_000_000_000), False),
     ('max_vertices', 2000, 'Requests whose boundary and obstacles have more vertices in all '
-     'are refused with RESULT_TOO_LARGE.', _int_range(3, 10_000_000), False),
+     f'are refused with RESULT_TOO_LARGE. A network of more than {MAX_VERTICES:,} '
+     '(deployment.MAX_VERTICES) can be computed but not deployed to a deployment_file '
+     '(RESULT_DEPLOY_FAILED).', _int_range(3, 10_000_000), False),
     ('localize_mode', 'all', 'With more than 2 bearings: all = weighted least squares over '
      'all of them, best_pair = the fix of assign(w, S) among the measuring sensors.', None,
      False),

@@ -21,7 +21,6 @@ and a brute-force search do.
 """
 
 import math
-import time
 
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
@@ -30,7 +29,7 @@ import pytest
 
 from sensor_placement_ros.core.coverage import build_coverage
 from sensor_placement_ros.core.instance import make_instance
-from sensor_placement_ros.core.placement import greedy
+from sensor_placement_ros.core.placement import constant_factor, greedy
 from sensor_placement_ros.core.placement.constant_factor import (
     _bounds, _CELL_MARGIN, _grid_keys, _nearest_center, _removal_limit, place_sensors)
 from sensor_placement_ros.core.placement.greedy import (
@@ -151,11 +150,23 @@ def test_nearest_center_on_finer_grids_agrees_with_brute_force(num_points, num_c
     np.testing.assert_array_equal(found_distance, distance)
 
 
-def test_place_sensors_with_packed_centers_is_fast():
+def test_place_sensors_with_packed_centers_compares_each_target_with_a_few_centers(
+        monkeypatch):
     # 16,000 targets, each its own center, all in one 2R cell: every target had been compared
-    # with every center (3-4.5 s); the finer grids take some 25 ms.
+    # with every center (256 million comparisons, 3-4.5 s); on the finer grids each target
+    # meets the centers of its 3 x 3 cells there, a few dozen.  Counted, not timed: the
+    # comparisons are the centers in the 3 x 3 cells around each point of every call.
+    comparisons = []
+    nearest_in_cells = constant_factor._nearest_in_cells
+
+    def counting(xs, ys, keys, row, center_xs, center_ys, sorted_keys, *rest):
+        around = keys[:, None] + np.array([-row, 0, row])[None, :]
+        comparisons.append(int((np.searchsorted(sorted_keys, around + 1, side='right')
+                                - np.searchsorted(sorted_keys, around - 1)).sum()))
+        return nearest_in_cells(xs, ys, keys, row, center_xs, center_ys, sorted_keys, *rest)
+
+    monkeypatch.setattr(constant_factor, '_nearest_in_cells', counting)
     points = np.random.default_rng(0).uniform(0.0, 10.0, (16000, 2))
-    started = time.perf_counter()
     sensors, radii = place_sensors(points, points, 10.0)
-    assert time.perf_counter() - started < 1.5
+    assert 0 < sum(comparisons) < 100 * len(points), comparisons
     np.testing.assert_array_equal(radii, np.full(len(points), 10.0))

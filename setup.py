@@ -55,7 +55,7 @@ setup(
         'console_scripts': [
             'placement_node = sensor_placement_ros.entry_points:node',
             'sensor-placement = sensor_placement_ros.entry_points:cli',
-            'placement_operator = sensor_placement_ros.operator:main',
+            'placement_operator = sensor_placement_ros.entry_points:operator',
         ],
     },
 )

@@ -13,15 +13,16 @@
 # limitations under the License.
 
 """
-The installed commands ``sensor-placement`` and ``placement_node``.
+The installed commands ``sensor-placement``, ``placement_node`` and ``placement_operator``.
 
-Each imports its module only after taking Ctrl-C over: the imports (numpy, shapely, rclpy)
-take 0.3-0.6 s, and a Ctrl-C in that time ended in a KeyboardInterrupt traceback from
+Each imports its module only after taking Ctrl-C over: the imports (numpy, shapely, rclpy,
+yaml) take 0.3-0.6 s, and a Ctrl-C in that time ended in a KeyboardInterrupt traceback from
 whichever module was loading.  It now ends the command as a Ctrl-C after the start does:
 ``sensor-placement`` says it was interrupted and exits 130, ``placement_node`` exits 0
-without a word, as it does when Ctrl-C stops its start-up.  Python's own handler is back
-before the command's ``main`` runs.  (``placement_operator`` imports rclpy in its ``main``,
-which handles a Ctrl-C there itself.)
+without a word, as it does when Ctrl-C stops its start-up, and ``placement_operator`` says
+it was interrupted and exits 130 (its ``main`` imports rclpy and handles a Ctrl-C there
+itself, with the same line).  Python's own handler is back before the command's ``main``
+runs.  ``python -m`` of the cli and operator modules comes here too.
 """
 
 import importlib
@@ -29,7 +30,7 @@ import os
 import signal
 from typing import Callable, Optional
 
-__all__ = ['cli', 'node']
+__all__ = ['cli', 'node', 'operator']
 
 
 class _Interrupted(BaseException):
@@ -68,3 +69,8 @@ def cli() -> int:
 def node() -> int:
     """Run ``placement_node`` (:func:`sensor_placement_ros.node.main`)."""
     return _run('sensor_placement_ros.node', None, 0)
+
+
+def operator() -> int:
+    """Run ``placement_operator`` (:func:`sensor_placement_ros.operator.main`)."""
+    return _run('sensor_placement_ros.operator', 'placement_operator: interrupted (Ctrl-C)', 130)

@@ -59,8 +59,7 @@ if __name__ == '__main__':
     # the rest) is the one line and exit 130 of one in main's imports (entry_points' guard).
     import sys
     from sensor_placement_ros import entry_points
-    sys.exit(entry_points._run('sensor_placement_ros.operator',
-                               'placement_operator: interrupted (Ctrl-C)', 130))
+    sys.exit(entry_points.operator())
 
 import argparse
 import contextlib

@@ -169,7 +169,7 @@ def test_overlay_imports_from_the_install_space(colcon_install, tmp_path):
     assert report['prefixes'] == {name: install for name in PACKAGES}, report
     assert report['entry_points'] == [
         'placement_node = sensor_placement_ros.entry_points:node',
-        'placement_operator = sensor_placement_ros.operator:main',
+        'placement_operator = sensor_placement_ros.entry_points:operator',
         'sensor-placement = sensor_placement_ros.entry_points:cli',
     ], report
     assert report['distribution_files'].startswith(site), report

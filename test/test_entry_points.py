@@ -64,6 +64,10 @@ def _interrupt_while_importing(command, library: str, env=None) -> subprocess.Co
     ('placement_operator', ['status'], '_rclpy_pybind11', 130,
      ['placement_operator: interrupted (Ctrl-C)',
       'placement_operator: status: interrupted (Ctrl-C) before an answer came']),
+    # libyaml's extension: the operator module's own imports, before its main (a traceback
+    # and exit -2 while setup.py named operator:main).
+    ('placement_operator', ['status'], '_yaml', 130,
+     ['placement_operator: interrupted (Ctrl-C)']),
 ])
 def test_ctrl_c_during_the_imports_ends_the_command_without_a_traceback(
         script, args, library, code, lines, tmp_path):

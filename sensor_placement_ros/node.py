@@ -64,6 +64,7 @@ import threading
 import time
 import traceback
 from typing import Any, Callable, Dict, List, Optional, Tuple
+import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -107,7 +108,7 @@ from sensor_placement_ros.core.triangulation import (MAX_BEARING_STDDEV_RAD,
                                                      MIN_BEARING_STDDEV_RAD)
 from sensor_placement_ros.diagnostics import DiagnosticsBuilder, NodeHealth
 from sensor_placement_ros.diagnostics import TOPIC as DIAGNOSTICS_TOPIC
-from sensor_placement_ros.ros_arguments import arguments_problem, domain_problem
+from sensor_placement_ros.ros_arguments import arguments_problem, domain_problem, rcl_message
 from sensor_placement_ros.shutdown import spin_until_shutdown
 from sensor_placement_ros.solver_worker import ComputeJob, ComputeOutcome, SolverWorker
 from tf2_msgs.msg import TFMessage
@@ -269,7 +270,11 @@ class PlacementNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         """Declare parameters, create services and topics, load the persisted network."""
-        super().__init__('placement_node', **kwargs)
+        with warnings.catch_warnings():
+            # (a node rcl cannot create also warns that its rosout publisher cannot be
+            # finalized: noise next to the RCLError, which main reports in one line)
+            warnings.simplefilter('ignore', RuntimeWarning)
+            super().__init__('placement_node', **kwargs)
         self._compute_lock = threading.Lock()
         self._state_lock = threading.Lock()
         self._log_lock = threading.Lock()
@@ -1113,9 +1118,10 @@ def main(args: Optional[List[str]] = None) -> int:
     Run placement_node on :func:`create_executor` until Ctrl-C or shutdown; return 0.
 
     ROS arguments that rcl refuses (``-p name:=`` with its value lost to shell quoting, an
-    unknown one) and a ROS_DOMAIN_ID that is not a decimal number 0-232 without leading zeros
-    (rcl reads ``010`` as octal) are one line on stderr, and main returns 2 without starting
-    the node.
+    unknown one), a ROS_DOMAIN_ID that is not a decimal number 0-232 without leading zeros
+    (rcl reads ``010`` as octal) and an environment rcl cannot create the node in (a
+    ROS_STATIC_PEERS host that does not resolve) are one line on stderr, and main returns 2
+    without starting the node.
     """
     problem = domain_problem(os.environ)
     if problem is None:
@@ -1131,7 +1137,12 @@ def main(args: Optional[List[str]] = None) -> int:
         return 2
     node = None
     try:
-        node = PlacementNode()
+        try:
+            node = PlacementNode()
+        except rclpy_implementation.RCLError as error:
+            print(f'placement_node: ROS cannot start: {rcl_message(error).rstrip()}',
+                  file=sys.stderr)
+            return 2
         executor = create_executor()
         executor.add_node(node)
         # The start-up's objects (modules, message types, the loaded network: about 40,000)

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""placement_node refuses ROS arguments and ROS_DOMAIN_IDs rcl cannot use: one line, exit 2."""
+"""placement_node refuses ROS arguments, domain ids, environments rcl refuses: one line, exit 2."""
 
 import subprocess
 
@@ -40,6 +40,9 @@ CASES = [
     # rcl reads 010 as octal: the node had come up in domain 8.
     ([], "environment variable ROS_DOMAIN_ID '010': must be an integer from 0 to 232 without "
      'leading zeros (rcl reads 010 as octal: domain 8)', {'ROS_DOMAIN_ID': '010'}),
+    # rcl cannot create the node: an RCLError traceback after rclpy's RuntimeWarning, exit 1.
+    ([], 'ROS cannot start: error creating node: Unable to resolve peer no-such-host.invalid',
+     {'ROS_STATIC_PEERS': 'no-such-host.invalid'}),
 ]
 
 

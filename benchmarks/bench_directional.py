@@ -19,7 +19,11 @@ The paper-size rooms of ``benchmarks.instances`` (65 targets × 80 candidate loc
 constrained model, D* = 0.4 m, α* = π/4, uniform sampling) with omnidirectional cameras and
 with 120° and 90° ones (6 and 8 headings per location: 480 and 640 candidates), each solved
 by ``solve(algorithm='exact')`` end to end (coverage, model, search, checker), one run per
-seed.  No target: the figures say how time and camera count grow with narrower views.
+seed.  Before the first timed room of each field of view the process solves a tiny room
+with those cameras, untimed (``benchmarks.instances.warm_up_instance``): the first exact solve
+of a process pays its one-off set-up, which had made seed 0 of 360° (the first row) several
+times slower than the same solve a second time.  No target: the figures say how time and
+camera count grow with narrower views.
 
 ``python benchmarks/bench_directional.py [--quick]`` prints a markdown table.
 """
@@ -35,9 +39,8 @@ from typing import Any, Dict, List
 if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.instances import make_benchmark_instance  # noqa: E402
-from sensor_placement_ros.core.instance import (instance_from_dict,  # noqa: E402
-                                                instance_to_dict)
+from benchmarks.instances import (  # noqa: E402
+    make_benchmark_instance, warm_up_instance, with_field_of_view)
 from sensor_placement_ros.core.placement import solve, STATUS_OPTIMAL  # noqa: E402
 
 #: Fields of view [rad]: 0 = omnidirectional.
@@ -49,15 +52,15 @@ TIME_LIMIT_S = 60.0
 
 def directional_instance(seed: int, field_of_view_rad: float):
     """Return the paper-size uniform room of ``seed`` with cameras of that field of view."""
-    data = instance_to_dict(make_benchmark_instance(65, 80, seed=seed, sampling='uniform'))
-    data['field_of_view'] = float(field_of_view_rad)
-    return instance_from_dict(data)
+    return with_field_of_view(make_benchmark_instance(65, 80, seed=seed, sampling='uniform'),
+                              field_of_view_rad)
 
 
 def run(quick: bool = False) -> Dict[str, Any]:
     """Solve every room at every field of view; return the rows and medians per view."""
     rows: List[Dict[str, Any]] = []
     for field_of_view in FIELDS_OF_VIEW_RAD:
+        solve(warm_up_instance(field_of_view), algorithm='exact', time_limit_s=TIME_LIMIT_S)
         for seed in QUICK_SEEDS if quick else SEEDS:
             instance = directional_instance(seed, field_of_view)
             started = time.perf_counter()

@@ -54,7 +54,7 @@ if __package__ in (None, ''):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.instances import (  # noqa: E402
-    make_benchmark_instance, SAMPLINGS, timed_coverage)
+    make_benchmark_instance, SAMPLINGS, timed_coverage, warm_up_instance)
 from benchmarks.isolation import peak_rss_bytes, run_isolated  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.placement.cuts import CutOracle  # noqa: E402
@@ -176,8 +176,7 @@ def _warm_up(solver: str, formulation: str) -> None:
     if (solver, formulation) in _WARM:
         return
     _WARM.add((solver, formulation))
-    tiny = make_benchmark_instance(12, 16, 0)
-    solve_exact(tiny, solver=solver, formulation=formulation, time_limit_s=10.0)
+    solve_exact(warm_up_instance(), solver=solver, formulation=formulation, time_limit_s=10.0)
     if solver != 'auto':
         warm_up_solver(solver)
 

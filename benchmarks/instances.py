@@ -54,12 +54,13 @@ from benchmarks.isolation import MemoryWindow
 import numpy as np
 
 from sensor_placement_ros.core.coverage import build_coverage, Coverage
-from sensor_placement_ros.core.instance import Instance, make_instance, SizeLimits
+from sensor_placement_ros.core.instance import (Instance, instance_from_dict, instance_to_dict,
+                                                make_instance, SizeLimits)
 from sensor_placement_ros.core.workspace import Workspace
 
 __all__ = ['make_benchmark_instance', 'benchmark_obstacles', 'grid_with_count',
            'uniform_with_count', 'BENCHMARK_SIZES', 'PAPER_SIZE', 'MAX_DISTANCE_M',
-           'MIN_ANGLE_RAD', 'SAMPLINGS']
+           'MIN_ANGLE_RAD', 'SAMPLINGS', 'with_field_of_view', 'warm_up_instance']
 
 #: D* of the paper's simulations [m].
 MAX_DISTANCE_M = 0.4
@@ -192,6 +193,26 @@ def make_benchmark_instance(num_targets: int, num_candidates: int, seed: int = 0
         return build_coverage(build(points)).coverable_targets()
 
     return build(sample(workspace, num_targets, rng, keep=coverable))
+
+
+def with_field_of_view(instance: Instance, field_of_view_rad: float) -> Instance:
+    """Return ``instance`` with cameras of that field of view [rad] (0: omnidirectional)."""
+    data = instance_to_dict(instance)
+    data['field_of_view'] = float(field_of_view_rad)
+    return instance_from_dict(data)
+
+
+def warm_up_instance(field_of_view_rad: float = 0.0) -> Instance:
+    """
+    Return the tiny room (12 targets, 16 candidates, seed 0) an untimed warm-up solves.
+
+    The first exact solve of a process pays one-off costs (lazy imports, the first HiGHS
+    call): about 0.1 s at paper size, as much as the solve itself.  A benchmark solves this
+    room first, with the cameras it is about to time, and times only what follows.
+
+    """
+    tiny = make_benchmark_instance(12, 16, 0)
+    return tiny if field_of_view_rad == 0.0 else with_field_of_view(tiny, field_of_view_rad)
 
 
 def describe(instances: Sequence[Instance]) -> str:

@@ -55,7 +55,7 @@ if __package__ in (None, ''):
 
 from benchmarks.instances import (  # noqa: E402
     make_benchmark_instance, SAMPLINGS, timed_coverage, warm_up_instance)
-from benchmarks.isolation import peak_rss_bytes, run_isolated  # noqa: E402
+from benchmarks.isolation import peak_rss_bytes, run_isolated, write_atomic  # noqa: E402
 from sensor_placement_ros.core.coverage import build_coverage  # noqa: E402
 from sensor_placement_ros.core.placement.cuts import CutOracle  # noqa: E402
 from sensor_placement_ros.core.placement.exact import (  # noqa: E402
@@ -564,7 +564,7 @@ def main() -> None:
     args = parser.parse_args()
     result = run(quick=args.quick, samplings=args.sampling or SAMPLINGS)
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1, default=str) + '\n')
+        write_atomic(args.json, json.dumps(result, indent=1, default=str) + '\n')
     print(markdown(result))
 
 

@@ -13,26 +13,29 @@
 # limitations under the License.
 
 """
-Helpers of the benchmarks: a fresh process per measurement, and peak memory around a step.
+Helpers of the benchmarks: a fresh process per measurement, peak memory, whole result files.
 
 ``run_isolated`` runs ``module.function(*args)`` in a spawned process and waits for its
 result with a timeout: a child that dies without a result (OOM kill, segfault, a
 ``BaseException``) or stays silent past the timeout gives an error row, never a hang.
 ``MemoryWindow`` measures the peak resident set size of one step and its increase over the
 process's baseline, by resetting the kernel's high-water mark (``/proc/self/clear_refs``)
-before the step.
+before the step.  ``write_atomic`` replaces a result file only once its new content is
+written in full, so a crash or a full disk leaves the previous file, never half a file.
 """
 
 import gc
 import importlib
 import multiprocessing
+import os
+from pathlib import Path
 import pickle
 import queue as queue_module
 import resource
 import time
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence, Union
 
-__all__ = ['run_isolated', 'MemoryWindow', 'peak_rss_bytes']
+__all__ = ['run_isolated', 'MemoryWindow', 'peak_rss_bytes', 'write_atomic']
 
 #: How often the parent checks whether a silent child is still alive [s].
 POLL_S = 0.5
@@ -41,6 +44,30 @@ POLL_S = 0.5
 def peak_rss_bytes() -> int:
     """Return this process's peak resident set size [bytes] (Linux reports KiB)."""
     return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
+
+
+def write_atomic(path: Union[str, Path], data: Union[str, bytes]) -> None:
+    """
+    Write ``data`` (text as UTF-8) to ``path`` whole: a temporary file, then a rename.
+
+    The temporary file sits next to ``path`` (the same file system) and is removed when the
+    write fails; ``path`` keeps its old content until the new one is complete on disk.
+    """
+    path = Path(path)
+    content = data.encode('utf-8') if isinstance(data, str) else data
+    temporary = path.with_name(f'.{path.name}.{os.getpid()}.tmp')
+    try:
+        with open(temporary, 'wb') as stream:
+            stream.write(content)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        try:
+            os.unlink(temporary)
+        except OSError:
+            pass
+        raise
 
 
 def _status_bytes(field: str) -> Optional[int]:

@@ -44,6 +44,7 @@ import datetime
 import importlib.metadata
 import importlib.util
 import inspect
+import io
 import json
 import math
 import os
@@ -60,6 +61,8 @@ BENCH_DIR = Path(__file__).resolve().parent
 REPO_DIR = BENCH_DIR.parent
 if str(REPO_DIR) not in sys.path:
     sys.path.insert(0, str(REPO_DIR))   # so that benchmarks import benchmarks.instances
+
+from benchmarks.isolation import write_atomic  # noqa: E402
 
 #: Distributions whose versions the report lists (those installed).
 PACKAGES = ('numpy', 'shapely', 'PuLP', 'highspy', 'ortools', 'matplotlib', 'PyYAML',
@@ -408,7 +411,9 @@ def plot_scaling(entries: Sequence[Mapping[str, Any]], path: Path) -> int:
             ax.legend(fontsize=7)
     fig.suptitle('sensor_placement_ros scaling study', fontsize=12)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format='png', dpi=120)
+    image = io.BytesIO()
+    fig.savefig(image, format='png', dpi=120)
+    write_atomic(path, image.getvalue())
     return len(panels)
 
 
@@ -452,12 +457,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
               file=sys.stderr, flush=True)
         entries.append(entry)
     report = _report(entries, machine_info(), args.quick, time.monotonic() - started)
-    args.output.mkdir(parents=True, exist_ok=True)
-    (args.output / 'latest.md').write_text(report, encoding='utf-8')
     raw = [{key: value for key, value in entry.items() if key != 'markdown'}
            for entry in entries]
-    (args.output / 'latest.json').write_text(json.dumps(raw, indent=1, default=_plain) + '\n',
-                                             encoding='utf-8')
+    raw_text = json.dumps(raw, indent=1, default=_plain) + '\n'
+    # Both texts exist before either file is touched, and each file is replaced whole: a
+    # crash or a full disk leaves the previous report, not half of the new one.
+    args.output.mkdir(parents=True, exist_ok=True)
+    write_atomic(args.output / 'latest.md', report)
+    write_atomic(args.output / 'latest.json', raw_text)
     panels = plot_scaling(entries, args.output / 'scaling.png')
     print(f'run_all: wrote {args.output / "latest.md"}, latest.json and scaling.png '
           f'({panels} panels)', file=sys.stderr)

@@ -15,6 +15,7 @@
 """The benchmark harness, second review: warm-ups, whole result files, verdicts, children."""
 
 import os
+import subprocess
 import sys
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -22,6 +23,7 @@ if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
 from benchmarks import bench_directional  # noqa: E402
+from benchmarks.isolation import write_atomic  # noqa: E402
 
 
 def test_directional_times_no_first_solve_of_a_field_of_view(monkeypatch) -> None:
@@ -42,3 +44,47 @@ def test_directional_times_no_first_solve_of_a_field_of_view(monkeypatch) -> Non
     assert len(first_of_each) == 3
     assert set(first_of_each.values()) == {'bench_uniform_12x16_seed0'}, solved
     assert [name for name, _ in solved].count('bench_uniform_65x80_seed0') == 3
+
+
+#: run_all.main in a process whose files may not grow past 100 kB (a full disk, in effect),
+#: with one benchmark entry whose report is 200 kB.
+_FULL_DISK_RUN = """
+import resource, signal, sys
+from pathlib import Path
+sys.path.insert(0, sys.argv[1])
+from benchmarks import run_all
+entry = {'name': 'bench_big', 'file': 'benchmarks/bench_big.py', 'doc': '', 'result': {},
+         'markdown': 'x' * 200_000, 'elapsed_s': 0.0}
+run_all.discover = lambda only=(): [Path('bench_big.py')]
+run_all.run_benchmark = lambda path, quick: dict(entry)
+run_all.machine_info = lambda: {'commit': 'test'}
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (100_000, 100_000))
+try:
+    run_all.main(['--output', sys.argv[2]])
+except OSError as error:
+    print('write failed', error.errno)
+"""
+
+
+def test_a_report_that_cannot_be_written_whole_leaves_the_previous_one(tmp_path) -> None:
+    """A write that fails half-way (a file size limit) keeps the old latest.md, latest.json."""
+    (tmp_path / 'latest.md').write_text('previous report\n')
+    (tmp_path / 'latest.json').write_text('[]\n')
+    done = subprocess.run([sys.executable, '-c', _FULL_DISK_RUN, REPO_ROOT, str(tmp_path)],
+                          capture_output=True, text=True, timeout=120)
+    assert 'write failed' in done.stdout, done.stdout + done.stderr
+    assert (tmp_path / 'latest.md').read_text() == 'previous report\n'
+    assert (tmp_path / 'latest.json').read_text() == '[]\n'
+    assert sorted(path.name for path in tmp_path.iterdir()) == ['latest.json', 'latest.md']
+
+
+def test_write_atomic_replaces_the_file_whole(tmp_path) -> None:
+    """Text and bytes both land complete; no temporary file stays behind."""
+    target = tmp_path / 'latest.json'
+    target.write_text('old')
+    write_atomic(target, 'new ✓')
+    assert target.read_text(encoding='utf-8') == 'new ✓'
+    write_atomic(str(target), b'\x89PNG')
+    assert target.read_bytes() == b'\x89PNG'
+    assert [path.name for path in tmp_path.iterdir()] == ['latest.json']

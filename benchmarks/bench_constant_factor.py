@@ -16,9 +16,10 @@
 Speed of the constant-factor placement (paper Section III) on a large open workspace.
 
 A 100 m × 100 m workspace sampled at 0.25 m (401 × 401 = 160,801 targets); target: the
-paper's algorithm (k = 1) in under 1 s for U* = 25 m² (R = 5 m) and for smaller R, down to
-U* = 0.01 m² (2R = 0.2 m, below the grid spacing: every target is a center, the case that
-took 4–5 s while selectCenters ran one Python iteration per center).  The k = 7 trade-off
+paper's algorithm (k = 1) in under 1 s with U ≤ α·U* (α = 6 on these explicit targets) for
+U* = 25 m² (R = 5 m) and for smaller R, down to U* = 0.01 m² (2R = 0.2 m, below the grid
+spacing: every target is a center, the case that took 4–5 s while selectCenters ran one
+Python iteration per center); "ok" needs both.  The k = 7 trade-off
 (α = 1.5, β = 21) is timed for information.  Each time is the median over repeats of the
 whole ``constant_factor_placement`` call; ``select_centers`` alone is timed too.
 ``achieved / U*`` is the largest own-disk U over the targets divided by U*, an upper bound
@@ -49,6 +50,19 @@ def workspace_targets() -> np.ndarray:
     axis = np.linspace(0.0, SIDE_M, int(round(SIDE_M / SPACING_M)) + 1)
     grid_x, grid_y = np.meshgrid(axis, axis)
     return np.column_stack([grid_x.ravel(), grid_y.ravel()])
+
+
+def meets_target(row: Dict[str, Any]) -> bool:
+    """
+    Judge a k = 1 row: under :data:`TARGET_S` and achieved U within α·U*; other k: True.
+
+    α is the row's ``uncertainty_factor`` (6 here), with the package's 1e-12 tolerance of
+    U ≤ U* for rounding.
+    """
+    if row['k'] != 1:
+        return True     # for information: no target
+    return bool(row['time_ms'] < TARGET_S * 1e3
+                and row['achieved_over_U*'] <= row['uncertainty_factor'] * (1.0 + 1e-12))
 
 
 def _median_s(function, repeat: int) -> float:
@@ -84,8 +98,8 @@ def run(quick: bool = False) -> Dict[str, Any]:
             'count_factor': placement.count_factor,
             'achieved_over_U*': placement.achieved_uncertainty / threshold,
             'uncertainty_factor': placement.uncertainty_factor,
-            'within_target': bool(k != 1 or total_s < TARGET_S),
         })
+        rows[-1]['within_target'] = meets_target(rows[-1])
     return {'num_targets': len(targets), 'spacing_m': SPACING_M, 'side_m': SIDE_M,
             'target_s': TARGET_S, 'rows': rows}
 
@@ -94,7 +108,8 @@ def markdown(result: Dict[str, Any]) -> str:
     """Render the result as a markdown table."""
     lines = [
         f'{result["side_m"]:g} m × {result["side_m"]:g} m at {result["spacing_m"]:g} m: '
-        f'{result["num_targets"]:,} targets; target < {result["target_s"]:g} s for k = 1.',
+        f'{result["num_targets"]:,} targets; target for k = 1: < {result["target_s"]:g} s '
+        'and achieved U / U* ≤ α ("ok" needs both).',
         '',
         '| U* [m²] | R [m] | k | time | selectCenters | centers (≤ OPT) | cameras | '
         'cameras / centers (β) | achieved U / U* (α) | ok |',

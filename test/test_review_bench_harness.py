@@ -22,7 +22,7 @@ REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
-from benchmarks import bench_directional  # noqa: E402
+from benchmarks import bench_constant_factor, bench_directional  # noqa: E402
 from benchmarks.isolation import write_atomic  # noqa: E402
 
 
@@ -88,3 +88,19 @@ def test_write_atomic_replaces_the_file_whole(tmp_path) -> None:
     write_atomic(str(target), b'\x89PNG')
     assert target.read_bytes() == b'\x89PNG'
     assert [path.name for path in tmp_path.iterdir()] == ['latest.json']
+
+
+def test_constant_factor_ok_needs_the_uncertainty_bound_too() -> None:
+    """A fast k = 1 row whose achieved U exceeds 6·U* misses the target; k = 7 has none."""
+    row = {'k': 1, 'time_ms': 50.0, 'achieved_over_U*': 5.5, 'uncertainty_factor': 6.0}
+    assert bench_constant_factor.meets_target(row)
+    assert not bench_constant_factor.meets_target(dict(row, **{'achieved_over_U*': 6.2}))
+    assert not bench_constant_factor.meets_target(dict(row, time_ms=1000.0))
+    assert bench_constant_factor.meets_target(dict(row, k=7, time_ms=5000.0))
+    lines = bench_constant_factor.markdown({
+        'side_m': 100.0, 'spacing_m': 0.25, 'num_targets': 160801, 'target_s': 1.0,
+        'rows': [dict(row, **{'U*_m2': 25.0, 'R_m': 5.0, 'select_centers_ms': 20.0,
+                              'centers': 105, 'cameras': 315, 'cameras_per_center': 3.0,
+                              'count_factor': 3, 'achieved_over_U*': 6.2,
+                              'within_target': False})]}).splitlines()
+    assert lines[-1].endswith('| 6.200 (6) | NO |')

@@ -17,7 +17,10 @@ Helpers of the benchmarks: a fresh process per measurement, peak memory, whole r
 
 ``run_isolated`` runs ``module.function(*args)`` in a spawned process and waits for its
 result with a timeout: a child that dies without a result (OOM kill, segfault, a
-``BaseException``) or stays silent past the timeout gives an error row, never a hang.
+``BaseException``) or stays silent past the timeout gives an error row, never a hang.  The
+child leads its own session and process group, and whatever is left of that group when the
+call returns is killed: a process the child started (CBC, which PuLP runs as a program) does
+not outlive it and take CPU from the next measurement.
 ``MemoryWindow`` measures the peak resident set size of one step and its increase over the
 process's baseline, by resetting the kernel's high-water mark (``/proc/self/clear_refs``)
 before the step.  ``write_atomic`` replaces a result file only once its new content is
@@ -32,6 +35,7 @@ from pathlib import Path
 import pickle
 import queue as queue_module
 import resource
+import signal
 import time
 from typing import Any, Dict, Optional, Sequence, Union
 
@@ -123,6 +127,7 @@ class MemoryWindow:
 
 
 def _child(results, module_name: str, function_name: str, args: Sequence[Any]) -> None:
+    os.setsid()     # its own group (and no terminal: Ctrl-C and job control are the parent's)
     try:
         function = getattr(importlib.import_module(module_name), function_name)
         # Pickled here, not in the queue's feeder thread: a result that cannot be pickled
@@ -132,12 +137,23 @@ def _child(results, module_name: str, function_name: str, args: Sequence[Any]) -
         results.put(('error', f'{type(error).__name__}: {error}'))
 
 
+def _signal_group(process: Any, signal_number: int) -> None:
+    """Send a signal to the child's process group (it leads one), if any of it is left."""
+    try:
+        os.killpg(process.pid, signal_number)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
 def _stop(process: Any) -> None:
+    """Stop the child and its group: SIGTERM, then SIGKILL after 5 s."""
+    _signal_group(process, signal.SIGTERM)
     process.terminate()
     process.join(5.0)
     if process.is_alive():
         process.kill()
         process.join(5.0)
+    _signal_group(process, signal.SIGKILL)
 
 
 def run_isolated(module_name: str, function_name: str, args: Sequence[Any],
@@ -171,9 +187,11 @@ def run_isolated(module_name: str, function_name: str, args: Sequence[Any],
                     outcome = ('error', f'no result within {timeout_s:g} s: the benchmark '
                                         f'process was killed')
     finally:
-        process.join(10.0)
-        if process.is_alive():
+        if outcome is not None:     # a result, or a dead child: it exits, or has exited
+            process.join(10.0)
+        if process.is_alive():      # also on Ctrl-C, which no longer reaches the child
             _stop(process)
+        _signal_group(process, signal.SIGKILL)   # what the child left running
         results.close()
     status, value = outcome
     if status != 'ok':

@@ -17,13 +17,14 @@
 import os
 import subprocess
 import sys
+import time
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
 from benchmarks import bench_constant_factor, bench_directional  # noqa: E402
-from benchmarks.isolation import write_atomic  # noqa: E402
+from benchmarks.isolation import run_isolated, write_atomic  # noqa: E402
 
 
 def test_directional_times_no_first_solve_of_a_field_of_view(monkeypatch) -> None:
@@ -104,3 +105,46 @@ def test_constant_factor_ok_needs_the_uncertainty_bound_too() -> None:
                               'count_factor': 3, 'achieved_over_U*': 6.2,
                               'within_target': False})]}).splitlines()
     assert lines[-1].endswith('| 6.200 (6) | NO |')
+
+
+def _running(pid: int) -> bool:
+    """Tell whether ``pid`` runs (a zombie nobody has reaped yet does not)."""
+    try:
+        with open(f'/proc/{pid}/stat', encoding='ascii') as stream:
+            return stream.read().rsplit(')', 1)[1].split()[0] != 'Z'
+    except OSError:
+        return False
+
+
+def test_a_killed_child_takes_the_processes_it_started_along(tmp_path) -> None:
+    """A child stopped at its timeout leaves no grandchild running (CBC, say)."""
+    pid_file = tmp_path / 'pid'
+    row = run_isolated('os', 'system', (f'sleep 60 & echo $! > {pid_file}; wait',),
+                       timeout_s=2.0)
+    assert 'no result within 2 s' in row['error']
+    grandchild = int(pid_file.read_text())
+    deadline = time.monotonic() + 5.0
+    while _running(grandchild) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    try:
+        assert not _running(grandchild)
+    finally:
+        if _running(grandchild):
+            os.kill(grandchild, 9)
+
+
+def test_a_child_that_returns_leaves_nothing_running(tmp_path) -> None:
+    """A result is returned and a process the child left behind is stopped."""
+    pid_file = tmp_path / 'pid'
+    row = run_isolated('subprocess', 'getoutput',
+                       (f'(sleep 60 > /dev/null 2>&1 & echo $! > {pid_file})',), timeout_s=60.0)
+    assert row == ''
+    grandchild = int(pid_file.read_text())
+    deadline = time.monotonic() + 5.0
+    while _running(grandchild) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    try:
+        assert not _running(grandchild)
+    finally:
+        if _running(grandchild):
+            os.kill(grandchild, 9)

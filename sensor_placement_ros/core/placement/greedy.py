@@ -69,8 +69,7 @@ from .result import PlacementResult, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
-from ..models import (ANGLE_TOLERANCE_RAD, angle_window_mask, LIMIT_TOLERANCE, pair_geometry,
-                      pair_is_valid)
+from ..models import angle_window_mask, LIMIT_TOLERANCE, pair_geometry, window_lower_edge
 from ..values import integer_at_least, is_real, real_number, shown
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
@@ -975,9 +974,8 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
     rows, cols = np.nonzero(coverage.visible)
     other = cols != s1[rows]
     rows, cols = rows[other], cols[other]
-    valid, _ = pair_is_valid(candidates[s1[rows]], candidates[cols], targets[rows],
-                             instance.model, math.inf, half_angle, instance.max_distance_m,
-                             ANGLE_TOLERANCE_RAD)
+    valid = _half_window_pairs(instance, candidates[s1[rows]], candidates[cols], targets[rows],
+                               _half_window_edge(coverage.min_angle_rad))
     guard = np.zeros(coverage.visible.shape, dtype=bool)
     guard[rows[valid], cols[valid]] = True
     placed = _mask(c1, instance.num_candidates)
@@ -1030,6 +1028,45 @@ def two_stage_set_cover(instance: Instance, coverage: Optional[Coverage] = None,
                            solve_time_s=time.monotonic() - started, check=check,
                            message=message, details=details,
                            headings_rad=instance.headings_of(indices))
+
+
+def _half_window_edge(min_angle_rad: float) -> float:
+    """
+    Return the lower edge [rad] of the second stage's half window for α* = ``min_angle_rad``.
+
+    Lemma 3: if s_a, s_b make an angle in [e, π − e] at w, one of them makes one in
+    [e/2, π − e/2] with any third sensor s1(w) (were both within e/2 of s1's ray or of its
+    opposite, or one of each, the angle between them would be below e or above π − e).  e
+    is the full window's edge as the package tests it, ``window_lower_edge(α*)`` =
+    max(α* − 10⁻⁹, COLLINEAR_RAD), so the half window's edge is at most e/2: it is
+    ``window_lower_edge(α*/2)`` = max(α*/2 − 10⁻⁹, COLLINEAR_RAD), which is that, except
+    below α* = 3·10⁻⁹ (α* = 0 with D* alone, say), where COLLINEAR_RAD exceeds e/2 and a
+    target whose valid pairs all lie within 10⁻⁹ rad of s1(w)'s ray had no partner at all
+    (the second stage raised SolverError on a feasible instance); there it is e/2.
+
+    """
+    return min(window_lower_edge(0.5 * min_angle_rad), 0.5 * window_lower_edge(min_angle_rad))
+
+
+def _half_window_pairs(instance: Instance, sensor_a: np.ndarray, sensor_b: np.ndarray,
+                       targets: np.ndarray, edge_rad: float) -> np.ndarray:
+    """
+    Return where U is finite and ∠ s_a w s_b lies in [``edge_rad``, π − ``edge_rad``].
+
+    The arithmetic of :func:`~sensor_placement_ros.core.models.angle_window_mask` (sin∠ up to
+    π/4, |cos∠| beyond), without its floor of COLLINEAR_RAD, which the half window's edge
+    (:func:`_half_window_edge`) may lie below.  Visibility and D* are the caller's.
+
+    """
+    to_a = sensor_a - targets
+    to_b = sensor_b - targets
+    with np.errstate(over='ignore', invalid='ignore'):    # (as pair_is_valid: not valid)
+        cross = np.abs(to_a[:, 0] * to_b[:, 1] - to_a[:, 1] * to_b[:, 0])
+        dot = to_a[:, 0] * to_b[:, 0] + to_a[:, 1] * to_b[:, 1]
+        product = np.hypot(to_a[:, 0], to_a[:, 1]) * np.hypot(to_b[:, 0], to_b[:, 1])
+    inside = cross >= math.sin(edge_rad) * product if edge_rad <= math.pi / 4.0 \
+        else np.abs(dot) <= math.cos(edge_rad) * product
+    return (cross > 0.0) & inside & np.isfinite(instance.model(sensor_a, sensor_b, targets))
 
 
 def _harmonic(count: int) -> float:

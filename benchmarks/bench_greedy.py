@@ -144,8 +144,13 @@ def run(quick: bool = False) -> Dict[str, Any]:
                 fast = solve_greedy(instance, coverage)
                 fast_s = time.perf_counter() - started
             except InfeasibleError as error:
+                # Every benchmark instance is feasible by construction: this is a failure
+                # (run_all counts the error row, and the exit code is 1), not a result.
+                count = len(error.uncovered_targets)
                 rows.append({'num_targets': num_targets, 'num_candidates': num_candidates,
-                             'seed': seed, 'infeasible': len(error.uncovered_targets)})
+                             'seed': seed, 'infeasible': count,
+                             'error': f'InfeasibleError: {count} targets without a valid '
+                                      'pair in a benchmark instance'})
                 continue
             raw = solve_greedy(instance, coverage, local_search=False)
             two_stage = two_stage_set_cover(instance, coverage)
@@ -175,6 +180,7 @@ def run(quick: bool = False) -> Dict[str, Any]:
         'within_10_percent': sum(r <= TARGET_RATIO + 1e-12 for r in known),
         'max_total_s_500x300': max(timed) if timed else math.nan,
         'target_s': TARGET_S,
+        'failed_rows': sum('error' in row for row in rows),
     }
     return {'rows': rows, 'pair_table': pair_rows, 'summary': summary}
 
@@ -187,7 +193,9 @@ def markdown(result: Dict[str, Any]) -> str:
         f'{summary["within_10_percent"]} of {summary["known_optima"]} known optima within '
         f'10 % (max ratio {summary["max_ratio"]:.3f}, median {summary["median_ratio"]:.3f}); '
         f'slowest 500 × 300 run {summary["max_total_s_500x300"]:.2f} s end to end '
-        f'(target < {summary["target_s"]:g} s).',
+        f'(target < {summary["target_s"]:g} s)'
+        + (f'; {summary["failed_rows"]} instance(s) FAILED (not in these figures).'
+           if summary.get('failed_rows') else '.'),
         '',
         '| T × C | seed | coverage | fast mode | raw greedy | pruned | fast | steps | '
         'two-stage (α*/2) | lower bound | optimum | fast / opt |',

@@ -23,8 +23,12 @@ REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
-from benchmarks import bench_constant_factor, bench_directional  # noqa: E402
+from benchmarks import (bench_constant_factor, bench_directional,  # noqa: E402
+                        bench_greedy, run_all)
+from benchmarks.instances import make_benchmark_instance  # noqa: E402
 from benchmarks.isolation import run_isolated, write_atomic  # noqa: E402
+from sensor_placement_ros.core.instance import (instance_from_dict,  # noqa: E402
+                                                instance_to_dict)
 
 
 def test_directional_times_no_first_solve_of_a_field_of_view(monkeypatch) -> None:
@@ -148,3 +152,20 @@ def test_a_child_that_returns_leaves_nothing_running(tmp_path) -> None:
     finally:
         if _running(grandchild):
             os.kill(grandchild, 9)
+
+
+def test_an_infeasible_greedy_instance_is_a_failed_row(monkeypatch) -> None:
+    """A benchmark instance the fast mode finds infeasible counts as an error, not a result."""
+    def unreachable(num_targets, num_candidates, seed, sampling):
+        data = instance_to_dict(make_benchmark_instance(num_targets, num_candidates, seed,
+                                                        sampling=sampling))
+        data['max_distance'] = 0.1      # no pair of candidates covers anything
+        return instance_from_dict(data)
+    monkeypatch.setattr(bench_greedy, 'make_benchmark_instance', unreachable)
+    monkeypatch.setattr(bench_greedy, 'QUICK_CASES', ((12, 16, range(1), 0.0),))
+    monkeypatch.setattr(bench_greedy, 'QUICK_PAIR_SIZE', (12, 16))
+    result = bench_greedy.run(quick=True)
+    assert run_all.row_errors(result) == 1
+    assert result['rows'][0]['error'].startswith('InfeasibleError: 12 targets')
+    assert result['summary']['failed_rows'] == 1
+    assert '1 instance(s) FAILED' in bench_greedy.markdown(result)

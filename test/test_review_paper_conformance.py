@@ -79,3 +79,24 @@ def test_the_half_window_edge_is_at_most_half_the_full_one(min_angle_rad):
     assert edge >= 0.5 * COLLINEAR_RAD
     if min_angle_rad >= 4e-9:   # unchanged where COLLINEAR_RAD is below half the full edge
         assert edge == window_lower_edge(0.5 * min_angle_rad)
+
+
+def test_auto_names_itself_when_neither_the_exact_search_nor_the_lp_answers(monkeypatch):
+    # solve(algorithm='auto') falls back on the fast mode's placement when the exact solver
+    # gives none, tightened by the LP bound; when the LP failed too, the result had said
+    # algorithm 'greedy' (_with_lp_bound set 'auto' only after a solved LP).
+    from sensor_placement_ros.core.errors import SolverError
+    from sensor_placement_ros.core.placement import exact, solve
+
+    def fails(*args, **kwargs):
+        raise SolverError('no answer')
+
+    monkeypatch.setattr(exact, 'solve_exact', fails)
+    monkeypatch.setattr(exact, 'lp_lower_bound', fails)
+    instance = make_instance([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]], [],
+                             target_spacing_m=1.0, candidate_spacing_m=1.0,
+                             model='constrained', min_angle_rad=0.5, max_distance_m=3.0)
+    result = solve(instance, algorithm='auto', time_limit_s=5.0)
+    assert result.algorithm == 'auto'
+    assert result.check.valid
+    assert result.lower_bound == solve(instance, algorithm='greedy').lower_bound

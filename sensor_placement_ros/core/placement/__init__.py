@@ -160,6 +160,7 @@ def _search_budget(limit_s: float, started: float) -> float:
 def _with_lp_bound(result: PlacementResult, instance: Instance, coverage) -> PlacementResult:
     """Tighten an approximation's lower bound with the exact model's LP relaxation."""
     from . import exact
+    result.algorithm = 'auto'
     try:
         bound = exact.lp_lower_bound(instance, coverage)
     except SolverError:
@@ -170,7 +171,6 @@ def _with_lp_bound(result: PlacementResult, instance: Instance, coverage) -> Pla
         result.message += f'; the LP relaxation of the exact model raises the lower bound to ' \
                           f'{relaxed}'
         result.details['lower_bound_kind'] = 'lp'
-    result.algorithm = 'auto'
     if result.lower_bound >= result.num_sensors:
         result.status = STATUS_OPTIMAL
     return result

@@ -21,11 +21,13 @@ algorithm          what it does and what it guarantees
 ``exact``          ILP (y-only formulation by default, the paper's Eq. 3–8 as reference):
                    proven optimal, or on timeout the best placement with a proven lower bound
 ``greedy``         fast mode: full-window greedy cover plus local search; valid placements,
-                   no optimality proof (lower bound from a cheap combinatorial argument)
+                   lower bound 2·k from k targets with disjoint useful candidates (the
+                   packing bound), so proven optimal only where that bound meets the count
 ``constant_factor``  the paper's Section III (6, 3) algorithm for ``gdop`` without obstacles:
                    |S| ≤ 3·OPT and U(S, W) ≤ α·U*, lower bound |C| (Lemma 1); α = 6 for
                    explicit targets, larger on a target grid, whose disks grow by half a
-                   grid diagonal (α = 6·(1 + m/2R)², reported in the result)
+                   grid diagonal (α = 6·(1 + m/2R)², reported in the result); with
+                   ``cover_disks`` k, |S| ≤ 3k'·OPT and α = 6·(r(k) + m/2R)² (``factors``)
 ``auto``           the exact solver within the time limit, warm-started from the fast mode;
                    when the limit is hit, the better of the two placements with the better
                    of the two bounds; a fast-mode refusal (too large, infeasible) leaves

@@ -54,6 +54,9 @@ TIMEOUT_S = 1.0
 GRACE_S = 10.0
 ROBOTS = 20
 RATE_HZ = 10.0
+#: The robots must all have printed ``robot ready`` this long after the first was started
+#: (each waits up to 60 s for the services and 60 s for the network, then gives up) [s].
+ROBOT_START_TIMEOUT_S = 180.0
 NAMESPACE = 'reliability'
 
 
@@ -290,6 +293,33 @@ def _fuzz(client: Any, deployment_path: str, count: int) -> Dict[str, Any]:
             'rows': rows}
 
 
+def _wait_ready(process: subprocess.Popen, deadline: float) -> None:
+    """
+    Wait until a robot prints ``robot ready``; raise RuntimeError at EOF or at ``deadline``.
+
+    Fast DDS may log to stdout first (e.g. a shared-memory port still locked by a process
+    that died; it falls back to another port): the lines before are skipped.  They are read
+    in a thread that stops at the ready line (the rest is the robot's result), so a robot
+    that hangs silently cannot block the run past the deadline.
+    """
+    lines: List[str] = []
+    ready = threading.Event()
+
+    def read() -> None:
+        for line in process.stdout:
+            lines.append(line)
+            if 'robot ready' in line:
+                ready.set()
+                return
+        ready.set()     # EOF: the robot exited
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    reader.join(max(0.0, deadline - time.monotonic()))
+    if not (ready.is_set() and lines and 'robot ready' in lines[-1]):
+        why = 'exited' if ready.is_set() else f'was silent for {ROBOT_START_TIMEOUT_S:g} s'
+        raise RuntimeError(f'a robot did not start (it {why}): {"".join(lines)!r}')
+
+
 def _load(client: Any, duration_s: float, solve: bool = True,
           node_pid: Optional[int] = None) -> Dict[str, Any]:
     from fuzz_requests import compute_request
@@ -309,16 +339,9 @@ def _load(client: Any, duration_s: float, solve: bool = True,
                 [sys.executable, os.path.abspath(__file__), '--robot', str(k), '--duration',
                  str(duration_s)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                 env=dict(os.environ), start_new_session=True))
+        deadline = time.monotonic() + ROBOT_START_TIMEOUT_S
         for process in robots:
-            # Fast DDS may log to stdout first (e.g. a shared-memory port still locked by a
-            # process that died; it falls back to another port): skip to the ready line.
-            lines = []
-            for line in process.stdout:
-                lines.append(line)
-                if 'robot ready' in line:
-                    break
-            else:
-                raise RuntimeError(f'a robot did not start: {"".join(lines)!r}')
+            _wait_ready(process, deadline)
         stop = threading.Event()
         solves: List[Dict[str, Any]] = []
 

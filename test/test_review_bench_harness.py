@@ -24,9 +24,10 @@ if REPO_ROOT not in sys.path:
     sys.path.insert(0, REPO_ROOT)
 
 from benchmarks import (bench_constant_factor, bench_directional,  # noqa: E402
-                        bench_greedy, run_all)
+                        bench_greedy, bench_reliability, run_all)
 from benchmarks.instances import make_benchmark_instance  # noqa: E402
 from benchmarks.isolation import run_isolated, write_atomic  # noqa: E402
+import pytest  # noqa: E402
 from sensor_placement_ros.core.instance import (instance_from_dict,  # noqa: E402
                                                 instance_to_dict)
 
@@ -169,3 +170,22 @@ def test_an_infeasible_greedy_instance_is_a_failed_row(monkeypatch) -> None:
     assert result['rows'][0]['error'].startswith('InfeasibleError: 12 targets')
     assert result['summary']['failed_rows'] == 1
     assert '1 instance(s) FAILED' in bench_greedy.markdown(result)
+
+
+def test_a_silent_robot_is_given_up_at_the_start_timeout(monkeypatch) -> None:
+    """A robot that never prints 'robot ready' nor exits stops the run at the deadline."""
+    real_popen = bench_reliability.subprocess.Popen
+    started = []
+
+    def silent_robot(args, **kwargs):
+        started.append(real_popen([sys.executable, '-c', 'import time; time.sleep(60)'],
+                                  **kwargs))
+        return started[-1]
+    monkeypatch.setattr(bench_reliability.subprocess, 'Popen', silent_robot)
+    monkeypatch.setattr(bench_reliability, 'ROBOTS', 2)
+    monkeypatch.setattr(bench_reliability, 'ROBOT_START_TIMEOUT_S', 2.0, raising=False)
+    began = time.monotonic()
+    with pytest.raises(RuntimeError, match='silent for 2 s'):
+        bench_reliability._load(None, 1.0, solve=False)
+    assert time.monotonic() - began < 15.0
+    assert len(started) == 2 and all(p.returncode is not None for p in started)

@@ -121,21 +121,25 @@ def _running(pid: int) -> bool:
         return False
 
 
+def _assert_stopped(pid: int) -> None:
+    """Assert that ``pid`` stops within 5 s (and kill it if not, so that nothing leaks)."""
+    deadline = time.monotonic() + 5.0
+    while _running(pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    try:
+        assert not _running(pid)
+    finally:
+        if _running(pid):
+            os.kill(pid, 9)
+
+
 def test_a_killed_child_takes_the_processes_it_started_along(tmp_path) -> None:
     """A child stopped at its timeout leaves no grandchild running (CBC, say)."""
     pid_file = tmp_path / 'pid'
     row = run_isolated('os', 'system', (f'sleep 60 & echo $! > {pid_file}; wait',),
                        timeout_s=2.0)
     assert 'no result within 2 s' in row['error']
-    grandchild = int(pid_file.read_text())
-    deadline = time.monotonic() + 5.0
-    while _running(grandchild) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    try:
-        assert not _running(grandchild)
-    finally:
-        if _running(grandchild):
-            os.kill(grandchild, 9)
+    _assert_stopped(int(pid_file.read_text()))
 
 
 def test_a_child_that_returns_leaves_nothing_running(tmp_path) -> None:
@@ -144,15 +148,7 @@ def test_a_child_that_returns_leaves_nothing_running(tmp_path) -> None:
     row = run_isolated('subprocess', 'getoutput',
                        (f'(sleep 60 > /dev/null 2>&1 & echo $! > {pid_file})',), timeout_s=60.0)
     assert row == ''
-    grandchild = int(pid_file.read_text())
-    deadline = time.monotonic() + 5.0
-    while _running(grandchild) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    try:
-        assert not _running(grandchild)
-    finally:
-        if _running(grandchild):
-            os.kill(grandchild, 9)
+    _assert_stopped(int(pid_file.read_text()))
 
 
 def test_an_infeasible_greedy_instance_is_a_failed_row(monkeypatch) -> None:

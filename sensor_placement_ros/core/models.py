@@ -46,7 +46,8 @@ from .errors import InvalidRequestError, SensorPlacementError
 __all__ = [
     'UncertaintyModel', 'MODELS', 'get_model', 'make_model', 'pair_geometry',
     'gdop_uncertainty', 'range_uncertainty', 'pair_is_valid', 'effective_min_angle',
-    'angle_window_mask', 'window_lower_edge', 'ANGLE_TOLERANCE_RAD', 'COLLINEAR_RAD',
+    'angle_window_mask', 'angle_edges_mask', 'window_lower_edge', 'ANGLE_TOLERANCE_RAD',
+    'COLLINEAR_RAD',
     'LIMIT_TOLERANCE',
 ]
 
@@ -252,11 +253,23 @@ def angle_window_mask(cross: np.ndarray, dot: np.ndarray, product: np.ndarray,
     that the tolerance is resolved (near π/2, sin(α* − 1e-9) rounds to sin α*).
 
     """
+    return angle_edges_mask(cross, dot, product, window_lower_edge(min_angle_rad, tolerance_rad))
+
+
+def angle_edges_mask(cross: np.ndarray, dot: np.ndarray, product: np.ndarray,
+                     low_rad: float) -> np.ndarray:
+    """
+    Return where ∠ s_a w s_b lies in [``low_rad``, π − ``low_rad``] and not at 0 or π.
+
+    The arithmetic of :func:`angle_window_mask` (``cross``, ``dot``, ``product`` as there)
+    for any lower edge, also one below :data:`COLLINEAR_RAD` (the half window of the
+    two-stage set cover may lie there); validity always goes through angle_window_mask.
+
+    """
     valid = cross > 0.0
-    low = window_lower_edge(min_angle_rad, tolerance_rad)
-    if low <= math.pi / 4.0:
-        return valid & (cross >= math.sin(low) * product)
-    return valid & (np.abs(dot) <= math.cos(low) * product)
+    if low_rad <= math.pi / 4.0:
+        return valid & (cross >= math.sin(low_rad) * product)
+    return valid & (np.abs(dot) <= math.cos(low_rad) * product)
 
 
 def pair_is_valid(sensor_a: np.ndarray, sensor_b: np.ndarray, targets: np.ndarray,

@@ -69,7 +69,8 @@ from .result import PlacementResult, STATUS_FEASIBLE, STATUS_OPTIMAL
 from ..coverage import build_coverage, check_placement, Coverage, PlacementCheck
 from ..errors import InfeasibleError, InvalidRequestError, SolverError, TooLargeError
 from ..instance import Instance
-from ..models import angle_window_mask, LIMIT_TOLERANCE, pair_geometry, window_lower_edge
+from ..models import (angle_edges_mask, angle_window_mask, LIMIT_TOLERANCE, pair_geometry,
+                      window_lower_edge)
 from ..values import integer_at_least, is_real, real_number, shown
 
 __all__ = ['PairTable', 'build_pair_table', 'two_stage_set_cover', 'solve_greedy',
@@ -1053,9 +1054,10 @@ def _half_window_pairs(instance: Instance, sensor_a: np.ndarray, sensor_b: np.nd
     """
     Return where U is finite and ∠ s_a w s_b lies in [``edge_rad``, π − ``edge_rad``].
 
-    The arithmetic of :func:`~sensor_placement_ros.core.models.angle_window_mask` (sin∠ up to
-    π/4, |cos∠| beyond), without its floor of COLLINEAR_RAD, which the half window's edge
-    (:func:`_half_window_edge`) may lie below.  Visibility and D* are the caller's.
+    The arithmetic of :func:`~sensor_placement_ros.core.models.angle_window_mask`, through
+    :func:`~sensor_placement_ros.core.models.angle_edges_mask`, without its floor of
+    COLLINEAR_RAD, which the half window's edge (:func:`_half_window_edge`) may lie below.
+    Visibility and D* are the caller's.
 
     """
     to_a = sensor_a - targets
@@ -1064,9 +1066,8 @@ def _half_window_pairs(instance: Instance, sensor_a: np.ndarray, sensor_b: np.nd
         cross = np.abs(to_a[:, 0] * to_b[:, 1] - to_a[:, 1] * to_b[:, 0])
         dot = to_a[:, 0] * to_b[:, 0] + to_a[:, 1] * to_b[:, 1]
         product = np.hypot(to_a[:, 0], to_a[:, 1]) * np.hypot(to_b[:, 0], to_b[:, 1])
-    inside = cross >= math.sin(edge_rad) * product if edge_rad <= math.pi / 4.0 \
-        else np.abs(dot) <= math.cos(edge_rad) * product
-    return (cross > 0.0) & inside & np.isfinite(instance.model(sensor_a, sensor_b, targets))
+    return angle_edges_mask(cross, dot, product, edge_rad) & \
+        np.isfinite(instance.model(sensor_a, sensor_b, targets))
 
 
 def _harmonic(count: int) -> float:

@@ -773,6 +773,8 @@ class _Plan:
     greedy_count: int
     pruned_count: int
     rounds: int
+    #: The engine's (T, C) mask of useful candidates (for the packing bound).
+    useful: np.ndarray
 
 
 def _plan(table: PairTable, coverage: Coverage, variant: str, local_search: bool,
@@ -791,7 +793,8 @@ def _plan(table: PairTable, coverage: Coverage, variant: str, local_search: bool
         pruned_count = solution.size
         solution, rounds = _weighted_search(engine, solution, time.monotonic() + budget_s,
                                             patience)
-    return _Plan(np.flatnonzero(solution.selected), greedy_count, pruned_count, rounds)
+    return _Plan(np.flatnonzero(solution.selected), greedy_count, pruned_count, rounds,
+                 engine.useful)
 
 
 #: Rounds of :func:`_satisfy_checker` before giving up.
@@ -878,7 +881,7 @@ def solve_greedy(instance: Instance, coverage: Optional[Coverage] = None, *,
     indices, check, repairs = _satisfy_checker(instance, table, plan.indices)
     plan.indices = indices
     count = len(plan.indices)
-    bound = packing_lower_bound(table)
+    bound = _packing_bound(plan.useful)
     message = (f'{count} sensors (greedy {plan.greedy_count}, pruned {plan.pruned_count}, '
                f'{plan.rounds} local-search rounds); full window '
                f'[{coverage.min_angle_rad:.4g}, {math.pi - coverage.min_angle_rad:.4g}] rad '

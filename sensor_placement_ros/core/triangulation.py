@@ -306,14 +306,27 @@ def chi2_p_value(chi2: float, dof: int) -> float:
     Return P(X ≥ ``chi2``) for X ~ χ²(``dof``), ``dof`` ≥ 1 (the test of a fix's residuals).
 
     Closed forms of the regularised upper incomplete gamma function Q(dof/2, chi2/2): a
-    finite sum for even ``dof``, erfc plus a finite sum for odd ``dof``.
+    finite sum for even ``dof``, erfc plus a finite sum for odd ``dof``.  ``chi2`` = inf
+    gives 0; a ``chi2`` that is NaN or no number, or a ``dof`` that is no whole number
+    >= 1, raises InvalidRequestError (a test that cannot be made must not pass).
     """
+    try:
+        whole = int(dof) == dof and dof >= 1
+    except (TypeError, ValueError, OverflowError):      # None, NaN, inf
+        whole = False
+    if not whole:
+        raise InvalidRequestError(f'dof must be an integer >= 1, got {dof!r}')
     dof = int(dof)
-    if dof < 1:
-        raise InvalidRequestError(f'dof must be an integer >= 1, got {dof}')
-    half = 0.5 * float(chi2)
+    try:
+        half = 0.5 * float(chi2)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise InvalidRequestError(f'chi2 must be a number, got {chi2!r}') from exc
+    if math.isnan(half):
+        raise InvalidRequestError('chi2 is NaN: no test can be made')
     if not half > 0.0:
         return 1.0
+    if half == math.inf:
+        return 0.0
     log_half = math.log(half)
     if dof % 2 == 0:
         total = sum(math.exp(i * log_half - math.lgamma(i + 1.0) - half)

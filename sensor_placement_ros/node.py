@@ -1063,13 +1063,20 @@ class PlacementNode(Node):
                 self._check_frame(header.frame_id, deployment)
             if request.network_id:
                 self._check_network(request.network_id, deployment)
+            stamp = header.stamp
+            if stamp.sec < 0 or stamp.nanosec >= 1_000_000_000:
+                # The pose carries this stamp: rclpy's Time.from_msg and rclcpp::Time refuse
+                # a negative one, and a nanosec from 1e9 on is no builtin_interfaces/Time.
+                raise InvalidRequestError(
+                    f'header.stamp ({stamp.sec} s, {stamp.nanosec} ns) is not a time: sec '
+                    f'must not be negative and nanosec must be below 1e9 (zero = the time '
+                    f'of the answer)')
             values = self._values
             localization = deployment.localize(
                 request.sensor_ids, request.bearings, request.bearing_stddevs,
                 mode=values['localize_mode'], tolerance_sigma=values['workspace_tolerance'],
                 camera_frames=request.bearings_in_camera_frames,
                 consistency_p=values['consistency_p_value'])
-            stamp = header.stamp
             if stamp.sec == 0 and stamp.nanosec == 0:
                 # Now, written into the response's own stamp.  Without simulated time the
                 # node's clock is the system clock, read here without building rclpy Time

@@ -182,8 +182,8 @@ def _int_range(low: int, high: int) -> List[IntegerRange]:
     return [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
 
 
-# name, default, description, floating/integer range, read-only.  Order matters: the
-# thresholds are declared before ``model`` so that its cross-check sees them.
+# name, default, description, floating/integer range, read-only.  (The model and its
+# thresholds are checked together once all are declared: _check_model_settings_at_start.)
 _PARAMETERS = (
     ('frame_id', 'map', 'Frame of computed placements when a request leaves header.frame_id '
      'empty.', None, False),
@@ -416,8 +416,8 @@ class PlacementNode(Node):
                     and isinstance(value, float) and value.is_integer():
                 overrides[name] = Parameter(name, value=int(value))
 
-    def _check_value(self, name: str, value: Any, pending: Dict[str, Any]) -> Optional[str]:
-        """Return why ``value`` is not acceptable for ``name``, None when it is."""
+    def _check_value(self, name: str, value: Any) -> Optional[str]:
+        """Return why ``value`` alone is not acceptable for ``name``, None when it is."""
         if isinstance(value, float) and not math.isfinite(value):
             return f'{name} must be finite, got {value!r}'
         if name == 'model':
@@ -452,7 +452,7 @@ class PlacementNode(Node):
         for parameter in parameters:
             if parameter.name not in _NAMES:
                 continue
-            reason = self._check_value(parameter.name, parameter.value, pending)
+            reason = self._check_value(parameter.name, parameter.value)
             if reason is not None:
                 return SetParametersResult(successful=False, reason=reason)
         if any(name in pending for name in _MODEL_SETTINGS):

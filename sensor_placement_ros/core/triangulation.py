@@ -96,6 +96,7 @@ from typing import List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from sensor_placement_ros.core.errors import InvalidRequestError, TriangulationError
+from sensor_placement_ros.core.values import is_real
 
 __all__ = [
     'DEFAULT_MIN_ANGLE_RAD',
@@ -661,40 +662,8 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
     if not whole:
         raise InvalidRequestError(
             f'max_iterations must be an integer >= 1, got {max_iterations!r}')
-    try:
-        sensors = np.asarray(sensor_positions, dtype=float)
-        theta = np.asarray(bearings, dtype=float)
-        sig = np.asarray(stddevs, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidRequestError(f'inputs must be numeric: {exc}') from exc
-    if sensors.ndim != 2 or sensors.shape[1] != 2:
-        raise InvalidRequestError(f'sensor_positions must have shape (N, 2), got {sensors.shape}')
-    n = sensors.shape[0]
-    if theta.ndim != 1 or theta.shape[0] != n:
-        raise InvalidRequestError(
-            f'bearings must have shape ({n},) to match sensor_positions, got {theta.shape}')
-    if sig.ndim == 0:
-        sig = np.full(n, float(sig))
-    if sig.shape != (n,):
-        raise InvalidRequestError(
-            f'stddevs must be a scalar or have shape ({n},), got {sig.shape}')
-    if n < 2:
-        raise InvalidRequestError(f'need at least 2 bearings, got {n}')
-    if not (np.isfinite(sensors).all() and np.isfinite(theta).all() and np.isfinite(sig).all()):
-        raise InvalidRequestError('sensor positions, bearings and stddevs must be finite')
-    if not _stddevs_in_range(sig).all():
-        raise InvalidRequestError(
-            f'stddevs must be in [{MIN_BEARING_STDDEV_RAD:g}, pi] rad, got '
-            f'{sig[~_stddevs_in_range(sig)].tolist()}')
-    if names is not None:
-        names = list(names)
-        if len(names) != n:
-            raise InvalidRequestError(f'{len(names)} names for {n} bearings')
-    if not (np.abs(theta) <= MAX_BEARING_ABS_RAD).all():
-        far = np.flatnonzero(~(np.abs(theta) <= MAX_BEARING_ABS_RAD))
-        raise InvalidRequestError(
-            f'bearings of camera(s) {_labels(names, far)} are beyond +-{MAX_BEARING_ABS_RAD:g} '
-            f'rad (no angle of useful precision; send bearings modulo 2*pi)')
+    sensors, theta, sig, names = _rays(sensor_positions, bearings, stddevs, names, 2)
+    n = len(sensors)
 
     seeds, parallel, behind = _seed_pairs(sensors, theta, sig, min_angle, min_range)
     if not seeds:
@@ -712,6 +681,53 @@ def triangulate(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: Array
                 first_error = error
     # Every seed failed: the best-conditioned pair's failure is the one to report.
     raise first_error
+
+
+def _rays(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: ArrayLike,
+          names: Optional[Sequence[str]], min_count: int
+          ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Optional[List[str]]]:
+    """
+    Return the checked N-ray input as arrays (sensors (N, 2), bearings (N,), stddevs (N,)).
+
+    Raises InvalidRequestError for fewer than ``min_count`` bearings, mismatched shapes,
+    non-numbers, non-finite values, a stddev outside [1e-9, pi] rad, a bearing beyond
+    +-1e6 rad or a number of ``names`` other than N.
+    """
+    try:
+        sensors = np.asarray(sensor_positions, dtype=float)
+        theta = np.asarray(bearings, dtype=float)
+        sig = np.asarray(stddevs, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidRequestError(f'inputs must be numeric: {exc}') from exc
+    if sensors.ndim != 2 or sensors.shape[1] != 2:
+        raise InvalidRequestError(f'sensor_positions must have shape (N, 2), got {sensors.shape}')
+    n = sensors.shape[0]
+    if theta.ndim != 1 or theta.shape[0] != n:
+        raise InvalidRequestError(
+            f'bearings must have shape ({n},) to match sensor_positions, got {theta.shape}')
+    if sig.ndim == 0:
+        sig = np.full(n, float(sig))
+    if sig.shape != (n,):
+        raise InvalidRequestError(
+            f'stddevs must be a scalar or have shape ({n},), got {sig.shape}')
+    if n < min_count:
+        raise InvalidRequestError(f'need at least {min_count} bearings, got {n}')
+    if not (np.isfinite(sensors).all() and np.isfinite(theta).all() and np.isfinite(sig).all()):
+        raise InvalidRequestError('sensor positions, bearings and stddevs must be finite')
+    if not _stddevs_in_range(sig).all():
+        raise InvalidRequestError(
+            f'stddevs must be in [{MIN_BEARING_STDDEV_RAD:g}, pi] rad, got '
+            f'{sig[~_stddevs_in_range(sig)].tolist()}')
+    if names is not None:
+        names = list(names)
+        if len(names) != n:
+            raise InvalidRequestError(f'{len(names)} names for {n} bearings')
+    if not (np.abs(theta) <= MAX_BEARING_ABS_RAD).all():
+        far = np.flatnonzero(~(np.abs(theta) <= MAX_BEARING_ABS_RAD))
+        raise InvalidRequestError(
+            f'bearings of camera(s) {_labels(names, far)} are beyond +-{MAX_BEARING_ABS_RAD:g} '
+            f'rad (no angle of useful precision; send bearings modulo 2*pi)')
+    return sensors, theta, sig, names
 
 
 def _seed_pairs(sensors: np.ndarray, theta: np.ndarray, sig: np.ndarray, min_angle: float,
@@ -817,10 +833,11 @@ def standardised_residuals(sensor_positions: ArrayLike, fix: Fix,
 
     h_kk is bearing k's leverage, σ_k⁻² h_kᵀ Σ h_k with the Jacobian row h_k at the estimate:
     the leave-one-out test of a linear model, so the largest value names the bearing most
-    likely wrong.  With N = 3 (one degree of freedom) all three are equal.
+    likely wrong.  With N = 3 (one degree of freedom) all three are equal.  Raises
+    InvalidRequestError when the sensors, the fix's residuals and ``stddevs`` do not match
+    (or :func:`triangulate` would refuse them).
     """
-    sensors = np.asarray(sensor_positions, dtype=float)
-    sig = np.broadcast_to(np.asarray(stddevs, dtype=float), (len(sensors),))
+    sensors, _, sig, _ = _rays(sensor_positions, fix.residuals_rad, stddevs, None, 3)
     offset = fix.position - sensors
     squared = offset[:, 0] * offset[:, 0] + offset[:, 1] * offset[:, 1]
     weights = 1.0 / (sig * sig)
@@ -857,14 +874,13 @@ def far_off_bearings(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: 
     without which the others agree best (the smallest chi2 of ``fix_without``; to 1e-9, then
     the largest ``sigmas``), not the largest residual: left without a good bearing, the
     others still hold the far-off one and bend to it, so the good one can look the most off.
+    Raises InvalidRequestError for input :func:`triangulate` refuses, fewer than three
+    bearings or a ``level`` outside (0, 1).
     """
-    sensors = np.asarray(sensor_positions, dtype=float)
-    theta = np.asarray(bearings, dtype=float)
-    sig = np.broadcast_to(np.asarray(stddevs, dtype=float), theta.shape)
+    sensors, theta, sig, _ = _rays(sensor_positions, bearings, stddevs, None, 3)
+    if not (is_real(level) and 0.0 < level < 1.0):
+        raise InvalidRequestError(f'level must be a number in (0, 1), got {level!r}')
     n = len(sensors)
-    if n < 3:
-        raise InvalidRequestError(f'need at least 3 bearings to test one against the others, '
-                                  f'got {n}')
     found = []
     for k in range(n):
         others = np.flatnonzero(np.arange(n) != k)

@@ -40,7 +40,7 @@ from .models import (angle_window_mask, effective_min_angle, gdop_uncertainty, L
                      pair_is_valid, range_uncertainty)
 from .values import float_array, integer_at_least, NOT_A_NUMBER, shown, xy_rows
 from .visibility import visibility_matrix
-from .workspace import unique_rows
+from .workspace import finest_grid_spacing, unique_rows
 
 __all__ = ['Coverage', 'build_coverage', 'Evaluation', 'evaluate_placement', 'assign',
            'PlacementCheck', 'check_placement', 'VerificationGrid', 'verification_grid',
@@ -653,7 +653,9 @@ def verification_grid(instance: Instance, factor: int = 4,
     the spacing round the dense targets) the result says so (``coarsened``), as it does
     when that spacing would be below 2^-50 of the extent of the region sampled (targets
     1e-12 m apart and one 10,000 km away), where the lattice's cell indices would no
-    longer be exact.
+    longer be exact.  A planning grid's refinement is likewise coarsened to
+    :func:`~.workspace.finest_grid_spacing` where floats cannot lay it (a room 1e13 m from
+    the origin: 2 m), instead of refusing a grid the caller never asked for.
 
     """
     integer_at_least(factor, 1, InvalidRequestError, 'the verification factor')
@@ -661,7 +663,10 @@ def verification_grid(instance: Instance, factor: int = 4,
     workspace = instance.workspace
     planning = instance.target_spacing_m
     if planning is not None:
-        spacing = max(planning / factor, math.sqrt(workspace.area_m2 / max_points))
+        # Never finer than floats can lay at the workspace's coordinates: a planning grid
+        # laid there need not be laid again factor times finer (coarsened, and so reported).
+        spacing = max(planning / factor, math.sqrt(workspace.area_m2 / max_points),
+                      finest_grid_spacing(workspace.free_space.bounds))
         points = workspace.sample_grid(spacing, instance.include_boundary_vertices,
                                        max_points=4 * max_points)
         return VerificationGrid(points, spacing, float(planning), int(factor))
@@ -865,7 +870,8 @@ class PlacementCheck:
       (never above U*);
     - ``verification_spacing_m`` / ``verification_planning_spacing_m``: the grid's spacing
       and the planning grid's it refines (None when the caller gave the points), and
-      ``verification_coarsened``: the point limit made the grid coarser than requested.
+      ``verification_coarsened``: the point limit, or the resolution of floats at the
+      coordinates (see :func:`verification_grid`), made the grid coarser than requested.
     """
 
     valid: bool
@@ -900,7 +906,7 @@ class PlacementCheck:
             if self.verification_coarsened:
                 factor = self.verification_planning_spacing_m / self.verification_spacing_m
                 grid += (f', only {factor:.3g}x finer than the planning grid: capped by its '
-                         f'point limit')
+                         f'point limit or by the float resolution of the coordinates')
             grid += ')'
         return (f'{text}; verification grid{grid}: {self.verification_uncovered} of '
                 f'{self.verification_points} points uncovered ({self.verification_no_pair} '

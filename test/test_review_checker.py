@@ -1,0 +1,52 @@
+# Copyright 2026 The sensor_placement_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Review of the placement checker: its verification grid and its verdict's text."""
+
+import numpy as np
+from sensor_placement_ros.core.coverage import check_placement, verification_grid
+from sensor_placement_ros.core.instance import make_instance
+from sensor_placement_ros.core.workspace import finest_grid_spacing
+
+FAR = 1e13      # floats are 1/512 m apart there: no grid finer than 2 m can be laid
+
+
+def _far_room(target_spacing_m):
+    room = [[FAR, FAR], [FAR + 40.0, FAR], [FAR + 40.0, FAR + 30.0], [FAR, FAR + 30.0]]
+    return make_instance(room, target_spacing_m=target_spacing_m, candidate_spacing_m=10.0,
+                         model='gdop', max_uncertainty=2000.0)
+
+
+def test_a_planning_grid_far_from_the_origin_is_verified_on_the_finest_grid_floats_allow():
+    # A 6 m planning grid 1e13 m from the origin is laid, but its 1.5 m refinement cannot
+    # be: check_placement raised 'a grid of 1.5 m cannot be laid ...', so every solve of
+    # the instance failed after solving, on a grid the user never asked for.
+    instance = _far_room(6.0)
+    finest = finest_grid_spacing(instance.workspace.free_space.bounds)
+    assert finest == 2.0
+    grid = verification_grid(instance, 4)
+    assert grid.spacing_m == finest and grid.planning_spacing_m == 6.0
+    assert grid.coarsened and grid.effective_factor == 3.0
+    assert len(grid.points) == 20 * 15 + 4     # the 40 m x 30 m room every 2 m, corners
+    assert instance.workspace.contains(grid.points).all()
+    sensors = np.array([[FAR, FAR], [FAR + 40.0, FAR], [FAR, FAR + 30.0],
+                        [FAR + 40.0, FAR + 30.0]])
+    check = check_placement(instance, sensors, 4)
+    assert check.verification_points == len(grid.points)
+    assert check.verification_coarsened and check.verification_spacing_m == 2.0
+    assert 'only 3x finer than the planning grid' in check.message
+    assert 'float resolution' in check.message
+    # Where floats allow the requested factor nothing changes: 8 m planning, 2 m grid.
+    fine = verification_grid(_far_room(8.0), 4)
+    assert fine.spacing_m == 2.0 and not fine.coarsened

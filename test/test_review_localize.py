@@ -22,9 +22,12 @@ import math
 
 import numpy as np
 import pytest
+from sensor_placement_ros.core.deployment import Deployment
 from sensor_placement_ros.core.errors import InvalidRequestError
+from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (
-    bearing_rad, chi2_p_value, far_off_bearings, standardised_residuals, triangulate)
+    bearing_rad, chi2_p_value, far_off_bearings, standardised_residuals, triangulate,
+    triangulate_pair)
 
 
 @pytest.mark.parametrize('dof', [1, 2, 3, 4, 62])
@@ -80,3 +83,45 @@ def test_standardised_residuals_refuses_stddevs_that_do_not_match():
     # With one degree of freedom the three standardised residuals are equal.
     values = standardised_residuals(SENSORS, fix, 0.01)
     assert values == pytest.approx(np.full(3, values[0]), rel=1e-6)
+
+
+HUGE = 10 ** 400          # a Python int no float holds: float() raises OverflowError
+
+
+@pytest.mark.parametrize('call, message', [
+    (lambda: triangulate_pair((0.0, 0.0), HUGE, (5.0, 0.0), 2.0, 0.01, 0.01),
+     'bearing_a_rad must be a number'),
+    (lambda: triangulate_pair((0.0, 0.0), 1.0, (5.0, 0.0), 2.0, HUGE, 0.01),
+     r'stddev_a_rad must be a number, got 10{36}\.\.\.$'),
+    (lambda: triangulate_pair((HUGE, 0.0), 1.0, (5.0, 0.0), 2.0, 0.01, 0.01),
+     'sensor_a_xy must be a pair of numbers'),
+    (lambda: triangulate(SENSORS, [HUGE, 1.0, 2.0], 0.01), 'inputs must be numeric'),
+    (lambda: triangulate(SENSORS, bearing_rad(SENSORS, TARGET), [HUGE, 0.01, 0.01]),
+     'inputs must be numeric')])
+def test_a_number_no_float_holds_is_a_request_error_not_a_traceback(call, message):
+    # Each had been an OverflowError traceback.
+    with pytest.raises(InvalidRequestError, match=message):
+        call()
+
+
+@pytest.mark.parametrize('ids, bearings, stddevs, message', [
+    (['cam_00', 'cam_01'], [HUGE, 1.0], None, 'bearings must be numbers'),
+    (['cam_00', 'cam_01', 'cam_02'], [HUGE, 1.0, 2.0], None, 'bearings must be numbers'),
+    (['cam_00', 'cam_01'], [1.0, 2.0], [HUGE, 0.01], 'bearing stddevs must be numbers'),
+    (['cam_00', 'cam_01', 'cam_02'], [1.0, 2.0, 3.0], [HUGE, 0.01, 0.01],
+     'bearing stddevs must be numbers')])
+@pytest.mark.parametrize('camera_frames', [False, True])
+def test_localize_refuses_a_number_no_float_holds(ids, bearings, stddevs, message,
+                                                  camera_frames):
+    with pytest.raises(InvalidRequestError, match=message):
+        _room().localize(ids, bearings, stddevs, camera_frames=camera_frames)
+
+
+def _room():
+    """Return a four-camera network in an empty 10 m x 10 m room (sigma 0.01 rad)."""
+    instance = make_instance([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]], [],
+                             target_spacing_m=1.0, candidate_spacing_m=1.0, model='gdop',
+                             max_uncertainty=200.0)
+    cameras = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
+    return Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
+                                     bearing_stddev_rad=0.01)

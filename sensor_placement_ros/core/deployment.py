@@ -95,7 +95,8 @@ from .triangulation import (bearing_stddev_problem, chi2_p_value, far_off_bearin
                             MAX_BEARING_ABS_RAD, MAX_BEARING_STDDEV_RAD,
                             MIN_BEARING_STDDEV_RAD, standardised_residuals, triangulate,
                             triangulate_pair)
-from .values import float_array, integer_at_least, is_real, real_number, shown, xy_rows
+from .values import (float_array, integer_at_least, is_real, NOT_A_NUMBER, real_number,
+                     shown, xy_rows)
 from .visibility import angle_off_heading, in_field_of_view, segments_in_free_space
 from .workspace import open_plane_workspace, Workspace
 
@@ -836,7 +837,7 @@ class Deployment:
                                       f'{", ".join(LOCALIZE_MODES)}')
         try:
             bearings = np.asarray(bearings_rad, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
+        except NOT_A_NUMBER:
             raise InvalidRequestError(f'bearings must be numbers [rad], got '
                                       f'{_short(bearings_rad)}') from None
         if len(ids) != len(bearings):
@@ -851,7 +852,7 @@ class Deployment:
         try:
             stddevs = None if stddevs_rad is None else \
                 np.asarray(stddevs_rad, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
+        except NOT_A_NUMBER:
             raise InvalidRequestError(f'bearing stddevs must be numbers [rad], got '
                                       f'{_short(stddevs_rad)}') from None
         if stddevs is None or len(stddevs) == 0:
@@ -974,7 +975,7 @@ class Deployment:
             headings = [float(self.headings[index]) for index in indices]
             return [float(bearing) + (0.0 if math.isnan(heading) else heading)
                     for bearing, heading in zip(bearings_rad, headings)]
-        except (TypeError, ValueError):
+        except NOT_A_NUMBER:
             return bearings_rad
 
     def _in_view(self, index: int, bearing: float, slack: float) -> bool:
@@ -1040,7 +1041,7 @@ class Deployment:
                 stddev_a, stddev_b = float(stddevs_rad[0]), float(stddevs_rad[1])
             else:
                 return None
-        except (TypeError, ValueError):
+        except NOT_A_NUMBER:
             return None
         if not (abs(bearing_a) <= MAX_BEARING_ABS_RAD and abs(bearing_b) <= MAX_BEARING_ABS_RAD
                 and MIN_BEARING_STDDEV_RAD <= stddev_a <= MAX_BEARING_STDDEV_RAD

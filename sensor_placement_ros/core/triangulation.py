@@ -96,7 +96,7 @@ from typing import List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from sensor_placement_ros.core.errors import InvalidRequestError, TriangulationError
-from sensor_placement_ros.core.values import is_real
+from sensor_placement_ros.core.values import is_real, NOT_A_NUMBER, shown
 
 __all__ = [
     'DEFAULT_MIN_ANGLE_RAD',
@@ -235,7 +235,7 @@ def _xy(value: ArrayLike, name: str) -> Tuple[float, float]:
             raise InvalidRequestError(f'{name} must have 2 coordinates, got {len(value)}')
         x = float(value[0])
         y = float(value[1])
-    except (TypeError, ValueError, KeyError, IndexError) as exc:
+    except NOT_A_NUMBER + (KeyError, IndexError) as exc:
         if isinstance(exc, InvalidRequestError):
             raise
         raise InvalidRequestError(f'{name} must be a pair of numbers [m]: {exc!r}') from exc
@@ -247,7 +247,7 @@ def _xy(value: ArrayLike, name: str) -> Tuple[float, float]:
 def _finite(value: float, name: str) -> float:
     try:
         v = float(value)
-    except (TypeError, ValueError) as exc:
+    except NOT_A_NUMBER as exc:
         raise InvalidRequestError(f'{name} must be a number: {exc}') from exc
     if not math.isfinite(v):
         raise InvalidRequestError(f'{name} is not finite: {v}')
@@ -267,8 +267,8 @@ def bearing_stddev_problem(value: float, name: str = 'bearing stddev') -> Option
     """Return why ``value`` is no usable bearing standard deviation [rad] (None: it is)."""
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        return f'{name} must be a number, got {value!r}'
+    except NOT_A_NUMBER:
+        return f'{name} must be a number, got {shown(value)}'
     if not MIN_BEARING_STDDEV_RAD <= v <= MAX_BEARING_STDDEV_RAD:
         return (f'{name} must be in [{MIN_BEARING_STDDEV_RAD:g}, pi] rad, got {v:g}')
     return None
@@ -277,7 +277,7 @@ def bearing_stddev_problem(value: float, name: str = 'bearing stddev') -> Option
 def _stddev(value: float, name: str) -> float:
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except NOT_A_NUMBER:
         v = math.nan
     if not MIN_BEARING_STDDEV_RAD <= v <= MAX_BEARING_STDDEV_RAD:
         raise InvalidRequestError(bearing_stddev_problem(value, name))
@@ -422,7 +422,7 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
 def _as_rows(value: ArrayLike, name: str, shape: Tuple[int, ...]) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except NOT_A_NUMBER as exc:
         raise InvalidRequestError(f'{name} must be numeric: {exc}') from exc
     try:
         return np.broadcast_to(arr, shape)
@@ -489,7 +489,7 @@ def batch_triangulate_pairs(sensor_a: ArrayLike, bearing_a: ArrayLike,
     try:
         a = np.asarray(sensor_a, dtype=float)
         b = np.asarray(sensor_b, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except NOT_A_NUMBER as exc:
         raise InvalidRequestError(f'sensor coordinates must be numeric: {exc}') from exc
     if a.ndim != 2 or a.shape[1] != 2 or b.shape != a.shape:
         raise InvalidRequestError(
@@ -529,7 +529,7 @@ def pair_covariance(sensor_a: ArrayLike, sensor_b: ArrayLike, position: ArrayLik
         p = np.asarray(position, dtype=float)
         sig_a = np.asarray(stddev_a, dtype=float)
         sig_b = np.asarray(stddev_b, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except NOT_A_NUMBER as exc:
         raise InvalidRequestError(f'inputs must be numeric: {exc}') from exc
     if a.shape[-1:] != (2,) or b.shape[-1:] != (2,) or p.shape[-1:] != (2,):
         raise InvalidRequestError('sensor_a, sensor_b and position must end in a 2-axis')
@@ -697,7 +697,7 @@ def _rays(sensor_positions: ArrayLike, bearings: ArrayLike, stddevs: ArrayLike,
         sensors = np.asarray(sensor_positions, dtype=float)
         theta = np.asarray(bearings, dtype=float)
         sig = np.asarray(stddevs, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except NOT_A_NUMBER as exc:
         raise InvalidRequestError(f'inputs must be numeric: {exc}') from exc
     if sensors.ndim != 2 or sensors.shape[1] != 2:
         raise InvalidRequestError(f'sensor_positions must have shape (N, 2), got {sensors.shape}')
@@ -923,7 +923,7 @@ def covariance_to_pose_covariance(cov2x2: ArrayLike) -> List[float]:
     """
     try:
         c = np.asarray(cov2x2, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except NOT_A_NUMBER as exc:
         raise InvalidRequestError(f'covariance must be numeric: {exc}') from exc
     if c.shape != (2, 2):
         raise InvalidRequestError(f'covariance must have shape (2, 2), got {c.shape}')

@@ -125,3 +125,18 @@ def _room():
     cameras = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]])
     return Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
                                      bearing_stddev_rad=0.01)
+
+
+@pytest.mark.parametrize('ids', ['cam_00', 'ab', b'cam_00'])
+def test_localize_refuses_one_string_for_the_list_of_ids(ids):
+    # list() had split the string: 'cam_00' was '6 sensor ids but 2 bearings', 'ab' the
+    # unknown sensors 'a' and 'b'.
+    with pytest.raises(InvalidRequestError, match='sensor ids must be a list of strings'):
+        _room().localize(ids, [0.5, 2.5])
+
+
+@pytest.mark.parametrize('names', [3, 'ab'])
+def test_triangulate_pair_refuses_names_that_are_no_pair(names):
+    # 3 had been a TypeError traceback (len() of an int); 'ab' named the cameras a and b.
+    with pytest.raises(InvalidRequestError, match='names must be a pair of camera names'):
+        triangulate_pair((0.0, 0.0), 0.3, (5.0, 1.0), 2.0, 1e-3, 1e-3, names=names)

@@ -817,6 +817,8 @@ class Deployment:
 
         """
         try:
+            if isinstance(ids, (str, bytes)):
+                raise TypeError('one string is no list of ids')     # list() would split it
             ids = list(ids)
         except TypeError:
             raise InvalidRequestError(f'sensor ids must be a list of strings, got '

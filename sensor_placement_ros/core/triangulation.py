@@ -371,6 +371,8 @@ def triangulate_pair(sensor_a_xy: ArrayLike, bearing_a_rad: float,
     """
     if names is None:
         names = ('a', 'b')
+    elif isinstance(names, str) or not hasattr(names, '__len__'):
+        raise InvalidRequestError(f'names must be a pair of camera names, got {shown(names)}')
     elif len(names) != 2:
         raise InvalidRequestError(f'names must name the 2 cameras, got {len(names)}')
     ax, ay = _xy(sensor_a_xy, 'sensor_a_xy')

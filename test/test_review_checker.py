@@ -15,7 +15,7 @@
 """Review of the placement checker: its verification grid and its verdict's text."""
 
 import numpy as np
-from sensor_placement_ros.core.coverage import check_placement, verification_grid
+from sensor_placement_ros.core.coverage import build_coverage, check_placement, verification_grid
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.workspace import finest_grid_spacing
 
@@ -50,3 +50,19 @@ def test_a_planning_grid_far_from_the_origin_is_verified_on_the_finest_grid_floa
     # Where floats allow the requested factor nothing changes: 8 m planning, 2 m grid.
     fine = verification_grid(_far_room(8.0), 4)
     assert fine.spacing_m == 2.0 and not fine.coarsened
+
+
+def test_two_headings_at_one_location_are_never_a_pair():
+    # pair_valid had tested this apart (a (..., 2) comparison of every pair's locations, a
+    # third of its time on a directional instance); the angle test refuses such a pair on its
+    # own, as their cross product is exactly 0.  Each of the four headings sees the target.
+    instance = make_instance([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]],
+                             targets=[[2.0, 2.0]], candidates=[[1.0, 1.0], [3.0, 1.0]],
+                             model='constrained', max_distance_m=3.0,
+                             field_of_view_rad=5.0, num_headings=4)
+    coverage = build_coverage(instance)
+    assert coverage.visible.all()
+    i, j = np.meshgrid(np.arange(8), np.arange(8), indexing='ij')
+    same = (i // 4) == (j // 4)
+    valid = coverage.pair_valid(0, i, j)
+    assert not valid[same].any() and valid[~same].all()

@@ -84,11 +84,10 @@ class Coverage:
                                  instance.candidates[candidate_j],
                                  instance.targets[target_index], instance.model,
                                  self.threshold, self.min_angle_rad, instance.max_distance_m)
+        # (Two headings at one location have no baseline: their cross product is exactly 0,
+        # which the angle test refuses, as it does any pair collinear with the target.)
         valid &= (self.visible[target_index, candidate_i]
                   & self.visible[target_index, candidate_j] & (candidate_i != candidate_j))
-        if instance.directional:    # two headings at one location: no baseline
-            valid &= np.any(instance.candidates[candidate_i]
-                            != instance.candidates[candidate_j], axis=-1)
         return valid
 
     @property

@@ -23,7 +23,7 @@ import math
 import numpy as np
 import pytest
 from sensor_placement_ros.core.deployment import Deployment
-from sensor_placement_ros.core.errors import InvalidRequestError
+from sensor_placement_ros.core.errors import InconsistentBearingsError, InvalidRequestError
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.triangulation import (
     bearing_rad, chi2_p_value, far_off_bearings, standardised_residuals, triangulate,
@@ -140,3 +140,58 @@ def test_triangulate_pair_refuses_names_that_are_no_pair(names):
     # 3 had been a TypeError traceback (len() of an int); 'ab' named the cameras a and b.
     with pytest.raises(InvalidRequestError, match='names must be a pair of camera names'):
         triangulate_pair((0.0, 0.0), 0.3, (5.0, 1.0), 2.0, 1e-3, 1e-3, names=names)
+
+
+def test_thirty_degree_pair_covariance_is_the_hand_derived_inverse_information():
+    # a = (0, 0) sees p = (4, 0) along u_a = (1, 0), d_a = 4; b = p - 6 u_b with u_b at 30 deg
+    # from u_a, d_b = 6.  H rows perp(u)/d: h_a = (0, 1)/4, h_b = (-1/2, sqrt(3)/2)/6, and
+    # (H^T H)^-1 = 64 u_b u_b^T + 144 u_a u_a^T = [[192, 16 sqrt 3], [16 sqrt 3, 16]]
+    # (det 2304 = 48^2, and 48 = d_a d_b / sin 30 deg, the paper's U).
+    sigma = 0.02
+    u_b = np.array([math.cos(math.pi / 6), math.sin(math.pi / 6)])
+    a, p = np.zeros(2), np.array([4.0, 0.0])
+    b = p - 6.0 * u_b
+    fix = triangulate_pair(a, 0.0, b, math.pi / 6, sigma, sigma)
+    expect = sigma ** 2 * np.array([[192.0, 16.0 * math.sqrt(3)], [16.0 * math.sqrt(3), 16.0]])
+    np.testing.assert_allclose(fix.position, p, atol=1e-12)
+    np.testing.assert_allclose(fix.covariance, expect, rtol=1e-12)
+    assert math.sqrt(np.linalg.det(fix.covariance)) == pytest.approx(sigma ** 2 * 48.0)
+    assert fix.gdop == pytest.approx(48.0)
+    h = np.array([[0.0, 0.25], [-0.5 / 6.0, math.sqrt(3) / 12.0]])
+    np.testing.assert_allclose(fix.covariance, np.linalg.inv(h.T @ h / sigma ** 2),
+                               rtol=1e-12)
+    # The N-ray path gives the same covariance for the same two rays.
+    np.testing.assert_allclose(triangulate([a, b], [0.0, math.pi / 6], sigma).covariance,
+                               expect, rtol=1e-9)
+
+
+def test_the_consistency_test_refuses_consistent_bearings_at_its_level():
+    # Five cameras, sigma 0.01 rad, Gaussian bearing noise: localize's chi2 test (3 degrees
+    # of freedom) must refuse a fraction consistency_p of the requests, and the fixes it
+    # accepts must have NEES ~ chi2(2).  A wrong dof (N - 1 or N - 3) or a covariance off by
+    # 20 % lands outside these 4.5-sigma bands.
+    cameras = np.array([[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0], [5.0, 0.5]])
+    instance = make_instance([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]], [],
+                             target_spacing_m=1.0, candidate_spacing_m=1.0, model='gdop',
+                             max_uncertainty=200.0)
+    deployment = Deployment.from_placement(instance, cameras, max_uncertainty=200.0,
+                                           bearing_stddev_rad=0.01)
+    rng = np.random.default_rng(20)
+    target = np.array([3.0, 6.0])
+    truth = bearing_rad(cameras, target)
+    draws, level = 2000, 0.05
+    refused, nees = 0, []
+    for _ in range(draws):
+        try:
+            fix = deployment.localize(deployment.ids, truth + rng.normal(0.0, 0.01, 5),
+                                      consistency_p=level).fix
+        except InconsistentBearingsError:
+            refused += 1
+            continue
+        error = fix.position - target
+        nees.append(float(error @ np.linalg.solve(fix.covariance, error)))
+    spread = 4.5 * math.sqrt(level * (1.0 - level) * draws)
+    assert abs(refused - level * draws) <= spread, refused
+    # NEES of the accepted fixes: mean 2, standard error 2 / sqrt(n) (the test's selection
+    # barely touches the position error, which is independent of the residuals).
+    assert abs(np.mean(nees) - 2.0) <= 4.5 * 2.0 / math.sqrt(len(nees)), np.mean(nees)

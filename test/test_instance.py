@@ -186,6 +186,17 @@ def test_size_limits():
     assert _make(limits=SizeLimits(max_targets=20, max_candidates=8, max_pairs=160))
 
 
+def test_directional_candidates_over_the_limit_say_locations_and_headings():
+    # 30 explicit locations x 360 headings: '10800 candidates exceed the limit of 5000' had
+    # not said where 10,800 came from.
+    locations = [[1.0 + 0.25 * k, 1.0 + 0.2 * (k % 7)] for k in range(30)]
+    with pytest.raises(TooLargeError, match=r'^10800 candidates \(30 locations x 360 headings\) '
+                                            r'exceed the limit of 5000$'):
+        make_instance([[0, 0], [10, 0], [10, 10], [0, 10]], targets=[[5.0, 5.0]],
+                      candidates=locations, model='constrained', min_angle_rad=0.5,
+                      max_distance_m=5.0, field_of_view_rad=1.0, num_headings=360)
+
+
 def _circle(count, radius=1.0, centre=(0.0, 0.0)):
     angles = 2.0 * math.pi * np.arange(count) / count
     return np.column_stack([centre[0] + radius * np.cos(angles),

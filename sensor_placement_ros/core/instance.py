@@ -379,7 +379,8 @@ def _instance_in(workspace: Workspace, targets: Optional[Sequence[Sequence[float
         raise InvalidRequestError('no targets: the target grid is empty; use a finer spacing')
     if len(candidate_points) < 2:
         raise InvalidRequestError('at least 2 candidate locations are needed to triangulate')
-    check_size(len(target_points), len(candidate_points) * headings_per_location, limits)
+    check_size(len(target_points), len(candidate_points) * headings_per_location, limits,
+               headings_per_location)
     if fixed is not None:
         _refuse_repeated(candidate_points, 'candidates', fixed)
     headings = fixed
@@ -526,13 +527,21 @@ def _refuse_repeated(points: np.ndarray, what: str,
                               f'({x:g}, {y:g}); list each location once')
 
 
-def check_size(num_targets: int, num_candidates: int, limits: SizeLimits) -> None:
-    """Raise TooLargeError with the computed size and the limit when an instance is too big."""
+def check_size(num_targets: int, num_candidates: int, limits: SizeLimits,
+               headings_per_location: int = 1) -> None:
+    """
+    Raise TooLargeError with the computed size and the limit when an instance is too big.
+
+    ``num_candidates`` counts every (location, heading) of a directional instance; with
+    ``headings_per_location`` > 1 the message says how many locations and headings made it.
+    """
     if num_targets > limits.max_targets:
         raise TooLargeError(f'{num_targets} targets exceed the limit of {limits.max_targets}')
     if num_candidates > limits.max_candidates:
+        made_of = f' ({num_candidates // headings_per_location} locations x ' \
+            f'{headings_per_location} headings)' if headings_per_location > 1 else ''
         raise TooLargeError(
-            f'{num_candidates} candidates exceed the limit of {limits.max_candidates}')
+            f'{num_candidates} candidates{made_of} exceed the limit of {limits.max_candidates}')
     if num_targets * num_candidates > limits.max_pairs:
         raise TooLargeError(
             f'{num_targets} targets x {num_candidates} candidates = '

@@ -14,8 +14,12 @@
 
 """Review of the placement checker: its verification grid and its verdict's text."""
 
+import math
+import tracemalloc
+
 import numpy as np
-from sensor_placement_ros.core.coverage import build_coverage, check_placement, verification_grid
+from sensor_placement_ros.core.coverage import (
+    _nearest_distances, build_coverage, check_placement, verification_grid)
 from sensor_placement_ros.core.instance import make_instance
 from sensor_placement_ros.core.workspace import finest_grid_spacing
 
@@ -66,3 +70,32 @@ def test_two_headings_at_one_location_are_never_a_pair():
     same = (i // 4) == (j // 4)
     valid = coverage.pair_valid(0, i, j)
     assert not valid[same].any() and valid[~same].all()
+
+
+def test_the_boundary_vertices_near_explicit_targets_are_found_in_bounded_memory():
+    # The vertices near a target were found on the whole (vertices, targets) offsets at once:
+    # 200 MB for this 1,000-vertex round room and 8,000 targets (720 MB, 5.3 s, at 1,500 and
+    # 20,000); now a block of vertices at a time, the same vertices kept.
+    count = 1000
+    turn = np.linspace(0.0, 2.0 * math.pi, count, endpoint=False)
+    room = np.column_stack([10.0 + 10.0 * np.cos(turn), 10.0 + 10.0 * np.sin(turn)])
+    rng = np.random.default_rng(0)
+    targets = rng.uniform(0.0, 20.0, size=(12_000, 2))
+    targets = targets[np.hypot(*(targets - 10.0).T) < 9.9][:8000]
+    instance = make_instance(room.tolist(), targets=targets, candidates=[[10, 10], [11, 10]],
+                             max_uncertainty=100.0)
+    tracemalloc.start()
+    try:
+        grid = verification_grid(instance, 2, max_points=20_000)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 60e6
+    # The vertices kept: those within 2 max(h, own nearest distance) of some target.
+    nearest = _nearest_distances(instance.targets)
+    reach = 2.0 * np.maximum(grid.planning_spacing_m, nearest) * (1.0 + 1e-9)
+    expected = [bool(np.any(np.hypot(*(instance.targets - vertex).T) <= reach))
+                for vertex in room]
+    kept = {tuple(point) for point in grid.points.tolist()}
+    assert [tuple(vertex) in kept for vertex in room.tolist()] == expected
+    assert 0 < sum(expected) < count

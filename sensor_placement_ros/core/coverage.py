@@ -723,9 +723,8 @@ def verification_grid(instance: Instance, factor: int = 4,
     points = points[workspace.contains(points)]
     if instance.include_boundary_vertices:
         vertices = workspace.boundary_vertices()
-        offset = vertices[:, None, :] - targets[None, :, :]
-        close = (np.hypot(offset[..., 0], offset[..., 1]) <= reach * (1.0 + 1e-9)).any(axis=1)
-        points = unique_rows(np.vstack([points, vertices[close]]))
+        points = unique_rows(np.vstack([points, vertices[_within_reach(vertices, targets,
+                                                                       reach)]]))
     return VerificationGrid(points, spacing, float(planning), int(factor))
 
 
@@ -811,6 +810,25 @@ def _unique_cells(ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
             key = key[np.concatenate([[True], key[1:] != key[:-1]])]
             return np.column_stack([key // (2 ** 31), key % (2 ** 31)])
     return np.unique(np.column_stack([ix, iy]), axis=0).reshape(-1, 2)
+
+
+#: Vertices x targets :func:`_within_reach` compares at a time (the whole (vertices, targets)
+#: offsets at once had taken 720 MB for a 1,500-vertex round room and 20,000 targets).
+_REACH_ELEMENTS = 1_000_000
+
+
+def _within_reach(vertices: np.ndarray, targets: np.ndarray, reach: np.ndarray,
+                  elements: int = _REACH_ELEMENTS) -> np.ndarray:
+    """Return which vertices lie within ``reach[t]`` of some target t, in vertex blocks."""
+    close = np.zeros(len(vertices), dtype=bool)
+    limit = reach * (1.0 + 1e-9)
+    block = max(1, elements // max(1, len(targets)))
+    for start in range(0, len(vertices), block):
+        part = vertices[start:start + block]
+        distance = part[:, None, 0] - targets[None, :, 0]
+        np.hypot(distance, part[:, None, 1] - targets[None, :, 1], out=distance)
+        close[start:start + block] = (distance <= limit).any(axis=1)
+    return close
 
 
 def verification_points(instance: Instance, factor: int = 4,

@@ -566,7 +566,7 @@ def _check_lines(data: Mapping[str, Any], instance: Instance) -> List[str]:
         factor = data['verification_planning_spacing'] / spacing
         lines.append(f'              (the grid is only {factor:.3g}x finer than the planning '
                      f'grid of {data["verification_planning_spacing"]:.4g} m: its point '
-                     f'limit capped it)')
+                     f'limit or the float resolution of the coordinates capped it)')
     if data['num_uncovered_targets'] == 0:
         lines.append(f'Min angle     {math.degrees(data["min_angle_achieved"]):.4g} deg achieved '
                      f'by the best pairs')

@@ -529,9 +529,12 @@ def deployment_to_markers(deployment: Optional[Deployment],
     """
     Return the RViz picture of a deployment; the first marker deletes all previous ones.
 
-    Every marker is stamped 0 ("the latest transform"): they are static in the network's
-    frame, and a viewer that joins the latched topic later, with another fixed frame (odom),
-    could not transform them at the time of the deployment.
+    Every marker is stamped 0 ("the latest transform") and frame-locked: they are static in
+    the network's frame, a viewer that joins the latched topic later, with another fixed frame
+    (odom), could not transform them at the time of the deployment, and RViz transforms a
+    marker that is not frame-locked once, when it arrives: one that came before the viewer had
+    the network frame's transform stayed hidden, and one drawn in odom stayed where map was
+    then as the localization moved map -> odom.
 
     Namespaces: ``boundary`` (LINE_STRIP), ``obstacles`` (LINE_LIST), ``sensors``
     (SPHERE_LIST), ``sensor_ids`` (TEXT_VIEW_FACING, one per sensor), ``fields_of_view``
@@ -554,6 +557,7 @@ def deployment_to_markers(deployment: Optional[Deployment],
         item.action = Marker.ADD
         item.pose.orientation.w = 1.0
         item.lifetime = Duration(sec=0, nanosec=0)
+        item.frame_locked = True        # re-transformed every frame (see the docstring)
         return item
 
     data = deployment.instance_data

@@ -32,7 +32,9 @@ CORE_TESTS=(
     test/test_half_cuts.py test/test_review_algorithms.py test/test_review_exact_fuzz.py
     test/test_approximation_bounds.py test/test_files.py test/test_review_search_internals.py
     test/test_exactness_review_rounds.py test/test_exactness_review_user_models.py
-    test/test_mip_backends.py test/test_readme_example.py
+    test/test_mip_backends.py test/test_readme_example.py test/test_review_checker.py
+    test/test_review_deployment_files.py test/test_review_heuristics.py
+    test/test_review_localize.py test/test_review_paper_conformance.py
 )
 PYTHONPATH="$PWD" "$VENV/bin/python" -m pytest -q -p no:cacheprovider \
     -W ignore::DeprecationWarning "${CORE_TESTS[@]}" \

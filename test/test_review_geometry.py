@@ -103,6 +103,9 @@ def test_property_a_line_of_sight_is_symmetric(room, seed):
     expected = np.zeros(len(pairs), dtype=bool)
     expected[~same] = shapely.covers(workspace.free_space, shapely.linestrings(pairs[~same]))
     expected[same] = workspace.contains(pairs[same, 0])
+    # (and both end points in it: GEOS 3.11's covers holds for some segments to a point a
+    # rounding error outside the free space, one way round only)
+    expected &= (inside[:, None] & inside[None, :]).ravel()
     assert np.array_equal(visible, expected.reshape(visible.shape))
 
 

@@ -15,8 +15,9 @@
 """
 Tests of visibility: hand cases, range, field of view, and exactness against shapely.
 
-The reference is ``shapely.covers(free_space, segment)``: the segment lies in the closed free
-space.  A degenerate segment (sensor on the target) is visible when its point is in free space.
+The reference is ``shapely.covers(free_space, segment)`` with both end points in the free space:
+the segment lies in the closed free space.  A degenerate segment (sensor on the target) is
+visible when its point is in free space.
 """
 
 import math
@@ -197,6 +198,10 @@ def _reference_matrix(workspace, targets, sensors):
     result = np.zeros(len(pairs), dtype=bool)
     result[~same] = shapely.covers(workspace.free_space, shapely.linestrings(pairs[~same]))
     result[same] = shapely.covers(workspace.free_space, shapely.points(pairs[same, 0]))
+    # Both end points in the free space too: GEOS 3.11's covers holds for some segments to a
+    # point a rounding error outside it (one way round only), which sees nothing.
+    ends = shapely.covers(workspace.free_space, shapely.points(pairs.reshape(-1, 2)))
+    result &= ends.reshape(-1, 2).all(axis=1)
     return result.reshape(len(targets), len(sensors))
 
 

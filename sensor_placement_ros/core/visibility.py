@@ -20,10 +20,12 @@ an obstacle's edge, runs along a wall, or touches an obstacle's corner is seen; 
 target on a wall or on an obstacle's edge sees (and is seen) along every segment that does
 not cross into an obstacle or out of the boundary; a segment that passes through the inside
 of an obstacle, or across a notch of the boundary, is not; a point outside the free space
-sees nothing.  This is ``shapely.covers(free_space, segment)`` (for a sensor on the target:
-whether the point lies in the free space), which up to 64 segments decide; beyond, the two
-can differ only for a segment that passes within a rounding error (1e-14 m at 1 km from the
-origin) of a vertex.
+sees nothing.  This is: both end points lie in the free space (:meth:`Workspace.contains`)
+and ``shapely.covers(free_space, segment)`` (for a sensor on the target: the point's
+membership alone), which up to 64 segments decide; beyond, the two can differ only for a
+segment that passes within a rounding error (1e-14 m at 1 km from the origin) of a vertex.
+(``covers`` alone is not the rule: GEOS 3.11's holds for some segments to a point a rounding
+error outside the free space, one way round and not the other.)
 
 :func:`visibility_matrix` evaluates all target × sensor pairs at once.  It is exact: a
 segment whose end points lie in the closed free space leaves it only by properly crossing an
@@ -147,13 +149,19 @@ def segments_in_free_space(workspace: Workspace, starts: np.ndarray, ends: np.nd
 
 def _covered_by_free_space(workspace: Workspace, starts: np.ndarray, ends: np.ndarray,
                            ends_checked: bool) -> np.ndarray:
-    """Decide segments with shapely's ``covers`` (a zero-length one: its point's membership)."""
-    degenerate = np.all(starts == ends, axis=1)
+    """
+    Decide segments with shapely's ``covers`` (a zero-length one: its point's membership).
+
+    Unless ``ends_checked``, both end points must lie in the free space first: GEOS 3.11's
+    ``covers`` (Ubuntu 24.04's shapely 2.0.3) can hold for a segment whose end point lies a
+    rounding error outside, in one direction and not the other.
+    """
     result = np.ones(len(starts), dtype=bool) if ends_checked \
-        else workspace.contains(starts)
-    if (~degenerate).any():
-        lines = shapely.linestrings(np.stack([starts, ends], axis=1)[~degenerate])
-        result[~degenerate] = shapely.covers(workspace.free_space, lines)
+        else workspace.contains(np.vstack([starts, ends])).reshape(2, -1).all(axis=0)
+    segment = result & np.any(starts != ends, axis=1)
+    if segment.any():
+        lines = shapely.linestrings(np.stack([starts, ends], axis=1)[segment])
+        result[segment] = shapely.covers(workspace.free_space, lines)
     return result
 
 

@@ -26,6 +26,8 @@ on a rule of ``covers`` alone; run them with ``make test-ubuntu-libraries``' ven
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
+import pytest
+from sensor_placement_ros.core.naming import sensor_id_problem
 from sensor_placement_ros.core.visibility import segments_in_free_space, visibility_matrix
 from sensor_placement_ros.core.workspace import Workspace
 
@@ -78,3 +80,12 @@ def test_property_few_segments_are_the_many_segments_rule_both_ways(turn, radius
         assert np.array_equal(forward, backward)
         assert np.array_equal(forward, many)
         assert not forward[~inside[part]].any()
+
+
+@pytest.mark.parametrize('name, problem', [
+    (5, '5 (int) is not a string'), (None, 'None (NoneType) is not a string'),
+    (b'cam', "b'cam' (bytes) is not a string"), ('', "'' is not a non-empty string")])
+def test_a_sensor_id_that_is_no_string_is_named_as_what_it_is(name, problem):
+    # str() had been shown instead: 5 was "'5' is not a non-empty string", a string in quotes
+    assert sensor_id_problem(name) == problem
+    assert sensor_id_problem('cam_05') is None

@@ -59,8 +59,10 @@ def sensor_ids(count: int) -> List[str]:
 
 def sensor_id_problem(name: object) -> Optional[str]:
     """Return why ``name`` is not a usable sensor id (see the module notes), or None."""
-    if not isinstance(name, str) or not name:
-        return f'{shown(str(name))} is not a non-empty string'
+    if not isinstance(name, str):
+        return f'{shown(name)} ({type(name).__name__}) is not a string'
+    if not name:
+        return f'{shown(name)} is not a non-empty string'
     if len(name) > MAX_SENSOR_ID_CHARS:
         return f'{shown(name)} is longer than {MAX_SENSOR_ID_CHARS} characters'
     if any(character.isspace() for character in name):

@@ -27,6 +27,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
+from sensor_placement_ros.core.errors import InvalidWorkspaceError
 from sensor_placement_ros.core.naming import sensor_id_problem
 from sensor_placement_ros.core.visibility import segments_in_free_space, visibility_matrix
 from sensor_placement_ros.core.workspace import Workspace
@@ -89,3 +90,17 @@ def test_a_sensor_id_that_is_no_string_is_named_as_what_it_is(name, problem):
     # str() had been shown instead: 5 was "'5' is not a non-empty string", a string in quotes
     assert sensor_id_problem(name) == problem
     assert sensor_id_problem('cam_05') is None
+
+
+@pytest.mark.parametrize('boundary, obstacles, message', [
+    ([[0, 0], [5, 0], [5, None], [0, 5]], [],
+     'boundary: vertices must be finite, vertex 2 is [5, None]'),
+    ([[0, 0], [5, 0], [0, 5]], [[[1, 1], [2, 1], [1, 2]], [[3, 1], [3, 2], [1e400, 1]]],
+     'obstacle 1: vertices must be finite, vertex 2 is [inf, 1]'),
+])
+def test_a_vertex_that_is_no_finite_number_is_named_as_given(boundary, obstacles, message):
+    # A YAML null or 1e400 had been 'vertices must be finite (found NaN or inf)': no vertex,
+    # and a NaN the file does not hold.
+    with pytest.raises(InvalidWorkspaceError) as error:
+        Workspace.from_coordinates(boundary, obstacles)
+    assert str(error.value) == message

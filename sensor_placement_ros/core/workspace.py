@@ -51,7 +51,11 @@ def _as_vertex_array(coordinates: Sequence[Sequence[float]], what: str) -> np.nd
         raise InvalidWorkspaceError(
             f'{what}: expected a list of [x, y] vertices, got shape {vertices.shape}')
     if not np.all(np.isfinite(vertices)):
-        raise InvalidWorkspaceError(f'{what}: vertices must be finite (found NaN or inf)')
+        # Named by index and as given: a null (None) or 1e400 in a file is NaN or inf here.
+        index = int(np.flatnonzero(~np.isfinite(vertices).all(axis=1))[0])
+        raise InvalidWorkspaceError(
+            f'{what}: vertices must be finite, vertex {index} is '
+            f'{shown(np.asarray(coordinates[index], dtype=object).tolist())}')
     if len(vertices) > 1 and np.array_equal(vertices[0], vertices[-1]):
         vertices = vertices[:-1]
     # Drop consecutive duplicates; they carry no shape.

@@ -5,12 +5,12 @@
 # (shapely.orient_polygons is 2.1; 301cf46 used it) fails here and not on a robot.
 #
 # The venv is build/ubuntu-libraries-venv (inside the repository, like .venv); PuLP, highspy,
-# PyYAML, pytest and hypothesis are requirements.txt's.  A few tests are left out, each for
-# a reason of the libraries, not of the package:
-#   - two compare visibility with shapely's own covers() at points exactly on obstacle edges,
-#     where GEOS 3.11's answer is not even symmetric (the package's is, under both GEOS);
-#   - one compares a grid spacing of targets 3e-160 m apart with GEOS's distance, which
-#     GEOS 3.11 underflows (1.8e-160 for 3e-160).
+# PyYAML, pytest and hypothesis are requirements.txt's.  One test is left out, for a reason
+# of the libraries, not of the package: it compares a grid spacing of targets 3e-160 m apart
+# with GEOS's distance, which GEOS 3.11 underflows (1.8e-160 for 3e-160).  (Two that compare
+# visibility with shapely's covers() had been left out too, until 486ccca: GEOS 3.11's
+# covers() accepts some segments with an end a rounding error inside an obstacle, in one
+# direction only, and the package now tests the ends itself as the references do.)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PYTHON=${PYTHON:-python3.11}
@@ -35,9 +35,8 @@ CORE_TESTS=(
     test/test_mip_backends.py test/test_readme_example.py test/test_review_checker.py
     test/test_review_deployment_files.py test/test_review_heuristics.py
     test/test_review_localize.py test/test_review_paper_conformance.py
+    test/test_review_geometry_core.py
 )
 PYTHONPATH="$PWD" "$VENV/bin/python" -m pytest -q -p no:cacheprovider \
     -W ignore::DeprecationWarning "${CORE_TESTS[@]}" \
-    --deselect test/test_visibility.py::test_property_exact_on_random_geometry \
-    --deselect test/test_review_geometry.py::test_property_a_line_of_sight_is_symmetric \
     --deselect "test/test_review_coverage.py::test_targets_closer_than_geos_can_square_get_a_grid_at_their_scale[3e-160]"

@@ -51,6 +51,7 @@ InfeasibleError before any solver runs.  Every returned placement has passed
 import importlib.util
 import math
 import os
+import subprocess
 import tempfile
 import threading
 import time
@@ -815,9 +816,9 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
         handle, log_path = tempfile.mkstemp(prefix='cbc_', suffix='.log')
         os.close(handle)
         budget = time_limit_s - CBC_TRANSFER_S_PER_NONZERO * nonzeros
-        backend = pulp.PULP_CBC_CMD(msg=False, timeLimit=round(max(0.05, budget), 2),
-                                    warmStart=start_values is not None, logPath=log_path,
-                                    gapRel=mip_gap if mip_gap > 0.0 else None)
+        backend = _cbc_command()(msg=False, timeLimit=round(max(0.05, budget), 2),
+                                 warmStart=start_values is not None, logPath=log_path,
+                                 gapRel=mip_gap if mip_gap > 0.0 else None)
     started = time.monotonic()
     on_gap, gap_bound = False, None
     try:
@@ -857,6 +858,80 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
         raise SolverError(f'{solver} reports the model infeasible (the coverability check '
                           f'passed, so this is a solver failure)')
     return (values if has_solution else None), bound, optimal
+
+
+def _cbc_command():
+    """
+    Return a PuLP CBC command class whose process is ours: stopped on Ctrl-C, files removed.
+
+    PuLP's PULP_CBC_CMD waits for CBC in ``Popen.wait()`` and deletes its MPS, start and
+    solution files only after a normal end: a Ctrl-C (KeyboardInterrupt out of that wait)
+    left CBC running on, up to its time limit or beyond (a SIGINT sent to the Python process
+    alone never reaches it), and the files in the temporary directory.  This command runs the
+    same CBC command line in a temporary directory of its own, waits in short waits, kills
+    CBC on any exception (re-raised) and removes the directory whatever happens.
+
+    """
+    import pulp
+
+    class Command(pulp.PULP_CBC_CMD):
+
+        def actualSolve(self, lp, **kwargs):  # noqa: N802 (PuLP's method name)
+            if not self.executable(self.path):
+                raise pulp.PulpSolverError(f'cannot execute {self.path}')
+            with tempfile.TemporaryDirectory(prefix='sensor_placement_cbc_') as folder:
+                mps, start, solution = (os.path.join(folder, f'model.{ext}')
+                                        for ext in ('mps', 'mst', 'sol'))
+                names = lp.writeMPS(mps, rename=1)
+                variables, variable_names, constraint_names, _ = names
+                args = [self.path, mps] + (['-max'] if lp.sense == pulp.LpMaximize else [])
+                if self.optionsDict.get('warmStart', False):
+                    self.writesol(start, lp, variables, variable_names, constraint_names)
+                    args += ['-mips', start]
+                if self.timeLimit is not None:
+                    args += ['-sec', str(self.timeLimit)]
+                for option in self.options + self.getOptions():
+                    args += ('-' + option).split()
+                args += ['-solve' if self.mip else '-initialSolve', '-printingOptions', 'all',
+                         '-solution', solution]
+                with open(self.optionsDict['logPath'], 'w') as log:
+                    _wait_for_cbc(subprocess.Popen(args, stdout=log, stderr=log,
+                                                   stdin=subprocess.DEVNULL))
+                if not os.path.exists(solution):
+                    raise pulp.PulpSolverError(f'{self.path} wrote no solution')
+                status, values, costs, prices, slacks, sol_status = self.readsol_MPS(
+                    solution, lp, variables, variable_names, constraint_names)
+            lp.assignVarsVals(values)
+            lp.assignVarsDj(costs)
+            lp.assignConsPi(prices)
+            lp.assignConsSlack(slacks, activity=True)
+            lp.assignStatus(status, sol_status)
+            return status
+
+    return Command
+
+
+def _wait_for_cbc(process: subprocess.Popen) -> None:
+    """Wait for CBC; on any exception (a Ctrl-C) kill it, reap it and re-raise."""
+    import pulp
+    try:
+        while True:
+            try:
+                code = process.wait(0.05)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+    except BaseException:  # noqa: B902 - re-raised once CBC is gone
+        process.kill()
+        while True:         # further Ctrl-Cs wait for it: it ends within moments
+            try:
+                process.wait()
+                break
+            except KeyboardInterrupt:
+                continue
+        raise
+    if code != 0:
+        raise pulp.PulpSolverError(f'cbc exited with code {code}')
 
 
 def _forward_log(path: str, progress: Progress) -> Tuple[bool, Optional[float]]:

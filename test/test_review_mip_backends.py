@@ -83,3 +83,20 @@ def test_a_ctrl_c_stops_cbc_and_leaves_no_process_and_no_files():
     assert not left
     assert not {name for name in _temporary_files() - before_files
                 if 'pulp' in name or 'cbc' in name}
+
+
+@pytest.mark.skipif(not os.path.isdir('/proc/self/task'), reason='reads /proc')
+def test_cbc_is_stopped_at_its_time_limit_even_in_its_root_lp():
+    # CBC looks at its -sec limit only after its root LP: on this paper model a 1 s limit
+    # took 28 s (250 x 150: over 900 s against 0.5 s).  It is now killed 0.5 s after the
+    # limit and the call is a time-out; the greedy cover is the result.
+    from benchmarks.instances import make_benchmark_instance
+    room = make_benchmark_instance(120, 70, 0, sampling='grid')
+    before_children = set(_children())
+    started = time.monotonic()
+    result = exact.solve_exact(room, solver='cbc', formulation='paper', time_limit_s=1.0)
+    elapsed = time.monotonic() - started
+    assert not set(_children()) - before_children
+    assert elapsed < 4.0        # 1 s, CBC_KILL_GRACE_S, the build, the check, a loaded machine
+    assert result.status == 'feasible' and result.check.valid
+    assert result.details['timed_out'] and 'at the time limit' in result.message

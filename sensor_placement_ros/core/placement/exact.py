@@ -123,6 +123,10 @@ CBC_TRANSFER_S_PER_NONZERO = 2.0e-4
 #: used at least this share of its limit: its preprocessing cut short by a budget of a
 #: fraction of a second says so (14 of 72 runs at 0.15-0.4 s limits on a loaded machine).
 CBC_CUT_SHORT_SHARE = 0.5
+#: CBC is killed this long after its time limit (model transfer included) and the call
+#: counts as a time-out: CBC looks at its limit only after its root LP, which on paper
+#: models ran on for minutes (250 x 150 grid: over 900 s against 0.5 s).
+CBC_KILL_GRACE_S = 0.5
 #: Lazy rows added per round of the MIP back-ends (most uncovered targets first).
 ROUND_CUTS = 50
 #: After a first round whose optimum leaves targets uncovered, these back ends get the whole
@@ -328,11 +332,13 @@ def solve_exact(instance: Instance, coverage: Optional[Coverage] = None, *,
     the steps that always run to their end: the row oracle, the first greedy cover (the
     placement to fall back on) and the checker after the search (at 2,000 x 800, 0.1-0.2 s
     each: a limit of 0.01 s took 0.4-0.7 s in all).  Beyond those it holds for every
-    formulation and solver except with ``solver='cbc'``: CBC solves the root LP before it
-    looks at its limit, which on paper models of some 25,000 variables took 20–56 s against
-    a 2 s limit (the paper formulation is a reference for the benchmarks; nothing else runs
-    it), and its process start and file transfer add some 0.5–1 s to a short limit (0.5 s
-    took 1.2 s at 250 x 150).
+    formulation and solver but two cases.  The paper formulation (a reference for the
+    benchmarks; nothing else runs it) builds its model and hands it to the back end before
+    any clock runs (250 x 150 grid: 4 s to build, 4-5 s more to write CBC's MPS file or copy
+    it into HiGHS).  CBC looks at its limit only after its root LP (on paper models it ran
+    on for minutes), so its process is killed ``CBC_KILL_GRACE_S`` after the limit, which is
+    then a time-out; up to that much beyond a short limit is CBC's process start and file
+    transfer.
 
     """
     started = time.monotonic()
@@ -819,6 +825,7 @@ def _run_pulp(problem, variables, solver: str, time_limit_s: float,
         backend = _cbc_command()(msg=False, timeLimit=round(max(0.05, budget), 2),
                                  warmStart=start_values is not None, logPath=log_path,
                                  gapRel=mip_gap if mip_gap > 0.0 else None)
+        backend.kill_at = time.monotonic() + time_limit_s + CBC_KILL_GRACE_S
     started = time.monotonic()
     on_gap, gap_bound = False, None
     try:
@@ -864,6 +871,9 @@ def _cbc_command():
     """
     Return a PuLP CBC command class whose process is ours: stopped on Ctrl-C, files removed.
 
+    CBC still running at ``kill_at`` (a monotonic time) is killed, and the solve ends
+    'not solved' without a solution: a time-out.
+
     PuLP's PULP_CBC_CMD waits for CBC in ``Popen.wait()`` and deletes its MPS, start and
     solution files only after a normal end: a Ctrl-C (KeyboardInterrupt out of that wait)
     left CBC running on, up to its time limit or beyond (a SIGINT sent to the Python process
@@ -875,6 +885,8 @@ def _cbc_command():
     import pulp
 
     class Command(pulp.PULP_CBC_CMD):
+
+        kill_at = math.inf
 
         def actualSolve(self, lp, **kwargs):  # noqa: N802 (PuLP's method name)
             if not self.executable(self.path):
@@ -894,9 +906,15 @@ def _cbc_command():
                     args += ('-' + option).split()
                 args += ['-solve' if self.mip else '-initialSolve', '-printingOptions', 'all',
                          '-solution', solution]
-                with open(self.optionsDict['logPath'], 'w') as log:
-                    _wait_for_cbc(subprocess.Popen(args, stdout=log, stderr=log,
-                                                   stdin=subprocess.DEVNULL))
+                finished = False
+                if time.monotonic() < self.kill_at:     # writing the files took the time
+                    with open(self.optionsDict['logPath'], 'w') as log:
+                        finished = _wait_for_cbc(subprocess.Popen(
+                            args, stdout=log, stderr=log, stdin=subprocess.DEVNULL),
+                            self.kill_at)
+                if not finished:
+                    lp.assignStatus(pulp.LpStatusNotSolved, pulp.LpSolutionNoSolutionFound)
+                    return lp.status
                 if not os.path.exists(solution):
                     raise pulp.PulpSolverError(f'{self.path} wrote no solution')
                 status, values, costs, prices, slacks, sol_status = self.readsol_MPS(
@@ -911,8 +929,13 @@ def _cbc_command():
     return Command
 
 
-def _wait_for_cbc(process: subprocess.Popen) -> None:
-    """Wait for CBC; on any exception (a Ctrl-C) kill it, reap it and re-raise."""
+def _wait_for_cbc(process: subprocess.Popen, kill_at: float) -> bool:
+    """
+    Wait for CBC; return False if it was killed at ``kill_at``, True if it ended by itself.
+
+    On any exception (a Ctrl-C) CBC is killed and reaped, and the exception re-raised.
+
+    """
     import pulp
     try:
         while True:
@@ -920,7 +943,10 @@ def _wait_for_cbc(process: subprocess.Popen) -> None:
                 code = process.wait(0.05)
                 break
             except subprocess.TimeoutExpired:
-                continue
+                if time.monotonic() >= kill_at:
+                    process.kill()
+                    process.wait()
+                    return False
     except BaseException:  # noqa: B902 - re-raised once CBC is gone
         process.kill()
         while True:         # further Ctrl-Cs wait for it: it ends within moments
@@ -932,6 +958,7 @@ def _wait_for_cbc(process: subprocess.Popen) -> None:
         raise
     if code != 0:
         raise pulp.PulpSolverError(f'cbc exited with code {code}')
+    return True
 
 
 def _forward_log(path: str, progress: Progress) -> Tuple[bool, Optional[float]]:

@@ -116,7 +116,8 @@ def test_bad_fields_of_view_and_heading_counts_are_typed_errors(fields, text):
 
 def test_the_size_limit_counts_every_heading():
     # 81 locations x 8 headings: 648 candidates, where 81 alone pass the limit of 500.
-    with pytest.raises(TooLargeError, match='648 candidates exceed the limit of 500'):
+    with pytest.raises(TooLargeError, match=r'648 candidates \(81 locations x 8 headings\) '
+                                            r'exceed the limit of 500'):
         make_instance(ROOM, (), targets=[[5.0, 5.0]],
                       candidates=[[x, y] for x in range(1, 10) for y in range(1, 10)],
                       model='constrained', min_angle_rad=0.5, field_of_view_rad=QUARTER,

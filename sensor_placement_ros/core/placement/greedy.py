@@ -302,7 +302,7 @@ def _ray_pairs_valid(ray_x: np.ndarray, ray_y: np.ndarray, ray_length: np.ndarra
         # An angle-only model (range: U = |a||b| / |a x b|, the arithmetic of
         # models.range_uncertainty) with U*: its window alone lets through pairs a hair
         # above U*, which pair_is_valid and the checker refuse.
-        with np.errstate(divide='ignore', invalid='ignore'):
+        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):   # inf: not valid
             keep &= product / cross <= u_limit
     return keep
 

@@ -80,17 +80,19 @@ def test_a_server_of_another_type_under_the_name_is_named(tmp_path):
     # program under the same name was the cause.
     script = tmp_path / 'foreign_server.py'
     script.write_text(FOREIGN_SERVER)
+    # (8 s, not 3: a participant that has just started may take up to about 3 s to be
+    # discovered, Fast DDS's announcement period; at 3 s 2 runs in 8 had not seen it at all.)
     with ros_process([str(script)]) as server:
         server.wait_for_line('foreign server: ready', timeout_s=30.0)
-        assign = operator('--namespace', 'foreign', '--timeout', '3', 'assign', '1', '1')
-        echo = operator('--namespace', 'foreign', '--timeout', '3', 'echo', '--once')
+        assign = operator('--namespace', 'foreign', '--timeout', '8', 'assign', '1', '1')
+        echo = operator('--namespace', 'foreign', '--timeout', '8', 'echo', '--once')
     assert (assign.returncode, assign.stdout) == (3, '')
     assert assign.stderr == 'placement_operator: service /foreign/get_assignment is not ' \
-        'available after 3 s: it is a std_srvs/srv/Trigger there, not a ' \
+        'available after 8 s: it is a std_srvs/srv/Trigger there, not a ' \
         'sensor_placement_interfaces/srv/GetAssignment (another program under that name?)\n'
     assert (echo.returncode, echo.stdout) == (3, '')
     assert echo.stderr == 'placement_operator: no message on /foreign/deployed_sensors within ' \
-        '3 s: it is a std_msgs/msg/String there, not a ' \
+        '8 s: it is a std_msgs/msg/String there, not a ' \
         'sensor_placement_interfaces/msg/SensorArray (another program under that name?)\n'
 
 

@@ -21,21 +21,10 @@ import threading
 import time
 
 import numpy as np
-import pulp
 import pytest
 
 from sensor_placement_ros.core.placement import exact
-
-
-def _hard_cover(size: int, rows: int, seed: int = 0):
-    """Return a random cover MIP (problem, variables) that CBC does not close in seconds."""
-    rng = np.random.default_rng(seed)
-    problem = pulp.LpProblem('cover', pulp.LpMinimize)
-    y = [exact._binary_variable(problem, f'y{j}') for j in range(size)]
-    problem += pulp.lpSum(y)
-    for _ in range(rows):
-        problem += pulp.lpSum(y[j] for j in rng.choice(size, 6, replace=False)) >= 2
-    return problem, y
+from test_mip_backends import _hard_cover
 
 
 def _children() -> list:
@@ -67,7 +56,7 @@ def test_a_ctrl_c_stops_cbc_and_leaves_no_process_and_no_files():
     # PuLP waited for CBC in Popen.wait(): the KeyboardInterrupt came out of it at once, but
     # CBC (which a SIGINT sent to the Python process alone does not reach) ran on to its 30 s
     # limit, and its MPS and start files stayed in the temporary directory.
-    problem, y = _hard_cover(120, 2000)
+    problem, y = _hard_cover()
     before_children = set(_children())
     before_files = _temporary_files()
     interrupt = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))

@@ -64,6 +64,23 @@ def lose_ctrl_c(context: Context) -> None:
 
 
 @contextlib.contextmanager
+def in_process_node(deployment_file: str, namespace: str) -> Iterator[Any]:
+    """Run a PlacementNode in this process, in a context of its own, without diagnostics."""
+    from rclpy.parameter import Parameter
+    from sensor_placement_ros.node import PlacementNode
+    context = Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    node = PlacementNode(context=context, namespace=namespace, parameter_overrides=[
+        Parameter('deployment_file', value=deployment_file),
+        Parameter('diagnostics_period', value=0.0)])
+    try:
+        yield node
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+@contextlib.contextmanager
 def placement_node(deployment_file: str, *parameters: str, namespace: str = '',
                    timeout_s: float = 60.0, params_file: str = CONFIG) -> Iterator[RosProcess]:
     """Run placement_node with ``params_file`` and ``-p name:=value`` ``parameters``."""

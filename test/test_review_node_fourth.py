@@ -20,17 +20,12 @@ isolated domain) with a surveyed network deployed; its callbacks get the request
 misbehaving robot or operator could send.
 """
 
-from node_client import localize_request
+from node_client import in_process_node, localize_request
 import numpy as np
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.parameter import Parameter
 from rclpy.time import Time
-from ros_helpers import DOMAIN_ID
 from sensor_placement_interfaces.srv import Localize
 from sensor_placement_ros.core.deployment import Deployment
-from sensor_placement_ros.node import PlacementNode
 from test_node import bearings_from, evaluation_instance, SIGMA, SURVEYED
 
 pytestmark = pytest.mark.ros_graph
@@ -42,19 +37,11 @@ ROBOT = (2.5, 7.5)
 @pytest.fixture
 def node(tmp_path):
     """Return a PlacementNode in /fourth_review with the surveyed network deployed."""
-    context = Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    placement = PlacementNode(context=context, namespace='/fourth_review', parameter_overrides=[
-        Parameter('deployment_file', value=str(tmp_path / 'deployment.json')),
-        Parameter('diagnostics_period', value=0.0)])
-    placement._deploy(Deployment.from_placement(
-        evaluation_instance(SURVEYED), np.array(list(SURVEYED.values())),
-        max_uncertainty=60.0, bearing_stddev_rad=SIGMA, ids=list(SURVEYED)), persist=False)
-    try:
+    with in_process_node(str(tmp_path / 'deployment.json'), '/fourth_review') as placement:
+        placement._deploy(Deployment.from_placement(
+            evaluation_instance(SURVEYED), np.array(list(SURVEYED.values())),
+            max_uncertainty=60.0, bearing_stddev_rad=SIGMA, ids=list(SURVEYED)), persist=False)
         yield placement
-    finally:
-        placement.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
 def _localize(node, sec, nanosec):

@@ -26,16 +26,12 @@ import sys
 import threading
 import time
 
-from node_client import localize_request
+from node_client import in_process_node, localize_request
 import numpy as np
 import pytest
-import rclpy
-from rclpy.context import Context
 from rclpy.parameter import Parameter
-from ros_helpers import DOMAIN_ID
 from sensor_placement_interfaces.srv import GetAssignment, Localize
 from sensor_placement_ros.core.deployment import Deployment
-from sensor_placement_ros.node import PlacementNode
 from test_node import (assignment_request, bearings_from, evaluation_instance, SIGMA,
                        SURVEYED)
 
@@ -50,16 +46,8 @@ CONSTRAINED = {'model': 'constrained', 'max_uncertainty': 0.0, 'min_angle': math
 @pytest.fixture
 def node(tmp_path):
     """Return a PlacementNode in /third_review, in a context of its own."""
-    context = Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    placement = PlacementNode(context=context, namespace='/third_review', parameter_overrides=[
-        Parameter('deployment_file', value=str(tmp_path / 'deployment.json')),
-        Parameter('diagnostics_period', value=0.0)])
-    try:
+    with in_process_node(str(tmp_path / 'deployment.json'), '/third_review') as placement:
         yield placement
-    finally:
-        placement.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
 def _setting(defaults):
